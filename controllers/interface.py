@@ -1,0 +1,75 @@
+"""The vocabulary shared by the world and the controllers: Observation in, Command out."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+# Degrees of actuation, in the order of seed 000 Fig. 5 (oscillators N1..N5).
+DOA_NAMES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
+N_DOA = len(DOA_NAMES)
+INDEX, MIDDLE, THUMB_FE, THUMB_AA, RING_LITTLE = range(N_DOA)
+
+# Fingertips with an FSR, in the order of seed 000 Table 1.
+SENSED_NAMES = ("thumb", "index", "middle")
+N_SENSED = len(SENSED_NAMES)
+# The flexion drive that each sensed fingertip belongs to.
+SENSED_DOA = (THUMB_FE, INDEX, MIDDLE)
+
+
+def _zeros(n: int) -> np.ndarray:
+    return np.zeros(n)
+
+
+@dataclass
+class Observation:
+    """What the hand knows at one control tick: its own sensors plus its kinematic model.
+
+    Drive positions are in metres for the four tendon sliders and radians for thumb A/A.
+    The arrays are filled in place by the world each tick; controllers must not keep them.
+    """
+
+    time_s: float = 0.0
+    drive_pos: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    drive_vel: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    # Fingertip normal force from the FSR voltage through the calibration (seed 000 eq. 11).
+    force_n: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
+    # Binary slip signal of each sensed fingertip, from the slip detector.
+    slip: np.ndarray = field(default_factory=lambda: np.zeros(N_SENSED, dtype=bool))
+    # Grasp plan: drive references x_ds (seed 000 eq. 10) and desired fingertip forces.
+    drive_ref: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    force_ref_n: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
+    # Which drives and fingertips take part in the current grasp.
+    drive_active: np.ndarray = field(default_factory=lambda: np.ones(N_DOA, dtype=bool))
+    sensed_active: np.ndarray = field(default_factory=lambda: np.ones(N_SENSED, dtype=bool))
+    # Model terms at drive level: gravity T_g, preloaded spring T_e (seed 000 eq. 10), and the
+    # drive force that balances a unit normal force at each sensed fingertip (J^T f_a mapped
+    # onto the slider).
+    gravity_drive: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    elastic_drive: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    tip_to_drive: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
+
+
+@dataclass
+class Command:
+    """One motor force per degree of actuation (N on sliders, N m on thumb A/A).
+
+    drive_target is what the inner position loop tracks (x_fs + x_ds + e_s), kept for plots
+    and the position-error metric.
+    """
+
+    drive_force: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    drive_target: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    slip_integral_m: float = 0.0
+
+
+class Controller(Protocol):
+    """A grasp control law: pure computation from Observation to Command."""
+
+    name: str
+
+    def reset(self) -> None: ...
+
+    def step(self, obs: Observation, dt: float) -> Command: ...

@@ -1,0 +1,101 @@
+"""Parallel force/position control with slip prevention, seed 000 eqs. 7-10 in slider form."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.interface import N_DOA, N_SENSED, SENSED_DOA, THUMB_AA, Command, Observation
+from controllers.pd import pd_drive_forces
+from controllers.spec import param
+
+
+@dataclass(frozen=True)
+class ParallelParams:
+    kp_n_per_m: float = param(
+        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="k_p, inner position loop (seed 000: 210,000)"
+    )
+    kd_ns_per_m: float = param(
+        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="k_d, inner velocity damping (seed 000: 1000)"
+    )
+    kfp_m_per_n: float = param(
+        4e-4, lo=0.0, hi=0.02, unit="m/N", doc="k_fp, outer PI force loop proportional gain"
+    )
+    kfi_m_per_ns: float = param(
+        4e-3, lo=0.0, hi=0.2, unit="m/(N s)", doc="k_fi, outer PI force loop integral gain"
+    )
+    xfs_max_m: float = param(
+        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of the force loop's correction x_fs"
+    )
+    slip_gain_mps: float = param(
+        0.03, lo=0.0, hi=0.5, unit="m/s", doc="rate of the slip integral e_s while slipping"
+    )
+    slip_max_m: float = param(0.006, lo=0.0, hi=0.025, unit="m", doc="limit of e_s")
+    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
+    aa_kd_nms_per_rad: float = param(
+        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+    )
+
+
+class ParallelController:
+    """Seed 000 eq. 10, per flexion slider:
+
+        F = T_g + T_e - k_d dx_s + k_p (x_fs + x_ds - x_s + e_s) + (J^T f_a) on the slider
+
+    with x_fs from the PI force loop (eq. 8 in slider form):
+        x_fs = k_fp (f_d - f) + k_fi int (f_d - f) dt
+    and e_s the integral of the binary slip signal (eq. 10's slip term). The paper writes
+    "- e_s" with its own sign convention; here the slider axis is positive in flexion and a
+    slip must tighten the grip (Figs. 10c, 11c), so e_s enters with the closing sign. The
+    slider force replaces eq. 10's "[...] r": our actuator is the slider itself. The slip
+    toggle sets e_s to zero, as the paper's user interface did.
+    """
+
+    name = "parallel"
+    params_type = ParallelParams
+
+    def __init__(self, params: ParallelParams | None = None, slip_enabled: bool = True) -> None:
+        self.params = params or ParallelParams()
+        self.slip_enabled = slip_enabled
+        self._cmd = Command()
+        self._target = np.zeros(N_DOA)
+        self.reset()
+
+    def reset(self) -> None:
+        self.force_integral = np.zeros(N_SENSED)  # int (f_d - f) dt, N s
+        self.x_fs = np.zeros(N_SENSED)  # x_fs, m
+        self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
+        self._cmd = Command()
+
+    def step(self, obs: Observation, dt: float) -> Command:
+        p = self.params
+        err = (obs.force_ref_n - obs.force_n) * obs.sensed_active
+        # Eq. 8 with conditional integration: the integral stops while x_fs is saturated.
+        trial = p.kfp_m_per_n * err + p.kfi_m_per_ns * (self.force_integral + err * dt)
+        free = np.abs(trial) < p.xfs_max_m
+        self.force_integral += err * dt * free
+        np.clip(
+            p.kfp_m_per_n * err + p.kfi_m_per_ns * self.force_integral,
+            -p.xfs_max_m, p.xfs_max_m, out=self.x_fs,
+        )
+        if self.slip_enabled and bool((obs.slip & obs.sensed_active).any()):
+            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
+        elif not self.slip_enabled:
+            self.e_s = 0.0
+        t = self._target
+        t[:] = obs.drive_ref
+        for k in range(N_SENSED):
+            if obs.sensed_active[k]:
+                t[SENSED_DOA[k]] += self.x_fs[k] + self.e_s
+        t[THUMB_AA] = obs.drive_ref[THUMB_AA]
+        f = self._cmd.drive_force
+        pd_drive_forces(obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad,
+                        p.aa_kd_nms_per_rad, f)
+        for k in range(N_SENSED):
+            if obs.sensed_active[k]:
+                # J^T f_a: the slider force that balances the measured fingertip force.
+                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * obs.force_n[k]
+        self._cmd.drive_target[:] = t
+        self._cmd.slip_integral_m = self.e_s
+        return self._cmd

@@ -1,0 +1,277 @@
+"""The IH2-style hand built in code: palm, five two-phalanx fingers, tendon sliders, springs.
+
+Dimensions are those of an adult hand (the IH2 is human-sized; seed 000 Figure 4). In the palm
+frame the palm faces -z, fingers point along +x and flex toward -z, the index on the +y side;
+the thumb stands off the proximal palm and flexes toward the fingers, its abduction/adduction
+hinge along the palm's long axis. The scene turns the hand on its side (palm vertical), as the
+IH2 holds the cup and the highlighter in seed 000 Figure 8.
+
+Each flexion drive is a slider pulling a tendon over the MCP and PIP pulleys, so the tendon
+length is r1 q1 + r2 q2 - x_s (seed 000 eq. 9 with q0 = 0). The tendon is a cable: a
+one-sided limit behind a series spring (tendon and silicone-cap compliance), slack when the
+fingers are pushed closed. Preloaded torsion springs open the fingers (T_e of seed 000 eq. 10).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from sim.drive import DriveFriction
+
+# Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.
+HAND_CONTYPE, HAND_CONAFFINITY = 1, 2
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One two-phalanx finger.
+
+    Attributes:
+        name: finger name (thumb, index, middle, ring, little).
+        base_m: MCP hinge position in the palm frame, m.
+        proximal_m: proximal phalanx length, MCP to PIP, m.
+        distal_m: distal phalanx length, PIP to tip centre, m.
+        radius_m: phalanx radius, m.
+    """
+
+    name: str
+    base_m: tuple[float, float, float]
+    proximal_m: float
+    distal_m: float
+    radius_m: float
+
+
+def _default_fingers() -> tuple[Finger, ...]:
+    return (
+        Finger("index", (0.045, 0.027, -0.004), 0.045, 0.032, 0.0085),
+        Finger("middle", (0.045, 0.009, -0.004), 0.048, 0.034, 0.0085),
+        Finger("ring", (0.045, -0.009, -0.004), 0.045, 0.032, 0.0080),
+        Finger("little", (0.043, -0.027, -0.004), 0.036, 0.027, 0.0075),
+    )
+
+
+@dataclass(frozen=True)
+class HandParams:
+    """Every dimension, mass and drive constant of the hand (SI units)."""
+
+    palm_half_m: tuple[float, float, float] = (0.045, 0.040, 0.012)
+    fingers: tuple[Finger, ...] = field(default_factory=_default_fingers)
+    thumb: Finger = Finger("thumb", (-0.030, 0.018, -0.012), 0.040, 0.030, 0.0095)
+    thumb_metacarpal_m: float = 0.018
+    """Fixed thumb segment from the A/A hinge down to the thumb MCP, m."""
+    thumb_back_deg: float = 35.0
+    """Open thumb angle behind the vertical, toward the wrist, deg."""
+    thumb_aa_range_deg: tuple[float, float] = (-10.0, 60.0)
+    mcp_range_deg: float = 95.0
+    pip_range_deg: float = 100.0
+    pulley_mcp_m: float = 0.008
+    """r1, MCP pulley radius (seed 000 eq. 9), m."""
+    pulley_pip_m: float = 0.006
+    """r2, PIP pulley radius (seed 000 eq. 9), m."""
+    spring_per_pulley_nm_per_rad_m: float = 2.5
+    """K: MCP spring stiffness per metre of pulley radius, k1 = K r1, N m/rad/m."""
+    pip_curl_ratio: float = 0.5
+    """c: the unloaded finger closes along q2 = c q1 (MCP leads, as a pinching finger does,
+    so the pads meet low and facing each other)."""
+    spring_preload_rad: float = 0.5
+    """Spring rest angle beyond full extension: preload torque k_i * this at q = 0, rad."""
+    slider_travel_m: float = 0.025
+    """Slider travel from fully open (encoder 0) to fully closed (encoder 255), m."""
+    slider_mass_kg: float = 1.0
+    """Motor and lead-screw inertia reflected onto the slider, kg."""
+    slider_damping_ns_per_m: float = 2000.0
+    """Back-EMF and viscous damping of the geared drive reflected onto the slider: with
+    the motor limit it sets the top closing speed (about 0.12 m/s), N s/m."""
+    motor_force_max_n: float = 250.0
+    friction: DriveFriction = DriveFriction()
+    cable_stiffness_n_per_m: float = 20000.0
+    """Series compliance of tendon and silicone cap, lumped into a spring between the
+    slider and the tendon's end (about 3 N/mm at the fingertip), N/m."""
+    cable_damping_ns_per_m: float = 30.0
+    cable_mass_kg: float = 0.05
+    aa_armature_kgm2: float = 2e-4
+    aa_damping_nms: float = 0.05
+    aa_torque_max_nm: float = 3.0
+    phalanx_density_kg_m3: float = 1100.0
+    palm_mass_kg: float = 0.35
+    pad_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+    wrist_kp_nm_per_rad: float = 400.0
+    wrist_kv_nms: float = 8.0
+
+
+def _v(x: tuple[float, ...] | list[float]) -> str:
+    return " ".join(f"{c:.6g}" for c in x)
+
+
+def _thumb_quat(back_deg: float) -> tuple[float, float, float, float]:
+    """Orientation of the thumb's local frame: local +x along the open thumb, local +y
+    flexion axis, so that flexing swings the tip toward the fingers (+x)."""
+    b = math.radians(back_deg)
+    # Columns: local x = (-sin b, 0, -cos b), local y = (0, -1, 0), local z = (-cos b, 0, sin b).
+    m = [
+        [-math.sin(b), 0.0, -math.cos(b)],
+        [0.0, -1.0, 0.0],
+        [-math.cos(b), 0.0, math.sin(b)],
+    ]
+    # Rotation matrix (rows = world axes, columns = local axes) to a wxyz quaternion.
+    tr = m[0][0] + m[1][1] + m[2][2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        return (0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s)
+    i = max(range(3), key=lambda k: m[k][k])
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = math.sqrt(1.0 + m[i][i] - m[j][j] - m[k][k]) * 2
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[0] = (m[k][j] - m[j][k]) / s
+    q[i + 1] = 0.25 * s
+    q[j + 1] = (m[j][i] + m[i][j]) / s
+    q[k + 1] = (m[k][i] + m[i][k]) / s
+    return (q[0], q[1], q[2], q[3])
+
+
+def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = "") -> str:
+    """Two bodies, MCP and PIP hinges about local y; phalanges along local +x."""
+    mcp = f"{f.name}_mcp"
+    pip = f"{f.name}_pip"
+    # k1 = K r1 and k2 = K r2 / c with rest angles -p and -c p make the unloaded finger
+    # close along q2 = c q1 (c = pip_curl_ratio): r_i F = k_i (q_i - ref_i) for both joints.
+    c = p.pip_curl_ratio
+    k1 = p.spring_per_pulley_nm_per_rad_m * p.pulley_mcp_m
+    k2 = p.spring_per_pulley_nm_per_rad_m * p.pulley_pip_m / c
+    ref1, ref2 = -p.spring_preload_rad, -p.spring_preload_rad * c
+    col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
+    pad_fr = _v(p.pad_friction)
+    r = f.radius_m
+    # The FSR site sits on the palmar (-z local) face of the distal pad.
+    return f"""
+    <body name="{f.name}_prox" pos="{_v(pos)}" {quat}>
+      <joint name="{mcp}" type="hinge" axis="0 1 0" range="0 {math.radians(p.mcp_range_deg):.6g}"
+             stiffness="{k1:.6g}" springref="{ref1:.6g}" damping="0.002"
+             armature="1e-5"/>
+      <geom name="{f.name}_prox_geom" type="capsule" fromto="0 0 0 {f.proximal_m} 0 0"
+            size="{r}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
+            friction="{pad_fr}" priority="1" rgba="0.75 0.75 0.78 1"/>
+      <body name="{f.name}_dist" pos="{f.proximal_m} 0 0">
+        <joint name="{pip}" type="hinge" axis="0 1 0" range="0 {math.radians(p.pip_range_deg):.6g}"
+               stiffness="{k2:.6g}" springref="{ref2:.6g}" damping="0.002"
+               armature="1e-5"/>
+        <geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
+              size="{r * 0.97:.6g}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
+              friction="{pad_fr}" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001"
+              rgba="0.85 0.72 0.62 1"/>
+        <site name="{f.name}_tip" pos="{f.distal_m * 0.7:.6g} 0 {-r:.6g}" size="0.002"/>
+      </body>
+    </body>"""
+
+
+def hand_body_xml(
+    p: HandParams, pos_m: tuple[float, float, float], quat: tuple[float, float, float, float]
+) -> str:
+    """The hand subtree: wrist hinge, palm, four fingers and the thumb chain."""
+    hx, hy, hz = p.palm_half_m
+    col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
+    fingers = "".join(_finger_xml(p, f, f.base_m) for f in p.fingers)
+    t = p.thumb
+    lo, hi = p.thumb_aa_range_deg
+    q = _thumb_quat(p.thumb_back_deg)
+    thumb_chain = _finger_xml(p, t, (0.0, 0.0, -p.thumb_metacarpal_m), f'quat="{_v(q)}"')
+    sliders = "".join(
+        f"""
+      <body name="slider_{n}" pos="{-hx * 0.5:.6g} {y:.6g} 0">
+        <joint name="slider_{n}" type="slide" axis="-1 0 0" range="0 {p.slider_travel_m}"
+               armature="{p.slider_mass_kg}" damping="{p.slider_damping_ns_per_m}"
+               frictionloss="{p.friction.static_n}"/>
+        <geom type="box" size="0.004 0.003 0.003" contype="0" conaffinity="0" mass="0.002"
+              rgba="0.3 0.3 0.35 1" group="3"/>
+        <body name="cable_{n}">
+          <joint name="cable_{n}" type="slide" axis="-1 0 0" range="-0.03 0.03"
+                 stiffness="{p.cable_stiffness_n_per_m}" armature="{p.cable_mass_kg}"
+                 damping="{p.cable_damping_ns_per_m}"/>
+          <geom type="sphere" size="0.002" contype="0" conaffinity="0" mass="0.001"
+                group="3"/>
+        </body>
+      </body>"""
+        for n, y in (("index", 0.027), ("middle", 0.009), ("thumb", 0.018), ("ring_little", -0.018))
+    )
+    return f"""
+  <body name="forearm" pos="{_v(pos_m)}" quat="{_v(quat)}">
+    <geom name="forearm_geom" type="capsule" fromto="-0.20 0 0 -0.07 0 0" size="0.025"
+          contype="0" conaffinity="0" rgba="0.55 0.55 0.6 1" mass="0.5"/>
+    <body name="hand" pos="-0.045 0 0">
+      <joint name="wrist" type="hinge" axis="0 1 0" range="-0.5 0.5" damping="0.05"/>
+      <body name="palm" pos="{hx} 0 0">
+        <geom name="palm_geom" type="box" size="{hx} {hy} {hz}" mass="{p.palm_mass_kg}"
+              {col} condim="4" friction="{_v(p.pad_friction)}" priority="1"
+              rgba="0.6 0.62 0.68 1"/>
+        <site name="palm_site" pos="0 0 0" size="0.003"/>
+        {sliders}
+        {fingers}
+        <body name="thumb_base" pos="{_v(t.base_m)}">
+          <joint name="thumb_aa" type="hinge" axis="1 0 0" range="{math.radians(lo):.6g} {math.radians(hi):.6g}"
+                 armature="{p.aa_armature_kgm2}" damping="{p.aa_damping_nms}"
+                 frictionloss="{p.friction.aa_static_nm}"/>
+          <geom name="thumb_meta" type="capsule" fromto="0 0 0 0 0 {-p.thumb_metacarpal_m}"
+                size="{t.radius_m * 1.1:.6g}" density="{p.phalanx_density_kg_m3}" {col}
+                rgba="0.7 0.7 0.74 1"/>
+          {thumb_chain}
+        </body>
+      </body>
+    </body>
+  </body>"""
+
+
+# Tendon routing: drive name -> fingers it pulls (ring and little share one slider).
+DRIVE_FINGERS = {
+    "index": ("index",),
+    "middle": ("middle",),
+    "thumb": ("thumb",),
+    "ring_little": ("ring", "little"),
+}
+
+
+def hand_tendons_xml(p: HandParams) -> str:
+    """Fixed tendons r1 q1 + r2 q2 - (x_s + stretch) >= 0, slack when positive, one per
+    finger; the stretch is the series spring behind the slider."""
+    out = []
+    for drive, fingers in DRIVE_FINGERS.items():
+        for f in fingers:
+            out.append(
+                f"""
+    <fixed name="tendon_{f}" limited="true" range="0 1" solreflimit="0.002 1"
+           solimplimit="0.95 0.99 0.001">
+      <joint joint="slider_{drive}" coef="-1"/>
+      <joint joint="cable_{drive}" coef="-1"/>
+      <joint joint="{f}_mcp" coef="{p.pulley_mcp_m:.6g}"/>
+      <joint joint="{f}_pip" coef="{p.pulley_pip_m:.6g}"/>
+    </fixed>"""
+            )
+    return "".join(out)
+
+
+def hand_actuators_xml(p: HandParams) -> str:
+    """DC motors on the four sliders and the thumb A/A hinge (order of DOA_NAMES), and the
+    wrist servo that the shake perturbation drives."""
+    fmax = p.motor_force_max_n
+    tmax = p.aa_torque_max_nm
+    motors = [
+        ("index", "slider_index", fmax),
+        ("middle", "slider_middle", fmax),
+        ("thumb_fe", "slider_thumb", fmax),
+        ("thumb_aa", "thumb_aa", tmax),
+        ("ring_little", "slider_ring_little", fmax),
+    ]
+    lines = [
+        f'<motor name="motor_{n}" joint="{j}" ctrllimited="true" ctrlrange="{-m:g} {m:g}"/>'
+        for n, j, m in motors
+    ]
+    lines.append(
+        f'<position name="wrist_servo" joint="wrist" kp="{p.wrist_kp_nm_per_rad}" '
+        f'kv="{p.wrist_kv_nms}" ctrlrange="-0.5 0.5" ctrllimited="true"/>'
+    )
+    return "\n    ".join(lines)
+
+
+# Slider joints in the order of DOA_NAMES (thumb A/A is a hinge, not a slider).
+DRIVE_JOINTS = ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little")
+FINGER_NAMES = ("thumb", "index", "middle", "ring", "little")

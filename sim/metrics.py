@@ -1,0 +1,130 @@
+"""Per-trial metrics from ground truth and the controller's signals (seed 000 eqs. 5-6, Table 7)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.interface import N_SENSED, Command, Observation
+from sim.hand import FINGER_NAMES
+from sim.world import Truth
+
+DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
+CONTACT_LOSS_S = 0.1  # thumb or index pad off the object this long: the grasp is unstable
+TRUE_SLIP_SPEED_MPS = 0.002  # pad-relative slip speed that counts as real slip
+
+
+@dataclass
+class TrialMetrics:
+    outcome: str = "held"
+    failure_reason: str = ""
+    slip_distance_m: float = 0.0
+    max_slip_distance_m: float = 0.0
+    mean_force_error_n: float = 0.0
+    mean_position_error_m: float = 0.0
+    peak_force_n: float = 0.0
+    slip_detected_s: float | None = None
+    true_slip_onset_s: float | None = None
+    slip_events: int = 0
+    contact_cost: float = 0.0
+    contact_j: float = 0.0
+    contact_j_max: float = 0.0
+
+
+class MetricsRecorder:
+    """Accumulates one trial's metrics tick by tick.
+
+    Args:
+        grasp_fingers: fingers that should touch the object (seed 000 eqs. 5-6 counters).
+        crush_force_n: normal force that breaks the object (None: it does not break).
+        dt: tick length, s.
+    """
+
+    def __init__(self, grasp_fingers: tuple[str, ...], crush_force_n: float | None, dt: float):
+        self.dt = dt
+        self.crush = crush_force_n
+        self._expected = np.array([f in grasp_fingers for f in FINGER_NAMES])
+        self.counters = np.zeros(len(FINGER_NAMES))  # tc_finger of eq. 6, in s
+        self._force_err_sum = 0.0
+        self._pos_err_sum = 0.0
+        self._n = 0
+        self._ref_pos: np.ndarray | None = None
+        self._lost_s = np.zeros(2)  # thumb, index
+        self._prev_slip = False
+        self.m = TrialMetrics()
+        self.elapsed_s = 0.0
+
+    def update(self, t: float, truth: Truth, obs: Observation, cmd: Command, held: bool) -> None:
+        """One tick. held: the weld has been released and only the fingers hold the object."""
+        self.elapsed_s += self.dt
+        # Eq. 6 counters: +dt while an expected finger touches, -dt while it does not, and
+        # -dt while a finger that should stay off touches.
+        touch = truth.finger_contact
+        self.counters += np.where(self._expected == touch, self.dt, -self.dt) * (
+            self._expected | touch
+        )
+        peak = float(truth.normal_n.max())
+        self.m.peak_force_n = max(self.m.peak_force_n, peak)
+        if self.crush is not None and peak > self.crush and self.m.outcome != "crushed":
+            self._fail("crushed", f"normal force {peak:.1f} N over the crush force "
+                       f"{self.crush:.0f} N at t={t:.3f} s")
+        if not held:
+            return
+        if self._ref_pos is None:
+            self._ref_pos = truth.object_pos_palm_m.copy()
+        act = obs.sensed_active
+        self._force_err_sum += float(np.abs(obs.force_ref_n - obs.force_n)[act].mean())
+        drives = obs.drive_active
+        self._pos_err_sum += float(np.abs(cmd.drive_target - obs.drive_pos)[drives].mean())
+        self._n += 1
+        slip = float(np.linalg.norm(truth.object_pos_palm_m - self._ref_pos))
+        self.m.slip_distance_m = slip
+        self.m.max_slip_distance_m = max(self.m.max_slip_distance_m, slip)
+        if self.m.true_slip_onset_s is None and bool(
+            (truth.slip_speed_mps[:N_SENSED][act] > TRUE_SLIP_SPEED_MPS).any()
+        ):
+            self.m.true_slip_onset_s = t
+        detected = bool((obs.slip & act).any())
+        if detected and not self._prev_slip:
+            self.m.slip_events += 1
+            if self.m.slip_detected_s is None:
+                self.m.slip_detected_s = t
+        self._prev_slip = detected
+        if self.m.outcome in ("dropped", "crushed"):
+            return
+        if slip > DROP_DISTANCE_M or truth.floor_contact:
+            where = "the table" if truth.floor_contact else f"{slip * 1000:.0f} mm from the grip"
+            self._fail("dropped", f"object fell to {where} at t={t:.3f} s")
+            return
+        # Thumb and index pads (tips 0 and 1): lost contact for longer than CONTACT_LOSS_S.
+        for k, name in ((0, "thumb"), (1, "index")):
+            if truth.tip_contact[k] or not act[k]:
+                self._lost_s[k] = 0.0
+                continue
+            self._lost_s[k] += self.dt
+            if self._lost_s[k] >= CONTACT_LOSS_S and self.m.outcome == "held":
+                self._fail("unstable", f"lost {name} contact at t={t - CONTACT_LOSS_S:.3f} s")
+
+    def _fail(self, outcome: str, reason: str) -> None:
+        self.m.outcome = outcome
+        self.m.failure_reason = reason
+
+    def finish(self) -> TrialMetrics:
+        n = max(self._n, 1)
+        self.m.mean_force_error_n = self._force_err_sum / n
+        self.m.mean_position_error_m = self._pos_err_sum / n
+        # Eq. 5: J_max = n_max * tc_max; eq. 6: J = sum of the counters; cost J_d = J_max - J
+        # (eq. 2).
+        n_max = int(self._expected.sum())
+        self.m.contact_j_max = n_max * self.elapsed_s
+        self.m.contact_j = float(self.counters.sum())
+        self.m.contact_cost = self.m.contact_j_max - self.m.contact_j
+        for k in ("slip_distance_m", "max_slip_distance_m", "mean_force_error_n",
+                  "mean_position_error_m", "peak_force_n", "contact_cost", "contact_j",
+                  "contact_j_max"):
+            v = getattr(self.m, k)
+            if not math.isfinite(v):
+                raise ValueError(f"metric {k} is not finite")
+        return self.m

@@ -1,0 +1,68 @@
+"""The objects of the four papers, as primitives with their sizes, masses and friction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """A graspable object.
+
+    Attributes:
+        name: catalogue name, as on the command line.
+        shape: MuJoCo primitive: cylinder (size radius, half-height), sphere (radius) or
+            ellipsoid (three semi-axes); the long axis is vertical.
+        size_m: primitive size, m.
+        mass_kg: mass, kg.
+        friction: sliding friction coefficient against the silicone fingertip caps.
+        crush_force_n: normal force at one contact that breaks or crushes it, N (None: sturdy).
+        source: which paper the object comes from.
+    """
+
+    name: str
+    shape: str
+    size_m: tuple[float, ...]
+    mass_kg: float
+    friction: float
+    crush_force_n: float | None
+    source: str
+
+    @property
+    def rolls(self) -> bool:
+        """Round objects get condim 6 (rolling friction), as DESIGN.md says."""
+        return self.shape in ("sphere", "ellipsoid")
+
+    def half_extent(self, axis: int) -> float:
+        """Half size along a world axis (0 x, 1 y, 2 z) in the upright pose."""
+        if self.shape == "cylinder":
+            return self.size_m[1] if axis == 2 else self.size_m[0]
+        if self.shape == "sphere":
+            return self.size_m[0]
+        return self.size_m[axis]
+
+    def half_width_at(self, dy: float) -> float:
+        """Half width along x of the horizontal section at the object's mid height, at a
+        lateral offset dy from its axis (where a fingertip touches)."""
+        r = self.size_m[0]
+        return max(r * r - dy * dy, 0.0) ** 0.5
+
+
+OBJECTS: dict[str, ObjectSpec] = {
+    o.name: o
+    for o in (
+        # Seed 000: plastic cup 7 cm, 50 g; highlighter 10 g; egg 60 g; cylinders 8, 3.4, 2 cm.
+        ObjectSpec("cup", "cylinder", (0.035, 0.045), 0.050, 0.6, 15.0, "seed 000"),
+        ObjectSpec("highlighter", "cylinder", (0.0085, 0.060), 0.010, 0.5, None, "seed 000"),
+        ObjectSpec("egg", "ellipsoid", (0.021, 0.021, 0.028), 0.060, 0.45, 25.0, "seed 000"),
+        ObjectSpec("cylinder80", "cylinder", (0.040, 0.050), 0.120, 0.6, None, "seed 000"),
+        ObjectSpec("cylinder34", "cylinder", (0.017, 0.050), 0.060, 0.6, None, "seed 000"),
+        ObjectSpec("cylinder20", "cylinder", (0.010, 0.050), 0.030, 0.6, None, "seed 000"),
+        # Seed 001 (slippery tennis ball and bottle), seeds 002/003 (orange-sized sphere).
+        ObjectSpec("tennis-ball", "sphere", (0.0335,), 0.058, 0.55, None, "seed 001"),
+        ObjectSpec("bottle", "cylinder", (0.032, 0.090), 0.200, 0.4, None, "seed 001"),
+        ObjectSpec("orange", "sphere", (0.0425,), 0.150, 0.6, None, "seeds 002, 003"),
+    )
+}
+
+GRASPS = ("bi", "tri", "power")

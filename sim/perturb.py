@@ -1,0 +1,89 @@
+"""Perturbations: the probe push of seed 000, the wrist shake of seed 001, a force impulse."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+DIRECTIONS: dict[str, tuple[float, float, float]] = {
+    "down": (0.0, 0.0, -1.0),
+    "up": (0.0, 0.0, 1.0),
+    "forward": (1.0, 0.0, 0.0),
+    "back": (-1.0, 0.0, 0.0),
+    "left": (0.0, 1.0, 0.0),
+    "right": (0.0, -1.0, 0.0),
+}
+
+
+@dataclass(frozen=True)
+class ProbePush:
+    """A thin probe moves the held object a set distance at a set speed (seed 000: 1 cm at
+    2 or 4 cm/s, by a KUKA arm). The probe starts gap_m short of the object along direction,
+    travels gap + distance at speed, dwells, then withdraws.
+
+    Attributes:
+        onset_s: when the probe starts to move, s.
+        distance_m: how far it moves the object, m.
+        speed_mps: probe speed, m/s.
+        direction: push direction in the world frame, a name of DIRECTIONS.
+        offset_m: where on the object's face it lands, two offsets across direction, m.
+        gap_m: approach gap before contact, m.
+        dwell_s: time the probe stays at the end of its stroke, s.
+    """
+
+    onset_s: float
+    distance_m: float = 0.01
+    speed_mps: float = 0.04
+    direction: str = "down"
+    offset_m: tuple[float, float] = (0.0, 0.0)
+    gap_m: float = 0.002
+    dwell_s: float = 0.1
+
+    @property
+    def stroke_s(self) -> float:
+        return (self.gap_m + self.distance_m) / self.speed_mps
+
+    @property
+    def end_s(self) -> float:
+        return self.onset_s + self.stroke_s + self.dwell_s
+
+    def travel(self, t: float) -> float:
+        """Distance the probe has moved from its start point at time t, m."""
+        return min(max(t - self.onset_s, 0.0) * self.speed_mps, self.gap_m + self.distance_m)
+
+
+@dataclass(frozen=True)
+class WristShake:
+    """Seed 001 section III-C: a sine position reference on a wrist joint (period 0.5 s,
+    amplitude 5 deg, 1 s)."""
+
+    onset_s: float
+    period_s: float = 0.5
+    amplitude_deg: float = 5.0
+    duration_s: float = 1.0
+
+    @property
+    def end_s(self) -> float:
+        return self.onset_s + self.duration_s
+
+    def angle_rad(self, t: float) -> float:
+        if not self.onset_s <= t < self.end_s:
+            return 0.0
+        phase = 2.0 * math.pi * (t - self.onset_s) / self.period_s
+        return math.radians(self.amplitude_deg) * math.sin(phase)
+
+
+@dataclass(frozen=True)
+class Impulse:
+    """A constant external force on the object's centre of mass for a short time."""
+
+    onset_s: float
+    force_n: tuple[float, float, float] = (0.0, 0.0, -2.0)
+    duration_s: float = 0.02
+
+    @property
+    def end_s(self) -> float:
+        return self.onset_s + self.duration_s
+
+
+Perturbation = ProbePush | WristShake | Impulse

@@ -1,0 +1,276 @@
+"""A scene: the hand, one object held by a weld until the grasp forms, the probe and a table.
+
+Physics settings are those DESIGN.md measured to hold a friction grasp: 0.5 ms step,
+implicitfast, elliptic cones with impratio 10-100, condim 4 pads with priority, solref 0.004.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from scipy.optimize import least_squares
+
+from sim.hand import (
+    FINGER_NAMES,
+    HandParams,
+    hand_actuators_xml,
+    hand_body_xml,
+    hand_tendons_xml,
+)
+from sim.objects import GRASPS, OBJECTS, ObjectSpec
+
+HAND_POS_M = (0.0, 0.0, 0.30)
+# The hand on its side: palm frame y is world up, the palm faces world +y.
+HAND_QUAT = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
+OBJ_CONTYPE, OBJ_CONAFFINITY = 2, 1 | 4 | 8
+FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8
+PROBE_RADIUS_M = 0.003
+# Fingers in contact with the object for each grasp (seed 000 Figure 8; power: all).
+GRASP_FINGERS = {
+    "bi": ("thumb", "index"),
+    "tri": ("thumb", "index", "middle"),
+    "power": FINGER_NAMES,
+}
+
+
+class SceneError(ValueError):
+    """A scene that cannot be built: unknown names, or a grasp the hand cannot reach."""
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """What to build. Friction and placement offsets let seeded trials vary like real ones.
+
+    Attributes:
+        object_name: a key of sim.objects.OBJECTS.
+        grasp: bi, tri or power.
+        hand: hand parameters.
+        impratio: friction cone impedance ratio (DESIGN.md: creep scales with 1/impratio).
+        friction_scale: multiplies the object's friction coefficient.
+        offset_m: shift of the object's planned position, m (trial-to-trial placement).
+        noslip_iterations: 0 by default; 2-3 for the optional no-creep mode.
+    """
+
+    object_name: str = "cup"
+    grasp: str = "tri"
+    hand: HandParams = field(default_factory=HandParams)
+    impratio: float = 20.0
+    friction_scale: float = 1.0
+    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    noslip_iterations: int = 0
+
+    def __post_init__(self) -> None:
+        if self.object_name not in OBJECTS:
+            raise SceneError(
+                f"object: unknown name {self.object_name!r}; allowed: {', '.join(OBJECTS)}"
+            )
+        if self.grasp not in GRASPS:
+            raise SceneError(f"grasp: unknown name {self.grasp!r}; allowed: {', '.join(GRASPS)}")
+
+    @property
+    def obj(self) -> ObjectSpec:
+        return OBJECTS[self.object_name]
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where the object sits in the palm frame and how the thumb is turned for the grasp."""
+
+    object_pos_palm_m: tuple[float, float, float]
+    thumb_aa_rad: float
+    fingers: tuple[str, ...]
+    finger_curl_rad: float = 0.0
+    """Index and middle MCP angle where the pads touch (PIP = c * MCP), rad."""
+    thumb_curl_rad: float = 0.0
+    """Thumb MCP angle where its pad touches (IP = c * MCP), rad."""
+
+
+def _object_geom_xml(o: ObjectSpec, friction: float) -> str:
+    size = " ".join(f"{s:.6g}" for s in o.size_m)
+    condim = 6 if o.rolls else 4
+    return (
+        f'<geom name="object_geom" type="{o.shape}" size="{size}" mass="{o.mass_kg}" '
+        f'friction="{friction:.6g} 0.005 0.0001" condim="{condim}" priority="2" '
+        f'contype="{OBJ_CONTYPE}" conaffinity="{OBJ_CONAFFINITY}" solref="0.004 1" '
+        f'solimp="0.95 0.99 0.001" rgba="0.9 0.55 0.2 1"/>'
+    )
+
+
+def _sensors_xml() -> str:
+    """Ground truth for metrics, and drive states for the encoders; order matters to World."""
+    lines = []
+    for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
+        lines.append(f'<jointpos joint="{n}"/>')
+    for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
+        lines.append(f'<jointvel joint="{n}"/>')
+    # Per sensed fingertip (thumb, index, middle): contact count, force in the contact frame
+    # (normal, tangential 1, tangential 2), relative velocity in the contact frame.
+    for f in ("thumb", "index", "middle"):
+        lines.append(
+            f'<contact geom1="{f}_pad" body2="object" data="found force linvel" '
+            f'reduce="maxforce" num="1"/>'
+        )
+    for f in FINGER_NAMES:
+        lines.append(f'<contact subtree1="{f}_prox" body2="object" data="found"/>')
+    lines.append('<contact geom1="palm_geom" body2="object" data="found"/>')
+    lines.append('<contact geom1="floor" body2="object" data="found"/>')
+    lines.append('<framepos objtype="body" objname="object" reftype="body" refname="palm"/>')
+    lines.append('<framequat objtype="body" objname="object"/>')
+    return "\n    ".join(lines)
+
+
+def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
+    """MJCF of the whole scene; the object starts at its planned place, welded to the palm."""
+    p = cfg.hand
+    o = cfg.obj
+    # Palm frame to world: a quarter turn about x, (x, y, z) -> (x, -z, y).
+    ox, oy, oz = plan.object_pos_palm_m
+    px = HAND_POS_M[0] + ox + cfg.offset_m[0]
+    py = HAND_POS_M[1] - oz + cfg.offset_m[1]
+    pz = HAND_POS_M[2] + oy + cfg.offset_m[2]
+    fr = o.friction * cfg.friction_scale
+    return f"""
+<mujoco model="grasplab_{o.name}_{cfg.grasp}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.0005" integrator="implicitfast" cone="elliptic"
+          impratio="{cfg.impratio:g}" noslip_iterations="{cfg.noslip_iterations}"/>
+  <visual><global offwidth="640" offheight="480"/></visual>
+  <worldbody>
+    <light pos="0 0 1.5" dir="0 0 -1"/>
+    <geom name="floor" type="plane" size="0.6 0.6 0.01" contype="{FLOOR_CONTYPE}"
+          conaffinity="{OBJ_CONTYPE}" rgba="0.85 0.85 0.8 1"/>
+    {hand_body_xml(p, HAND_POS_M, HAND_QUAT)}
+    <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}">
+      <freejoint name="object_free"/>
+      {_object_geom_xml(o, fr)}
+    </body>
+    <body name="probe" mocap="true" pos="0.3 0.3 0.05">
+      <geom name="probe_geom" type="capsule" fromto="0 0 0 0 0 0.08" size="{PROBE_RADIUS_M}"
+            contype="{PROBE_CONTYPE}" conaffinity="{OBJ_CONTYPE}" rgba="0.2 0.4 0.9 1"
+            condim="3" friction="0.2 0.005 0.0001" priority="3"/>
+    </body>
+  </worldbody>
+  <tendon>{hand_tendons_xml(p)}
+  </tendon>
+  <equality>
+    <weld name="hold" body1="object" body2="palm" solref="0.004 1"/>
+  </equality>
+  <actuator>
+    {hand_actuators_xml(p)}
+  </actuator>
+  <sensor>
+    {_sensors_xml()}
+  </sensor>
+</mujoco>"""
+
+
+def _tip_points(
+    m: mujoco.MjModel, d: mujoco.MjData, c: float, a: float, b: float, aa: float
+) -> np.ndarray:
+    """Pad surface points and inward pad normals of thumb, index and middle in the palm
+    frame, with the fingers on their free closure path (MCP angles a and b, PIP = c * MCP).
+
+    Returns:
+        array (3, 2, 3): [finger, (point, normal), xyz].
+    """
+    for f, q in (("index", a), ("middle", a), ("thumb", b)):
+        d.joint(f"{f}_mcp").qpos = q
+        d.joint(f"{f}_pip").qpos = q * c
+    d.joint("thumb_aa").qpos = aa
+    mujoco.mj_kinematics(m, d)
+    palm = d.body("palm")
+    rot = palm.xmat.reshape(3, 3)
+    out = np.empty((3, 2, 3))
+    for i, f in enumerate(("thumb", "index", "middle")):
+        site = d.site(f"{f}_tip")
+        out[i, 0] = rot.T @ (site.xpos - palm.xpos)
+        out[i, 1] = rot.T @ -site.xmat.reshape(3, 3)[:, 2]
+    return out
+
+
+_NON_PAD = ("index_prox_geom", "middle_prox_geom", "thumb_prox_geom", "thumb_meta", "palm_geom")
+
+
+def _pads_touch_first(
+    m: mujoco.MjModel, d: mujoco.MjData, c: float, x: np.ndarray, centre_palm: np.ndarray
+) -> bool:
+    """True if, closing along the free path to x, no phalanx other than the pads comes
+    within 1 mm of the object placed at centre_palm (palm frame)."""
+    obj = m.body("object").id
+    qadr = m.jnt_qposadr[m.body_jntadr[obj]]
+    geoms = [m.geom(n).id for n in _NON_PAD]
+    target = m.geom("object_geom").id
+    for frac in (0.6, 0.8, 1.0):
+        _tip_points(m, d, c, x[0] * frac, x[1] * frac, x[2])
+        palm = d.body("palm")
+        d.qpos[qadr : qadr + 3] = palm.xpos + palm.xmat.reshape(3, 3) @ centre_palm
+        d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+        mujoco.mj_kinematics(m, d)
+        for g in geoms:
+            if mujoco.mj_geomDistance(m, d, g, target, 0.01, None) < 0.001:
+                return False
+    return True
+
+
+@functools.cache
+def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
+    """Place the object where the grasp's fingertips meet its sides.
+
+    For bi- and tri-digital grasps, solve for the finger curl, thumb curl and thumb A/A angle
+    that put the pads at the object's mid height on opposite sides of it. A power grasp puts
+    the object against the palm, fingers and thumb wrapping it.
+    """
+    o = OBJECTS[object_name]
+    fingers = GRASP_FINGERS[grasp]
+    if grasp == "power":
+        r = o.size_m[0] if o.shape != "ellipsoid" else o.size_m[1]
+        pos = (0.012, 0.0, -hand.palm_half_m[2] - r - 0.003)
+        full = hand.slider_travel_m / (hand.pulley_mcp_m + hand.pulley_pip_m * hand.pip_curl_ratio)
+        return GraspPlan(pos, math.radians(25), fingers, full, full)
+    cfg = SceneConfig(object_name, grasp, hand)
+    m = mujoco.MjModel.from_xml_string(scene_xml(cfg, GraspPlan((0.1, 0.0, -0.1), 0.0, fingers)))
+    d = mujoco.MjData(m)
+    index_y = hand.fingers[0].base_m[1]
+    middle_y = hand.fingers[1].base_m[1]
+    target_y = index_y if grasp == "bi" else 0.5 * (index_y + middle_y)
+    # The object's vertical axis runs along palm y, so each pad meets the full radius.
+    half = o.half_extent(0)
+    def centres(x: np.ndarray) -> np.ndarray:
+        """Where each pad would put the object's axis: R along its inward normal."""
+        tips = _tip_points(m, d, hand.pip_curl_ratio, *x)
+        return tips[:2, 0] + half * tips[:2, 1]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        thumb, index = centres(x)
+        return np.array([index[0] - thumb[0], index[2] - thumb[2], (thumb[1] - target_y) * 0.5])
+
+    # Several starts: the pads can meet near the palm or far from it; keep the solutions
+    # that clear the palm and take the one whose pad normals oppose best.
+    best: tuple[float, np.ndarray, np.ndarray] | None = None
+    clear = -hand.palm_half_m[2] - 0.002
+    for a0 in (0.3, 0.7, 1.1, 1.5):
+        for b0 in (0.3, 0.7, 1.1, 1.5):
+            sol = least_squares(residual, x0=[a0, b0, 0.1],
+                                bounds=([0.0, 0.0, -0.17], [1.65, 1.65, 1.0]))
+            if not sol.success or np.max(np.abs(sol.fun)) > 1e-3:
+                continue
+            centre = centres(sol.x).mean(axis=0)
+            centre[1] = target_y
+            if centre[2] + half > clear:
+                continue
+            if not _pads_touch_first(m, d, hand.pip_curl_ratio, sol.x, centre):
+                continue
+            tips = _tip_points(m, d, hand.pip_curl_ratio, *sol.x)
+            score = float(tips[0, 1] @ tips[1, 1])  # -1 when exactly antipodal
+            if best is None or score < best[0]:
+                best = (score, sol.x.copy(), centre)
+    if best is None:
+        raise SceneError(f"grasp: the hand cannot reach both sides of the {object_name} ({grasp})")
+    _, x, centre = best
+    z = float(centre[2])
+    pos = (float(centre[0]), target_y, z)
+    return GraspPlan(pos, float(x[2]), fingers, float(x[0]), float(x[1]))

@@ -1,0 +1,280 @@
+"""The world: the only live MjModel/MjData, the hand's sensors, the drives and perturbations."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from controllers.interface import N_DOA, N_SENSED, Command, Observation
+from sim.drive import ENCODER_COUNTS, assist_force
+from sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES
+from sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
+from sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, plan_grasp, scene_xml
+from sim.sensors import FsrParams
+
+# Layout of sensordata, as written by sim.scene._sensors_xml.
+_POS, _VEL, _TIPS = slice(0, 5), slice(5, 10), 10
+_TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
+_FOUND = _TIPS + 3 * _TIP_STRIDE
+_PALM, _FLOOR = _FOUND + 5, _FOUND + 6
+_OBJ_POS = slice(_FLOOR + 1, _FLOOR + 4)
+_OBJ_QUAT = slice(_FLOOR + 4, _FLOOR + 8)
+_MODEL_TERMS_EVERY = 10  # ticks between updates of the kinematic model terms (5 ms)
+_PARK = np.array([0.3, 0.3, 0.05])
+
+
+class DivergenceError(RuntimeError):
+    """The simulation produced NaN, a bad acceleration, or a runaway velocity."""
+
+
+@dataclass
+class Truth:
+    """Ground truth for evaluation only: never handed to a controller.
+
+    Per sensed fingertip (thumb, index, middle): normal and tangential contact force and
+    the object's slip speed relative to the pad. Per finger: in contact with the object.
+    """
+
+    normal_n: np.ndarray
+    tangential_n: np.ndarray
+    slip_speed_mps: np.ndarray
+    tip_contact: np.ndarray
+    finger_contact: np.ndarray
+    palm_contact: bool
+    floor_contact: bool
+    object_pos_palm_m: np.ndarray
+
+
+class World:
+    """One scene stepped at the 2 kHz control rate (0.5 ms, one step per tick).
+
+    Args:
+        cfg: what to build.
+        fsr: FSR sensor model.
+        seed: seeds the sensor noise; same seed, same run.
+    """
+
+    def __init__(self, cfg: SceneConfig, fsr: FsrParams | None = None, seed: int = 0) -> None:
+        self.cfg = cfg
+        self.fsr = fsr or FsrParams()
+        self.plan: GraspPlan = plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
+        self.model = mujoco.MjModel.from_xml_string(scene_xml(cfg, self.plan))
+        self.data = mujoco.MjData(self.model)
+        self.dt = float(self.model.opt.timestep)
+        m = self.model
+        self._drive_dof = [int(m.jnt_dofadr[m.joint(j).id]) for j in DRIVE_JOINTS]
+        self._travel = cfg.hand.slider_travel_m
+        aa_lo, aa_hi = m.jnt_range[m.joint("thumb_aa").id]
+        self._aa_lo, self._aa_span = float(aa_lo), float(aa_hi - aa_lo)
+        self._tip_sites = [m.site(f"{f}_tip").id for f in ("thumb", "index", "middle")]
+        self._obj_body = m.body("object").id
+        self._palm_body = m.body("palm").id
+        self._weld = m.equality("hold").id
+        self._wrist_act = m.actuator("wrist_servo").id
+        fingers = {f: (m.joint(f"{f}_mcp").id, m.joint(f"{f}_pip").id) for f in FINGER_NAMES}
+        self._finger_dofs = {f: [int(m.jnt_dofadr[j]) for j in js] for f, js in fingers.items()}
+        self._finger_qadr = {f: [int(m.jnt_qposadr[j]) for j in js] for f, js in fingers.items()}
+        self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
+        self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
+        self._jac = np.zeros((3, m.nv))
+        self.seed = seed
+        self.reset()
+
+    # --- lifecycle -------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.eq_active[self._weld] = 1
+        self.data.mocap_pos[0] = _PARK
+        mujoco.mj_forward(self.model, self.data)
+        self._rng = np.random.default_rng(self.seed)
+        self._noise = self._rng.standard_normal((4096, N_SENSED))
+        self._noise_i = 0
+        self._tick = 0
+        self._enc_prev = np.zeros(N_DOA)
+        self._vel_f = np.zeros(N_DOA)
+        self._perturbations: list[Perturbation] = []
+        self._probe_origin: np.ndarray | None = None
+        self.probe_travel_m = 0.0
+        self.released = False
+        self.time_s = 0.0
+
+    @property
+    def released_weld(self) -> bool:
+        return self.released
+
+    def release(self) -> None:
+        """Let go of the weld: from now on only the fingers hold the object."""
+        self.data.eq_active[self._weld] = 0
+        self.released = True
+
+    def add_perturbation(self, p: Perturbation) -> None:
+        self._perturbations.append(p)
+
+    # --- the hand's own sensors ------------------------------------------------------------
+
+    def sense(self, obs: Observation) -> None:
+        """Fill obs with encoder readings, FSR forces and (every 5 ms) the model terms."""
+        sd = self.data.sensordata
+        pos = sd[_POS]
+        enc = obs.drive_pos
+        # Encoders: 0..255 over each drive's range (seed 000: "between 0 and 255").
+        for i in range(N_DOA):
+            if i == 3:
+                c = round((pos[i] - self._aa_lo) / self._aa_span * ENCODER_COUNTS)
+                enc[i] = self._aa_lo + c * self._aa_span / ENCODER_COUNTS
+            else:
+                c = round(pos[i] / self._travel * ENCODER_COUNTS)
+                enc[i] = c * self._travel / ENCODER_COUNTS
+        # Velocity: differenced encoder through a 40 Hz first-order low-pass (firmware side).
+        beta = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms)
+        inv_dt = 1.0 / self.dt
+        self._vel_f += beta * ((enc - self._enc_prev) * inv_dt - self._vel_f)
+        self._enc_prev[:] = enc
+        obs.drive_vel[:] = self._vel_f
+        if self._noise_i >= len(self._noise):
+            self._noise = self._rng.standard_normal((4096, N_SENSED))
+            self._noise_i = 0
+        noise = self._noise[self._noise_i]
+        self._noise_i += 1
+        for k in range(N_SENSED):
+            fn = sd[_TIPS + k * _TIP_STRIDE + 1]
+            obs.force_n[k] = self.fsr.read(k, fn if fn > 0.0 else 0.0, float(noise[k]))
+        obs.time_s = self.time_s
+        if self._tick % _MODEL_TERMS_EVERY == 0:
+            self._model_terms(obs)
+
+    def _model_terms(self, obs: Observation) -> None:
+        """Gravity T_g and spring T_e at slider level, and the tip-force-to-slider map
+        (the J^T f_a term of seed 000 eq. 10), from the hand's kinematic model."""
+        m, d = self.model, self.data
+        r, rr = self._r, float(self._r @ self._r)
+        for i, drive in enumerate(DRIVE_FINGERS):
+            doa = (0, 1, 2, 4)[i]
+            tg = te = 0.0
+            for f in DRIVE_FINGERS[drive]:
+                qadr = self._finger_qadr[f]
+                spring = self._finger_k[f] * (d.qpos[qadr] - m.qpos_spring[qadr])
+                tg += float(r @ d.qfrc_bias[self._finger_dofs[f]]) / rr
+                te += float(r @ spring) / rr
+            obs.gravity_drive[doa] = tg
+            obs.elastic_drive[doa] = te
+        for k, f in enumerate(("thumb", "index", "middle")):
+            site = self._tip_sites[k]
+            mujoco.mj_jacSite(m, d, self._jac, None, site)
+            n_out = -d.site_xmat[site].reshape(3, 3)[:, 2]
+            tau = self._jac[:, self._finger_dofs[f]].T @ n_out
+            obs.tip_to_drive[k] = float(r @ tau) / rr
+
+    # --- actuation and stepping ------------------------------------------------------------
+
+    def actuate(self, cmd: Command) -> None:
+        """Motor forces to the actuators; the moving part of eq. 19 friction to the drives."""
+        d = self.data
+        d.ctrl[:N_DOA] = cmd.drive_force
+        fr = self.cfg.hand.friction
+        vel = d.qvel
+        qfrc = d.qfrc_applied
+        for i, dof in enumerate(self._drive_dof):
+            v = float(vel[dof])
+            if v == 0.0:
+                qfrc[dof] = 0.0
+            elif i == 3:
+                qfrc[dof] = assist_force(fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad, v)
+            else:
+                qfrc[dof] = assist_force(fr.static_n, fr.coulomb_n, fr.alpha_s_per_m, v)
+
+    def step(self) -> None:
+        """Advance one tick: perturbations, mj_step, divergence check every 10 ms."""
+        if self._perturbations:
+            self._apply_perturbations()
+        mujoco.mj_step(self.model, self.data)
+        self._tick += 1
+        self.time_s = self._tick * self.dt
+        if self._tick % 20 == 0:
+            self.check_divergence()
+
+    def check_divergence(self) -> None:
+        d = self.data
+        bad = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        if bad:
+            raise DivergenceError(f"MuJoCo reported a bad acceleration at t={self.time_s:.4f} s")
+        if not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
+            raise DivergenceError(f"NaN in the state at t={self.time_s:.4f} s")
+        if float(np.abs(d.qvel).max()) > 1e3:
+            raise DivergenceError(f"runaway velocity at t={self.time_s:.4f} s")
+
+    def _apply_perturbations(self) -> None:
+        t = self.time_s
+        d = self.data
+        live: list[Perturbation] = []
+        d.xfrc_applied[self._obj_body] = 0.0
+        for p in self._perturbations:
+            if t < p.onset_s:
+                live.append(p)
+                continue
+            if isinstance(p, ProbePush):
+                if self._push(p, t):
+                    live.append(p)
+            elif isinstance(p, WristShake):
+                d.ctrl[self._wrist_act] = p.angle_rad(t)
+                if t < p.end_s:
+                    live.append(p)
+            elif isinstance(p, Impulse) and t < p.end_s:
+                d.xfrc_applied[self._obj_body, :3] = p.force_n
+                live.append(p)
+        self._perturbations = live
+
+    def _push(self, p: ProbePush, t: float) -> bool:
+        """Move the mocap probe; True while the push is still going on."""
+        u = np.array(DIRECTIONS[p.direction])
+        if self._probe_origin is None:
+            # Start gap_m short of the object's face along u, offset across it.
+            o = self.cfg.obj
+            ext = abs(u[0]) * o.half_extent(0) + abs(u[1]) * o.half_extent(1)
+            ext += abs(u[2]) * o.half_extent(2)
+            a = np.array([u[1], u[2], u[0]]) if abs(u[2]) < 0.9 else np.array([1.0, 0, 0])
+            b = np.cross(u, a)
+            centre = self.data.xpos[self._obj_body]
+            start = centre - u * (ext + PROBE_RADIUS_M + p.gap_m)
+            start = start + p.offset_m[0] * a + p.offset_m[1] * b
+            self._probe_origin = start
+            quat = np.zeros(4)
+            # Probe shaft along -u behind its tip: rotate local +z onto -u.
+            mujoco.mju_quatZ2Vec(quat, -u)
+            self.data.mocap_quat[0] = quat
+        if t >= p.end_s:
+            self.data.mocap_pos[0] = _PARK
+            self._probe_origin = None
+            self.probe_travel_m = 0.0
+            return False
+        self.probe_travel_m = p.travel(t)
+        self.data.mocap_pos[0] = self._probe_origin + u * self.probe_travel_m
+        return True
+
+    # --- ground truth ----------------------------------------------------------------------
+
+    def truth(self) -> Truth:
+        sd = self.data.sensordata
+        tips = sd[_TIPS : _TIPS + 3 * _TIP_STRIDE].reshape(3, _TIP_STRIDE)
+        return Truth(
+            normal_n=np.maximum(tips[:, 1], 0.0),
+            tangential_n=np.hypot(tips[:, 2], tips[:, 3]),
+            slip_speed_mps=np.hypot(tips[:, 5], tips[:, 6]) * (tips[:, 0] > 0),
+            tip_contact=tips[:, 0] > 0,
+            finger_contact=sd[_FOUND : _FOUND + 5] > 0,
+            palm_contact=bool(sd[_PALM] > 0),
+            floor_contact=bool(sd[_FLOOR] > 0),
+            object_pos_palm_m=sd[_OBJ_POS].copy(),
+        )
+
+    def object_quat(self) -> np.ndarray:
+        return self.data.sensordata[_OBJ_QUAT].copy()
+
+
+def angle_between_quats(q1: np.ndarray, q2: np.ndarray) -> float:
+    """Rotation angle between two wxyz unit quaternions, rad."""
+    return 2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2)))))
