@@ -55,7 +55,9 @@ class TrialSpec:
 
         def rng(name: str, v: float, lo: float, hi: float, unit: str) -> None:
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ParamError(f"{name}: {v!r} is not a finite number; allowed [{lo:g}, {hi:g}] {unit}")
+                raise ParamError(
+                    f"{name}: {v!r} is not a finite number; allowed [{lo:g}, {hi:g}] {unit}"
+                )
             if not lo <= v <= hi:
                 raise ParamError(f"{name}: {v:g} is out of range; allowed [{lo:g}, {hi:g}] {unit}")
 
@@ -76,8 +78,11 @@ class TrialSpec:
         if self.duration_s is not None:
             rng("duration", self.duration_s, RELEASE_S + 0.1, 120.0, "s")
         if self.force_ref_n is not None:
-            for name, f in zip(("force-ref thumb", "force-ref index", "force-ref middle"),
-                               self.force_ref_n, strict=True):
+            for name, f in zip(
+                ("force-ref thumb", "force-ref index", "force-ref middle"),
+                self.force_ref_n,
+                strict=True,
+            ):
                 rng(name, f, 0.0, 20.0, "N")
 
     def pushes_list(self, rng: np.random.Generator) -> list[ProbePush]:
@@ -88,8 +93,15 @@ class TrialSpec:
             jitter = float(rng.uniform(0.0, 0.3)) if self.variability else 0.0
             off = tuple(rng.uniform(-0.003, 0.003, 2)) if self.variability else (0.0, 0.0)
             onset = self.push_onset_s + i * self.push_interval_s + jitter
-            out.append(ProbePush(onset, self.distance_m, self.speed_mps, self.direction,
-                                 (float(off[0]), float(off[1]))))
+            out.append(
+                ProbePush(
+                    onset,
+                    self.distance_m,
+                    self.speed_mps,
+                    self.direction,
+                    (float(off[0]), float(off[1])),
+                )
+            )
         return out
 
 
@@ -164,8 +176,9 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """
     spec.validate()
     controller = make_controller(spec.controller, slip=spec.slip)
-    controller.params = replace_params(controller.params, spec.controller_params,
-                                       prefix="controller.")
+    controller.params = replace_params(
+        controller.params, spec.controller_params, prefix="controller."
+    )
     slip_params = replace_params(SlipParams(), spec.slip_params, prefix="slip.")
     rng = np.random.default_rng(spec.seed)
     if spec.variability:
@@ -190,7 +203,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     detector = SlipDetector(slip_params, world.dt)
     grasp_fingers = world.plan.fingers
     rec = MetricsRecorder(grasp_fingers, cfg.obj.crush_force_n, world.dt)
-    n_steps = int(round(duration / world.dt))
+    n_steps = round(duration / world.dt)
     series = np.zeros((n_steps, len(SERIES_COLUMNS))) if record else None
     aa = x_ds[THUMB_AA]
     try:
@@ -209,11 +222,18 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
             truth = world.truth()
             rec.update(world.time_s, truth, obs, cmd, world.released)
             if series is not None:
-                series[i] = (
-                    [world.time_s, *obs.force_ref_n, *obs.force_n, *cmd.drive_target,
-                     *obs.drive_pos, float(obs.slip.any()), cmd.slip_integral_m,
-                     world.probe_travel_m, rec.m.slip_distance_m, *truth.normal_n]
-                )
+                series[i] = [
+                    world.time_s,
+                    *obs.force_ref_n,
+                    *obs.force_n,
+                    *cmd.drive_target,
+                    *obs.drive_pos,
+                    float(obs.slip.any()),
+                    cmd.slip_integral_m,
+                    world.probe_travel_m,
+                    rec.m.slip_distance_m,
+                    *truth.normal_n,
+                ]
     except DivergenceError as e:
         metrics = rec.m
         metrics.outcome = "diverged"

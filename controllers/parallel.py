@@ -23,7 +23,7 @@ class ParallelParams:
         4e-4, lo=0.0, hi=0.02, unit="m/N", doc="k_fp, outer PI force loop proportional gain"
     )
     kfi_m_per_ns: float = param(
-        4e-3, lo=0.0, hi=0.2, unit="m/(N s)", doc="k_fi, outer PI force loop integral gain"
+        0.02, lo=0.0, hi=0.2, unit="m/(N s)", doc="k_fi, outer PI force loop integral gain"
     )
     xfs_max_m: float = param(
         0.008, lo=0.0, hi=0.025, unit="m", doc="limit of the force loop's correction x_fs"
@@ -77,7 +77,9 @@ class ParallelController:
         self.force_integral += err * dt * free
         np.clip(
             p.kfp_m_per_n * err + p.kfi_m_per_ns * self.force_integral,
-            -p.xfs_max_m, p.xfs_max_m, out=self.x_fs,
+            -p.xfs_max_m,
+            p.xfs_max_m,
+            out=self.x_fs,
         )
         if self.slip_enabled and bool((obs.slip & obs.sensed_active).any()):
             self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
@@ -90,8 +92,9 @@ class ParallelController:
                 t[SENSED_DOA[k]] += self.x_fs[k] + self.e_s
         t[THUMB_AA] = obs.drive_ref[THUMB_AA]
         f = self._cmd.drive_force
-        pd_drive_forces(obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad,
-                        p.aa_kd_nms_per_rad, f)
+        pd_drive_forces(
+            obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad, f
+        )
         for k in range(N_SENSED):
             if obs.sensed_active[k]:
                 # J^T f_a: the slider force that balances the measured fingertip force.

@@ -28,7 +28,12 @@ class PdParams:
 
 
 def pd_drive_forces(
-    obs: Observation, target: np.ndarray, kp: float, kd: float, aa_kp: float, aa_kd: float,
+    obs: Observation,
+    target: np.ndarray,
+    kp: float,
+    kd: float,
+    aa_kp: float,
+    aa_kd: float,
     out: np.ndarray,
 ) -> None:
     """Slider force T_g + T_e - k_d dx_s + k_p (target - x_s) (the position part of seed 000
@@ -61,7 +66,12 @@ class PdController:
         t += p.closure_offset_m * (obs.drive_active & (obs.drive_ref > 0))
         t[THUMB_AA] = obs.drive_ref[THUMB_AA]
         pd_drive_forces(
-            obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad,
+            obs,
+            t,
+            p.kp_n_per_m,
+            p.kd_ns_per_m,
+            p.aa_kp_nm_per_rad,
+            p.aa_kd_nms_per_rad,
             self._cmd.drive_force,
         )
         self._cmd.drive_target[:] = t

@@ -43,7 +43,7 @@ def param_infos(cls: type) -> tuple[ParamInfo, ...]:
             ParamInfo(
                 name=f.name,
                 unit=f.metadata["unit"],
-                default=float(f.default),
+                default=float(f.default),  # type: ignore[arg-type]
                 min=f.metadata["min"],
                 max=f.metadata["max"],
                 doc=f.metadata["doc"],

@@ -84,7 +84,7 @@ class HandParams:
     """Back-EMF and viscous damping of the geared drive reflected onto the slider: with
     the motor limit it sets the top closing speed (about 0.12 m/s), N s/m."""
     motor_force_max_n: float = 250.0
-    friction: DriveFriction = DriveFriction()
+    friction: DriveFriction = field(default_factory=DriveFriction)
     cable_stiffness_n_per_m: float = 20000.0
     """Series compliance of tendon and silicone cap, lumped into a spring between the
     slider and the tendon's end (about 3 N/mm at the fingertip), N/m."""
@@ -208,7 +208,8 @@ def hand_body_xml(
         {sliders}
         {fingers}
         <body name="thumb_base" pos="{_v(t.base_m)}">
-          <joint name="thumb_aa" type="hinge" axis="1 0 0" range="{math.radians(lo):.6g} {math.radians(hi):.6g}"
+          <joint name="thumb_aa" type="hinge" axis="1 0 0"
+                 range="{math.radians(lo):.6g} {math.radians(hi):.6g}"
                  armature="{p.aa_armature_kgm2}" damping="{p.aa_damping_nms}"
                  frictionloss="{p.friction.aa_static_nm}"/>
           <geom name="thumb_meta" type="capsule" fromto="0 0 0 0 0 {-p.thumb_metacarpal_m}"

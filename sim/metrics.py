@@ -68,8 +68,10 @@ class MetricsRecorder:
         peak = float(truth.normal_n.max())
         self.m.peak_force_n = max(self.m.peak_force_n, peak)
         if self.crush is not None and peak > self.crush and self.m.outcome != "crushed":
-            self._fail("crushed", f"normal force {peak:.1f} N over the crush force "
-                       f"{self.crush:.0f} N at t={t:.3f} s")
+            self._fail(
+                "crushed",
+                f"normal force {peak:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s",
+            )
         if not held:
             return
         if self._ref_pos is None:
@@ -121,9 +123,16 @@ class MetricsRecorder:
         self.m.contact_j_max = n_max * self.elapsed_s
         self.m.contact_j = float(self.counters.sum())
         self.m.contact_cost = self.m.contact_j_max - self.m.contact_j
-        for k in ("slip_distance_m", "max_slip_distance_m", "mean_force_error_n",
-                  "mean_position_error_m", "peak_force_n", "contact_cost", "contact_j",
-                  "contact_j_max"):
+        for k in (
+            "slip_distance_m",
+            "max_slip_distance_m",
+            "mean_force_error_n",
+            "mean_position_error_m",
+            "peak_force_n",
+            "contact_cost",
+            "contact_j",
+            "contact_j_max",
+        ):
             v = getattr(self.m, k)
             if not math.isfinite(v):
                 raise ValueError(f"metric {k} is not finite")

@@ -239,6 +239,7 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     target_y = index_y if grasp == "bi" else 0.5 * (index_y + middle_y)
     # The object's vertical axis runs along palm y, so each pad meets the full radius.
     half = o.half_extent(0)
+
     def centres(x: np.ndarray) -> np.ndarray:
         """Where each pad would put the object's axis: R along its inward normal."""
         tips = _tip_points(m, d, hand.pip_curl_ratio, *x)
@@ -254,8 +255,9 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     clear = -hand.palm_half_m[2] - 0.002
     for a0 in (0.3, 0.7, 1.1, 1.5):
         for b0 in (0.3, 0.7, 1.1, 1.5):
-            sol = least_squares(residual, x0=[a0, b0, 0.1],
-                                bounds=([0.0, 0.0, -0.17], [1.65, 1.65, 1.0]))
+            sol = least_squares(
+                residual, x0=[a0, b0, 0.1], bounds=([0.0, 0.0, -0.17], [1.65, 1.65, 1.0])
+            )
             if not sol.success or np.max(np.abs(sol.fun)) > 1e-3:
                 continue
             centre = centres(sol.x).mean(axis=0)

@@ -10,15 +10,16 @@ from dataclasses import dataclass
 class FsrCalibration:
     """Seed 000 eq. 11: V_out = c / (R_w + 10^(a log10 F + b)) - d, constants from Table 1.
 
-    R_w is not printed in the paper; 2.5 kOhm reproduces Table 1's sensitivities at 1 N
-    (0.31, 0.35, 0.27 V/N within 0.04 V/N).
+    R_w is not printed in the paper; 1.5 kOhm reproduces Table 1's sensitivities S_m as the
+    mean slope over the calibration range 0.2-8 N (0.30, 0.32, 0.27 V/N against 0.31, 0.35,
+    0.27).
     """
 
     a: float
     b: float
     c: float
     d: float
-    r_w_ohm: float = 2500.0
+    r_w_ohm: float = 1500.0
 
     def voltage(self, force_n: float) -> float:
         """Eq. 11. Zero force gives the unloaded voltage c / R_w - d."""

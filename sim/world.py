@@ -183,7 +183,9 @@ class World:
             if v == 0.0:
                 qfrc[dof] = 0.0
             elif i == 3:
-                qfrc[dof] = assist_force(fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad, v)
+                qfrc[dof] = assist_force(
+                    fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad, v
+                )
             else:
                 qfrc[dof] = assist_force(fr.static_n, fr.coulomb_n, fr.alpha_s_per_m, v)
 

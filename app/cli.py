@@ -1,0 +1,167 @@
+"""The grasplab command line: headless trials and the step-cost benchmark."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+
+import mujoco
+
+from controllers import CONTROLLERS
+from controllers.interface import Observation
+from controllers.spec import ParamError
+from sim.objects import GRASPS, OBJECTS
+from sim.perturb import DIRECTIONS
+
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports bad input as one line and exit code 2, without usage noise."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        print(f"grasplab: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _force_refs(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError("expected three numbers: thumb,index,middle (N)")
+    try:
+        a, b, c = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not three numbers") from None
+    return (a, b, c)
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="grasplab", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    t = sub.add_parser("trial", help="run one perturbation trial headless")
+    t.add_argument("--object", default="cup", choices=list(OBJECTS))
+    t.add_argument("--grasp", default="tri", choices=list(GRASPS))
+    t.add_argument("--controller", default="parallel", choices=list(CONTROLLERS))
+    t.add_argument("--slip", default="on", choices=["on", "off"])
+    t.add_argument("--speed", type=float, default=0.04, help="probe speed, m/s")
+    t.add_argument("--distance", type=float, default=0.01, help="probe stroke, m")
+    t.add_argument("--pushes", type=int, default=1)
+    t.add_argument("--direction", default="down", choices=list(DIRECTIONS))
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--duration", type=float, default=None, help="trial length, s")
+    t.add_argument("--onset", type=float, default=2.0, help="first push, s")
+    t.add_argument("--force-ref", type=_force_refs, default=None, help="thumb,index,middle N")
+    t.add_argument("--shake", action="store_true", help="add the seed 001 wrist shake")
+    t.add_argument(
+        "--no-variability",
+        action="store_true",
+        help="no seeded trial-to-trial variation (placement, friction, onset)",
+    )
+    t.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
+    b.add_argument("--steps", type=int, default=4000)
+    b.add_argument("--json", action="store_true")
+    return p
+
+
+def _trial(args: argparse.Namespace) -> int:
+    from app.trial import TrialSpec, run_trial, write_csv
+
+    spec = TrialSpec(
+        object=args.object,
+        grasp=args.grasp,
+        controller=args.controller,
+        slip=args.slip == "on",
+        speed_mps=args.speed,
+        distance_m=args.distance,
+        pushes=args.pushes,
+        seed=args.seed,
+        direction=args.direction,
+        duration_s=args.duration,
+        push_onset_s=args.onset,
+        force_ref_n=args.force_ref,
+        shake=args.shake,
+        variability=not args.no_variability,
+    )
+    try:
+        result = run_trial(spec, record=args.csv is not None)
+    except ParamError as e:
+        print(f"grasplab: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.csv and result.series is not None:
+        write_csv(result, args.csv)
+    d = result.to_dict()
+    if args.json:
+        print(json.dumps(d))
+    else:
+        for k, v in d.items():
+            if k != "spec":
+                print(f"{k:24s} {v}")
+    return 0
+
+
+def bench(steps: int) -> dict[str, float]:
+    """Time bare mj_step on the holding scene, then the full tick loop on the same scene."""
+    from app.trial import TrialSpec, _grasp_inputs
+    from controllers import make_controller
+    from controllers.slip import SlipDetector, SlipParams
+    from sim.metrics import MetricsRecorder
+    from sim.scene import SceneConfig
+    from sim.world import World
+
+    world = World(SceneConfig("cup", "tri"))
+    obs = Observation()
+    x_ds = _grasp_inputs(world, TrialSpec(), obs)
+    obs.drive_ref[:] = x_ds
+    ctrl = make_controller("parallel")
+    det = SlipDetector(SlipParams(), world.dt)
+    rec = MetricsRecorder(world.plan.fingers, None, world.dt)
+    m, d = world.model, world.data
+    for _ in range(2000):  # let the grasp form first
+        world.sense(obs)
+        world.actuate(ctrl.step(obs, world.dt))
+        world.step()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(m, d)
+    bare = (time.perf_counter() - t0) / steps
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        world.sense(obs)
+        obs.slip[:] = det.update(obs.force_n, obs.sensed_active)
+        cmd = ctrl.step(obs, world.dt)
+        world.actuate(cmd)
+        world.step()
+        rec.update(world.time_s, world.truth(), obs, cmd, True)
+    loop = (time.perf_counter() - t0) / steps
+    return {
+        "mj_step_us": bare * 1e6,
+        "loop_us": loop * 1e6,
+        "ratio": loop / bare,
+        "rtf": world.dt / loop,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _build_parser().parse_args(argv)
+    if args.command == "trial":
+        return _trial(args)
+    if args.command == "bench":
+        r = bench(max(args.steps, 100))
+        if args.json:
+            print(json.dumps(r))
+        else:
+            print(f"mj_step   {r['mj_step_us']:8.1f} us")
+            print(f"full loop {r['loop_us']:8.1f} us")
+            print(f"ratio     {r['ratio']:8.2f}")
+            print(f"real-time factor (one core) {r['rtf']:.1f}")
+        return 0
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

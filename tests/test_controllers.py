@@ -1,0 +1,118 @@
+"""Control laws against hand-worked numbers from their equations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
+from controllers.parallel import ParallelController, ParallelParams
+from controllers.pd import PdController, PdParams
+from controllers.slip import SlipDetector, SlipParams
+from controllers.spec import ParamError, param_infos, replace_params
+
+DT = 0.0005
+
+
+def _obs() -> Observation:
+    obs = Observation()
+    obs.drive_pos[:] = [0.010, 0.0, 0.012, 0.2, 0.0]
+    obs.drive_vel[:] = [0.01, 0.0, 0.0, 0.0, 0.0]
+    obs.drive_ref[:] = [0.011, 0.0, 0.012, 0.25, 0.0]
+    obs.force_n[:] = [0.5, 0.4, 0.0]
+    obs.force_ref_n[:] = [0.6, 0.5, 0.0]
+    obs.sensed_active[:] = [True, True, False]
+    obs.drive_active[:] = [True, False, True, True, False]
+    obs.gravity_drive[:] = [0.1, 0.0, 0.2, 0.0, 0.0]
+    obs.elastic_drive[:] = [1.0, 0.0, 1.5, 0.0, 0.0]
+    obs.tip_to_drive[:] = [7.0, 6.0, 6.0]
+    return obs
+
+
+def test_parallel_law_matches_seed000_eq10_by_hand() -> None:
+    p = ParallelParams(
+        kp_n_per_m=1e5,
+        kd_ns_per_m=500.0,
+        kfp_m_per_n=1e-3,
+        kfi_m_per_ns=1e-2,
+        aa_kp_nm_per_rad=2.0,
+        aa_kd_nms_per_rad=0.1,
+    )
+    c = ParallelController(p, slip_enabled=False)
+    cmd = c.step(_obs(), DT)
+    # Index: e_f = 0.5 - 0.4 = 0.1 N; int e_f = 0.1 * 0.0005 = 5e-5 N s.
+    # x_fs = 1e-3 * 0.1 + 1e-2 * 5e-5 = 1.005e-4 m (eq. 8).
+    # F = T_g + T_e - k_d v + k_p (x_fs + x_ds - x_s) + J^T f_a
+    #   = 0.1 + 1.0 - 500 * 0.01 + 1e5 * (1.005e-4 + 0.011 - 0.010) + 6.0 * 0.4 = 108.55 N.
+    assert cmd.drive_force[INDEX] == pytest.approx(108.55, abs=1e-9)
+    # Thumb: e_f = 0.1 N, same x_fs; x_ds = x_s; v = 0.
+    # F = 0.2 + 1.5 + 1e5 * 1.005e-4 + 7.0 * 0.5 = 15.25 N.
+    assert cmd.drive_force[THUMB_FE] == pytest.approx(15.25, abs=1e-9)
+    # Thumb A/A: 2.0 * (0.25 - 0.2) = 0.1 N m.
+    assert cmd.drive_force[THUMB_AA] == pytest.approx(0.1, abs=1e-12)
+    # Middle is not in the grasp: no force loop, position hold at its reference 0.
+    assert cmd.drive_target[MIDDLE] == 0.0
+
+
+def test_slip_integral_tightens_and_toggle_zeroes_it() -> None:
+    p = ParallelParams(slip_gain_mps=0.02, slip_max_m=0.006)
+    c = ParallelController(p, slip_enabled=True)
+    obs = _obs()
+    obs.slip[:] = [False, True, False]
+    for _ in range(100):  # 50 ms of slip
+        c.step(obs, DT)
+    # e_s = 0.02 m/s * 0.05 s = 1 mm, added to the closing reference of every grasp drive.
+    assert c.e_s == pytest.approx(1e-3)
+    without = ParallelController(p, slip_enabled=False)
+    for _ in range(100):
+        without.step(obs, DT)
+    assert without.e_s == 0.0
+    diff = c.step(obs, DT).drive_target[INDEX] - without.step(obs, DT).drive_target[INDEX]
+    assert diff == pytest.approx(1e-3 + 0.02 * DT)
+
+
+def test_force_loop_correction_saturates_and_stops_integrating() -> None:
+    p = ParallelParams(kfp_m_per_n=0.0, kfi_m_per_ns=1.0, xfs_max_m=0.001)
+    c = ParallelController(p, slip_enabled=False)
+    obs = _obs()
+    for _ in range(4000):  # 2 s of 0.1 N error would wind the integral to 0.2 N s
+        c.step(obs, DT)
+    # The integral stops within one step (k_fi e_f dt = 5e-5 m) of the limit, not at 0.2 N s.
+    assert 0.001 - 5e-5 - 1e-12 <= c.x_fs[0] <= 0.001
+    assert c.force_integral[0] <= 0.001 + 1e-9
+
+
+def test_pd_baseline_tracks_reference_plus_squeeze() -> None:
+    p = PdParams(kp_n_per_m=1e5, kd_ns_per_m=0.0, closure_offset_m=0.001)
+    cmd = PdController(p).step(_obs(), DT)
+    # 0.1 + 1.0 + 1e5 * (0.011 + 0.001 - 0.010) = 201.1 N, no force feedback term.
+    assert cmd.drive_force[INDEX] == pytest.approx(201.1)
+
+
+def test_slip_detector_fires_on_a_force_drop_and_not_on_noise() -> None:
+    det = SlipDetector(SlipParams(), DT)
+    rng = np.random.default_rng(1)
+    active = np.array([True, True, False])
+    fired = False
+    for _ in range(2000):
+        f = 1.0 + 0.005 * rng.standard_normal(3)
+        fired |= bool(det.update(f, active).any())
+    assert not fired
+    hits = []
+    for k in range(200):
+        f = np.full(3, 1.0 - min(k, 20) * 0.02)  # a 0.4 N drop over 10 ms
+        hits.append(bool(det.update(f, active)[1]))
+    assert any(hits)
+    assert not det.update(np.full(3, 0.6), np.zeros(3, dtype=bool))[2]
+
+
+def test_param_specs_carry_units_and_ranges_and_reject_bad_values() -> None:
+    infos = {i.name: i for i in param_infos(ParallelParams)}
+    assert infos["kp_n_per_m"].unit == "N/m"
+    assert infos["kp_n_per_m"].default == 2.1e5
+    with pytest.raises(ParamError, match=r"kp_n_per_m: 2e\+06 is out of range; allowed range"):
+        replace_params(ParallelParams(), {"kp_n_per_m": 2e6})
+    with pytest.raises(ParamError, match="not finite"):
+        replace_params(ParallelParams(), {"kfp_m_per_n": float("nan")})
+    with pytest.raises(ParamError, match="unknown parameter; known: kp_n_per_m"):
+        replace_params(ParallelParams(), {"gain": 1.0})

@@ -1,0 +1,166 @@
+"""The simulated hand: underactuated closure, the probe, determinism, faults, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from app.trial import TrialSpec, run_trial
+from controllers.spec import ParamError
+from sim.perturb import ProbePush
+from sim.scene import SceneConfig
+from sim.world import DivergenceError, World
+
+
+def test_hand_has_11_dof_and_5_actuated_drives() -> None:
+    w = World(SceneConfig("highlighter", "bi"))
+    m = w.model
+    hinges = [
+        m.joint(i).name for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE
+    ]
+    hand = [n for n in hinges if n != "wrist"]
+    assert len(hand) == 11
+    assert [m.actuator(i).name for i in range(5)] == [
+        "motor_index",
+        "motor_middle",
+        "motor_thumb_fe",
+        "motor_thumb_aa",
+        "motor_ring_little",
+    ]
+
+
+def test_free_finger_closes_along_its_underactuated_path() -> None:
+    w = World(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))  # object out of reach
+    m, d = w.model, w.data
+    for _ in range(3000):
+        x = d.joint("slider_index").qpos[0]
+        d.ctrl[0] = 3e4 * (0.008 - x) - 300 * d.joint("slider_index").qvel[0]
+        mujoco.mj_step(m, d)
+    q1, q2 = d.joint("index_mcp").qpos[0], d.joint("index_pip").qpos[0]
+    c = w.cfg.hand.pip_curl_ratio
+    assert q1 > 0.3
+    assert q2 == pytest.approx(c * q1, abs=0.05)
+    # Seed 000 eq. 9: x_s = r1 q1 + r2 q2 (plus the small cable stretch).
+    h = w.cfg.hand
+    assert h.pulley_mcp_m * q1 + h.pulley_pip_m * q2 == pytest.approx(
+        d.joint("slider_index").qpos[0], abs=3e-4
+    )
+
+
+def test_probe_moves_as_commanded() -> None:
+    w = World(SceneConfig("cup", "tri"))
+    push = ProbePush(onset_s=0.05, distance_m=0.01, speed_mps=0.04)
+    w.add_perturbation(push)
+    seen = []
+    while w.time_s < push.onset_s + push.stroke_s + 0.05:
+        w.step()
+        seen.append((w.time_s, w.probe_travel_m, w.data.mocap_pos[0].copy()))
+    mid = next(s for s in seen if abs(s[0] - (push.onset_s + 0.1)) < 1e-6)
+    assert mid[1] == pytest.approx(0.004, abs=1e-4)  # 0.1 s at 4 cm/s
+    start = next(s for s in seen if s[0] > push.onset_s)[2]
+    end = seen[-1][2]
+    assert end[2] - start[2] == pytest.approx(-(0.012 - 0.04 * 0.0005), abs=1e-4)
+    assert abs(end[0] - start[0]) < 1e-9 and abs(end[1] - start[1]) < 1e-9
+
+
+def test_same_seed_same_result_bit_for_bit() -> None:
+    spec = TrialSpec(object="highlighter", grasp="bi", pushes=0, duration_s=1.5, seed=3)
+    a = run_trial(spec, record=True)
+    b = run_trial(spec, record=True)
+    assert a.series is not None and b.series is not None
+    for k in a.series:
+        assert np.array_equal(a.series[k], b.series[k]), k
+    c = run_trial(
+        TrialSpec(object="highlighter", grasp="bi", pushes=0, duration_s=1.5, seed=4), record=True
+    )
+    assert c.series is not None
+    assert not np.array_equal(a.series["force_thumb_n"], c.series["force_thumb_n"])
+
+
+def test_fingers_reach_the_force_references_before_release() -> None:
+    r = run_trial(
+        TrialSpec(object="egg", grasp="tri", pushes=0, duration_s=1.2, seed=0), record=True
+    )
+    assert r.series is not None
+    i = int(0.95 / 0.0005)
+    for k, f in enumerate(("thumb", "index", "middle")):
+        ref = r.force_ref_n[k]
+        assert r.series[f"force_{f}_n"][i - 200 : i].mean() == pytest.approx(ref, abs=0.15)
+
+
+def test_divergence_is_detected_not_reported_as_numbers() -> None:
+    w = World(SceneConfig("cup", "tri"))
+    w.data.qvel[:] = np.nan
+    with pytest.raises(DivergenceError, match="NaN"):
+        w.check_divergence()
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--object", "banana"], "--object: invalid choice: 'banana'"),
+        (["--grasp", "claw"], "--grasp: invalid choice"),
+        (["--controller", "magic"], "--controller: invalid choice"),
+        (["--speed", "nan"], "speed: nan is not a finite number; allowed [0.001, 0.2] m/s"),
+        (["--distance", "1"], "distance: 1 is out of range; allowed [0, 0.05] m"),
+        (["--pushes", "-1"], "pushes: -1 is out of range"),
+        (["--force-ref", "1,2"], "expected three numbers"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_no_traceback(args: list[str], needle: str) -> None:
+    p = subprocess.run(
+        [sys.executable, "-m", "app.cli", "trial", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode == 2
+    assert needle in p.stderr
+    assert "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_trial_json_has_the_documented_keys() -> None:
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "trial",
+            "--object",
+            "highlighter",
+            "--grasp",
+            "bi",
+            "--pushes",
+            "0",
+            "--duration",
+            "1.3",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for k in (
+        "outcome",
+        "failure_reason",
+        "slip_distance_m",
+        "mean_force_error_n",
+        "mean_position_error_m",
+        "slip_detected_s",
+        "true_slip_onset_s",
+    ):
+        assert k in d
+    assert d["outcome"] in ("held", "unstable", "dropped", "crushed", "diverged")
+
+
+def test_spec_validation_names_the_field() -> None:
+    with pytest.raises(ParamError, match="direction: unknown 'sideways'; allowed: down"):
+        TrialSpec(direction="sideways").validate()
