@@ -30,6 +30,10 @@ class SlipParams:
         0.04, lo=0.001, hi=5.0, unit="N", doc="rectified band level that counts as slip"
     )
     hold_s: float = param(0.03, lo=0.0, hi=1.0, unit="s", doc="minimum length of a slip pulse")
+    arm_s: float = param(
+        0.3, lo=0.0, hi=5.0, unit="s", doc="all grasp fingertips in contact this long to arm"
+    )
+    contact_n: float = param(0.2, lo=0.0, hi=5.0, unit="N", doc="force that counts as contact")
 
 
 class SlipDetector:
@@ -48,6 +52,7 @@ class SlipDetector:
         self.band = np.zeros(N_SENSED)
         self.slip = np.zeros(N_SENSED, dtype=bool)
         self._primed = False
+        self._contact_s = 0.0
 
     def set_params(self, params: SlipParams) -> None:
         self.params = params
@@ -67,7 +72,11 @@ class SlipDetector:
         b = dt / (1.0 / (2.0 * math.pi * p.lowpass_hz) + dt)
         self._lp += b * (self._hp - self._lp)
         np.abs(self._lp, out=self.band)
-        over = (self.band > p.threshold_n) & active
+        # Armed only once the grasp has formed: the contact transient is not a slip.
+        touching = bool(((force_n > p.contact_n) | ~active).all()) and bool(active.any())
+        self._contact_s = self._contact_s + dt if touching else 0.0
+        armed = self._contact_s >= p.arm_s
+        over = (self.band > p.threshold_n) & active & armed
         self._hold[over] = p.hold_s
         self._hold -= dt
         np.greater(self._hold, 0.0, out=self.slip)

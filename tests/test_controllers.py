@@ -90,7 +90,7 @@ def test_pd_baseline_tracks_reference_plus_squeeze() -> None:
 
 
 def test_slip_detector_fires_on_a_force_drop_and_not_on_noise() -> None:
-    det = SlipDetector(SlipParams(), DT)
+    det = SlipDetector(SlipParams(arm_s=0.3), DT)
     rng = np.random.default_rng(1)
     active = np.array([True, True, False])
     fired = False
@@ -104,6 +104,16 @@ def test_slip_detector_fires_on_a_force_drop_and_not_on_noise() -> None:
         hits.append(bool(det.update(f, active)[1]))
     assert any(hits)
     assert not det.update(np.full(3, 0.6), np.zeros(3, dtype=bool))[2]
+
+
+def test_slip_detector_ignores_the_contact_transient_until_armed() -> None:
+    det = SlipDetector(SlipParams(arm_s=0.3), DT)
+    active = np.array([True, True, False])
+    fired = []
+    for k in range(400):  # fingers close: force rises from 0 to 1 N over 20 ms, 0.2 s in all
+        f = np.full(3, min(k, 40) * 0.025)
+        fired.append(bool(det.update(f, active).any()))
+    assert not any(fired)
 
 
 def test_param_specs_carry_units_and_ranges_and_reject_bad_values() -> None:
