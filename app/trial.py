@@ -12,10 +12,9 @@ from typing import Any
 import numpy as np
 
 from controllers import CONTROLLERS, make_controller
-from controllers.interface import N_DOA, N_SENSED, THUMB_AA, Observation
+from controllers.interface import N_DOA, THUMB_AA, Observation
 from controllers.slip import SlipDetector, SlipParams
 from controllers.spec import ParamError, replace_params
-from sim.hand import FINGER_NAMES
 from sim.metrics import MetricsRecorder, TrialMetrics
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
@@ -146,7 +145,6 @@ def _grasp_inputs(world: World, spec: TrialSpec, obs: Observation) -> np.ndarray
     ref[0] = plan.finger_curl_rad * ratio if "index" in fingers else 0.0
     ref[1] = plan.finger_curl_rad * ratio if "middle" in fingers else 0.0
     ref[2] = plan.thumb_curl_rad * ratio
-    ref[THUMB_AA] = plan.thumb_aa_rad
     ref[4] = hand.slider_travel_m if "ring" in fingers else 0.0
     np.minimum(ref, hand.slider_travel_m, out=ref)
     ref[THUMB_AA] = plan.thumb_aa_rad
@@ -256,6 +254,3 @@ def write_csv(result: TrialResult, path: str) -> None:
         w.writerow(cols)
         for r in rows:
             w.writerow([f"{v:.6g}" for v in r])
-
-
-__all__ = ["FINGER_NAMES", "N_SENSED", "TrialResult", "TrialSpec", "run_trial", "write_csv"]

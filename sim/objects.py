@@ -41,12 +41,6 @@ class ObjectSpec:
             return self.size_m[0]
         return self.size_m[axis]
 
-    def half_width_at(self, dy: float) -> float:
-        """Half width along x of the horizontal section at the object's mid height, at a
-        lateral offset dy from its axis (where a fingertip touches)."""
-        r = self.size_m[0]
-        return max(r * r - dy * dy, 0.0) ** 0.5
-
 
 OBJECTS: dict[str, ObjectSpec] = {
     o.name: o

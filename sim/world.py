@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import mujoco
@@ -101,10 +100,6 @@ class World:
         self.probe_travel_m = 0.0
         self.released = False
         self.time_s = 0.0
-
-    @property
-    def released_weld(self) -> bool:
-        return self.released
 
     def release(self) -> None:
         """Let go of the weld: from now on only the fingers hold the object."""
@@ -272,11 +267,3 @@ class World:
             floor_contact=bool(sd[_FLOOR] > 0),
             object_pos_palm_m=sd[_OBJ_POS].copy(),
         )
-
-    def object_quat(self) -> np.ndarray:
-        return self.data.sensordata[_OBJ_QUAT].copy()
-
-
-def angle_between_quats(q1: np.ndarray, q2: np.ndarray) -> float:
-    """Rotation angle between two wxyz unit quaternions, rad."""
-    return 2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2)))))
