@@ -24,6 +24,8 @@ from sim.world import DivergenceError, World
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
 RELEASE_S = 1.0  # the weld lets go once the forces are steady
 GRAVITY = 9.81
+# Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
+RING_SQUEEZE_M = 0.001
 
 
 @dataclass(frozen=True)
@@ -145,7 +147,7 @@ def _grasp_inputs(world: World, spec: TrialSpec, obs: Observation) -> np.ndarray
     ref[0] = plan.finger_curl_rad * ratio if "index" in fingers else 0.0
     ref[1] = plan.finger_curl_rad * ratio if "middle" in fingers else 0.0
     ref[2] = plan.thumb_curl_rad * ratio
-    ref[4] = hand.slider_travel_m if "ring" in fingers else 0.0
+    ref[4] = plan.ring_curl_rad * ratio + RING_SQUEEZE_M if "ring" in fingers else 0.0
     np.minimum(ref, hand.slider_travel_m, out=ref)
     ref[THUMB_AA] = plan.thumb_aa_rad
     obs.drive_active[:] = [f in fingers for f in ("index", "middle", "thumb", "thumb", "ring")]

@@ -57,10 +57,10 @@ class HandParams:
 
     palm_half_m: tuple[float, float, float] = (0.045, 0.040, 0.012)
     fingers: tuple[Finger, ...] = field(default_factory=_default_fingers)
-    thumb: Finger = Finger("thumb", (-0.030, 0.018, -0.012), 0.040, 0.030, 0.0095)
+    thumb: Finger = Finger("thumb", (0.0, 0.018, -0.012), 0.035, 0.030, 0.0095)
     thumb_metacarpal_m: float = 0.018
     """Fixed thumb segment from the A/A hinge down to the thumb MCP, m."""
-    thumb_back_deg: float = 35.0
+    thumb_back_deg: float = 0.0
     """Open thumb angle behind the vertical, toward the wrist, deg."""
     thumb_aa_range_deg: tuple[float, float] = (-10.0, 60.0)
     mcp_range_deg: float = 95.0
@@ -71,7 +71,7 @@ class HandParams:
     """r2, PIP pulley radius (seed 000 eq. 9), m."""
     spring_per_pulley_nm_per_rad_m: float = 2.5
     """K: MCP spring stiffness per metre of pulley radius, k1 = K r1, N m/rad/m."""
-    pip_curl_ratio: float = 0.5
+    pip_curl_ratio: float = 0.3
     """c: the unloaded finger closes along q2 = c q1 (MCP leads, as a pinching finger does,
     so the pads meet low and facing each other)."""
     spring_preload_rad: float = 0.5

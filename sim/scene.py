@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import minimize
 
 from sim.hand import (
     FINGER_NAMES,
@@ -87,6 +87,8 @@ class GraspPlan:
     """Index and middle MCP angle where the pads touch (PIP = c * MCP), rad."""
     thumb_curl_rad: float = 0.0
     """Thumb MCP angle where its pad touches (IP = c * MCP), rad."""
+    ring_curl_rad: float = 0.0
+    """Ring and little MCP angle where they touch (power grasp only), rad."""
 
 
 def _object_geom_xml(o: ObjectSpec, friction: float) -> str:
@@ -168,15 +170,22 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
 </mujoco>"""
 
 
-def _tip_points(
-    m: mujoco.MjModel, d: mujoco.MjData, c: float, a: float, b: float, aa: float
+def _pad_points(
+    m: mujoco.MjModel, d: mujoco.MjData, c: float, x: np.ndarray | list[float]
 ) -> np.ndarray:
     """Pad surface points and inward pad normals of thumb, index and middle in the palm
-    frame, with the fingers on their free closure path (MCP angles a and b, PIP = c * MCP).
+    frame, with the fingers on their free closure path (PIP = c * MCP).
+
+    Args:
+        x: finger MCP angle, thumb MCP angle, thumb A/A angle (rad), then optionally where
+            along the distal phalanx the thumb's and the fingers' contacts lie (fraction of
+            its length; 0.7, the FSR's place, if absent).
 
     Returns:
         array (3, 2, 3): [finger, (point, normal), xyz].
     """
+    a, b, aa = x[0], x[1], x[2]
+    s_thumb, s_finger = (x[3], x[4]) if len(x) > 3 else (0.7, 0.7)
     for f, q in (("index", a), ("middle", a), ("thumb", b)):
         d.joint(f"{f}_mcp").qpos = q
         d.joint(f"{f}_pip").qpos = q * c
@@ -186,9 +195,15 @@ def _tip_points(
     rot = palm.xmat.reshape(3, 3)
     out = np.empty((3, 2, 3))
     for i, f in enumerate(("thumb", "index", "middle")):
-        site = d.site(f"{f}_tip")
-        out[i, 0] = rot.T @ (site.xpos - palm.xpos)
-        out[i, 1] = rot.T @ -site.xmat.reshape(3, 3)[:, 2]
+        body = d.body(f"{f}_dist")
+        gid = m.geom(f"{f}_pad").id
+        length = 2.0 * float(m.geom_size[gid, 1])
+        radius = float(m.geom_size[gid, 0])
+        s = s_thumb if f == "thumb" else s_finger
+        brot = body.xmat.reshape(3, 3)
+        point = body.xpos + brot @ np.array([s * length, 0.0, -radius])
+        out[i, 0] = rot.T @ (point - palm.xpos)
+        out[i, 1] = rot.T @ -brot[:, 2]
     return out
 
 
@@ -205,7 +220,7 @@ def _pads_touch_first(
     geoms = [m.geom(n).id for n in _NON_PAD]
     target = m.geom("object_geom").id
     for frac in (0.6, 0.8, 1.0):
-        _tip_points(m, d, c, x[0] * frac, x[1] * frac, x[2])
+        _pad_points(m, d, c, [x[0] * frac, x[1] * frac, x[2]])
         palm = d.body("palm")
         d.qpos[qadr : qadr + 3] = palm.xpos + palm.xmat.reshape(3, 3) @ centre_palm
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
@@ -214,6 +229,42 @@ def _pads_touch_first(
             if mujoco.mj_geomDistance(m, d, g, target, 0.01, None) < 0.001:
                 return False
     return True
+
+
+def _touch_angle(
+    m: mujoco.MjModel, d: mujoco.MjData, c: float, fingers: tuple[str, ...], limit: float
+) -> float:
+    """The MCP angle at which the first of fingers (closing together along the free path,
+    PIP = c * MCP) comes within 0.5 mm of the object; limit if none does."""
+    target = m.geom("object_geom").id
+    geoms = [m.geom(f"{f}_{g}").id for f in fingers for g in ("prox_geom", "pad")]
+    for q in np.linspace(0.0, limit, 120):
+        for f in fingers:
+            d.joint(f"{f}_mcp").qpos = q
+            d.joint(f"{f}_pip").qpos = q * c
+        mujoco.mj_kinematics(m, d)
+        if any(mujoco.mj_geomDistance(m, d, g, target, 0.01, None) < 0.0005 for g in geoms):
+            return float(q)
+    return limit
+
+
+def _plan_power(cfg: SceneConfig) -> GraspPlan:
+    """A power grasp: the object against the palm just in front of the thumb, every finger
+    closed along its free path until it touches."""
+    hand, o = cfg.hand, cfg.obj
+    r = o.half_extent(0)
+    x = max(0.012, hand.thumb.base_m[0] + hand.thumb.radius_m + r + 0.003)
+    pos = (x, 0.0, -hand.palm_half_m[2] - r - 0.003)
+    aa = math.radians(25)
+    plan = GraspPlan(pos, aa, FINGER_NAMES)
+    m = mujoco.MjModel.from_xml_string(scene_xml(cfg, plan))
+    d = mujoco.MjData(m)
+    d.joint("thumb_aa").qpos = aa
+    c = hand.pip_curl_ratio
+    full = hand.slider_travel_m / (hand.pulley_mcp_m + hand.pulley_pip_m * c)
+    limit = min(full, math.radians(hand.mcp_range_deg))
+    curl = {f: _touch_angle(m, d, c, (f,), limit) for f in ("index", "thumb", "ring")}
+    return GraspPlan(pos, aa, FINGER_NAMES, curl["index"], curl["thumb"], curl["ring"])
 
 
 @functools.cache
@@ -226,12 +277,9 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     """
     o = OBJECTS[object_name]
     fingers = GRASP_FINGERS[grasp]
-    if grasp == "power":
-        r = o.size_m[0] if o.shape != "ellipsoid" else o.size_m[1]
-        pos = (0.012, 0.0, -hand.palm_half_m[2] - r - 0.003)
-        full = hand.slider_travel_m / (hand.pulley_mcp_m + hand.pulley_pip_m * hand.pip_curl_ratio)
-        return GraspPlan(pos, math.radians(25), fingers, full, full)
     cfg = SceneConfig(object_name, grasp, hand)
+    if grasp == "power":
+        return _plan_power(cfg)
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, GraspPlan((0.1, 0.0, -0.1), 0.0, fingers)))
     d = mujoco.MjData(m)
     index_y = hand.fingers[0].base_m[1]
@@ -239,35 +287,48 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     target_y = index_y if grasp == "bi" else 0.5 * (index_y + middle_y)
     # The object's vertical axis runs along palm y, so each pad meets the full radius.
     half = o.half_extent(0)
+    c = hand.pip_curl_ratio
 
     def centres(x: np.ndarray) -> np.ndarray:
         """Where each pad would put the object's axis: R along its inward normal."""
-        tips = _tip_points(m, d, hand.pip_curl_ratio, *x)
+        tips = _pad_points(m, d, c, x)
         return tips[:2, 0] + half * tips[:2, 1]
 
-    def residual(x: np.ndarray) -> np.ndarray:
+    def placement(x: np.ndarray) -> np.ndarray:
+        """Zero when both pads touch the object's surface, centred on the grasp's fingers."""
         thumb, index = centres(x)
-        return np.array([index[0] - thumb[0], index[2] - thumb[2], (thumb[1] - target_y) * 0.5])
+        return np.array([index[0] - thumb[0], index[2] - thumb[2], thumb[1] - target_y])
+
+    def opposition(x: np.ndarray) -> float:
+        """Cosine between the pad normals, -1 when antipodal: a pinch whose normal forces
+        cancel needs friction only for the weight, any tilt squeezes it toward the palm."""
+        tips = _pad_points(m, d, c, x)
+        return float(tips[0, 1] @ tips[1, 1])
 
     # Several starts: the pads can meet near the palm or far from it; keep the solutions
     # that clear the palm and take the one whose pad normals oppose best.
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     clear = -hand.palm_half_m[2] - 0.002
+    bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, 0.95), (0.15, 0.95)]
     for a0 in (0.3, 0.7, 1.1, 1.5):
         for b0 in (0.3, 0.7, 1.1, 1.5):
-            sol = least_squares(
-                residual, x0=[a0, b0, 0.1], bounds=([0.0, 0.0, -0.17], [1.65, 1.65, 1.0])
+            sol = minimize(
+                opposition,
+                x0=[a0, b0, 0.1, 0.6, 0.6],
+                method="SLSQP",
+                bounds=bounds,
+                constraints=[{"type": "eq", "fun": placement}],
+                options={"maxiter": 200, "ftol": 1e-9},
             )
-            if not sol.success or np.max(np.abs(sol.fun)) > 1e-3:
+            if np.max(np.abs(placement(sol.x))) > 1e-4:
                 continue
             centre = centres(sol.x).mean(axis=0)
             centre[1] = target_y
             if centre[2] + half > clear:
                 continue
-            if not _pads_touch_first(m, d, hand.pip_curl_ratio, sol.x, centre):
+            if not _pads_touch_first(m, d, c, sol.x, centre):
                 continue
-            tips = _tip_points(m, d, hand.pip_curl_ratio, *sol.x)
-            score = float(tips[0, 1] @ tips[1, 1])  # -1 when exactly antipodal
+            score = opposition(sol.x)
             if best is None or score < best[0]:
                 best = (score, sol.x.copy(), centre)
     if best is None:
