@@ -62,6 +62,11 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    e = sub.add_parser("experiment", help="run a paper's experiment over seeded trials")
+    e.add_argument("name", choices=["table6"], help="table6: seed 000's slip experiment")
+    e.add_argument("--seeds", type=int, default=6, help="repetitions per cell (paper: 6)")
+    e.add_argument("--workers", type=int, default=2, help="worker processes")
+    e.add_argument("--json", action="store_true")
     b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
     b.add_argument("--steps", type=int, default=4000)
     b.add_argument("--json", action="store_true")
@@ -101,6 +106,39 @@ def _trial(args: argparse.Namespace) -> int:
         for k, v in d.items():
             if k != "spec":
                 print(f"{k:24s} {v}")
+    return 0
+
+
+def _experiment(args: argparse.Namespace) -> int:
+    from app.experiment import format_table6, table6
+
+    if not 1 <= args.seeds <= 100:
+        print(
+            f"grasplab: error: seeds: {args.seeds} is out of range; allowed [1, 100]",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    if not 1 <= args.workers <= 64:
+        print(
+            f"grasplab: error: workers: {args.workers} is out of range; allowed [1, 64]",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    cells = table6(args.seeds, args.workers)
+    if args.json:
+        rows = [
+            {
+                "object": c.object,
+                "grasp": c.grasp,
+                "condition": c.condition,
+                "outcomes": list(c.outcomes),
+                "failure_pct": c.failure_pct,
+            }
+            for c in cells
+        ]
+        print(json.dumps(rows))
+    else:
+        print(format_table6(cells))
     return 0
 
 
@@ -150,6 +188,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     if args.command == "trial":
         return _trial(args)
+    if args.command == "experiment":
+        return _experiment(args)
     if args.command == "bench":
         r = bench(max(args.steps, 100))
         if args.json:

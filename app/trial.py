@@ -214,6 +214,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
             obs.drive_ref[THUMB_AA] = aa * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
             if not world.released and t >= RELEASE_S:
                 world.release()
+                detector.rearm()
             world.sense(obs)
             obs.slip[:] = detector.update(obs.force_n, obs.sensed_active)
             cmd = controller.step(obs, world.dt)

@@ -70,10 +70,17 @@ class ParallelController:
 
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
+        if self.slip_enabled and bool((obs.slip & obs.sensed_active).any()):
+            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
+        elif not self.slip_enabled:
+            self.e_s = 0.0
         err = (obs.force_ref_n - obs.force_n) * obs.sensed_active
-        # Eq. 8 with conditional integration: the integral stops while x_fs is saturated.
+        # Eq. 8 with conditional integration: the integral stops while x_fs is saturated,
+        # and once a slip has been answered (e_s > 0): the force rise that e_s buys is the
+        # point (seed 000: force errors "rose up significantly" with slip control), and the
+        # paper's integral is far slower than its proportional term (k_fi / k_fp = 1/50 s).
         trial = p.kfp_m_per_n * err + p.kfi_m_per_ns * (self.force_integral + err * dt)
-        free = np.abs(trial) < p.xfs_max_m
+        free = (np.abs(trial) < p.xfs_max_m) & (self.e_s == 0.0)
         self.force_integral += err * dt * free
         np.clip(
             p.kfp_m_per_n * err + p.kfi_m_per_ns * self.force_integral,
@@ -81,10 +88,6 @@ class ParallelController:
             p.xfs_max_m,
             out=self.x_fs,
         )
-        if self.slip_enabled and bool((obs.slip & obs.sensed_active).any()):
-            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
-        elif not self.slip_enabled:
-            self.e_s = 0.0
         t = self._target
         t[:] = obs.drive_ref
         for k in range(N_SENSED):

@@ -34,6 +34,13 @@ class SlipParams:
         0.3, lo=0.0, hi=5.0, unit="s", doc="all grasp fingertips in contact this long to arm"
     )
     contact_n: float = param(0.2, lo=0.0, hi=5.0, unit="N", doc="force that counts as contact")
+    rise_weight: float = param(
+        0.0,
+        lo=0.0,
+        hi=1.0,
+        unit="",
+        doc="weight of force rises against drops in the rectified band (1: full-wave)",
+    )
 
 
 class SlipDetector:
@@ -53,6 +60,13 @@ class SlipDetector:
         self.slip = np.zeros(N_SENSED, dtype=bool)
         self._primed = False
         self._contact_s = 0.0
+        self.armed = False
+
+    def rearm(self) -> None:
+        """Start the arming time again: the grasp is changing hands (the scene lets go of
+        the object), and the load shifting onto the fingers is not a slip."""
+        self.armed = False
+        self._contact_s = 0.0
 
     def set_params(self, params: SlipParams) -> None:
         self.params = params
@@ -71,11 +85,18 @@ class SlipDetector:
         # First-order low-pass, then rectification.
         b = dt / (1.0 / (2.0 * math.pi * p.lowpass_hz) + dt)
         self._lp += b * (self._hp - self._lp)
-        np.abs(self._lp, out=self.band)
-        # Armed only once the grasp has formed: the contact transient is not a slip.
-        touching = bool(((force_n > p.contact_n) | ~active).all()) and bool(active.any())
-        self._contact_s = self._contact_s + dt if touching else 0.0
-        armed = self._contact_s >= p.arm_s
+        # Rectification. A slip shows as a fall of the normal force (the literature seed 000
+        # builds on); a rise is mostly the grip tightening, often by this very detector's
+        # answer, which full-wave rectification would take for a new slip and feed back.
+        lp = self._lp
+        self.band[:] = np.maximum(-lp, 0.0) + p.rise_weight * np.maximum(lp, 0.0)
+        # Armed once the grasp has formed (the contact transient is not a slip), and it stays
+        # armed: a slip that unloads a fingertip is exactly what it must report.
+        if not self.armed:
+            touching = bool(((force_n > p.contact_n) | ~active).all()) and bool(active.any())
+            self._contact_s = self._contact_s + dt if touching else 0.0
+            self.armed = self._contact_s >= p.arm_s
+        armed = self.armed
         over = (self.band > p.threshold_n) & active & armed
         self._hold[over] = p.hold_s
         self._hold -= dt

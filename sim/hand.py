@@ -93,6 +93,10 @@ class HandParams:
     aa_armature_kgm2: float = 2e-4
     aa_damping_nms: float = 0.05
     aa_torque_max_nm: float = 3.0
+    joint_friction_nm: float = 0.01
+    """Dry friction of each finger joint (tendon over its pulley, bushing), N m. It also
+    stiffens the underactuated finger's free mode, in which a pinched object could roll
+    the pad along with it."""
     phalanx_density_kg_m3: float = 1100.0
     palm_mass_kg: float = 0.35
     pad_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
@@ -148,6 +152,7 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
     <body name="{f.name}_prox" pos="{_v(pos)}" {quat}>
       <joint name="{mcp}" type="hinge" axis="0 1 0" range="0 {math.radians(p.mcp_range_deg):.6g}"
              stiffness="{k1:.6g}" springref="{ref1:.6g}" damping="0.002"
+             frictionloss="{p.joint_friction_nm:.6g}"
              armature="1e-5"/>
       <geom name="{f.name}_prox_geom" type="capsule" fromto="0 0 0 {f.proximal_m} 0 0"
             size="{r}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
@@ -155,6 +160,7 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
       <body name="{f.name}_dist" pos="{f.proximal_m} 0 0">
         <joint name="{pip}" type="hinge" axis="0 1 0" range="0 {math.radians(p.pip_range_deg):.6g}"
                stiffness="{k2:.6g}" springref="{ref2:.6g}" damping="0.002"
+               frictionloss="{p.joint_friction_nm:.6g}"
                armature="1e-5"/>
         <geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
               size="{r * 0.97:.6g}" density="{p.phalanx_density_kg_m3}" {col} condim="4"

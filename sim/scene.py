@@ -7,6 +7,7 @@ implicitfast, elliptic cones with impratio 10-100, condim 4 pads with priority, 
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -29,6 +30,9 @@ HAND_QUAT = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
 OBJ_CONTYPE, OBJ_CONAFFINITY = 2, 1 | 4 | 8
 FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8
 PROBE_RADIUS_M = 0.003
+# Contact places the planner may use: the pad's palmar face (0.15-1) and its tip cap up to
+# 0.8 rad from the palmar face (a pen is pinched between the tips).
+PAD_REACH = 1.8
 # Fingers in contact with the object for each grasp (seed 000 Figure 8; power: all).
 GRASP_FINGERS = {
     "bi": ("thumb", "index"),
@@ -89,6 +93,11 @@ class GraspPlan:
     """Thumb MCP angle where its pad touches (IP = c * MCP), rad."""
     ring_curl_rad: float = 0.0
     """Ring and little MCP angle where they touch (power grasp only), rad."""
+    contact_u: tuple[float, float] = (0.7, 0.7)
+    """Where thumb and finger pads touch: fraction along the distal pad, beyond 1 round
+    the tip's cap (see _pad_points)."""
+    opposition_deg: float = 180.0
+    """Angle between the thumb's and the index's pad normals (180: antipodal), deg."""
 
 
 def _object_geom_xml(o: ObjectSpec, friction: float) -> str:
@@ -179,7 +188,7 @@ def _pad_points(
     Args:
         x: finger MCP angle, thumb MCP angle, thumb A/A angle (rad), then optionally where
             along the distal phalanx the thumb's and the fingers' contacts lie (fraction of
-            its length; 0.7, the FSR's place, if absent).
+            its length; 0.7, the FSR's place, if absent; beyond 1, round the tip's cap).
 
     Returns:
         array (3, 2, 3): [finger, (point, normal), xyz].
@@ -199,11 +208,15 @@ def _pad_points(
         gid = m.geom(f"{f}_pad").id
         length = 2.0 * float(m.geom_size[gid, 1])
         radius = float(m.geom_size[gid, 0])
-        s = s_thumb if f == "thumb" else s_finger
+        u = s_thumb if f == "thumb" else s_finger
+        # u <= 1: on the palmar face at u * length; beyond 1: round the tip's cap, the
+        # normal turned (u - 1) rad from the palmar face toward the tip.
+        s, psi = (u, 0.0) if u <= 1.0 else (1.0, u - 1.0)
+        n_local = np.array([math.sin(psi), 0.0, -math.cos(psi)])
         brot = body.xmat.reshape(3, 3)
-        point = body.xpos + brot @ np.array([s * length, 0.0, -radius])
+        point = body.xpos + brot @ (np.array([s * length, 0.0, 0.0]) + radius * n_local)
         out[i, 0] = rot.T @ (point - palm.xpos)
-        out[i, 1] = rot.T @ -brot[:, 2]
+        out[i, 1] = rot.T @ (brot @ n_local)
     return out
 
 
@@ -309,12 +322,13 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     # that clear the palm and take the one whose pad normals oppose best.
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     clear = -hand.palm_half_m[2] - 0.002
-    bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, 0.95), (0.15, 0.95)]
-    for a0 in (0.3, 0.7, 1.1, 1.5):
-        for b0 in (0.3, 0.7, 1.1, 1.5):
+    bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, PAD_REACH), (0.15, PAD_REACH)]
+    # Starts on the pads' faces and on their tip caps (the objective has a kink between).
+    for a0, b0, u0 in itertools.product((0.3, 0.7, 1.1, 1.5), (0.3, 0.7, 1.1, 1.5), (0.6, 1.3)):
+        if True:
             sol = minimize(
                 opposition,
-                x0=[a0, b0, 0.1, 0.6, 0.6],
+                x0=[a0, b0, 0.1, u0, u0],
                 method="SLSQP",
                 bounds=bounds,
                 constraints=[{"type": "eq", "fun": placement}],
@@ -333,7 +347,14 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
                 best = (score, sol.x.copy(), centre)
     if best is None:
         raise SceneError(f"grasp: the hand cannot reach both sides of the {object_name} ({grasp})")
-    _, x, centre = best
-    z = float(centre[2])
-    pos = (float(centre[0]), target_y, z)
-    return GraspPlan(pos, float(x[2]), fingers, float(x[0]), float(x[1]))
+    score, x, centre = best
+    pos = (float(centre[0]), target_y, float(centre[2]))
+    return GraspPlan(
+        pos,
+        float(x[2]),
+        fingers,
+        float(x[0]),
+        float(x[1]),
+        contact_u=(float(x[3]), float(x[4])),
+        opposition_deg=math.degrees(math.acos(max(-1.0, min(1.0, score)))),
+    )

@@ -55,7 +55,8 @@ def test_parallel_law_matches_seed000_eq10_by_hand() -> None:
 
 
 def test_slip_integral_tightens_and_toggle_zeroes_it() -> None:
-    p = ParallelParams(slip_gain_mps=0.02, slip_max_m=0.006)
+    # No force integral, so that the two controllers differ only by e_s.
+    p = ParallelParams(slip_gain_mps=0.02, slip_max_m=0.006, kfi_m_per_ns=0.0)
     c = ParallelController(p, slip_enabled=True)
     obs = _obs()
     obs.slip[:] = [False, True, False]
@@ -69,6 +70,21 @@ def test_slip_integral_tightens_and_toggle_zeroes_it() -> None:
     assert without.e_s == 0.0
     diff = c.step(obs, DT).drive_target[INDEX] - without.step(obs, DT).drive_target[INDEX]
     assert diff == pytest.approx(1e-3 + 0.02 * DT)
+
+
+def test_force_integral_holds_still_once_a_slip_has_been_answered() -> None:
+    c = ParallelController(ParallelParams(kfi_m_per_ns=0.02), slip_enabled=True)
+    obs = _obs()
+    for _ in range(10):
+        c.step(obs, DT)
+    before = c.force_integral.copy()
+    assert before[1] != 0.0  # the index has a force error, so it was integrating
+    obs.slip[:] = [False, True, False]
+    for _ in range(50):
+        c.step(obs, DT)
+    # The slip response raised the grip; the force loop must not integrate it away.
+    assert c.e_s > 0.0
+    assert np.array_equal(c.force_integral, before)
 
 
 def test_force_loop_correction_saturates_and_stops_integrating() -> None:
@@ -114,6 +130,20 @@ def test_slip_detector_ignores_the_contact_transient_until_armed() -> None:
         f = np.full(3, min(k, 40) * 0.025)
         fired.append(bool(det.update(f, active).any()))
     assert not any(fired)
+
+
+def test_slip_detector_stays_armed_when_a_slip_unloads_a_fingertip() -> None:
+    det = SlipDetector(SlipParams(arm_s=0.3), DT)
+    active = np.array([True, True, False])
+    for _ in range(1000):  # 0.5 s of a steady grasp arms it
+        det.update(np.full(3, 0.5), active)
+    assert det.armed
+    hits = []
+    for k in range(100):  # the index is pushed off: 0.5 N to 0 in 10 ms
+        f = np.array([0.5, max(0.5 - k * 0.025, 0.0), 0.5])
+        hits.append(bool(det.update(f, active)[1]))
+    assert any(hits)
+    assert det.armed
 
 
 def test_param_specs_carry_units_and_ranges_and_reject_bad_values() -> None:
