@@ -2,9 +2,9 @@
 
 Dimensions are those of an adult hand (the IH2 is human-sized; seed 000 Figure 4). In the palm
 frame the palm faces -z, fingers point along +x and flex toward -z, the index on the +y side;
-the thumb stands off the proximal palm and flexes toward the fingers, its abduction/adduction
-hinge along the palm's long axis. The scene turns the hand on its side (palm vertical), as the
-IH2 holds the cup and the highlighter in seed 000 Figure 8.
+the thumb stands upright off the middle of the palm and flexes toward the fingers, its
+abduction/adduction hinge along the palm's long axis. The scene turns the hand on its side
+(palm vertical), as the IH2 holds the cup and the highlighter in seed 000 Figure 8.
 
 Each flexion drive is a slider pulling a tendon over the MCP and PIP pulleys, so the tendon
 length is r1 q1 + r2 q2 - x_s (seed 000 eq. 9 with q0 = 0). The tendon is a cable: a
