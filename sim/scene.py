@@ -325,26 +325,25 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, PAD_REACH), (0.15, PAD_REACH)]
     # Starts on the pads' faces and on their tip caps (the objective has a kink between).
     for a0, b0, u0 in itertools.product((0.3, 0.7, 1.1, 1.5), (0.3, 0.7, 1.1, 1.5), (0.6, 1.3)):
-        if True:
-            sol = minimize(
-                opposition,
-                x0=[a0, b0, 0.1, u0, u0],
-                method="SLSQP",
-                bounds=bounds,
-                constraints=[{"type": "eq", "fun": placement}],
-                options={"maxiter": 200, "ftol": 1e-9},
-            )
-            if np.max(np.abs(placement(sol.x))) > 1e-4:
-                continue
-            centre = centres(sol.x).mean(axis=0)
-            centre[1] = target_y
-            if centre[2] + half > clear:
-                continue
-            if not _pads_touch_first(m, d, c, sol.x, centre):
-                continue
-            score = opposition(sol.x)
-            if best is None or score < best[0]:
-                best = (score, sol.x.copy(), centre)
+        sol = minimize(
+            opposition,
+            x0=[a0, b0, 0.1, u0, u0],
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[{"type": "eq", "fun": placement}],
+            options={"maxiter": 200, "ftol": 1e-9},
+        )
+        if np.max(np.abs(placement(sol.x))) > 1e-4:
+            continue
+        centre = centres(sol.x).mean(axis=0)
+        centre[1] = target_y
+        if centre[2] + half > clear:
+            continue
+        if not _pads_touch_first(m, d, c, sol.x, centre):
+            continue
+        score = opposition(sol.x)
+        if best is None or score < best[0]:
+            best = (score, sol.x.copy(), centre)
     if best is None:
         raise SceneError(f"grasp: the hand cannot reach both sides of the {object_name} ({grasp})")
     score, x, centre = best
