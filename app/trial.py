@@ -141,7 +141,7 @@ def _grasp_inputs(world: World, spec: TrialSpec, obs: Observation) -> np.ndarray
     the final drive references x_ds."""
     plan = world.plan
     hand = world.cfg.hand
-    ratio = hand.pulley_mcp_m + hand.pulley_pip_m * hand.pip_curl_ratio  # eq. 9, q2 = c q1
+    ratio = hand.slider_per_mcp_m
     fingers = plan.fingers
     ref = np.zeros(N_DOA)
     ref[0] = plan.finger_curl_rad * ratio if "index" in fingers else 0.0

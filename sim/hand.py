@@ -103,6 +103,12 @@ class HandParams:
     wrist_kp_nm_per_rad: float = 400.0
     wrist_kv_nms: float = 8.0
 
+    @property
+    def slider_per_mcp_m(self) -> float:
+        """Slider travel per radian of MCP flexion on the free closure path (seed 000 eq. 9
+        with q2 = c q1: x_s = (r1 + c r2) q1), m/rad."""
+        return self.pulley_mcp_m + self.pulley_pip_m * self.pip_curl_ratio
+
 
 def _v(x: tuple[float, ...] | list[float]) -> str:
     return " ".join(f"{c:.6g}" for c in x)

@@ -274,7 +274,7 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     d = mujoco.MjData(m)
     d.joint("thumb_aa").qpos = aa
     c = hand.pip_curl_ratio
-    full = hand.slider_travel_m / (hand.pulley_mcp_m + hand.pulley_pip_m * c)
+    full = hand.slider_travel_m / hand.slider_per_mcp_m
     limit = min(full, math.radians(hand.mcp_range_deg))
     curl = {f: _touch_angle(m, d, c, (f,), limit) for f in ("index", "thumb", "ring")}
     return GraspPlan(pos, aa, FINGER_NAMES, curl["index"], curl["thumb"], curl["ring"])
