@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from controllers.interface import N_DOA, N_SENSED, SENSED_DOA, THUMB_AA, Command, Observation
+from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
 from controllers.pd import pd_drive_forces
 from controllers.spec import param
 
@@ -59,49 +57,50 @@ class ParallelController:
         self.params = params or ParallelParams()
         self.slip_enabled = slip_enabled
         self._cmd = Command()
-        self._target = np.zeros(N_DOA)
         self.reset()
 
     def reset(self) -> None:
-        self.force_integral = np.zeros(N_SENSED)  # int (f_d - f) dt, N s
-        self.x_fs = np.zeros(N_SENSED)  # x_fs, m
+        self.force_integral = [0.0] * N_SENSED  # int (f_d - f) dt, N s
+        self.x_fs = [0.0] * N_SENSED  # x_fs, m
         self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
         self._cmd = Command()
 
     def step(self, obs: Observation, dt: float) -> Command:
+        # Scalar Python on lists: at 2 kHz, numpy's per-call cost on 3- and 5-element arrays
+        # was most of the step (grasplab bench).
         p = self.params
-        if self.slip_enabled and bool((obs.slip & obs.sensed_active).any()):
-            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
-        elif not self.slip_enabled:
+        active = obs.sensed_active.tolist()
+        force = obs.force_n.tolist()
+        if not self.slip_enabled:
             self.e_s = 0.0
-        err = (obs.force_ref_n - obs.force_n) * obs.sensed_active
-        # Eq. 8 with conditional integration: the integral stops while x_fs is saturated,
-        # and once a slip has been answered (e_s > 0): the force rise that e_s buys is the
-        # point (seed 000: force errors "rose up significantly" with slip control), and the
-        # paper's integral is far slower than its proportional term (k_fi / k_fp = 1/50 s).
-        trial = p.kfp_m_per_n * err + p.kfi_m_per_ns * (self.force_integral + err * dt)
-        free = (np.abs(trial) < p.xfs_max_m) & (self.e_s == 0.0)
-        self.force_integral += err * dt * free
-        np.clip(
-            p.kfp_m_per_n * err + p.kfi_m_per_ns * self.force_integral,
-            -p.xfs_max_m,
-            p.xfs_max_m,
-            out=self.x_fs,
+        elif any(s and a for s, a in zip(obs.slip.tolist(), active, strict=True)):
+            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
+        target = obs.drive_ref.tolist()
+        kfp, kfi, lim = p.kfp_m_per_n, p.kfi_m_per_ns, p.xfs_max_m
+        integral, x_fs = self.force_integral, self.x_fs
+        for k, ref in enumerate(obs.force_ref_n.tolist()):
+            if not active[k]:
+                x_fs[k] = 0.0
+                continue
+            err = ref - force[k]
+            # Eq. 8 with conditional integration: the integral stops while x_fs is
+            # saturated, and once a slip has been answered (e_s > 0): the force rise that
+            # e_s buys is the point (seed 000: force errors "rose up significantly" with slip
+            # control), and the paper's integral is far slower than its proportional term
+            # (k_fi / k_fp = 1/50 s).
+            if abs(kfp * err + kfi * (integral[k] + err * dt)) < lim and self.e_s == 0.0:
+                integral[k] += err * dt
+            x = kfp * err + kfi * integral[k]
+            x_fs[k] = lim if x > lim else -lim if x < -lim else x
+            target[SENSED_DOA[k]] += x_fs[k] + self.e_s
+        f = pd_drive_forces(
+            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
         )
-        t = self._target
-        t[:] = obs.drive_ref
         for k in range(N_SENSED):
-            if obs.sensed_active[k]:
-                t[SENSED_DOA[k]] += self.x_fs[k] + self.e_s
-        t[THUMB_AA] = obs.drive_ref[THUMB_AA]
-        f = self._cmd.drive_force
-        pd_drive_forces(
-            obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad, f
-        )
-        for k in range(N_SENSED):
-            if obs.sensed_active[k]:
+            if active[k]:
                 # J^T f_a: the slider force that balances the measured fingertip force.
-                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * obs.force_n[k]
-        self._cmd.drive_target[:] = t
+                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * force[k]
+        self._cmd.drive_force[:] = f
+        self._cmd.drive_target[:] = target
         self._cmd.slip_integral_m = self.e_s
         return self._cmd

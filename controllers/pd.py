@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from controllers.interface import N_DOA, THUMB_AA, Command, Observation
+from controllers.interface import THUMB_AA, Command, Observation
 from controllers.spec import param
 
 
@@ -29,19 +27,24 @@ class PdParams:
 
 def pd_drive_forces(
     obs: Observation,
-    target: np.ndarray,
+    target: list[float],
     kp: float,
     kd: float,
     aa_kp: float,
     aa_kd: float,
-    out: np.ndarray,
-) -> None:
+) -> list[float]:
     """Slider force T_g + T_e - k_d dx_s + k_p (target - x_s) (the position part of seed 000
     eq. 10); the thumb A/A hinge gets its own PD torque."""
-    out[:] = obs.gravity_drive + obs.elastic_drive - kd * obs.drive_vel
-    out += kp * (target - obs.drive_pos)
-    out[THUMB_AA] = aa_kp * (target[THUMB_AA] - obs.drive_pos[THUMB_AA])
-    out[THUMB_AA] -= aa_kd * obs.drive_vel[THUMB_AA]
+    x = obs.drive_pos.tolist()
+    v = obs.drive_vel.tolist()
+    out = [
+        g + e - kd * vi + kp * (t - xi)
+        for g, e, vi, t, xi in zip(
+            obs.gravity_drive.tolist(), obs.elastic_drive.tolist(), v, target, x, strict=True
+        )
+    ]
+    out[THUMB_AA] = aa_kp * (target[THUMB_AA] - x[THUMB_AA]) - aa_kd * v[THUMB_AA]
+    return out
 
 
 class PdController:
@@ -54,25 +57,19 @@ class PdController:
         self.params = params or PdParams()
         self.slip_enabled = False
         self._cmd = Command()
-        self._target = np.zeros(N_DOA)
 
     def reset(self) -> None:
         self._cmd = Command()
 
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
-        t = self._target
-        t[:] = obs.drive_ref
-        t += p.closure_offset_m * (obs.drive_active & (obs.drive_ref > 0))
-        t[THUMB_AA] = obs.drive_ref[THUMB_AA]
-        pd_drive_forces(
-            obs,
-            t,
-            p.kp_n_per_m,
-            p.kd_ns_per_m,
-            p.aa_kp_nm_per_rad,
-            p.aa_kd_nms_per_rad,
-            self._cmd.drive_force,
+        t = [
+            r + p.closure_offset_m if on and r > 0.0 else r
+            for r, on in zip(obs.drive_ref.tolist(), obs.drive_active.tolist(), strict=True)
+        ]
+        t[THUMB_AA] = float(obs.drive_ref[THUMB_AA])
+        self._cmd.drive_force[:] = pd_drive_forces(
+            obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
         )
         self._cmd.drive_target[:] = t
         return self._cmd

@@ -52,11 +52,13 @@ class SlipDetector:
         self.reset()
 
     def reset(self) -> None:
-        self._x_prev = np.zeros(N_SENSED)
-        self._hp = np.zeros(N_SENSED)
-        self._lp = np.zeros(N_SENSED)
-        self._hold = np.zeros(N_SENSED)
-        self.band = np.zeros(N_SENSED)
+        # Plain lists, not arrays: three channels at 2 kHz, where numpy's per-call cost
+        # was most of the update (grasplab bench).
+        self._x_prev = [0.0] * N_SENSED
+        self._hp = [0.0] * N_SENSED
+        self._lp = [0.0] * N_SENSED
+        self._hold = [0.0] * N_SENSED
+        self.band = [0.0] * N_SENSED
         self.slip = np.zeros(N_SENSED, dtype=bool)
         self._primed = False
         self._contact_s = 0.0
@@ -74,31 +76,37 @@ class SlipDetector:
     def update(self, force_n: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Advance one sample; returns the binary slip signal (True while slipping)."""
         p, dt = self.params, self.dt
+        f = force_n.tolist()
+        act = active.tolist()
         if not self._primed:
-            self._x_prev[:] = force_n
+            self._x_prev = list(f)
             self._primed = True
         # First-order high-pass y[k] = a (y[k-1] + x[k] - x[k-1]), a = RC / (RC + dt).
         rc = 1.0 / (2.0 * math.pi * p.highpass_hz)
         a = rc / (rc + dt)
-        self._hp[:] = a * (self._hp + force_n - self._x_prev)
-        self._x_prev[:] = force_n
-        # First-order low-pass, then rectification.
+        # First-order low-pass after it: b = dt / (RC_lp + dt).
         b = dt / (1.0 / (2.0 * math.pi * p.lowpass_hz) + dt)
-        self._lp += b * (self._hp - self._lp)
-        # Rectification. A slip shows as a fall of the normal force (the literature seed 000
-        # builds on); a rise is mostly the grip tightening, often by this very detector's
-        # answer, which full-wave rectification would take for a new slip and feed back.
-        lp = self._lp
-        self.band[:] = np.maximum(-lp, 0.0) + p.rise_weight * np.maximum(lp, 0.0)
         # Armed once the grasp has formed (the contact transient is not a slip), and it stays
         # armed: a slip that unloads a fingertip is exactly what it must report.
         if not self.armed:
-            touching = bool(((force_n > p.contact_n) | ~active).all()) and bool(active.any())
+            touching = all(x > p.contact_n or not on for x, on in zip(f, act, strict=True))
+            touching = touching and any(act)
             self._contact_s = self._contact_s + dt if touching else 0.0
             self.armed = self._contact_s >= p.arm_s
-        armed = self.armed
-        over = (self.band > p.threshold_n) & active & armed
-        self._hold[over] = p.hold_s
-        self._hold -= dt
-        np.greater(self._hold, 0.0, out=self.slip)
+        hp, lp, hold, band, prev = self._hp, self._lp, self._hold, self.band, self._x_prev
+        out = []
+        for k in range(N_SENSED):
+            hp[k] = a * (hp[k] + f[k] - prev[k])
+            lp[k] += b * (hp[k] - lp[k])
+            # Rectification. A slip shows as a fall of the normal force (the literature seed
+            # 000 builds on); a rise is mostly the grip tightening, often by this very
+            # detector's answer, which full-wave rectification would take for a new slip.
+            y = lp[k]
+            band[k] = -y if y < 0.0 else p.rise_weight * y
+            if band[k] > p.threshold_n and act[k] and self.armed:
+                hold[k] = p.hold_s
+            hold[k] -= dt
+            out.append(hold[k] > 0.0)
+        self._x_prev = f
+        self.slip[:] = out
         return self.slip

@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from controllers.interface import N_SENSED, Command, Observation
 from sim.hand import FINGER_NAMES
 from sim.world import Truth
@@ -45,56 +43,82 @@ class MetricsRecorder:
     def __init__(self, grasp_fingers: tuple[str, ...], crush_force_n: float | None, dt: float):
         self.dt = dt
         self.crush = crush_force_n
-        self._expected = np.array([f in grasp_fingers for f in FINGER_NAMES])
-        self.counters = np.zeros(len(FINGER_NAMES))  # tc_finger of eq. 6, in s
+        self._expected = [f in grasp_fingers for f in FINGER_NAMES]
+        self.counters = [0.0] * len(FINGER_NAMES)  # tc_finger of eq. 6, in s
         self._force_err_sum = 0.0
         self._pos_err_sum = 0.0
         self._n = 0
-        self._ref_pos: np.ndarray | None = None
-        self._lost_s = np.zeros(2)  # thumb, index
+        self._ref_pos: tuple[float, float, float] | None = None
+        self._lost_s = [0.0, 0.0]  # thumb, index
         self._prev_slip = False
         self.m = TrialMetrics()
         self.elapsed_s = 0.0
 
     def update(self, t: float, truth: Truth, obs: Observation, cmd: Command, held: bool) -> None:
-        """One tick. held: the weld has been released and only the fingers hold the object."""
-        self.elapsed_s += self.dt
+        """One tick. held: the weld has been released and only the fingers hold the object.
+
+        Scalar Python: it runs every 0.5 ms tick, where numpy's per-call cost dominated."""
+        dt = self.dt
+        self.elapsed_s += dt
         # Eq. 6 counters: +dt while an expected finger touches, -dt while it does not, and
         # -dt while a finger that should stay off touches.
-        touch = truth.finger_contact
-        self.counters += np.where(self._expected == touch, self.dt, -self.dt) * (
-            self._expected | touch
-        )
-        peak = float(truth.normal_n.max())
-        self.m.peak_force_n = max(self.m.peak_force_n, peak)
-        if self.crush is not None and peak > self.crush and self.m.outcome != "crushed":
+        c = self.counters
+        for i, (want, touch) in enumerate(zip(self._expected, truth.finger_contact, strict=True)):
+            if want or touch:
+                c[i] += dt if want == touch else -dt
+        m = self.m
+        peak = max(truth.normal_n)
+        if peak > m.peak_force_n:
+            m.peak_force_n = peak
+        if self.crush is not None and peak > self.crush and m.outcome != "crushed":
             self._fail(
                 "crushed",
                 f"normal force {peak:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s",
             )
         if not held:
             return
+        pos = truth.object_pos_palm_m
         if self._ref_pos is None:
-            self._ref_pos = truth.object_pos_palm_m.copy()
-        act = obs.sensed_active
-        self._force_err_sum += float(np.abs(obs.force_ref_n - obs.force_n)[act].mean())
-        drives = obs.drive_active
-        self._pos_err_sum += float(np.abs(cmd.drive_target - obs.drive_pos)[drives].mean())
+            self._ref_pos = pos
+        act = obs.sensed_active.tolist()
+        f_err = [
+            abs(r - f)
+            for r, f, a in zip(obs.force_ref_n.tolist(), obs.force_n.tolist(), act, strict=True)
+            if a
+        ]
+        if f_err:
+            self._force_err_sum += sum(f_err) / len(f_err)
+        x_err = [
+            abs(r - x)
+            for r, x, a in zip(
+                cmd.drive_target.tolist(),
+                obs.drive_pos.tolist(),
+                obs.drive_active.tolist(),
+                strict=True,
+            )
+            if a
+        ]
+        if x_err:
+            self._pos_err_sum += sum(x_err) / len(x_err)
         self._n += 1
-        slip = float(np.linalg.norm(truth.object_pos_palm_m - self._ref_pos))
-        self.m.slip_distance_m = slip
-        self.m.max_slip_distance_m = max(self.m.max_slip_distance_m, slip)
-        if self.m.true_slip_onset_s is None and bool(
-            (truth.slip_speed_mps[:N_SENSED][act] > TRUE_SLIP_SPEED_MPS).any()
+        r0 = self._ref_pos
+        slip = math.sqrt((pos[0] - r0[0]) ** 2 + (pos[1] - r0[1]) ** 2 + (pos[2] - r0[2]) ** 2)
+        m.slip_distance_m = slip
+        if slip > m.max_slip_distance_m:
+            m.max_slip_distance_m = slip
+        if m.true_slip_onset_s is None and any(
+            v > TRUE_SLIP_SPEED_MPS
+            for v, a in zip(truth.slip_speed_mps[:N_SENSED], act, strict=True)
+            if a
         ):
-            self.m.true_slip_onset_s = t
-        detected = bool((obs.slip & act).any())
+            m.true_slip_onset_s = t
+        detected = any(s and a for s, a in zip(obs.slip.tolist(), act, strict=True))
         if detected and not self._prev_slip:
-            self.m.slip_events += 1
-            if self.m.slip_detected_s is None:
-                self.m.slip_detected_s = t
+            m.slip_events += 1
+            if m.slip_detected_s is None:
+                m.slip_detected_s = t
         self._prev_slip = detected
-        if self.m.outcome in ("dropped", "crushed"):
+        if m.outcome in ("dropped", "crushed"):
             return
         if slip > DROP_DISTANCE_M or truth.floor_contact:
             where = "the table" if truth.floor_contact else f"{slip * 1000:.0f} mm from the grip"
@@ -105,8 +129,8 @@ class MetricsRecorder:
             if truth.tip_contact[k] or not act[k]:
                 self._lost_s[k] = 0.0
                 continue
-            self._lost_s[k] += self.dt
-            if self._lost_s[k] >= CONTACT_LOSS_S and self.m.outcome == "held":
+            self._lost_s[k] += dt
+            if self._lost_s[k] >= CONTACT_LOSS_S and m.outcome == "held":
                 self._fail("unstable", f"lost {name} contact at t={t - CONTACT_LOSS_S:.3f} s")
 
     def _fail(self, outcome: str, reason: str) -> None:
@@ -119,9 +143,9 @@ class MetricsRecorder:
         self.m.mean_position_error_m = self._pos_err_sum / n
         # Eq. 5: J_max = n_max * tc_max; eq. 6: J = sum of the counters; cost J_d = J_max - J
         # (eq. 2).
-        n_max = int(self._expected.sum())
+        n_max = sum(self._expected)
         self.m.contact_j_max = n_max * self.elapsed_s
-        self.m.contact_j = float(self.counters.sum())
+        self.m.contact_j = sum(self.counters)
         self.m.contact_cost = self.m.contact_j_max - self.m.contact_j
         for k in (
             "slip_distance_m",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -29,7 +30,7 @@ class DivergenceError(RuntimeError):
     """The simulation produced NaN, a bad acceleration, or a runaway velocity."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class Truth:
     """Ground truth for evaluation only: never handed to a controller.
 
@@ -37,14 +38,14 @@ class Truth:
     the object's slip speed relative to the pad. Per finger: in contact with the object.
     """
 
-    normal_n: np.ndarray
-    tangential_n: np.ndarray
-    slip_speed_mps: np.ndarray
-    tip_contact: np.ndarray
-    finger_contact: np.ndarray
+    normal_n: tuple[float, ...]
+    tangential_n: tuple[float, ...]
+    slip_speed_mps: tuple[float, ...]
+    tip_contact: tuple[bool, ...]
+    finger_contact: tuple[bool, ...]
     palm_contact: bool
     floor_contact: bool
-    object_pos_palm_m: np.ndarray
+    object_pos_palm_m: tuple[float, float, float]
 
 
 class World:
@@ -79,6 +80,12 @@ class World:
         self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
         self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
         self._jac = np.zeros((3, m.nv))
+        self._model_maps()
+        # Views into MjData's buffers: they stay valid for the life of self.data.
+        self._sd = self.data.sensordata
+        self._qvel = self.data.qvel
+        self._qfrc = self.data.qfrc_applied
+        self._ctrl = self.data.ctrl
         self.seed = seed
         self.reset()
 
@@ -90,11 +97,11 @@ class World:
         self.data.mocap_pos[0] = _PARK
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(self.seed)
-        self._noise = self._rng.standard_normal((4096, N_SENSED))
+        self._noise: list[list[float]] = self._rng.standard_normal((4096, N_SENSED)).tolist()
         self._noise_i = 0
         self._tick = 0
-        self._enc_prev = np.zeros(N_DOA)
-        self._vel_f = np.zeros(N_DOA)
+        self._enc_prev = [0.0] * N_DOA
+        self._vel_f = [0.0] * N_DOA
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None
         self.probe_travel_m = 0.0
@@ -112,69 +119,78 @@ class World:
     # --- the hand's own sensors ------------------------------------------------------------
 
     def sense(self, obs: Observation) -> None:
-        """Fill obs with encoder readings, FSR forces and (every 5 ms) the model terms."""
-        sd = self.data.sensordata
-        pos = sd[_POS]
-        enc = obs.drive_pos
+        """Fill obs with encoder readings, FSR forces and (every 5 ms) the model terms.
+
+        Scalar Python on purpose: at 2 kHz, numpy's per-call cost on 3- and 5-element
+        arrays was most of the tick (grasplab bench)."""
+        vals = self._sd[: _TIPS + 3 * _TIP_STRIDE].tolist()
+        travel, aa_lo, aa_span = self._travel, self._aa_lo, self._aa_span
         # Encoders: 0..255 over each drive's range (seed 000: "between 0 and 255").
-        for i in range(N_DOA):
-            if i == 3:
-                c = round((pos[i] - self._aa_lo) / self._aa_span * ENCODER_COUNTS)
-                enc[i] = self._aa_lo + c * self._aa_span / ENCODER_COUNTS
-            else:
-                c = round(pos[i] / self._travel * ENCODER_COUNTS)
-                enc[i] = c * self._travel / ENCODER_COUNTS
+        enc = [round(x / travel * ENCODER_COUNTS) * travel / ENCODER_COUNTS for x in vals[:5]]
+        c = round((vals[3] - aa_lo) / aa_span * ENCODER_COUNTS)
+        enc[3] = aa_lo + c * aa_span / ENCODER_COUNTS
         # Velocity: differenced encoder through a 40 Hz first-order low-pass (firmware side).
         beta = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms)
         inv_dt = 1.0 / self.dt
-        self._vel_f += beta * ((enc - self._enc_prev) * inv_dt - self._vel_f)
-        self._enc_prev[:] = enc
-        obs.drive_vel[:] = self._vel_f
+        prev, vel = self._enc_prev, self._vel_f
+        for i in range(N_DOA):
+            vel[i] += beta * ((enc[i] - prev[i]) * inv_dt - vel[i])
+        self._enc_prev = enc
+        obs.drive_pos[:] = enc
+        obs.drive_vel[:] = vel
         if self._noise_i >= len(self._noise):
-            self._noise = self._rng.standard_normal((4096, N_SENSED))
+            self._noise = self._rng.standard_normal((4096, N_SENSED)).tolist()
             self._noise_i = 0
         noise = self._noise[self._noise_i]
         self._noise_i += 1
+        read = self.fsr.read
+        forces = []
         for k in range(N_SENSED):
-            fn = sd[_TIPS + k * _TIP_STRIDE + 1]
-            obs.force_n[k] = self.fsr.read(k, fn if fn > 0.0 else 0.0, float(noise[k]))
+            fn = vals[_TIPS + k * _TIP_STRIDE + 1]
+            forces.append(read(k, fn if fn > 0.0 else 0.0, noise[k]))
+        obs.force_n[:] = forces
         obs.time_s = self.time_s
         if self._tick % _MODEL_TERMS_EVERY == 0:
             self._model_terms(obs)
+
+    def _model_maps(self) -> None:
+        """Constant maps from joint space to slider level: with x_s = r1 q1 + r2 q2 (eq. 9),
+        a joint torque tau maps to the slider force (r . tau) / (r . r)."""
+        m = self.model
+        r = self._r / float(self._r @ self._r)
+        self._w_bias = np.zeros((N_DOA, m.nv))  # qfrc_bias -> T_g per drive
+        self._w_spring = np.zeros((N_DOA, m.nq))  # qpos - qpos_spring -> T_e per drive
+        for drive, doa in zip(DRIVE_FINGERS, (0, 1, 2, 4), strict=True):
+            for f in DRIVE_FINGERS[drive]:
+                self._w_bias[doa, self._finger_dofs[f]] += r
+                self._w_spring[doa, self._finger_qadr[f]] += r * self._finger_k[f]
+        self._w_tip = np.zeros((N_SENSED, m.nv))  # dof weights of each sensed finger
+        for k, f in enumerate(("thumb", "index", "middle")):
+            self._w_tip[k, self._finger_dofs[f]] = r
 
     def _model_terms(self, obs: Observation) -> None:
         """Gravity T_g and spring T_e at slider level, and the tip-force-to-slider map
         (the J^T f_a term of seed 000 eq. 10), from the hand's kinematic model."""
         m, d = self.model, self.data
-        r, rr = self._r, float(self._r @ self._r)
-        for i, drive in enumerate(DRIVE_FINGERS):
-            doa = (0, 1, 2, 4)[i]
-            tg = te = 0.0
-            for f in DRIVE_FINGERS[drive]:
-                qadr = self._finger_qadr[f]
-                spring = self._finger_k[f] * (d.qpos[qadr] - m.qpos_spring[qadr])
-                tg += float(r @ d.qfrc_bias[self._finger_dofs[f]]) / rr
-                te += float(r @ spring) / rr
-            obs.gravity_drive[doa] = tg
-            obs.elastic_drive[doa] = te
-        for k, f in enumerate(("thumb", "index", "middle")):
-            site = self._tip_sites[k]
+        np.matmul(self._w_bias, d.qfrc_bias, out=obs.gravity_drive)
+        np.matmul(self._w_spring, d.qpos - m.qpos_spring, out=obs.elastic_drive)
+        xmat = d.site_xmat
+        for k, site in enumerate(self._tip_sites):
             mujoco.mj_jacSite(m, d, self._jac, None, site)
-            n_out = -d.site_xmat[site].reshape(3, 3)[:, 2]
-            tau = self._jac[:, self._finger_dofs[f]].T @ n_out
-            obs.tip_to_drive[k] = float(r @ tau) / rr
+            # Outward pad normal is the site's -z axis; J^T n projected on the slider.
+            n_out = -xmat[site, 2::3]
+            obs.tip_to_drive[k] = float(n_out @ (self._jac @ self._w_tip[k]))
 
     # --- actuation and stepping ------------------------------------------------------------
 
     def actuate(self, cmd: Command) -> None:
         """Motor forces to the actuators; the moving part of eq. 19 friction to the drives."""
-        d = self.data
-        d.ctrl[:N_DOA] = cmd.drive_force
+        self._ctrl[:N_DOA] = cmd.drive_force
         fr = self.cfg.hand.friction
-        vel = d.qvel
-        qfrc = d.qfrc_applied
+        qfrc = self._qfrc
+        vel = self._qvel.tolist()
         for i, dof in enumerate(self._drive_dof):
-            v = float(vel[dof])
+            v = vel[dof]
             if v == 0.0:
                 qfrc[dof] = 0.0
             elif i == 3:
@@ -255,15 +271,22 @@ class World:
     # --- ground truth ----------------------------------------------------------------------
 
     def truth(self) -> Truth:
-        sd = self.data.sensordata
-        tips = sd[_TIPS : _TIPS + 3 * _TIP_STRIDE].reshape(3, _TIP_STRIDE)
+        v = self._sd.tolist()
+        normal, tangential, slip, tip = [], [], [], []
+        for k in range(3):
+            o = _TIPS + k * _TIP_STRIDE
+            found = v[o] > 0.0
+            normal.append(v[o + 1] if v[o + 1] > 0.0 else 0.0)
+            tangential.append(math.hypot(v[o + 2], v[o + 3]))
+            slip.append(math.hypot(v[o + 5], v[o + 6]) if found else 0.0)
+            tip.append(found)
         return Truth(
-            normal_n=np.maximum(tips[:, 1], 0.0),
-            tangential_n=np.hypot(tips[:, 2], tips[:, 3]),
-            slip_speed_mps=np.hypot(tips[:, 5], tips[:, 6]) * (tips[:, 0] > 0),
-            tip_contact=tips[:, 0] > 0,
-            finger_contact=sd[_FOUND : _FOUND + 5] > 0,
-            palm_contact=bool(sd[_PALM] > 0),
-            floor_contact=bool(sd[_FLOOR] > 0),
-            object_pos_palm_m=sd[_OBJ_POS].copy(),
+            normal_n=tuple(normal),
+            tangential_n=tuple(tangential),
+            slip_speed_mps=tuple(slip),
+            tip_contact=tuple(tip),
+            finger_contact=tuple(x > 0.0 for x in v[_FOUND : _FOUND + 5]),
+            palm_contact=v[_PALM] > 0.0,
+            floor_contact=v[_FLOOR] > 0.0,
+            object_pos_palm_m=(v[_OBJ_POS.start], v[_OBJ_POS.start + 1], v[_OBJ_POS.start + 2]),
         )
