@@ -9,9 +9,9 @@ import time
 from collections.abc import Sequence
 
 import mujoco
+import numpy as np
 
 from controllers import CONTROLLERS
-from controllers.interface import Observation
 from controllers.spec import ParamError
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
@@ -144,43 +144,32 @@ def _experiment(args: argparse.Namespace) -> int:
 
 def bench(steps: int) -> dict[str, float]:
     """Time bare mj_step on the holding scene, then the full tick loop on the same scene."""
-    from app.trial import TrialSpec, _grasp_inputs
+    from app.rig import Rig
     from controllers import make_controller
-    from controllers.slip import SlipDetector, SlipParams
-    from sim.metrics import MetricsRecorder
     from sim.scene import SceneConfig
     from sim.world import World
 
-    world = World(SceneConfig("cup", "tri"))
-    obs = Observation()
-    x_ds = _grasp_inputs(world, TrialSpec(), obs)
-    obs.drive_ref[:] = x_ds
-    ctrl = make_controller("parallel")
-    det = SlipDetector(SlipParams(), world.dt)
-    rec = MetricsRecorder(world.plan.fingers, None, world.dt)
-    m, d = world.model, world.data
-    for _ in range(2000):  # let the grasp form first
-        world.sense(obs)
-        world.actuate(ctrl.step(obs, world.dt))
-        world.step()
+    rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
+    while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
+        rig.tick()
+    state = np.zeros(mujoco.mj_stateSize(rig.world.model, mujoco.mjtState.mjSTATE_INTEGRATION))
+    m, d = rig.world.model, rig.world.data
+    mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
     t0 = time.perf_counter()
     for _ in range(steps):
         mujoco.mj_step(m, d)
     bare = (time.perf_counter() - t0) / steps
+    # The same stretch again, through the whole loop.
+    mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
     t0 = time.perf_counter()
     for _ in range(steps):
-        world.sense(obs)
-        obs.slip[:] = det.update(obs.force_n, obs.sensed_active)
-        cmd = ctrl.step(obs, world.dt)
-        world.actuate(cmd)
-        world.step()
-        rec.update(world.time_s, world.truth(), obs, cmd, True)
+        rig.tick()
     loop = (time.perf_counter() - t0) / steps
     return {
         "mj_step_us": bare * 1e6,
         "loop_us": loop * 1e6,
         "ratio": loop / bare,
-        "rtf": world.dt / loop,
+        "rtf": rig.world.dt / loop,
     }
 
 

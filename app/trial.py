@@ -11,21 +11,15 @@ from typing import Any
 
 import numpy as np
 
+from app.rig import RELEASE_S, SERIES_COLUMNS, Rig
 from controllers import CONTROLLERS, make_controller
-from controllers.interface import N_DOA, THUMB_AA, Observation
-from controllers.slip import SlipDetector, SlipParams
+from controllers.slip import SlipParams
 from controllers.spec import ParamError, replace_params
-from sim.metrics import MetricsRecorder, TrialMetrics
+from sim.metrics import TrialMetrics
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
 from sim.scene import SceneConfig, SceneError
 from sim.world import DivergenceError, World
-
-CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
-RELEASE_S = 1.0  # the weld lets go once the forces are steady
-GRAVITY = 9.81
-# Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
-RING_SQUEEZE_M = 0.001
 
 
 @dataclass(frozen=True)
@@ -123,51 +117,6 @@ class TrialResult:
         return d
 
 
-def default_force_refs(object_name: str, grasp: str, safety: float) -> tuple[float, float, float]:
-    """Low, "precarious" references (seed 000 Fig. 10): total normal force = safety * m g / mu,
-    half on the thumb, the other half shared by the opposing sensed fingers, and never under
-    the FSR's 0.3 N working floor."""
-    o = OBJECTS[object_name]
-    total = safety * o.mass_kg * GRAVITY / o.friction
-    others = 1 if grasp == "bi" else 2
-    thumb = max(0.5 * total, 0.3)
-    finger = max(0.5 * total / others, 0.3)
-    middle = finger if grasp != "bi" else 0.0
-    return (thumb, finger, middle)
-
-
-def _grasp_inputs(world: World, spec: TrialSpec, obs: Observation) -> np.ndarray:
-    """Fill the plan part of obs: active drives and fingertips, force references. Returns
-    the final drive references x_ds."""
-    plan = world.plan
-    hand = world.cfg.hand
-    ratio = hand.slider_per_mcp_m
-    fingers = plan.fingers
-    ref = np.zeros(N_DOA)
-    ref[0] = plan.finger_curl_rad * ratio if "index" in fingers else 0.0
-    ref[1] = plan.finger_curl_rad * ratio if "middle" in fingers else 0.0
-    ref[2] = plan.thumb_curl_rad * ratio
-    ref[4] = plan.ring_curl_rad * ratio + RING_SQUEEZE_M if "ring" in fingers else 0.0
-    np.minimum(ref, hand.slider_travel_m, out=ref)
-    ref[THUMB_AA] = plan.thumb_aa_rad
-    obs.drive_active[:] = [f in fingers for f in ("index", "middle", "thumb", "thumb", "ring")]
-    obs.sensed_active[:] = [f in fingers for f in ("thumb", "index", "middle")]
-    refs = spec.force_ref_n or default_force_refs(spec.object, spec.grasp, spec.safety_factor)
-    obs.force_ref_n[:] = np.array(refs) * obs.sensed_active
-    return ref
-
-
-SERIES_COLUMNS = (
-    ["time_s"]
-    + [f"force_ref_{f}_n" for f in ("thumb", "index", "middle")]
-    + [f"force_{f}_n" for f in ("thumb", "index", "middle")]
-    + [f"pos_ref_{d}" for d in ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")]
-    + [f"pos_{d}" for d in ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")]
-    + ["slip_signal", "slip_integral_m", "probe_travel_m", "object_slip_m"]
-    + [f"true_normal_{f}_n" for f in ("thumb", "index", "middle")]
-)
-
-
 def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """Run one trial as fast as the machine allows. Same spec and seed, same result.
 
@@ -191,6 +140,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         world = World(cfg, seed=spec.seed)
     except SceneError as e:
         raise ParamError(str(e)) from None
+    rig = Rig(world, controller, slip_params, spec.force_ref_n, spec.safety_factor)
     pert: list[Perturbation] = list(spec.pushes_list(rng))
     if spec.shake:
         pert.append(WristShake(spec.push_onset_s))
@@ -198,53 +148,23 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         world.add_perturbation(p)
     last_end = max((p.end_s for p in pert), default=RELEASE_S)
     duration = spec.duration_s or max(5.0, last_end + 2.0)
-    obs = Observation()
-    x_ds = _grasp_inputs(world, spec, obs)
-    detector = SlipDetector(slip_params, world.dt)
-    grasp_fingers = world.plan.fingers
-    rec = MetricsRecorder(grasp_fingers, cfg.obj.crush_force_n, world.dt)
     n_steps = round(duration / world.dt)
     series = np.zeros((n_steps, len(SERIES_COLUMNS))) if record else None
-    aa = x_ds[THUMB_AA]
     try:
         for i in range(n_steps):
-            t = world.time_s
-            ramp = min(t / CLOSE_RAMP_S, 1.0)
-            np.multiply(x_ds, ramp, out=obs.drive_ref)
-            obs.drive_ref[THUMB_AA] = aa * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
-            if not world.released and t >= RELEASE_S:
-                world.release()
-                detector.rearm()
-            world.sense(obs)
-            obs.slip[:] = detector.update(obs.force_n, obs.sensed_active)
-            cmd = controller.step(obs, world.dt)
-            world.actuate(cmd)
-            world.step()
-            truth = world.truth()
-            rec.update(world.time_s, truth, obs, cmd, world.released)
+            rig.tick()
             if series is not None:
-                series[i] = [
-                    world.time_s,
-                    *obs.force_ref_n,
-                    *obs.force_n,
-                    *cmd.drive_target,
-                    *obs.drive_pos,
-                    float(obs.slip.any()),
-                    cmd.slip_integral_m,
-                    world.probe_travel_m,
-                    rec.m.slip_distance_m,
-                    *truth.normal_n,
-                ]
+                rig.write_row(series[i])
     except DivergenceError as e:
-        metrics = rec.m
+        metrics = rig.recorder.m
         metrics.outcome = "diverged"
         metrics.failure_reason = str(e)
-        return TrialResult(spec, metrics, tuple(obs.force_ref_n))
-    metrics = rec.finish()
+        return TrialResult(spec, metrics, rig.force_ref_n)
+    metrics = rig.recorder.finish()
     data = None
     if series is not None:
         data = {c: series[:, j] for j, c in enumerate(SERIES_COLUMNS)}
-    return TrialResult(spec, metrics, tuple(float(f) for f in obs.force_ref_n), data)
+    return TrialResult(spec, metrics, rig.force_ref_n, data)
 
 
 def write_csv(result: TrialResult, path: str) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -66,9 +66,18 @@ class Command:
 
 
 class Controller(Protocol):
-    """A grasp control law: pure computation from Observation to Command."""
+    """A grasp control law: pure computation from Observation to Command.
+
+    params is a frozen params dataclass (controllers.spec), params_type its class;
+    slip_enabled is the slip-prevention toggle (ignored by laws without one).
+    """
 
     name: str
+    params: Any
+    slip_enabled: bool
+
+    @property
+    def params_type(self) -> type: ...
 
     def reset(self) -> None: ...
 
