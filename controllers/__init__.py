@@ -5,7 +5,10 @@ from __future__ import annotations
 from controllers.parallel import ParallelController
 from controllers.pd import PdController
 
-CONTROLLERS = {"parallel": ParallelController, "pd": PdController}
+CONTROLLERS: dict[str, type[ParallelController] | type[PdController]] = {
+    "parallel": ParallelController,
+    "pd": PdController,
+}
 
 
 def make_controller(name: str, slip: bool = True) -> ParallelController | PdController:

@@ -24,6 +24,11 @@ _OBJ_POS = slice(_FLOOR + 1, _FLOOR + 4)
 _OBJ_QUAT = slice(_FLOOR + 4, _FLOOR + 8)
 _MODEL_TERMS_EVERY = 10  # ticks between updates of the kinematic model terms (5 ms)
 _PARK = np.array([0.3, 0.3, 0.05])
+_DIVERGENCE_WARNINGS = (
+    (mujoco.mjtWarning.mjWARN_BADQACC, "a bad acceleration"),
+    (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad velocity (NaN or huge)"),
+    (mujoco.mjtWarning.mjWARN_BADQPOS, "a bad position (NaN or huge)"),
+)
 
 
 class DivergenceError(RuntimeError):
@@ -88,6 +93,11 @@ class World:
         self._ctrl = self.data.ctrl
         self.seed = seed
         self.reset()
+
+    @property
+    def tip_site_ids(self) -> list[int]:
+        """Site ids of the thumb, index and middle fingertip pads."""
+        return list(self._tip_sites)
 
     # --- lifecycle -------------------------------------------------------------------------
 
@@ -212,9 +222,11 @@ class World:
 
     def check_divergence(self) -> None:
         d = self.data
-        bad = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if bad:
-            raise DivergenceError(f"MuJoCo reported a bad acceleration at t={self.time_s:.4f} s")
+        # MuJoCo resets the state itself on a NaN or huge qpos/qvel (and warns): count that
+        # as a divergence too, or the run would go on from qpos0 as if nothing happened.
+        for w, what in _DIVERGENCE_WARNINGS:
+            if d.warning[w].number:
+                raise DivergenceError(f"MuJoCo reported {what} at t={self.time_s:.4f} s")
         if not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
             raise DivergenceError(f"NaN in the state at t={self.time_s:.4f} s")
         if float(np.abs(d.qvel).max()) > 1e3:
