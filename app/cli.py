@@ -67,6 +67,12 @@ def _build_parser() -> argparse.ArgumentParser:
     e.add_argument("--seeds", type=int, default=6, help="repetitions per cell (paper: 6)")
     e.add_argument("--workers", type=int, default=2, help="worker processes")
     e.add_argument("--json", action="store_true")
+    s = sub.add_parser("serve", help="the live lab: engine, viser dashboard and HTTP API")
+    s.add_argument("--host", default="127.0.0.1", help="interface for both servers (loopback)")
+    s.add_argument("--port", type=int, default=8000, help="HTTP API and dashboard page")
+    s.add_argument("--viser-port", type=int, default=8080, help="viser 3D viewer")
+    s.add_argument("--token", default=None, help="needed to change state (or GRASPLAB_TOKEN)")
+    s.add_argument("--workers", type=int, default=1, help="processes for posted trials")
     b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
     b.add_argument("--steps", type=int, default=4000)
     b.add_argument("--json", action="store_true")
@@ -179,6 +185,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _trial(args)
     if args.command == "experiment":
         return _experiment(args)
+    if args.command == "serve":
+        from app.server import serve
+
+        for name, v, lo, hi in (
+            ("port", args.port, 1, 65535),
+            ("viser-port", args.viser_port, 1, 65535),
+            ("workers", args.workers, 1, 16),
+        ):
+            if not lo <= v <= hi:
+                print(f"grasplab: error: {name}: {v} is out of range; allowed [{lo}, {hi}]")
+                return EXIT_BAD_INPUT
+        return serve(args.host, args.port, args.viser_port, args.token, args.workers)
     if args.command == "bench":
         r = bench(max(args.steps, 100))
         if args.json:

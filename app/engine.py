@@ -126,6 +126,7 @@ class Snapshot:
     drive_pos: tuple[float, ...]
     drive_target: tuple[float, ...]
     probe_travel_m: float
+    object_pos_m: tuple[float, ...]
     released: bool
     outcome: str
     failure_reason: str
@@ -597,6 +598,7 @@ class Engine:
             drive_pos=tuple(obs.drive_pos.tolist()),
             drive_target=tuple(cmd.drive_target.tolist()),
             probe_travel_m=w.probe_travel_m,
+            object_pos_m=tuple(d.xpos[w.object_body_id].tolist()),
             released=w.released,
             outcome=m.outcome,
             failure_reason=m.failure_reason,

@@ -95,6 +95,10 @@ class World:
         self.reset()
 
     @property
+    def object_body_id(self) -> int:
+        return self._obj_body
+
+    @property
     def tip_site_ids(self) -> list[int]:
         """Site ids of the thumb, index and middle fingertip pads."""
         return list(self._tip_sites)

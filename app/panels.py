@@ -1,0 +1,279 @@
+"""One browser's control panel: run controls, grasp, controller gains (from the parameter
+specs), perturbations, recording, and the live charts. Callbacks only enqueue engine commands;
+sync() brings every control back in line with the engine, so a change made in one browser or
+over HTTP shows in all of them."""
+
+from __future__ import annotations
+
+import hmac
+import logging
+from collections.abc import Callable
+from typing import Any
+
+import viser
+
+from app.engine import ConflictError, Engine, EngineError, Settings, Snapshot
+from app.plots import DEFAULT_WINDOW_S, PlotSet, add_charts
+from app.rig import SERIES_COLUMNS, grip_refs
+from app.telemetry import to_csv
+from controllers import CONTROLLERS
+from controllers.spec import ParamError, ParamInfo, param_infos
+from sim.objects import GRASPS, OBJECTS
+from sim.perturb import DIRECTIONS
+
+log = logging.getLogger("grasplab.panels")
+
+Handle = Any  # a viser GUI input handle
+
+
+def _step(info: ParamInfo) -> float:
+    return (info.max - info.min) / 1000.0
+
+
+class Panel:
+    """The GUI of one connected client.
+
+    Args:
+        client: the viser client.
+        engine: the live engine.
+        plots: the shared chart feeder.
+        token: if set, controls stay disabled until this client enters it.
+    """
+
+    def __init__(
+        self, client: viser.ClientHandle, engine: Engine, plots: PlotSet, token: str | None
+    ) -> None:
+        self.client = client
+        self.engine = engine
+        self.token = token
+        self.authorized = token is None
+        self.window_s = DEFAULT_WINDOW_S
+        self.plots_visible = True
+        self.plotted_time = -1.0
+        self._controls: list[Handle] = []
+        self._gain_handles: dict[str, Handle] = {}
+        self._gains_for = ""
+        self._version = -1
+        snap = engine.snapshot()
+        gui = client.gui
+        with gui.add_folder("Status"):
+            self.status = gui.add_markdown(self._status_text(snap))
+            if token is not None:
+                self._add_token_input()
+        with gui.add_folder("Run"):
+            self._add_run(snap)
+        with gui.add_folder("Grasp"):
+            self._add_grasp(snap.settings)
+        with gui.add_folder("Controller"):
+            self._add_controller(snap.settings)
+        with gui.add_folder("Perturbations"):
+            self._add_perturbations()
+        with gui.add_folder("Record"):
+            self._add_record()
+        with gui.add_folder("Plots"):
+            self.window = gui.add_slider(
+                "window (s)", min=1.0, max=30.0, step=1.0, initial_value=DEFAULT_WINDOW_S
+            )
+            self.window.on_update(lambda _: setattr(self, "window_s", float(self.window.value)))
+            self.charts = add_charts(client)
+        self._set_enabled(self.authorized)
+        self.sync(snap)
+
+    # --- helpers ---------------------------------------------------------------------------
+
+    def _control(self, handle: Handle, action: Callable[[Any], object]) -> Handle:
+        """Register a control whose user changes run action(value) as an engine command."""
+        self._controls.append(handle)
+
+        def on_update(event: viser.GuiEvent) -> None:
+            if event.client is None:
+                return  # a value set by sync(), not by this user
+            if not self.authorized:
+                self._notify("Locked", "enter the access token to change the lab")
+                return
+            try:
+                action(handle.value)
+            except (ParamError, ConflictError, EngineError) as e:
+                self._notify("Not applied", str(e))
+
+        handle.on_update(on_update)
+        return handle
+
+    def _button(self, label: str, action: Callable[[], object], **kw: Any) -> Handle:
+        return self._control(self.client.gui.add_button(label, **kw), lambda _: action())
+
+    def _notify(self, title: str, body: str) -> None:
+        self.client.add_notification(title, body, auto_close_seconds=6.0, color="red")
+
+    def _set_enabled(self, enabled: bool) -> None:
+        for h in self._controls:
+            h.disabled = not enabled
+
+    def _add_token_input(self) -> None:
+        box = self.client.gui.add_text("Access token", initial_value="", hint="needed to change")
+
+        @box.on_update
+        def _(_: viser.GuiEvent) -> None:
+            ok = hmac.compare_digest(box.value.encode(), (self.token or "").encode())
+            self.authorized = ok
+            self._set_enabled(ok)
+
+    # --- panels ----------------------------------------------------------------------------
+
+    def _add_run(self, snap: Snapshot) -> None:
+        gui, e = self.client.gui, self.engine
+        self.paused = self._control(
+            gui.add_checkbox("Paused", initial_value=snap.paused),
+            lambda v: e.set_run(paused=bool(v)),
+        )
+        self._button("Step 1 tick", lambda: e.step(1))
+        self._button("Step 10 ms", lambda: e.step(20))
+        self._button("Reset", e.reset, color="red")
+        self.speed = self._control(
+            gui.add_slider("Speed (x real time)", 0.1, 1.0, 0.05, snap.speed),
+            lambda v: e.set_run(speed=float(v)),
+        )
+
+    def _add_grasp(self, st: Settings) -> None:
+        gui, e = self.client.gui, self.engine
+        self.object: Handle = gui.add_dropdown("Object", tuple(OBJECTS), initial_value=st.object)
+        self.grasp: Handle = gui.add_dropdown("Grasp", GRASPS, initial_value=st.grasp)
+        self._control(self.object, lambda v: e.set_scene(str(v), str(self.grasp.value)))
+        self._control(self.grasp, lambda v: e.set_scene(str(self.object.value), str(v)))
+        self.grip = self._control(
+            gui.add_slider(
+                "Grip strength (N)",
+                0.0,
+                10.0,
+                0.05,
+                st.force_ref_n[0],
+                hint="desired thumb force; index and middle share it",
+            ),
+            lambda v: e.set_force_refs(grip_refs(float(v), str(self.grasp.value))),
+        )
+        self._button("Default grip", lambda: e.set_force_refs(None))
+        self.slip = self._control(
+            gui.add_checkbox(
+                "Slip prevention",
+                st.slip_enabled,
+                hint="seed 000's e_s term; off sets it to zero",
+            ),
+            lambda v: e.set_slip(bool(v)),
+        )
+
+    def _add_controller(self, st: Settings) -> None:
+        gui = self.client.gui
+        self.controller = self._control(
+            gui.add_dropdown("Law", tuple(CONTROLLERS), initial_value=st.controller),
+            lambda v: self.engine.set_controller(str(v)),
+        )
+        self.gains = gui.add_folder("Gains")
+        self._build_gains(st)
+
+    def _build_gains(self, st: Settings) -> None:
+        """A slider for every parameter of the active controller, from its spec."""
+        for h in self._gain_handles.values():
+            self._controls.remove(h)
+            h.remove()
+        self._gain_handles = {}
+        with self.gains:
+            for info in param_infos(CONTROLLERS[st.controller].params_type):
+                label = f"{info.name} [{info.unit}]" if info.unit else info.name
+                slider = self.client.gui.add_slider(
+                    label,
+                    info.min,
+                    info.max,
+                    _step(info),
+                    st.params[info.name],
+                    hint=info.doc,
+                )
+                self._gain_handles[info.name] = self._control(slider, self._gain_setter(info.name))
+        self._gains_for = st.controller
+        self._set_enabled(self.authorized)
+
+    def _gain_setter(self, name: str) -> Callable[[Any], object]:
+        return lambda v: self.engine.set_params({name: float(v)})
+
+    def _add_perturbations(self) -> None:
+        gui, e = self.client.gui, self.engine
+        self.push_distance = gui.add_slider("Push distance (mm)", 0.0, 50.0, 0.5, 10.0)
+        self.push_speed = gui.add_slider("Push speed (mm/s)", 1.0, 200.0, 1.0, 40.0)
+        self.push_direction = gui.add_dropdown(
+            "Push direction", tuple(DIRECTIONS), initial_value="down"
+        )
+        self.push_count = gui.add_slider("Pushes", 1, 10, 1, 1)
+        self._controls += [self.push_distance, self.push_speed, self.push_direction]
+        self._controls.append(self.push_count)
+        self._button(
+            "Push",
+            lambda: e.perturb(
+                "push",
+                distance_m=self.push_distance.value / 1000.0,
+                speed_mps=self.push_speed.value / 1000.0,
+                direction=self.push_direction.value,
+                count=int(self.push_count.value),
+            ),
+            color="blue",
+        )
+        self._button("Wrist shake (0.5 s, 5 deg, 1 s)", lambda: e.perturb("shake"))
+        self.impulse = gui.add_slider("Impulse force down (N)", 0.0, 20.0, 0.5, 2.0)
+        self._controls.append(self.impulse)
+        self._button(
+            "Impulse (20 ms)",
+            lambda: e.perturb("impulse", force_n=[0.0, 0.0, -float(self.impulse.value)]),
+        )
+
+    def _add_record(self) -> None:
+        gui = self.client.gui
+        self.recording = self._control(
+            gui.add_checkbox("Recording", False, hint="the full-rate time series, up to 10 min"),
+            lambda v: self.engine.set_recording(bool(v)),
+        )
+        self._button("Download CSV", self._download)
+
+    def _download(self) -> None:
+        rows = self.engine.recorded()
+        name = "grasplab-recording.csv"
+        if len(rows) == 0:  # nothing recorded: the telemetry ring (this episode, 60 s)
+            rows, name = self.engine.telemetry.rows(), "grasplab-last-60s.csv"
+        self.client.send_file_download(name, to_csv(SERIES_COLUMNS, rows).encode())
+
+    # --- sync ------------------------------------------------------------------------------
+
+    def _status_text(self, s: Snapshot) -> str:
+        state = s.outcome if s.released else "closing (held by the scene)"
+        if s.failure_reason:
+            state += f" ({s.failure_reason})"
+        lines = [
+            f"**t** {s.time_s:8.3f} s · **RTF** {s.rtf:.2f} · lag p99 {s.tick_lag_p99_ms:.1f} ms"
+            f" · dropped {s.dropped_ticks}",
+            f"**grasp** {state}",
+            f"**slip events** {s.slip_events} · **object slip** {s.object_slip_m * 1e3:.1f} mm"
+            f" · **e_s** {s.slip_integral_m * 1e3:.2f} mm",
+        ]
+        if s.events:
+            ev = s.events[-1]
+            lines.append(f"**last event** ({ev.kind}, t={ev.time_s:.2f} s): {ev.message}")
+        if self.token is not None and not self.authorized:
+            lines.append("*read-only: enter the access token to change the lab*")
+        return "  \n".join(lines)
+
+    def sync(self, snap: Snapshot) -> None:
+        """Show the engine's state in this client's controls."""
+        self.status.content = self._status_text(snap)
+        self.paused.value = snap.paused
+        self.speed.value = snap.speed
+        self.recording.value = snap.recording
+        st = snap.settings
+        if st.version == self._version:
+            return
+        self._version = st.version
+        if st.controller != self._gains_for:
+            self._build_gains(st)
+        self.controller.value = st.controller
+        for name, h in self._gain_handles.items():
+            h.value = st.params[name]
+        self.object.value = st.object
+        self.grasp.value = st.grasp
+        self.grip.value = min(max(st.force_ref_n[0], 0.0), 10.0)
+        self.slip.value = st.slip_enabled

@@ -1,0 +1,93 @@
+"""`grasplab serve`: the engine thread, the viser viewer and FastAPI under uvicorn, in one
+process; Ctrl-C stops all three and frees both ports."""
+
+from __future__ import annotations
+
+import ipaddress
+import logging
+import os
+import sys
+from dataclasses import dataclass
+
+import uvicorn
+
+from app.api import create_app
+from app.engine import Engine
+from app.jobs import TrialJobs
+from app.viewer import Viewer
+
+TOKEN_ENV = "GRASPLAB_TOKEN"
+log = logging.getLogger("grasplab")
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass
+class Lab:
+    """Everything `grasplab serve` runs, started and stopped together."""
+
+    engine: Engine
+    viewer: Viewer
+    jobs: TrialJobs
+    server: uvicorn.Server
+
+    def stop(self) -> None:
+        self.viewer.stop()
+        self.engine.stop()
+        self.jobs.shutdown()
+
+
+def build_lab(
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    viser_port: int = 8080,
+    token: str | None = None,
+    workers: int = 1,
+    object_name: str = "cup",
+    grasp: str = "tri",
+) -> Lab:
+    """Start the engine and the viewer; the API server is configured, not yet running."""
+    engine = Engine(object_name, grasp)
+    engine.start()
+    viewer = Viewer(engine, host=host, port=viser_port, token=token)
+    viewer.start()
+    jobs = TrialJobs(workers)
+    app = create_app(engine, jobs, token=token, viser_port=viewer.port)
+    config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
+    return Lab(engine, viewer, jobs, uvicorn.Server(config))
+
+
+def serve(
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    viser_port: int = 8080,
+    token: str | None = None,
+    workers: int = 1,
+) -> int:
+    token = token or os.environ.get(TOKEN_ENV) or None
+    if not is_loopback(host):
+        print(
+            f"grasplab: WARNING: serving on {host}, reachable from other machines"
+            + ("" if token else f"; anyone can change the lab (set --token or {TOKEN_ENV})"),
+            file=sys.stderr,
+        )
+    lab = build_lab(host, port, viser_port, token, workers)
+    shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+    print(f"grasplab: dashboard  http://{shown}:{port}/   (API docs http://{shown}:{port}/docs)")
+    print(f"grasplab: viser      http://{shown}:{lab.viewer.port}/")
+    if token:
+        print("grasplab: state-changing requests need the token")
+    sys.stdout.flush()
+    try:
+        lab.server.run()  # returns on Ctrl-C (uvicorn handles SIGINT and SIGTERM)
+    finally:
+        lab.stop()
+    print("grasplab: stopped")
+    return 0

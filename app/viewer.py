@@ -1,0 +1,232 @@
+"""The viser viewer: the 3D scene built once from the model, poses streamed from snapshots.
+
+One publisher thread reads the engine's snapshots (never MjData) and writes viser handles
+inside server.atomic(): poses at about 40 Hz, plots at 10 Hz, GUI values at 5 Hz.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import trimesh
+import viser
+
+from app.engine import Engine, Snapshot
+from app.panels import Panel
+from app.plots import PlotSet
+
+log = logging.getLogger("grasplab.viewer")
+
+POSE_HZ = 40.0
+PLOT_HZ = 10.0
+GUI_HZ = 5.0
+FORCE_ARROW_M_PER_N = 0.01  # contact force arrows: 1 cm per newton
+COLOR_NO_CONTACT = (200, 170, 150)
+COLOR_CONTACT = (60, 180, 75)
+COLOR_SLIPPING = (230, 60, 40)
+COLOR_FAILED = (200, 30, 30)
+TIP_NAMES = ("thumb", "index", "middle")
+
+
+def _mesh(geom_type: int, size: np.ndarray) -> trimesh.Trimesh | None:
+    """A MuJoCo primitive as a triangle mesh in the geom's frame (axis along z)."""
+    t = mujoco.mjtGeom
+    if geom_type == t.mjGEOM_BOX:
+        return trimesh.creation.box(extents=2.0 * size)
+    if geom_type == t.mjGEOM_SPHERE:
+        return trimesh.creation.icosphere(subdivisions=2, radius=float(size[0]))
+    if geom_type == t.mjGEOM_ELLIPSOID:
+        m = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
+        m.apply_scale(size)
+        return m
+    if geom_type == t.mjGEOM_CYLINDER:
+        return trimesh.creation.cylinder(radius=float(size[0]), height=2.0 * float(size[1]))
+    if geom_type == t.mjGEOM_CAPSULE:
+        return trimesh.creation.capsule(height=2.0 * float(size[1]), radius=float(size[0]))
+    return None
+
+
+@dataclass
+class _SceneHandles:
+    bodies: dict[int, viser.FrameHandle]
+    pads: list[viser.MeshHandle]
+    object_mesh: viser.MeshHandle | None
+    object_label: viser.LabelHandle
+    arrows: viser.SceneNodeHandle
+    scene_version: int
+
+
+class Viewer:
+    """The viser server of the live lab.
+
+    Args:
+        engine: the live engine (read through its snapshots, driven through its commands).
+        host, port: where viser listens (loopback by default).
+        token: if set, GUI controls stay disabled until a client enters it.
+    """
+
+    def __init__(
+        self, engine: Engine, host: str = "127.0.0.1", port: int = 8080, token: str | None = None
+    ) -> None:
+        self.engine = engine
+        self.token = token
+        self.server = viser.ViserServer(host=host, port=port, label="grasplab", verbose=False)
+        self.port = self.server.get_port()
+        self.server.initial_camera.position = (0.28, -0.28, 0.45)
+        self.server.initial_camera.look_at = (0.03, 0.05, 0.31)
+        self._panels: dict[int, Panel] = {}
+        self._panels_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.frames_published = 0
+        self.plots = PlotSet(engine)
+        self._scene = self._build_scene(engine.snapshot())
+        self.server.on_client_connect(self._on_connect)
+        self.server.on_client_disconnect(self._on_disconnect)
+
+    # --- scene -----------------------------------------------------------------------------
+
+    def _build_scene(self, snap: Snapshot) -> _SceneHandles:
+        """Scene nodes for every visible body, created once per scene (object) version."""
+        model = self.engine.rig.world.model
+        scene = self.server.scene
+        scene.reset()
+        scene.set_up_direction("+z")
+        scene.add_grid("/floor", width=0.6, height=0.6, cell_size=0.02, section_size=0.1)
+        bodies: dict[int, viser.FrameHandle] = {}
+        pads: list[viser.MeshHandle] = []
+        object_mesh = None
+        obj_id = self.engine.rig.world.object_body_id
+        for g in range(model.ngeom):
+            b = int(model.geom_bodyid[g])
+            if b == 0 or model.geom_group[g] >= 3:
+                continue  # the floor plane, and the slider and cable internals
+            mesh = _mesh(int(model.geom_type[g]), model.geom_size[g])
+            if mesh is None:
+                continue
+            if b not in bodies:
+                bodies[b] = scene.add_frame(
+                    f"/world/{model.body(b).name}",
+                    show_axes=False,
+                    position=snap.body_pos[b],
+                    wxyz=snap.body_quat[b],
+                )
+            name = model.geom(g).name or f"geom{g}"
+            rgba = model.geom_rgba[g]
+            handle = scene.add_mesh_simple(
+                f"/world/{model.body(b).name}/{name}",
+                vertices=mesh.vertices.astype(np.float32),
+                faces=mesh.faces.astype(np.uint32),
+                color=(int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2])),
+                position=model.geom_pos[g],
+                wxyz=model.geom_quat[g],
+            )
+            if name.endswith("_pad") and name[:-4] in TIP_NAMES:
+                pads.append(handle)
+            if b == obj_id:
+                object_mesh = handle
+        pads.sort(key=lambda h: TIP_NAMES.index(h.name.split("/")[-1][:-4]))
+        label = scene.add_label(
+            f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
+        )
+        label.visible = False
+        arrows = scene.add_arrows(
+            "/forces",
+            points=np.zeros((3, 2, 3), dtype=np.float32),
+            colors=np.array([COLOR_CONTACT] * 3, dtype=np.uint8),
+            shaft_radius=0.0015,
+            head_radius=0.003,
+            head_length=0.005,
+        )
+        return _SceneHandles(bodies, pads, object_mesh, label, arrows, snap.settings.scene_version)
+
+    def _publish_poses(self, snap: Snapshot) -> None:
+        sc = self._scene
+        if snap.settings.scene_version != sc.scene_version:
+            self._scene = sc = self._build_scene(snap)
+        pts = np.zeros((3, 2, 3), dtype=np.float32)
+        colors = np.zeros((3, 3), dtype=np.uint8)
+        with self.server.atomic():
+            for b, frame in sc.bodies.items():
+                frame.position = snap.body_pos[b]
+                frame.wxyz = snap.body_quat[b]
+            for k, pad in enumerate(sc.pads):
+                if snap.tip_slipping[k] and snap.tip_contact[k]:
+                    color = COLOR_SLIPPING
+                elif snap.tip_contact[k]:
+                    color = COLOR_CONTACT
+                else:
+                    color = COLOR_NO_CONTACT
+                if pad.color != color:
+                    pad.color = color
+                # Arrow from outside the pad onto it: the force the pad receives, to scale.
+                n = snap.tip_normal[k]
+                length = FORCE_ARROW_M_PER_N * snap.tip_normal_n[k]
+                pts[k, 0] = snap.tip_pos[k] + n * length
+                pts[k, 1] = snap.tip_pos[k]
+                colors[k] = color
+            sc.arrows.points = pts  # type: ignore[attr-defined]
+            sc.arrows.colors = colors  # type: ignore[attr-defined]
+            failed = snap.outcome in ("dropped", "crushed")
+            if sc.object_mesh is not None and failed != sc.object_label.visible:
+                sc.object_label.text = snap.outcome.upper()
+                sc.object_label.visible = failed
+                sc.object_mesh.color = COLOR_FAILED if failed else (230, 140, 50)
+        self.frames_published += 1
+
+    # --- clients ---------------------------------------------------------------------------
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        panel = Panel(client, self.engine, self.plots, token=self.token)
+        with self._panels_lock:
+            self._panels[client.client_id] = panel
+
+    def _on_disconnect(self, client: viser.ClientHandle) -> None:
+        with self._panels_lock:
+            self._panels.pop(client.client_id, None)
+
+    def panels(self) -> list[Panel]:
+        with self._panels_lock:
+            return list(self._panels.values())
+
+    # --- the publisher thread --------------------------------------------------------------
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="grasplab-viewer", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+        self.server.stop()
+
+    def _run(self) -> None:
+        period = 1.0 / POSE_HZ
+        next_plot = next_gui = 0.0
+        next_frame = time.perf_counter()
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            try:
+                snap = self.engine.snapshot()
+                self._publish_poses(snap)
+                if now >= next_plot:
+                    next_plot = now + 1.0 / PLOT_HZ
+                    self.plots.update(self.panels(), snap)
+                if now >= next_gui:
+                    next_gui = now + 1.0 / GUI_HZ
+                    for panel in self.panels():
+                        panel.sync(snap)
+            except Exception:  # a viewer hiccup must not end the publisher
+                log.exception("viewer update failed")
+            next_frame += period
+            delay = next_frame - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_frame = time.perf_counter()
