@@ -224,9 +224,11 @@ def create_app(
     # --- controller ------------------------------------------------------------------------
 
     def controller_dict() -> dict[str, Any]:
-        st = engine.snapshot().settings
+        snap = engine.snapshot()
+        st = snap.settings
         return {
             "name": st.controller,
+            "state": snap.controller_state,
             "available": list(CONTROLLERS),
             "params": st.params,
             "spec": _spec_list(CONTROLLERS[st.controller].params_type),

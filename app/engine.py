@@ -133,6 +133,7 @@ class Snapshot:
     slip_events: int
     object_slip_m: float
     settings: Settings
+    controller_state: dict[str, object]
     events: tuple[EngineEvent, ...]
     recording: bool
     recorded_rows: int
@@ -557,7 +558,7 @@ class Engine:
         return Settings(
             version=self._version,
             controller=self._controller_name,
-            params=params_dict(self._params[self._controller_name]),
+            params=params_dict(self.rig.controller.params),
             slip_enabled=self._slip_enabled,
             slip_params=params_dict(self._slip_params),
             object=rig.object_name,
@@ -605,6 +606,7 @@ class Engine:
             slip_events=m.slip_events,
             object_slip_m=m.slip_distance_m,
             settings=self._settings,
+            controller_state=rig.controller.state(),
             events=tuple(self._events),
             recording=self._recording is not None,
             recorded_rows=self._recorded_rows,

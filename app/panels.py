@@ -96,7 +96,10 @@ class Panel:
             except (ParamError, ConflictError, EngineError) as e:
                 self._notify("Not applied", str(e))
 
-        handle.on_update(on_update)
+        if isinstance(handle, viser.GuiButtonHandle):
+            handle.on_click(on_update)
+        else:
+            handle.on_update(on_update)
         return handle
 
     def _button(self, label: str, action: Callable[[], object], **kw: Any) -> Handle:

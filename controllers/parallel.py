@@ -65,6 +65,14 @@ class ParallelController:
         self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
         self._cmd = Command()
 
+    def state(self) -> dict[str, object]:
+        """The law's internal state, for the live readouts."""
+        return {
+            "x_fs_m": list(self.x_fs),
+            "e_s_m": self.e_s,
+            "force_integral_ns": list(self.force_integral),
+        }
+
     def step(self, obs: Observation, dt: float) -> Command:
         # Scalar Python on lists: at 2 kHz, numpy's per-call cost on 3- and 5-element arrays
         # was most of the step (grasplab bench).

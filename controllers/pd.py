@@ -61,6 +61,9 @@ class PdController:
     def reset(self) -> None:
         self._cmd = Command()
 
+    def state(self) -> dict[str, object]:
+        return {}
+
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
         t = [
