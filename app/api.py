@@ -478,7 +478,7 @@ async def _json(request: Request) -> Any:
         return await request.json()
     except ValueError:
         raise RequestValidationError(
-            [{"loc": ("body",), "msg": "not valid JSON", "type": "json_invalid"}]
+            [{"loc": ("body",), "msg": "body: not valid JSON", "type": "json_invalid"}]
         ) from None
 
 

@@ -445,18 +445,29 @@ class Engine:
             raise ParamError(str(e)) from None
 
     def _drain(self, block_s: float = 0.0) -> None:
+        """Apply every queued command; then publish a snapshot before answering, so a caller
+        reads its own change back."""
+        answers: list[tuple[Future[Any], Any, BaseException | None]] = []
         while True:
             try:
                 fn, fut = self._queue.get(timeout=block_s) if block_s else self._queue.get_nowait()
             except queue.Empty:
-                return
+                break
             block_s = 0.0
             if not fut.set_running_or_notify_cancel():
                 continue
             try:
-                fut.set_result(fn())
+                answers.append((fut, fn(), None))
             except Exception as e:  # a bad command fails alone; the engine goes on
-                fut.set_exception(e)
+                answers.append((fut, None, e))
+        if not answers:
+            return
+        self._publish()
+        for fut, result, error in answers:
+            if error is None:
+                fut.set_result(result)
+            else:
+                fut.set_exception(error)
 
     def _run(self) -> None:
         dt = self.rig.world.dt

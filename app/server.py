@@ -86,7 +86,10 @@ def serve(
         print("grasplab: state-changing requests need the token")
     sys.stdout.flush()
     try:
-        lab.server.run()  # returns on Ctrl-C (uvicorn handles SIGINT and SIGTERM)
+        # uvicorn shuts down on Ctrl-C (SIGINT) or SIGTERM, then raises the signal again.
+        lab.server.run()
+    except KeyboardInterrupt:
+        pass
     finally:
         lab.stop()
     print("grasplab: stopped")

@@ -1,0 +1,82 @@
+"""Shared fixtures: a real `grasplab serve` process on free loopback ports."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import httpx
+import pytest
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@dataclass
+class Served:
+    url: str
+    viser_url: str
+    proc: subprocess.Popen[str]
+    token: str | None
+
+    def client(self, token: str | None = None) -> httpx.Client:
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        return httpx.Client(base_url=self.url, timeout=30.0, headers=headers)
+
+
+def start_server(token: str | None = None) -> Served:
+    port, viser_port = free_port(), free_port()
+    cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port)]
+    cmd += ["--viser-port", str(viser_port)]
+    if token:
+        cmd += ["--token", token]
+    env = dict(os.environ, GRASPLAB_TOKEN="")
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            out = proc.stdout.read() if proc.stdout else ""
+            raise RuntimeError(f"grasplab serve exited with {proc.returncode}:\n{out}")
+        try:
+            if httpx.get(f"{url}/api/state", timeout=1.0).status_code == 200:
+                return Served(url, f"http://127.0.0.1:{viser_port}", proc, token)
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.2)
+    proc.kill()
+    raise RuntimeError("grasplab serve did not answer within 60 s")
+
+
+def stop_server(s: Served) -> str:
+    """Ctrl-C, as a user would; returns what the server printed."""
+    import signal
+
+    s.proc.send_signal(signal.SIGINT)
+    try:
+        out, _ = s.proc.communicate(timeout=20.0)
+    except subprocess.TimeoutExpired:
+        s.proc.kill()
+        out, _ = s.proc.communicate()
+        raise AssertionError(f"grasplab serve did not stop on Ctrl-C:\n{out}") from None
+    return out
+
+
+@pytest.fixture(scope="session")
+def server() -> Iterator[Served]:
+    s = start_server()
+    try:
+        yield s
+    finally:
+        if s.proc.poll() is None:
+            stop_server(s)
