@@ -537,9 +537,8 @@ class Engine:
             name = self._controller_name
             self._params[name] = CONTROLLERS[name].params_type()
             self.rig.controller.params = self._params[name]
-            self._event(
-                "diverged", f"diverged again within {DIVERGE_AGAIN_S:g} s: {name} gains reset"
-            )
+            again = f"diverged again within {DIVERGE_AGAIN_S:g} s: {name} gains back to default"
+            self._event("diverged", again)
         self.rig.reset()
         self._new_episode(None, "")
 

@@ -6,6 +6,7 @@ import os
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ class Served:
     viser_url: str
     proc: subprocess.Popen[str]
     token: str | None
+    log_path: str
 
     def client(self, token: str | None = None) -> httpx.Client:
         headers = {"Authorization": f"Bearer {token}"} if token else {}
@@ -39,18 +41,18 @@ def start_server(token: str | None = None) -> Served:
     if token:
         cmd += ["--token", token]
     env = dict(os.environ, GRASPLAB_TOKEN="")
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
-    )
+    # Output to a file, not a pipe: nobody reads a pipe while the tests run, and a full
+    # one would block the server.
+    log = tempfile.NamedTemporaryFile("w+", prefix="grasplab-", suffix=".log", delete=False)  # noqa: SIM115
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True, env=env)
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 60.0
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            out = proc.stdout.read() if proc.stdout else ""
-            raise RuntimeError(f"grasplab serve exited with {proc.returncode}:\n{out}")
+            raise RuntimeError(f"grasplab serve exited with {proc.returncode}:\n{_read(log.name)}")
         try:
             if httpx.get(f"{url}/api/state", timeout=1.0).status_code == 200:
-                return Served(url, f"http://127.0.0.1:{viser_port}", proc, token)
+                return Served(url, f"http://127.0.0.1:{viser_port}", proc, token, log.name)
         except httpx.HTTPError:
             pass
         time.sleep(0.2)
@@ -64,12 +66,19 @@ def stop_server(s: Served) -> str:
 
     s.proc.send_signal(signal.SIGINT)
     try:
-        out, _ = s.proc.communicate(timeout=20.0)
+        s.proc.wait(timeout=20.0)
     except subprocess.TimeoutExpired:
         s.proc.kill()
-        out, _ = s.proc.communicate()
-        raise AssertionError(f"grasplab serve did not stop on Ctrl-C:\n{out}") from None
-    return out
+        s.proc.wait()
+        raise AssertionError(
+            f"grasplab serve did not stop on Ctrl-C:\n{_read(s.log_path)}"
+        ) from None
+    return _read(s.log_path)
+
+
+def _read(path: str) -> str:
+    with open(path) as fh:
+        return fh.read()
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,93 @@
+"""The dashboard in a real browser: Playwright driving Debian's Chromium (not downloaded)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import Browser, sync_playwright
+
+from tests.conftest import Served
+
+CHROMIUM = "/usr/bin/chromium"
+# Headless flags for this machine: no GPU, no sandbox as root, no background networking
+# (the closed network refuses those connections).
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-default-apps",
+]
+ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"{CHROMIUM} is missing: the README's test command installs Debian's chromium")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+def _wait(pred: object, timeout: float = 15.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not pred():  # type: ignore[operator]
+        assert time.monotonic() < deadline, "condition not met in time"
+        time.sleep(0.1)
+
+
+@pytest.mark.slow
+def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Browser) -> None:
+    with server.client() as api:
+        api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
+        api.put("/api/grip", json={"default": True}).raise_for_status()
+        before_refs = api.get("/api/grip").json()
+        pushes_before = len(api.get("/api/perturbations").json())
+
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        page.goto(server.url + "/")
+        viewer = page.frame_locator("#viewer")
+        viewer.locator("canvas").first.wait_for(state="visible", timeout=60_000)
+        label = viewer.locator("label", has_text="Grip strength (N)")
+        label.wait_for(timeout=60_000)
+        assert viewer.locator(".uplot").count() >= 3  # force, position and slip charts
+
+        # Move the grip slider: click at 30 % of its track (range 0-10 N).
+        slider = viewer.locator(f'[id="{label.get_attribute("for")}"]')
+        box = slider.bounding_box()
+        assert box is not None
+        page.mouse.click(box["x"] + 0.3 * box["width"], box["y"] + box["height"] / 2)
+        _wait(lambda: api.get("/api/grip").json()["thumb_n"] != before_refs["thumb_n"])
+        refs = api.get("/api/grip").json()
+        assert refs["custom"] is True
+        assert 2.0 < refs["thumb_n"] < 4.0  # about 3 N, where the click landed
+        assert refs["index_n"] == pytest.approx(refs["thumb_n"] / 2)  # tri: fingers share it
+
+        viewer.get_by_role("button", name="Push", exact=True).click()
+        _wait(lambda: len(api.get("/api/perturbations").json()) > pushes_before)
+        push = api.get("/api/perturbations").json()[-1]
+        assert push["kind"] == "push"
+
+        def probe_moved() -> bool:
+            tel = api.get("/api/telemetry", params={"since": push["onset_s"], "every": 10}).json()
+            col = tel["columns"].index("probe_travel_m")
+            return max((r[col] for r in tel["rows"]), default=0.0) > 0.005
+
+        _wait(probe_moved, timeout=30.0)
+
+        viewer.locator(".uplot").first.scroll_into_view_if_needed()
+        page.wait_for_timeout(1500)  # let the charts show the push
+        ARTIFACTS.mkdir(exist_ok=True)
+        shot = ARTIFACTS / "dashboard.png"
+        page.screenshot(path=str(shot))
+        assert shot.stat().st_size > 10_000
+        page.close()
+        api.put("/api/grip", json={"default": True})

@@ -1,0 +1,100 @@
+"""The live engine in-process: commands, pause and step, divergence recovery, telemetry ring."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from app.engine import ConflictError, Engine
+from app.rig import Rig
+from app.telemetry import Telemetry
+from controllers.parallel import ParallelParams
+from controllers.spec import ParamError
+
+
+@pytest.fixture(scope="module")
+def engine() -> Iterator[Engine]:
+    e = Engine()
+    e.start()
+    yield e
+    e.stop()
+
+
+def _wait(pred: object, timeout: float = 5.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not pred():  # type: ignore[operator]
+        assert time.monotonic() < deadline, "condition not met in time"
+        time.sleep(0.01)
+
+
+def _nan_velocity(rig: Rig) -> None:
+    rig.world.data.qvel[:] = float("nan")
+
+
+def test_divergence_resets_to_the_initial_scene_and_is_reported(engine: Engine) -> None:
+    _wait(lambda: engine.snapshot().time_s > 1.2)
+    ep = engine.snapshot().episode
+    engine.inject(_nan_velocity)
+    _wait(lambda: engine.snapshot().episode == ep + 1)
+    snap = engine.snapshot()
+    assert snap.events[-1].kind == "diverged"
+    assert "bad velocity" in snap.events[-1].message
+    assert snap.time_s < 1.0 and not snap.released  # back at the start, hand closing again
+    t = snap.time_s
+    _wait(lambda: engine.snapshot().time_s > t + 0.05)  # and running on
+
+
+def test_diverging_again_at_once_restores_default_gains(engine: Engine) -> None:
+    engine.set_params({"kp_n_per_m": 5e5})
+    _wait(lambda: engine.snapshot().time_s > 1.2)
+    ep = engine.snapshot().episode
+    engine.inject(_nan_velocity)
+    _wait(lambda: engine.snapshot().episode == ep + 1)
+    assert engine.snapshot().settings.params["kp_n_per_m"] == 5e5  # first time: gains kept
+    engine.inject(_nan_velocity)
+    _wait(lambda: engine.snapshot().episode == ep + 2)
+    snap = engine.snapshot()
+    assert snap.settings.params["kp_n_per_m"] == ParallelParams().kp_n_per_m
+    assert "gains back to default" in snap.events[-1].message
+
+
+def test_a_failing_command_fails_alone(engine: Engine) -> None:
+    def boom(_: Rig) -> None:
+        raise RuntimeError("bad command")
+
+    with pytest.raises(RuntimeError, match="bad command"):
+        engine.inject(boom)
+    with pytest.raises(ParamError, match=r"kd_ns_per_m: -1 is out of range"):
+        engine.set_params({"kd_ns_per_m": -1})
+    t = engine.snapshot().time_s
+    _wait(lambda: engine.snapshot().time_s > t)
+
+
+def test_paused_engine_applies_commands_and_steps_exactly(engine: Engine) -> None:
+    engine.set_run(paused=True)
+    t0 = engine.snapshot().time_s
+    engine.set_force_refs((1.0, 0.5, 0.5))
+    assert engine.snapshot().force_ref_n == (1.0, 0.5, 0.5)  # applied while paused
+    assert engine.snapshot().time_s == t0
+    assert engine.step(3) == pytest.approx(t0 + 3 * 0.0005)
+    engine.set_run(paused=False)
+    with pytest.raises(ConflictError):
+        engine.step(1)
+    engine.set_force_refs(None)
+
+
+def test_telemetry_ring_keeps_the_newest_rows_in_order() -> None:
+    tel = Telemetry(("time_s", "x"), capacity=10)
+    for start in range(0, 25, 5):
+        t = np.arange(start, start + 5, dtype=float)
+        tel.append(np.column_stack((t, 2 * t)))
+    rows = tel.rows()
+    assert rows[:, 0].tolist() == list(range(15, 25))
+    assert tel.since(19.0)[:, 0].tolist() == [20, 21, 22, 23, 24]
+    assert tel.since(14.0, every=3)[:, 0].tolist() == [15, 18, 21, 24]
+    assert tel.since(-1.0, max_rows=2)[:, 0].tolist() == [23, 24]
+    tel.clear()
+    assert len(tel.rows()) == 0
