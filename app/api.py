@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import asyncio
 import hmac
+import json
 import math
-from collections.abc import Awaitable, Callable
 from pathlib import Path
 from typing import Any
 
-from fastapi import FastAPI, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi import Depends, FastAPI, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse, Response
 from pydantic import BaseModel, ValidationError
+from starlette.requests import HTTPConnection
 
 from app import models
 from app.engine import ConflictError, Engine, EngineError, Snapshot
@@ -159,24 +160,29 @@ def create_app(
 ) -> FastAPI:
     """The FastAPI app around a running engine. With a token, every state-changing request
     needs it (header `Authorization: Bearer <token>` or `X-Grasplab-Token`)."""
+
+    async def require_token(request: HTTPConnection) -> None:
+        """Every state-changing request needs the token, if the server has one (the
+        telemetry WebSocket only reads)."""
+        if not token or request.scope["type"] != "http" or request.scope["method"] in SAFE_METHODS:
+            return
+        given = request.headers.get("x-grasplab-token", "")
+        auth = request.headers.get("authorization", "")
+        if auth.lower().startswith("bearer "):
+            given = auth[7:]
+        if not hmac.compare_digest(given.encode(), token.encode()):
+            raise HTTPException(
+                401, "token: missing or wrong; this server needs one to change state"
+            )
+
+    # A dependency, not an HTTP middleware: Starlette's BaseHTTPMiddleware costs about a
+    # millisecond per request here (grasplab bench --live).
     app = FastAPI(
         title="grasplab",
         description="Live grasp and slip control of a simulated IH2-style hand.",
         version="0.2.0",
+        dependencies=[Depends(require_token)],
     )
-
-    @app.middleware("http")
-    async def require_token(
-        request: Request, call_next: Callable[[Request], Awaitable[Response]]
-    ) -> Response:
-        if token and request.method not in SAFE_METHODS:
-            given = request.headers.get("x-grasplab-token", "")
-            auth = request.headers.get("authorization", "")
-            if auth.lower().startswith("bearer "):
-                given = auth[7:]
-            if not hmac.compare_digest(given.encode(), token.encode()):
-                return _error(401, "token: missing or wrong; this server needs one to change state")
-        return await call_next(request)
 
     @app.exception_handler(RequestValidationError)
     async def on_validation(_: Request, exc: RequestValidationError) -> JSONResponse:
@@ -216,10 +222,13 @@ def create_app(
 
     # --- world state -----------------------------------------------------------------------
 
-    @app.get("/api/state")
-    def get_state() -> dict[str, Any]:
+    @app.get("/api/state", response_class=JSONResponse)
+    async def get_state() -> Response:
         """The live world: simulated time, health, grasp, fingertips, drives, settings."""
-        return state_dict(engine.snapshot())
+        # Serialised directly (plain floats, lists and dicts): FastAPI's generic encoder
+        # walk costs more than the rest of the request.
+        body = json.dumps(state_dict(engine.snapshot()))
+        return Response(body, media_type="application/json")
 
     # --- controller ------------------------------------------------------------------------
 
@@ -236,8 +245,8 @@ def create_app(
         }
 
     @app.get("/api/controller")
-    def get_controller() -> dict[str, Any]:
-        return controller_dict()
+    async def get_controller() -> Response:
+        return Response(json.dumps(controller_dict()), media_type="application/json")
 
     @app.put("/api/controller")
     def put_controller(body: models.ControllerIn) -> dict[str, Any]:

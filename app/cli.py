@@ -75,6 +75,12 @@ def _build_parser() -> argparse.ArgumentParser:
     s.add_argument("--workers", type=int, default=1, help="processes for posted trials")
     b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
     b.add_argument("--steps", type=int, default=4000)
+    b.add_argument(
+        "--live",
+        action="store_true",
+        help="the live lab under load: 2 viewer clients, 50 API requests/s, on loopback",
+    )
+    b.add_argument("--duration", type=float, default=10.0, help="--live: measured seconds")
     b.add_argument("--json", action="store_true")
     return p
 
@@ -194,9 +200,25 @@ def main(argv: Sequence[str] | None = None) -> int:
             ("workers", args.workers, 1, 16),
         ):
             if not lo <= v <= hi:
-                print(f"grasplab: error: {name}: {v} is out of range; allowed [{lo}, {hi}]")
+                bad = f"{name}: {v} is out of range; allowed [{lo}, {hi}]"
+                print(f"grasplab: error: {bad}", file=sys.stderr)
                 return EXIT_BAD_INPUT
         return serve(args.host, args.port, args.viser_port, args.token, args.workers)
+    if args.command == "bench" and args.live:
+        from app.bench_live import bench_live
+
+        if not 1.0 <= args.duration <= 120.0:
+            print(
+                f"grasplab: error: duration: {args.duration:g} is out of range; allowed [1, 120] s"
+            )
+            return EXIT_BAD_INPUT
+        live = bench_live(args.duration)
+        if args.json:
+            print(json.dumps(live))
+        else:
+            for k, v in live.items():
+                print(f"{k:22s} {v:.3f}" if isinstance(v, float) else f"{k:22s} {v}")
+        return 0
     if args.command == "bench":
         r = bench(max(args.steps, 100))
         if args.json:

@@ -3,6 +3,7 @@ process; Ctrl-C stops all three and frees both ports."""
 
 from __future__ import annotations
 
+import gc
 import ipaddress
 import logging
 import os
@@ -78,7 +79,14 @@ def serve(
             + ("" if token else f"; anyone can change the lab (set --token or {TOKEN_ENV})"),
             file=sys.stderr,
         )
+    # Hand the GIL over every 1 ms instead of 5: the engine thread then waits less behind
+    # the API and viewer threads (tick lag, grasplab bench --live).
+    sys.setswitchinterval(0.001)
     lab = build_lab(host, port, viser_port, token, workers)
+    # Everything built so far lives as long as the server: keep it out of the collector's
+    # full passes, which otherwise stall the engine thread for tens of ms at a time.
+    gc.collect()
+    gc.freeze()
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     print(f"grasplab: dashboard  http://{shown}:{port}/   (API docs http://{shown}:{port}/docs)")
     print(f"grasplab: viser      http://{shown}:{lab.viewer.port}/")

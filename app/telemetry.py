@@ -46,28 +46,51 @@ class Telemetry:
     def rows(self) -> np.ndarray:
         """A copy of every row held, oldest first."""
         with self._lock:
-            n = min(self._total, self.capacity)
-            if self._total <= self.capacity:
-                return self._buf[:n].copy()
-            start = self._total % self.capacity
-            return np.concatenate((self._buf[start:], self._buf[:start]))
+            return self._take(np.arange(min(self._total, self.capacity)))
 
     def since(self, t_s: float, every: int = 1, max_rows: int | None = None) -> np.ndarray:
         """Rows with time > t_s, every n-th, at most max_rows (the newest ones)."""
-        rows = self.rows()
-        rows = rows[np.searchsorted(rows[:, 0], t_s, side="right") :][::every]
-        if max_rows is not None and len(rows) > max_rows:
-            rows = rows[-max_rows:]
-        return rows
+        with self._lock:
+            n = min(self._total, self.capacity)
+            idx = np.arange(self._first_after(t_s, n, strict=True), n, every)
+            if max_rows is not None and len(idx) > max_rows:
+                idx = idx[-max_rows:]
+            return self._take(idx)
 
     def window(self, seconds: float, points: int) -> np.ndarray:
         """The last `seconds` of rows, thinned to about `points` rows (for plots)."""
-        rows = self.rows()
-        if len(rows) == 0:
-            return rows
-        rows = rows[np.searchsorted(rows[:, 0], rows[-1, 0] - seconds) :]
-        step = max(1, len(rows) // points)
-        return rows[::step]
+        with self._lock:
+            n = min(self._total, self.capacity)
+            if n == 0:
+                return np.zeros((0, len(self.columns)))
+            last_t = self._buf[self._physical(n - 1), 0]
+            first = self._first_after(float(last_t) - seconds, n, strict=False)
+            step = max(1, (n - first) // points)
+            return self._take(np.arange(first, n, step))
+
+    # Rows are addressed by their logical index, 0 = oldest held; only the rows asked for
+    # are copied (the ring holds 60 s at 2 kHz: copying it all per plot update starved the
+    # engine thread).
+
+    def _physical(self, logical: int) -> int:
+        start = self._total % self.capacity if self._total > self.capacity else 0
+        return (start + logical) % self.capacity
+
+    def _take(self, logical: np.ndarray) -> np.ndarray:
+        start = self._total % self.capacity if self._total > self.capacity else 0
+        return self._buf[(start + logical) % self.capacity]
+
+    def _first_after(self, t_s: float, n: int, strict: bool) -> int:
+        """Logical index of the first row with time > t_s (strict) or >= t_s."""
+        lo, hi = 0, n
+        while lo < hi:  # binary search on the time column, which rises along the ring
+            mid = (lo + hi) // 2
+            t = self._buf[self._physical(mid), 0]
+            if t > t_s or (not strict and t == t_s):
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo
 
 
 def to_csv(columns: Sequence[str], rows: np.ndarray) -> str:

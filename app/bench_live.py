@@ -1,0 +1,167 @@
+"""`grasplab bench --live`: the live lab under load, measured from the outside.
+
+A real `grasplab serve` on free loopback ports, two viewer clients speaking viser's websocket
+protocol (they count the pose frames that reach them), and an API client at a steady request
+rate. All traffic goes to 127.0.0.1 and is bounded by the duration.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from typing import Any
+
+import httpx
+import msgspec
+import numpy as np
+import viser
+import zstandard
+from websockets.sync.client import connect
+
+POSE_NODE = "/world/object"
+WARMUP_S = 5.0
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _decode(frame: bytes) -> list[dict[str, Any]]:
+    """One viser websocket frame: [inner size][compressed size][zstd msgpack][buffers]."""
+    inner = int.from_bytes(frame[:8], "little")
+    size = int.from_bytes(frame[8:16], "little")
+    payload = zstandard.ZstdDecompressor().decompress(frame[16 : 16 + size], max_output_size=inner)
+    return list(msgspec.msgpack.decode(payload)["messages"])
+
+
+class _ViewerClient(threading.Thread):
+    """Counts the pose updates of the object node that reach one viewer client."""
+
+    def __init__(self, url: str, stop: threading.Event) -> None:
+        super().__init__(daemon=True)
+        self.url, self.stop = url, stop
+        self.frames: list[float] = []
+        self.bytes = 0
+        self.error = ""
+
+    def run(self) -> None:
+        try:
+            with connect(self.url, subprotocols=[f"viser-v{viser.__version__}"]) as ws:  # type: ignore[list-item]
+                while not self.stop.is_set():
+                    try:
+                        frame = ws.recv(timeout=0.5)
+                    except TimeoutError:
+                        continue
+                    if not isinstance(frame, bytes):
+                        continue
+                    self.bytes += len(frame)
+                    now = time.perf_counter()
+                    for m in _decode(frame):
+                        if m.get("type") == "SetPositionMessage" and m.get("name") == POSE_NODE:
+                            self.frames.append(now)
+                            break
+        except Exception as e:  # reported in the result, not raised from a thread
+            self.error = f"{type(e).__name__}: {e}"
+
+
+def _api_load(
+    url: str, rate_hz: float, duration_s: float, latencies: list[float], errors: list[str]
+) -> None:
+    """Requests at a fixed rate: mostly reads, some gain writes (same value), some telemetry."""
+    with httpx.Client(base_url=url, timeout=5.0) as c:
+        kd = c.get("/api/controller/params").json()["kd_ns_per_m"]
+        n = int(rate_hz * duration_s)
+        t0 = time.perf_counter()
+        for i in range(n):
+            due = t0 + i / rate_hz
+            delay = due - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            start = time.perf_counter()
+            k = i % 10
+            if k < 6:
+                r = c.get("/api/state")
+            elif k < 8:
+                r = c.get("/api/controller")
+            elif k == 8:
+                r = c.patch("/api/controller/params", json={"kd_ns_per_m": kd})
+            else:
+                r = c.get("/api/telemetry", params={"since": -1, "every": 100, "max_rows": 50})
+            latencies.append(time.perf_counter() - start)
+            if r.status_code >= 400:
+                errors.append(f"{r.request.method} {r.request.url.path}: {r.status_code}")
+
+
+def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2) -> dict[str, Any]:
+    port, viser_port = _free_port(), _free_port()
+    cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port)]
+    cmd += ["--viser-port", str(viser_port)]
+    log = tempfile.TemporaryFile("w+")  # noqa: SIM115 (closed with the process below)
+    env = dict(os.environ, GRASPLAB_TOKEN="")
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True, env=env)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60.0
+        while True:
+            try:
+                if httpx.get(f"{url}/api/state", timeout=1.0).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                log.seek(0)
+                raise RuntimeError(f"grasplab serve did not start:\n{log.read()}")
+            time.sleep(0.2)
+        stop = threading.Event()
+        clients = [_ViewerClient(f"ws://127.0.0.1:{viser_port}", stop) for _ in range(viewers)]
+        for v in clients:
+            v.start()
+        time.sleep(WARMUP_S)  # the grasp forms, the viewers get the scene and their panels
+        s0 = httpx.get(f"{url}/api/state").json()
+        w0 = time.perf_counter()
+        frames0 = [len(v.frames) for v in clients]
+        latencies: list[float] = []
+        errors: list[str] = []
+        lags: list[float] = []
+        load = threading.Thread(
+            target=_api_load, args=(url, rate_hz, duration_s, latencies, errors), daemon=True
+        )
+        load.start()
+        while load.is_alive():
+            load.join(1.0)
+            lags.append(httpx.get(f"{url}/api/state").json()["health"]["tick_lag_p99_ms"])
+        w1 = time.perf_counter()
+        s1 = httpx.get(f"{url}/api/state").json()
+        frames1 = [len(v.frames) for v in clients]
+        stop.set()
+        for v in clients:
+            v.join(2.0)
+    finally:
+        proc.terminate()
+        proc.wait(10.0)
+        log.close()
+    lat = np.array(latencies) * 1e3
+    fps = [(b - a) / (w1 - w0) for a, b in zip(frames0, frames1, strict=True)]
+    return {
+        "duration_s": round(w1 - w0, 2),
+        "engine_rtf": (s1["time_s"] - s0["time_s"]) / (w1 - w0),
+        "tick_lag_p99_ms": max(lags) if lags else float("nan"),
+        "tick_lag_p99_ms_per_s": [round(x, 1) for x in lags],
+        "dropped_ticks": s1["health"]["dropped_ticks"] - s0["health"]["dropped_ticks"],
+        "api_requests": len(latencies),
+        "api_rate_hz": len(latencies) / (w1 - w0),
+        "api_p50_ms": float(np.percentile(lat, 50)),
+        "api_p95_ms": float(np.percentile(lat, 95)),
+        "api_errors": len(errors),
+        "pose_fps": min(fps),
+        "pose_fps_per_viewer": fps,
+        "viewer_kbps": [v.bytes / 1024 / (w1 - w0 + WARMUP_S) for v in clients],
+        "viewer_errors": [v.error for v in clients if v.error],
+    }
