@@ -23,7 +23,9 @@ import viser
 import zstandard
 from websockets.sync.client import connect
 
-POSE_NODE = "/world/object"
+# A pose frame: one websocket frame carrying scene motion (body poses only go out for the
+# bodies that moved; the contact force arrows go out every frame).
+POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")
 WARMUP_S = 5.0
 
 
@@ -41,8 +43,22 @@ def _decode(frame: bytes) -> list[dict[str, Any]]:
     return list(msgspec.msgpack.decode(payload)["messages"])
 
 
+_CAMERA = {
+    "type": "ViewerCameraMessage",
+    "wxyz": [1.0, 0.0, 0.0, 0.0],
+    "position": [0.28, -0.28, 0.45],
+    "fov": 1.0,
+    "near": 0.01,
+    "far": 100.0,
+    "image_height": 900,
+    "image_width": 1400,
+    "look_at": [0.03, 0.05, 0.31],
+    "up_direction": [0.0, 0.0, 1.0],
+}
+
+
 class _ViewerClient(threading.Thread):
-    """Counts the pose updates of the object node that reach one viewer client."""
+    """Counts the pose frames that reach one viewer client."""
 
     def __init__(self, url: str, stop: threading.Event) -> None:
         super().__init__(daemon=True)
@@ -54,6 +70,9 @@ class _ViewerClient(threading.Thread):
     def run(self) -> None:
         try:
             with connect(self.url, subprotocols=[f"viser-v{viser.__version__}"]) as ws:  # type: ignore[list-item]
+                # Viser counts a client as connected (and builds its GUI panel, charts
+                # included) once the client reports its camera, as the browser does.
+                ws.send(msgspec.msgpack.encode(_CAMERA))
                 while not self.stop.is_set():
                     try:
                         frame = ws.recv(timeout=0.5)
@@ -64,7 +83,7 @@ class _ViewerClient(threading.Thread):
                     self.bytes += len(frame)
                     now = time.perf_counter()
                     for m in _decode(frame):
-                        if m.get("type") == "SetPositionMessage" and m.get("name") == POSE_NODE:
+                        if m.get("type") in POSE_MESSAGES or m.get("name") == "/forces":
                             self.frames.append(now)
                             break
         except Exception as e:  # reported in the result, not raised from a thread

@@ -35,7 +35,8 @@ from sim.world import DivergenceError, World
 
 log = logging.getLogger("grasplab.engine")
 
-CHUNK_TICKS = 10  # 5 ms of simulated time between snapshots and pacing sleeps
+CHUNK_TICKS = 10  # 5 ms of simulated time between pacing sleeps
+PUBLISH_PERIOD_S = 0.01  # snapshots at 100 Hz, and at once after a command
 MAX_BEHIND_S = 0.2  # further behind schedule than this: skip ahead and count dropped ticks
 SPEED_RANGE = (0.1, 1.0)
 STEP_RANGE = (1, 20000)
@@ -43,6 +44,10 @@ TELEMETRY_S = 60.0
 RECORDING_MAX_S = 600.0
 COMMAND_TIMEOUT_S = 10.0
 DIVERGE_AGAIN_S = 1.0  # a second divergence this soon after a reset restores default gains
+# Default grip of the live lab: 3x the least normal force friction allows (trials and Table 6
+# use seed 000's precarious 1.6x). A lab that is left alone should keep holding; the grip
+# slider goes down to the precarious range.
+LIVE_SAFETY = 3.0
 
 T = TypeVar("T")
 
@@ -154,11 +159,17 @@ class _Health:
         (w0, s0), (w1, s1) = self.rate[0], self.rate[-1]
         return (s1 - s0) / (w1 - w0) if w1 > w0 else 0.0
 
+    _lag_cache: tuple[float, float, float] = (0.0, 0.0, -1.0)  # p99, max, computed at
+
     def lag_ms(self) -> tuple[float, float]:
-        if not self.lags_s:
-            return 0.0, 0.0
-        a = np.array(self.lags_s)
-        return float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)
+        """Tick lag p99 and max over the last 400 chunks (2 s), recomputed every 0.25 s."""
+        p99, mx, at = self._lag_cache
+        now = time.perf_counter()
+        if now - at >= 0.25 and self.lags_s:
+            a = np.array(self.lags_s)
+            p99, mx = float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)
+            self._lag_cache = (p99, mx, now)
+        return p99, mx
 
 
 class Engine:
@@ -191,7 +202,11 @@ class Engine:
         self._slip_enabled = slip
         self._controller_name = controller
         world = self._build_world(object_name, grasp)
-        self.rig = Rig(world, build_controller(controller, slip, self._params[controller]))
+        self.rig = Rig(
+            world,
+            build_controller(controller, slip, self._params[controller]),
+            safety_factor=LIVE_SAFETY,
+        )
         self.rig.detector.set_params(self._slip_params)
         self.telemetry = Telemetry(SERIES_COLUMNS, int(TELEMETRY_S / world.dt))
         self._chunk = np.zeros((CHUNK_TICKS, len(SERIES_COLUMNS)))
@@ -203,6 +218,7 @@ class Engine:
         self._pending_steps = 0
         self._step_done: threading.Event | None = None
         self._rebase = False
+        self._published_at = 0.0
         self._episode = 0
         self._episode_start_wall = time.time()
         self._health = _Health()
@@ -325,7 +341,7 @@ class Engine:
             ctrl = build_controller(
                 self._controller_name, self._slip_enabled, self._params[self._controller_name]
             )
-            self.rig = Rig(world, ctrl, self._slip_params, custom)
+            self.rig = Rig(world, ctrl, self._slip_params, custom, LIVE_SAFETY)
             self._scene_version += 1
             self._new_episode("scene", f"scene changed to {object_name} ({grasp})")
             return object_name, grasp
@@ -447,6 +463,8 @@ class Engine:
     def _drain(self, block_s: float = 0.0) -> None:
         """Apply every queued command; then publish a snapshot before answering, so a caller
         reads its own change back."""
+        if not block_s and not self._queue.queue:
+            return  # the common case, without the queue's lock (a late put waits one tick)
         answers: list[tuple[Future[Any], Any, BaseException | None]] = []
         while True:
             try:
@@ -488,7 +506,8 @@ class Engine:
                     self._publish()
                     self._step_done.set()
                     self._step_done = None
-            self._publish()
+            if self._paused or time.perf_counter() - self._published_at >= PUBLISH_PERIOD_S:
+                self._publish()
             next_wall += done * dt / self._speed
             now = time.perf_counter()
             if self._rebase:
@@ -623,6 +642,7 @@ class Engine:
         )
 
     def _publish(self) -> None:
+        self._published_at = time.perf_counter()
         snap = self._make_snapshot()
         with self._lock:
             self._snapshot = snap

@@ -22,6 +22,8 @@ TABLE6_CONDITIONS: tuple[tuple[str, bool, int, float], ...] = (
 )
 TABLE6_GRASPS: tuple[tuple[str, str], ...] = (("cup", "tri"), ("highlighter", "bi"))
 FAILURES = ("dropped", "unstable", "crushed", "diverged")
+# Seed 000's law as published: each fingertip's force integral on its own error.
+TABLE6_LAW = {"integral_common": 0.0}
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,13 @@ def table6(seeds: int = 6, workers: int = 2) -> list[CellResult]:
         for label, slip, pushes, speed in TABLE6_CONDITIONS:
             for seed in range(seeds):
                 spec = TrialSpec(
-                    object=obj, grasp=grasp, slip=slip, pushes=pushes, speed_mps=speed, seed=seed
+                    object=obj,
+                    grasp=grasp,
+                    slip=slip,
+                    pushes=pushes,
+                    speed_mps=speed,
+                    seed=seed,
+                    controller_params=TABLE6_LAW,
                 )
                 specs.append(((obj, grasp, label), spec))
     with ProcessPoolExecutor(max_workers=workers) as pool:

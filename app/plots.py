@@ -16,7 +16,7 @@ from app.rig import COL
 if TYPE_CHECKING:
     from app.panels import Panel
 
-PLOT_POINTS = 800  # per series and update: about 25 KB per chart in float32
+PLOT_POINTS = 400  # per series and update: about the pixel width of a chart
 DEFAULT_WINDOW_S = 10.0
 TIP_COLORS = {"thumb": "#d62728", "index": "#1f77b4", "middle": "#2ca02c"}
 

@@ -25,6 +25,8 @@ log = logging.getLogger("grasplab.viewer")
 POSE_HZ = 40.0
 PLOT_HZ = 10.0
 GUI_HZ = 5.0
+POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
+POSE_EPS_QUAT = 1e-4
 FORCE_ARROW_M_PER_N = 0.01  # contact force arrows: 1 cm per newton
 COLOR_NO_CONTACT = (200, 170, 150)
 COLOR_CONTACT = (60, 180, 75)
@@ -85,7 +87,10 @@ class Viewer:
         self._thread: threading.Thread | None = None
         self.frames_published = 0
         self.plots = PlotSet(engine)
-        self._scene = self._build_scene(engine.snapshot())
+        snap = engine.snapshot()
+        self._scene = self._build_scene(snap)
+        self._sent_pos = snap.body_pos.copy()
+        self._sent_quat = snap.body_quat.copy()
         self.server.on_client_connect(self._on_connect)
         self.server.on_client_disconnect(self._on_disconnect)
 
@@ -149,12 +154,22 @@ class Viewer:
         sc = self._scene
         if snap.settings.scene_version != sc.scene_version:
             self._scene = sc = self._build_scene(snap)
+            self._sent_pos = snap.body_pos.copy()
+            self._sent_quat = snap.body_quat.copy()
         pts = np.zeros((3, 2, 3), dtype=np.float32)
         colors = np.zeros((3, 3), dtype=np.uint8)
+        # Only the bodies that moved: a held grasp keeps most of the hand still, and each
+        # handle update costs tens of microseconds of Python under the GIL.
+        moved = (np.abs(snap.body_pos - self._sent_pos).max(axis=1) > POSE_EPS_M) | (
+            np.abs(snap.body_quat - self._sent_quat).max(axis=1) > POSE_EPS_QUAT
+        )
         with self.server.atomic():
             for b, frame in sc.bodies.items():
-                frame.position = snap.body_pos[b]
-                frame.wxyz = snap.body_quat[b]
+                if moved[b]:
+                    frame.position = snap.body_pos[b]
+                    frame.wxyz = snap.body_quat[b]
+                    self._sent_pos[b] = snap.body_pos[b]
+                    self._sent_quat[b] = snap.body_quat[b]
             for k, pad in enumerate(sc.pads):
                 if snap.tip_slipping[k] and snap.tip_contact[k]:
                     color = COLOR_SLIPPING
@@ -214,6 +229,9 @@ class Viewer:
             now = time.perf_counter()
             try:
                 snap = self.engine.snapshot()
+                if not self._panels:  # nobody watching
+                    time.sleep(period)
+                    continue
                 self._publish_poses(snap)
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ

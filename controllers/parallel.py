@@ -30,6 +30,14 @@ class ParallelParams:
         0.03, lo=0.0, hi=0.5, unit="m/s", doc="rate of the slip integral e_s while slipping"
     )
     slip_max_m: float = param(0.006, lo=0.0, hi=0.025, unit="m", doc="limit of e_s")
+    integral_common: float = param(
+        1.0,
+        lo=0.0,
+        hi=1.0,
+        unit="",
+        doc="share of the force integral fed by the grasp's mean force error (0: per finger, "
+        "as seed 000; 1: no drift of the object toward one side)",
+    )
     aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
     aa_kd_nms_per_rad: float = param(
         0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
@@ -86,18 +94,27 @@ class ParallelController:
         target = obs.drive_ref.tolist()
         kfp, kfi, lim = p.kfp_m_per_n, p.kfi_m_per_ns, p.xfs_max_m
         integral, x_fs = self.force_integral, self.x_fs
-        for k, ref in enumerate(obs.force_ref_n.tolist()):
+        refs = obs.force_ref_n.tolist()
+        errs = [r - f for r, f, a in zip(refs, force, active, strict=True) if a]
+        common = sum(errs) / len(errs) if errs else 0.0
+        w = p.integral_common
+        for k, ref in enumerate(refs):
             if not active[k]:
                 x_fs[k] = 0.0
                 continue
             err = ref - force[k]
+            # What the integral sees: the finger's own error (seed 000) blended with the
+            # grasp's mean error. Per-finger integrals also integrate the opposing fingers'
+            # disagreement, which moves the grasp as a whole (the object drifts toward one
+            # side at constant grip force); the mean error only tightens or loosens the grip.
+            e_int = (1.0 - w) * err + w * common
             # Eq. 8 with conditional integration: the integral stops while x_fs is
             # saturated, and once a slip has been answered (e_s > 0): the force rise that
             # e_s buys is the point (seed 000: force errors "rose up significantly" with slip
             # control), and the paper's integral is far slower than its proportional term
             # (k_fi / k_fp = 1/50 s).
-            if abs(kfp * err + kfi * (integral[k] + err * dt)) < lim and self.e_s == 0.0:
-                integral[k] += err * dt
+            if abs(kfp * err + kfi * (integral[k] + e_int * dt)) < lim and self.e_s == 0.0:
+                integral[k] += e_int * dt
             x = kfp * err + kfi * integral[k]
             x_fs[k] = lim if x > lim else -lim if x < -lim else x
             target[SENSED_DOA[k]] += x_fs[k] + self.e_s

@@ -142,6 +142,8 @@ def test_allowed_names_are_listed_for_unknown_scene_names(api: httpx.Client) -> 
 
 
 def test_grip_strength_sets_the_fingertip_references(api: httpx.Client) -> None:
+    default = api.get("/api/grip").json()
+    assert default["custom"] is False
     g = api.put("/api/grip", json={"grip_n": 1.2}).json()
     assert (g["thumb_n"], g["index_n"], g["middle_n"], g["custom"]) == (1.2, 0.6, 0.6, True)
     s = wait_for(api, lambda s: s["fingertips"][0]["force_ref_n"] == 1.2)
@@ -149,7 +151,7 @@ def test_grip_strength_sets_the_fingertip_references(api: httpx.Client) -> None:
     g = api.put("/api/grip", json={"index_n": 0.9}).json()
     assert (g["thumb_n"], g["index_n"]) == (1.2, 0.9)
     g = api.put("/api/grip", json={"default": True}).json()
-    assert g["custom"] is False and g["thumb_n"] < 1.0
+    assert g == default
 
 
 def test_slip_prevention_toggle_and_detector_params(api: httpx.Client) -> None:

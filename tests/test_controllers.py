@@ -54,6 +54,23 @@ def test_parallel_law_matches_seed000_eq10_by_hand() -> None:
     assert cmd.drive_target[MIDDLE] == 0.0
 
 
+def test_common_mode_integral_only_tightens_or_loosens_the_whole_grip() -> None:
+    obs = _obs()
+    obs.force_n[:] = [0.7, 0.4, 0.0]  # thumb 0.1 N over its reference, index 0.1 N under
+    per_finger = ParallelController(ParallelParams(integral_common=0.0), slip_enabled=False)
+    common = ParallelController(ParallelParams(integral_common=1.0), slip_enabled=False)
+    half = ParallelController(ParallelParams(integral_common=0.5), slip_enabled=False)
+    for c in (per_finger, common, half):
+        c.step(obs, DT)
+    # Seed 000: each integral on its own error: -0.1 and +0.1 N times 0.5 ms.
+    assert per_finger.force_integral[:2] == pytest.approx([-5e-5, 5e-5])
+    # The grasp's mean error is zero: the grip is right on average, nothing to integrate,
+    # so the opposing fingers do not push the object toward one side.
+    assert common.force_integral[:2] == [0.0, 0.0]
+    # Half and half: (0.5 * -0.1 + 0.5 * 0) * 0.5 ms.
+    assert half.force_integral[:2] == pytest.approx([-2.5e-5, 2.5e-5])
+
+
 def test_slip_integral_tightens_and_toggle_zeroes_it() -> None:
     # No force integral, so that the two controllers differ only by e_s.
     p = ParallelParams(slip_gain_mps=0.02, slip_max_m=0.006, kfi_m_per_ns=0.0)

@@ -49,6 +49,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
     with server.client() as api:
         api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
         api.put("/api/grip", json={"default": True}).raise_for_status()
+        api.post("/api/run/resets").raise_for_status()  # a fresh grasp of the cup
         before_refs = api.get("/api/grip").json()
         pushes_before = len(api.get("/api/perturbations").json())
 
@@ -60,6 +61,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         label.wait_for(timeout=60_000)
         assert viewer.locator(".uplot").count() >= 3  # force, position and slip charts
 
+        _wait(lambda: api.get("/api/state").json()["grasp"]["released"], timeout=30.0)
         # Move the grip slider: click at 30 % of its track (range 0-10 N).
         slider = viewer.locator(f'[id="{label.get_attribute("for")}"]')
         box = slider.bounding_box()

@@ -8,23 +8,15 @@ import pytest
 from app.experiment import table6
 from app.trial import RELEASE_S, TrialSpec, run_trial
 
-
-def _creeps(obj: str, why: str) -> object:
-    """A tri-digital hold known to creep: strict xfail, so a fix shows as a failure to remove."""
-    return pytest.param(
-        obj, "tri", marks=pytest.mark.xfail(reason=f"known defect: {why}", strict=True)
-    )
-
-
 # Seed 000's objects in the grasps it used them in (Figure 8; the cylinders tri-digital).
 PAPER_GRASPS = [
     ("cup", "tri"),
     ("egg", "bi"),
     ("egg", "tri"),
     ("highlighter", "bi"),
-    _creeps("cylinder80", "pads 27 deg off antipodal on the 8 cm cylinder; creeps 1 mm/s"),
+    ("cylinder80", "tri"),
     ("cylinder34", "tri"),
-    _creeps("cylinder20", "the 2 cm cylinder creeps about 0.5 mm/s in a tri-digital grasp"),
+    ("cylinder20", "tri"),
 ]
 FIRM = 3.0  # grip three times the least that friction allows: a firm, not precarious, grasp
 
