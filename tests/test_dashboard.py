@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import Browser, sync_playwright
 
-from tests.conftest import Served
+from tests.conftest import Served, start_server, stop_server
 
 CHROMIUM = "/usr/bin/chromium"
 # Headless flags for this machine: no GPU, no sandbox as root, no background networking
@@ -85,6 +85,13 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
 
         _wait(probe_moved, timeout=30.0)
 
+        # A gain set over HTTP moves its slider in the browser.
+        api.patch("/api/controller/params", json={"kd_ns_per_m": 1500.0}).raise_for_status()
+        kd = viewer.locator("label", has_text="kd_ns_per_m")
+        thumb = viewer.locator(f'[id="{kd.get_attribute("for")}"] [role=slider]')
+        _wait(lambda: thumb.get_attribute("aria-valuenow") == "1500")
+        api.put("/api/controller/params", json={}).raise_for_status()
+
         viewer.locator(".uplot").first.scroll_into_view_if_needed()
         page.wait_for_timeout(1500)  # let the charts show the push
         ARTIFACTS.mkdir(exist_ok=True)
@@ -93,3 +100,22 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         assert shot.stat().st_size > 10_000
         page.close()
         api.put("/api/grip", json={"default": True})
+
+
+@pytest.mark.slow
+def test_viewer_controls_stay_locked_without_the_token(browser: Browser) -> None:
+    s = start_server(token="s3cret")
+    try:
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        page.goto(s.viser_url)
+        label = page.locator("label", has_text="Grip strength (N)")
+        label.wait_for(timeout=60_000)
+        thumb = page.locator(f'[id="{label.get_attribute("for")}"] [role=slider]')
+        _wait(lambda: thumb.get_attribute("aria-disabled") == "true")
+        token_label = page.locator("label", has_text="Access token")
+        row = page.locator("div.mantine-Flex-root", has=token_label).last
+        row.locator("input").fill("s3cret")
+        _wait(lambda: thumb.get_attribute("aria-disabled") == "false")
+        page.close()
+    finally:
+        stop_server(s)
