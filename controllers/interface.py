@@ -50,6 +50,12 @@ class Observation:
     gravity_drive: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
     elastic_drive: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
     tip_to_drive: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
+    # Fingertip pad centres and outward pad normals in the palm frame (rows: thumb, index,
+    # middle), from the hand's forward kinematics: where the hand believes it touches.
+    tip_pos_palm_m: np.ndarray = field(default_factory=lambda: np.zeros((N_SENSED, 3)))
+    tip_normal_palm: np.ndarray = field(default_factory=lambda: np.zeros((N_SENSED, 3)))
+    # Upper end of each drive's range: slider travel in m, thumb A/A in rad.
+    drive_max: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
 
 
 @dataclass

@@ -189,11 +189,17 @@ class World:
         np.matmul(self._w_bias, d.qfrc_bias, out=obs.gravity_drive)
         np.matmul(self._w_spring, d.qpos - m.qpos_spring, out=obs.elastic_drive)
         xmat = d.site_xmat
+        palm = self._palm_body
+        r_palm = d.xmat[palm].reshape(3, 3)
         for k, site in enumerate(self._tip_sites):
             mujoco.mj_jacSite(m, d, self._jac, None, site)
             # Outward pad normal is the site's -z axis; J^T n projected on the slider.
             n_out = -xmat[site, 2::3]
             obs.tip_to_drive[k] = float(n_out @ (self._jac @ self._w_tip[k]))
+            obs.tip_pos_palm_m[k] = r_palm.T @ (d.site_xpos[site] - d.xpos[palm])
+            obs.tip_normal_palm[k] = r_palm.T @ n_out
+        obs.drive_max[:] = self._travel
+        obs.drive_max[3] = self._aa_lo + self._aa_span
 
     # --- actuation and stepping ------------------------------------------------------------
 
