@@ -237,6 +237,7 @@ def create_app(
         st = snap.settings
         return {
             "name": st.controller,
+            "actions": list(getattr(CONTROLLERS[st.controller], "actions", ())),
             "state": snap.controller_state,
             "available": list(CONTROLLERS),
             "params": st.params,
@@ -250,8 +251,15 @@ def create_app(
 
     @app.put("/api/controller")
     def put_controller(body: models.ControllerIn) -> dict[str, Any]:
-        """Switch the control law (the new one starts from its reset state)."""
-        engine.set_controller(body.name)
+        """Switch the control law: it takes over the live grasp without a jump if it can,
+        otherwise the grasp is reset; `switch` says which."""
+        how = engine.set_controller(body.name)
+        return controller_dict() | {"switch": how}
+
+    @app.post("/api/controller/actions", status_code=201)
+    def post_action(body: models.ActionIn) -> dict[str, Any]:
+        """Trigger an action of the active law (the hybrid law's "release")."""
+        engine.act(body.name)
         return controller_dict()
 
     @app.get("/api/controller/params")

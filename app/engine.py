@@ -283,17 +283,47 @@ class Engine:
         return self.call(apply)
 
     def set_controller(self, name: str) -> str:
-        """Switch the control law. The new law starts from its own reset state on the live
-        grasp (its integrators at zero), so the drive command may step once."""
+        """Switch the control law mid-grasp. A law that can take over (it has a
+        handover(obs, cmd) method) starts from the last command, without a jump; any other
+        resets the grasp (a new episode). Either way an event says which happened."""
         if name not in CONTROLLERS:
             raise ParamError(f"controller: unknown {name!r}; allowed: {', '.join(CONTROLLERS)}")
 
         def apply() -> str:
+            if name == self._controller_name:
+                return "unchanged"
+            old = self._controller_name
             self._controller_name = name
             ctrl = build_controller(name, self._slip_enabled, self._params[name])
-            self.rig.set_controller(ctrl)
-            self._changed()
-            return name
+            handover = getattr(ctrl, "handover", None)
+            rig = self.rig
+            if handover is not None:
+                handover(rig.obs, rig.cmd)
+                rig.set_controller(ctrl)
+                self._event("controller", f"{old} -> {name}: handed over without a jump")
+                return "handed over"
+            rig.set_controller(ctrl)
+            rig.reset()
+            self._new_episode(
+                "controller", f"{old} -> {name}: {name} cannot take over a live grasp; grasp reset"
+            )
+            return "reset"
+
+        return self.call(apply)
+
+    def act(self, action: str) -> str:
+        """A controller's own action (e.g. the hybrid law's release)."""
+        allowed = tuple(getattr(self.rig.controller, "actions", ()))
+        if action not in allowed:
+            names = ", ".join(allowed) or "none"
+            raise ParamError(
+                f"action: unknown {action!r} for {self._controller_name}; allowed: {names}"
+            )
+
+        def apply() -> str:
+            self.rig.controller.act(action)  # type: ignore[attr-defined]
+            self._event("action", f"{self._controller_name}: {action}")
+            return action
 
         return self.call(apply)
 

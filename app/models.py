@@ -149,6 +149,10 @@ class ControllerIn(_Strict):
     name: ControllerName = Field(description="the control law")
 
 
+class ActionIn(_Strict):
+    name: str = Field(description="an action of the active law (GET /api/controller: actions)")
+
+
 class SlipIn(_Strict):
     enabled: bool = Field(description="slip prevention on (e_s of seed 000 eq. 10)")
 

@@ -170,6 +170,9 @@ class Panel:
             gui.add_dropdown("Law", tuple(CONTROLLERS), initial_value=st.controller),
             lambda v: self.engine.set_controller(str(v)),
         )
+        self.law_state = gui.add_markdown("")
+        self.actions_folder = gui.add_folder("Actions")
+        self._action_handles: list[Handle] = []
         self.gains = gui.add_folder("Gains")
         self._build_gains(st)
 
@@ -191,8 +194,19 @@ class Panel:
                     hint=info.doc,
                 )
                 self._gain_handles[info.name] = self._control(slider, self._gain_setter(info.name))
+        for h in self._action_handles:
+            self._controls.remove(h)
+            h.remove()
+        self._action_handles = []
+        with self.actions_folder:
+            for action in getattr(CONTROLLERS[st.controller], "actions", ()):
+                self._action_handles.append(self._button(action.capitalize(), self._action(action)))
+        self.actions_folder.visible = bool(self._action_handles)
         self._gains_for = st.controller
         self._set_enabled(self.authorized)
+
+    def _action(self, name: str) -> Callable[[], object]:
+        return lambda: self.engine.act(name)
 
     def _gain_setter(self, name: str) -> Callable[[Any], object]:
         return lambda v: self.engine.set_params({name: float(v)})
@@ -264,6 +278,7 @@ class Panel:
     def sync(self, snap: Snapshot) -> None:
         """Show the engine's state in this client's controls."""
         self.status.content = self._status_text(snap)
+        self.law_state.content = _law_state_text(snap.controller_state)
         self.paused.value = snap.paused
         self.speed.value = snap.speed
         self.recording.value = snap.recording
@@ -280,3 +295,16 @@ class Panel:
         self.grasp.value = st.grasp
         self.grip.value = min(max(st.force_ref_n[0], 0.0), 10.0)
         self.slip.value = st.slip_enabled
+
+
+def _law_state_text(state: dict[str, object]) -> str:
+    """The active law's internal state (integrators, modes, estimates) as a short list."""
+
+    def fmt(v: object) -> str:
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        if isinstance(v, list | tuple):
+            return "[" + ", ".join(fmt(x) for x in v) + "]"
+        return str(v)
+
+    return "  \n".join(f"`{k}` {fmt(v)}" for k, v in state.items()) or "*no internal state*"

@@ -73,6 +73,19 @@ class ParallelController:
         self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
         self._cmd = Command()
 
+    def handover(self, obs: Observation, last: Command) -> None:
+        """Take over a live grasp from another law without a jump: seed the force integral
+        so that x_fs reproduces the previous law's slider targets (eq. 8 with zero error)."""
+        kfp, kfi = self.params.kfp_m_per_n, self.params.kfi_m_per_ns
+        lim = self.params.xfs_max_m
+        for k, doa in enumerate(SENSED_DOA):
+            if not obs.sensed_active[k] or kfi <= 0.0:
+                continue
+            x = max(-lim, min(lim, float(last.drive_target[doa] - obs.drive_ref[doa])))
+            err = float(obs.force_ref_n[k] - obs.force_n[k])
+            self.force_integral[k] = (x - kfp * err) / kfi
+            self.x_fs[k] = x
+
     def state(self) -> dict[str, object]:
         """The law's internal state, for the live readouts."""
         return {

@@ -98,3 +98,25 @@ def test_telemetry_ring_keeps_the_newest_rows_in_order() -> None:
     assert tel.since(-1.0, max_rows=2)[:, 0].tolist() == [23, 24]
     tel.clear()
     assert len(tel.rows()) == 0
+
+
+def test_switching_laws_hands_over_without_a_jump_or_resets_and_says_which(
+    engine: Engine,
+) -> None:
+    engine.reset()
+    _wait(lambda: engine.snapshot().time_s > 1.5)
+    ep = engine.snapshot().episode
+    assert engine.set_controller("pd") == "reset"  # PD cannot take over a live grasp
+    snap = engine.snapshot()
+    assert snap.episode == ep + 1 and "grasp reset" in snap.events[-1].message
+    _wait(lambda: engine.snapshot().time_s > 1.5)
+    engine.set_run(paused=True)
+    before = np.array(engine.snapshot().drive_target)
+    assert engine.set_controller("parallel") == "handed over"
+    engine.step(1)
+    after = np.array(engine.snapshot().drive_target)
+    snap = engine.snapshot()
+    assert snap.episode == ep + 1 and "without a jump" in snap.events[-1].message
+    # No jump: the slider targets move by less than one encoder count (25 mm / 255).
+    assert np.abs(after - before).max() < 0.025 / 255
+    engine.set_run(paused=False)
