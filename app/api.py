@@ -98,6 +98,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
             "slip_events": s.slip_events,
             "object_slip_m": s.object_slip_m,
             "slip_integral_m": s.slip_integral_m,
+            "quality": s.quality,
         },
         "fingertips": _fingertips(s),
         "drives": [

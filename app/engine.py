@@ -27,6 +27,7 @@ from app.telemetry import Telemetry
 from controllers import CONTROLLERS
 from controllers.slip import SlipParams
 from controllers.spec import ParamError, params_dict, replace_params
+from sim import quality
 from sim.metrics import TRUE_SLIP_SPEED_MPS
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
@@ -37,6 +38,7 @@ log = logging.getLogger("grasplab.engine")
 
 CHUNK_TICKS = 10  # 5 ms of simulated time between pacing sleeps
 PUBLISH_PERIOD_S = 0.01  # snapshots at 100 Hz, and at once after a command
+QUALITY_PERIOD_S = 0.5  # grasp quality (a convex hull) twice a second, off the engine thread
 MAX_BEHIND_S = 0.2  # further behind schedule than this: skip ahead and count dropped ticks
 SPEED_RANGE = (0.1, 1.0)
 STEP_RANGE = (1, 20000)
@@ -142,6 +144,7 @@ class Snapshot:
     events: tuple[EngineEvent, ...]
     recording: bool
     recorded_rows: int
+    quality: dict[str, object]
 
 
 @dataclass
@@ -219,6 +222,10 @@ class Engine:
         self._step_done: threading.Event | None = None
         self._rebase = False
         self._published_at = 0.0
+        self._contact_set: tuple[Any, ...] | None = None
+        self._contacts_at = 0.0
+        self._quality: dict[str, object] = {"force_closure": None, "epsilon": None, "time_s": None}
+        self._quality_thread: threading.Thread | None = None
         self._episode = 0
         self._episode_start_wall = time.time()
         self._health = _Health()
@@ -238,12 +245,19 @@ class Engine:
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="grasplab-engine", daemon=True)
         self._thread.start()
+        self._quality_thread = threading.Thread(
+            target=self._run_quality, name="grasplab-quality", daemon=True
+        )
+        self._quality_thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout)
             self._thread = None
+        if self._quality_thread is not None:
+            self._quality_thread.join(timeout)
+            self._quality_thread = None
 
     @property
     def running(self) -> bool:
@@ -536,6 +550,8 @@ class Engine:
                     self._publish()
                     self._step_done.set()
                     self._step_done = None
+            if time.perf_counter() - self._contacts_at >= QUALITY_PERIOD_S:
+                self._grab_contacts()
             if self._paused or time.perf_counter() - self._published_at >= PUBLISH_PERIOD_S:
                 self._publish()
             next_wall += done * dt / self._speed
@@ -575,6 +591,39 @@ class Engine:
                 self._recording = None
                 self._event("recording", f"recording stopped at its {RECORDING_MAX_S:.0f} s limit")
         return done
+
+    def _grab_contacts(self) -> None:
+        """The true finger-object contacts, copied for the quality thread (the hull is
+        milliseconds of work: it must not run on the engine thread)."""
+        w = self.rig.world
+        cs = quality.contacts(w.model, w.data, w.object_body_id)
+        scale = quality.object_radius(w.model, w.data, w.object_body_id)
+        centre = w.data.xipos[w.object_body_id].copy()
+        self._contact_set = (cs, centre, scale, w.time_s)
+        self._contacts_at = time.perf_counter()
+
+    def _run_quality(self) -> None:
+        """Grasp quality (seed 002: force closure, epsilon) of the latest contacts, twice a
+        second, on its own thread."""
+        while not self._stop.wait(QUALITY_PERIOD_S):
+            grabbed = self._contact_set
+            if grabbed is None:
+                continue
+            cs, centre, scale, t = grabbed
+            if cs:
+                pts = np.array([c[0] for c in cs])
+                nrm = np.array([c[1] for c in cs])
+                mus = np.array([c[2] for c in cs])
+                fc, eps = quality.epsilon(pts, nrm, mus, centre, scale)
+            else:
+                fc, eps = False, 0.0
+            result: dict[str, object] = {
+                "force_closure": bool(fc),
+                "epsilon": float(eps),
+                "n_contacts": len(cs),
+                "time_s": t,
+            }
+            self._quality = result
 
     def _recover(self, reason: str) -> None:
         """A diverging simulation resets to the initial scene; if it diverges again right
@@ -669,6 +718,7 @@ class Engine:
             events=tuple(self._events),
             recording=self._recording is not None,
             recorded_rows=self._recorded_rows,
+            quality=self._quality,
         )
 
     def _publish(self) -> None:

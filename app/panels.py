@@ -267,6 +267,7 @@ class Panel:
             f"**grasp** {state}",
             f"**slip events** {s.slip_events} · **object slip** {s.object_slip_m * 1e3:.1f} mm"
             f" · **e_s** {s.slip_integral_m * 1e3:.2f} mm",
+            _quality_text(s.quality),
         ]
         if s.events:
             ev = s.events[-1]
@@ -295,6 +296,15 @@ class Panel:
         self.grasp.value = st.grasp
         self.grip.value = min(max(st.force_ref_n[0], 0.0), 10.0)
         self.slip.value = st.slip_enabled
+
+
+def _quality_text(q: dict[str, object]) -> str:
+    eps = q.get("epsilon")
+    if eps is None:
+        return "**grasp quality** (not yet computed)"
+    closure = "force closure" if q.get("force_closure") else "no force closure"
+    n = q.get("n_contacts")
+    return f"**grasp quality** {closure} · **epsilon** {float(eps):.3f} ({n} contacts)"  # type: ignore[arg-type]
 
 
 def _law_state_text(state: dict[str, object]) -> str:

@@ -178,5 +178,5 @@ def build_controller(name: str, slip: bool, params: object | None = None) -> Con
     """A controller by name with the slip toggle and, if given, its parameters."""
     ctrl = make_controller(name, slip=slip)
     if params is not None:
-        ctrl.params = params  # type: ignore[assignment]
+        ctrl.params = params
     return ctrl

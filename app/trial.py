@@ -18,6 +18,7 @@ from controllers.spec import ParamError, replace_params
 from sim.metrics import TrialMetrics
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
+from sim.quality import grasp_quality
 from sim.scene import SceneConfig, SceneError
 from sim.world import DivergenceError, World
 
@@ -161,6 +162,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         metrics.failure_reason = str(e)
         return TrialResult(spec, metrics, rig.force_ref_n)
     metrics = rig.recorder.finish()
+    q = grasp_quality(world.model, world.data, world.object_body_id)
+    metrics.force_closure, metrics.epsilon = q.force_closure, q.epsilon
     data = None
     if series is not None:
         data = {c: series[:, j] for j, c in enumerate(SERIES_COLUMNS)}

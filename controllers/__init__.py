@@ -2,19 +2,26 @@
 
 from __future__ import annotations
 
+from typing import Any
+
+from controllers.hybrid import HybridController
+from controllers.interface import Controller
 from controllers.parallel import ParallelController
 from controllers.pd import PdController
 
-CONTROLLERS: dict[str, type[ParallelController] | type[PdController]] = {
+# Each law's class: its params_type, name, and an optional handover() (takes over a live
+# grasp without a jump) and actions/act() (e.g. the hybrid law's release).
+CONTROLLERS: dict[str, Any] = {
     "parallel": ParallelController,
     "pd": PdController,
+    "hybrid": HybridController,
 }
 
 
-def make_controller(name: str, slip: bool = True) -> ParallelController | PdController:
+def make_controller(name: str, slip: bool = True) -> Controller:
     """A fresh controller by name, with the slip toggle set (ignored by laws without it)."""
     if name not in CONTROLLERS:
         raise KeyError(f"controller: unknown {name!r}; allowed: {', '.join(CONTROLLERS)}")
-    ctrl = CONTROLLERS[name]()
+    ctrl: Controller = CONTROLLERS[name]()
     ctrl.slip_enabled = slip and name == "parallel"
     return ctrl

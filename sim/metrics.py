@@ -29,6 +29,10 @@ class TrialMetrics:
     contact_cost: float = 0.0
     contact_j: float = 0.0
     contact_j_max: float = 0.0
+    # Grasp quality at the end of the trial from the true contacts (seed 002): force
+    # closure and epsilon, the largest origin-centred ball in the grasp wrench space.
+    force_closure: bool | None = None
+    epsilon: float | None = None
 
 
 class MetricsRecorder:

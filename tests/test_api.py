@@ -51,6 +51,19 @@ def test_state_reports_simulated_time_that_advances(api: httpx.Client) -> None:
     assert b["settings"]["object"] == "cup" and b["settings"]["controller"] == "parallel"
 
 
+def test_grasp_quality_of_the_live_grasp_is_reported(api: httpx.Client) -> None:
+    s = wait_for(
+        api,
+        lambda s: (
+            s["grasp"]["released"]
+            and s["grasp"]["quality"]["time_s"] is not None
+            and s["grasp"]["quality"]["time_s"] > 1.2
+        ),
+    )
+    q = s["grasp"]["quality"]
+    assert q["force_closure"] is True and q["epsilon"] > 0 and q["n_contacts"] >= 3
+
+
 def test_gain_patch_reaches_the_controller_within_one_tick(api: httpx.Client) -> None:
     wait_for(api, lambda s: s["grasp"]["released"] and s["time_s"] > 1.5)
     api.patch("/api/run", json={"paused": True}).raise_for_status()
@@ -253,6 +266,7 @@ def test_posted_trial_runs_in_a_worker_and_reports_its_result(api: httpx.Client)
         job = api.get(f"/api/trials/{job['id']}").json()
     assert job["status"] == "done", job
     assert job["outcome"] == "held" and job["result"]["spec"]["seed"] == 3
+    assert job["result"]["force_closure"] is True and job["result"]["epsilon"] > 0
     assert any(t["id"] == job["id"] for t in api.get("/api/trials").json())
     missing = api.get("/api/trials/9999")
     assert missing.status_code == 404 and "known ids" in missing.json()["detail"]

@@ -1,0 +1,378 @@
+"""Hybrid force/position control in a transformed space x = T q, seed 002 eqs. 1-2."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.interface import (
+    INDEX,
+    MIDDLE,
+    N_DOA,
+    RING_LITTLE,
+    SENSED_DOA,
+    THUMB_AA,
+    THUMB_FE,
+    Command,
+    Observation,
+)
+from controllers.pd import pd_drive_forces
+from controllers.spec import param
+
+# q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
+# fingers opposing the thumb (the paper's "index" and "ring finger"; here index and middle,
+# the sensed ones), q4 the thumb's tendon. The position part of q is the inner loop's slider
+# setpoints (see HybridController), the force part the FSR readings of the same fingers.
+Q_DRIVES = (THUMB_AA, INDEX, MIDDLE, THUMB_FE)
+# Sensed fingertip (controllers.interface.SENSED_NAMES order) of each q entry; the thumb base
+# has no force sensor.
+Q_SENSED = (None, 1, 2, 0)
+# Rows of T. Only FORCE_ROW is force controlled (S_f of eq. 2: "one force controller and
+# three position controllers"); S_x = I - S_f.
+AA_ROW, FORCE_ROW, RATIO_ROW, DIFF_ROW = range(4)
+PAPER_RATIO = 1.5  # seed 002 eq. 1: "the two opposing fingers' average position = 3/2 thumb"
+RATIO_LIMITS = (0.1, 50.0)  # keeps T well conditioned when a hand-over ratio is extreme
+
+STATES = ("closing", "hybrid", "retraction")
+# The law's functions take arrays or plain lists (scalar Python in the 2 kHz loop: numpy's
+# per-call cost on 4-element arrays was most of the step) and return lists.
+Vector = Sequence[float] | np.ndarray
+Matrix = Sequence[Sequence[float]] | np.ndarray
+ACTIONS = ("release",)
+
+
+def transform(ratio: float, index_active: bool = True, middle_active: bool = True) -> np.ndarray:
+    """T of seed 002 eq. 1 for this hand, q = (thumb A/A, index, middle, thumb F/E).
+
+    Rows: thumb rotation position; the sum of the active fingertip forces; the opposing
+    fingers' mean closure over ratio minus the thumb's ("the fingers close ratio times the
+    thumb"; ratio 3/2 gives the paper's row (0, 1/3, 1/3, -1)); index minus middle. A
+    bi-digital grasp has one opposing finger: the mean is that finger alone and the last row
+    holds the unused finger's position instead of the difference, so that T stays invertible.
+
+    Raises:
+        ValueError: ratio not positive, or no opposing finger active.
+    """
+    if not ratio > 0.0:
+        raise ValueError(f"ratio: {ratio!r} must be > 0")
+    n = int(index_active) + int(middle_active)
+    if n == 0:
+        raise ValueError("transform: needs the index or the middle finger active")
+    w_i, w_m = float(index_active) / n, float(middle_active) / n
+    if index_active and middle_active:
+        diff = (0.0, 1.0, -1.0, 0.0)
+    elif index_active:
+        diff = (0.0, 0.0, 1.0, 0.0)
+    else:
+        diff = (0.0, 1.0, 0.0, 0.0)
+    return np.array(
+        [
+            (1.0, 0.0, 0.0, 0.0),
+            (0.0, float(index_active), float(middle_active), 1.0),
+            (0.0, w_i / ratio, w_m / ratio, -1.0),
+            diff,
+        ]
+    )
+
+
+def transformed(t_mat: Matrix, q: Vector, f: Vector) -> list[float]:
+    """x = T q (eq. 1) on the position rows and T f on the force row (eq. 2's T f_act)."""
+    return [_dot(row, f if i == FORCE_ROW else q) for i, row in enumerate(t_mat)]
+
+
+def errors(t_mat: Matrix, x_ref: Vector, q: Vector, f: Vector) -> list[float]:
+    """Eq. 2: e = S_x (x_des - T q_act) + S_f (f_des - T f_act)."""
+    return [r - x for r, x in zip(x_ref, transformed(t_mat, q, f), strict=True)]
+
+
+def joint_command(t_mat: Matrix, gains: Vector, e: Vector) -> list[float]:
+    """u_q = T^T D e (seed 002 Sec. V-B), D = diag(gains): the proportional law u_x = D e
+    mapped back to q space by the transpose."""
+    u0, u1, u2, u3 = (gains[i] * e[i] for i in range(4))
+    r0, r1, r2, r3 = t_mat
+    return [float(r0[j] * u0 + r1[j] * u1 + r2[j] * u2 + r3[j] * u3) for j in range(4)]
+
+
+def _dot(a: Vector, b: Vector) -> float:
+    """Four-element dot product, unrolled (it runs several times a tick)."""
+    return float(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3])
+
+
+@dataclass(frozen=True)
+class HybridParams:
+    d_aa_per_s: float = param(
+        10.0, lo=0.0, hi=200.0, unit="1/s", doc="D_1 of u_x = D e: thumb rotation row"
+    )
+    d_force_m_per_ns: float = param(
+        3e-3,
+        lo=0.0,
+        hi=0.05,
+        unit="m/(N s)",
+        doc="D_2 of u_x = D e: sum-of-forces row, slider speed per newton of error",
+    )
+    d_ratio_per_s: float = param(
+        10.0, lo=0.0, hi=200.0, unit="1/s", doc="D_3 of u_x = D e: finger to thumb closure row"
+    )
+    d_diff_per_s: float = param(
+        10.0, lo=0.0, hi=200.0, unit="1/s", doc="D_4 of u_x = D e: finger difference row"
+    )
+    closure_ratio: float = param(
+        0.0,
+        lo=0.0,
+        hi=10.0,
+        unit="",
+        doc="finger to thumb closure ratio of row 3 (seed 002: 1.5); 0: the ratio at hand-over",
+    )
+    ramp_s: float = param(
+        2.0, lo=0.0, hi=10.0, unit="s", doc="hybrid references ramp (seed 002 Fig. 6: 2 s)"
+    )
+    contact_force_n: float = param(
+        0.3, lo=0.2, hi=5.0, unit="N", doc="fingertip force that counts as contact"
+    )
+    closing_speed_mps: float = param(
+        0.01, lo=0.0, hi=0.1, unit="m/s", doc="closing past the planned touch point, per finger"
+    )
+    closing_overshoot_max_m: float = param(
+        0.006, lo=0.0, hi=0.025, unit="m", doc="furthest a closing finger goes past the plan"
+    )
+    squeeze_max_m: float = param(
+        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of the hybrid law's slider correction"
+    )
+    retract_speed_mps: float = param(
+        0.05, lo=0.001, hi=0.2, unit="m/s", doc="opening speed of the sliders in retraction"
+    )
+    kp_n_per_m: float = param(
+        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="inner slider position loop gain"
+    )
+    kd_ns_per_m: float = param(
+        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="inner slider velocity damping"
+    )
+    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
+    aa_kd_nms_per_rad: float = param(
+        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+    )
+
+
+class HybridController:
+    """Seed 002's state machine: closing, hybrid force/position, retraction.
+
+    Closing (position control until contact): each active sensed finger's slider tracks the
+    plan's reference plus an overshoot that grows at closing_speed_mps until that fingertip
+    reads contact_force_n, so a finger stops where it touches. When every active sensed
+    finger has touched (latched), the hybrid state starts.
+
+    Hybrid: the law of seed 002 Sec. V-B in x = T q (eq. 1), e from eq. 2, u_x = D e,
+    u_q = T^T u_x. The paper's u_q is a tendon force; these drives are not backdrivable (a
+    slider force moves nothing below the ~60 N static friction), so u_q is a velocity
+    command instead: it is integrated into the slider setpoints q* that the stiff inner PD
+    loop tracks. The position part of q is those setpoints, not the encoders: with the
+    drives' stiction band (about 0.3 mm at k_p) and 0.1 mm encoder steps, integrating an
+    encoder error would hunt; the inner loop closes the encoder loop. The hand-over is
+    bumpless: q* starts at the closing setpoints and x_ref at T q* and the measured force
+    sum, then ramps over ramp_s to its goal: the plan's thumb rotation, the sum of
+    obs.force_ref_n over the active tips, x_3 = 0 (the fingers close closure_ratio times the
+    thumb; by default the ratio at hand-over, because this hand's plans put it anywhere from
+    about 0.9 (egg) to 5.6 (cup), so the paper's fixed 3/2 would shove the object), and the
+    plan's finger difference. Ring and little carry no sensor and stay outside T: their
+    slider keeps the plan's position, as in the paper's three-finger KTHand they do not exist.
+
+    Retraction (act("release")): the sliders open at retract_speed_mps; the object is let go.
+    """
+
+    name = "hybrid"
+    params_type = HybridParams
+    actions = ACTIONS
+
+    def __init__(self, params: HybridParams | None = None) -> None:
+        self.params = params or HybridParams()
+        self.slip_enabled = False
+        self._cmd = Command()
+        self.reset()
+
+    def reset(self) -> None:
+        self.mode = "closing"
+        self.setpoint = [0.0] * N_DOA  # q*: what the inner loop tracks, drive order
+        self.overshoot_m = [0.0] * len(SENSED_DOA)  # closing past the plan, per sensed tip
+        self.contact = [False] * len(SENSED_DOA)  # latched contact, per sensed tip
+        self.hybrid_since_s: float | None = None
+        self.ratio = PAPER_RATIO
+        self.t_mat: list[list[float]] = transform(PAPER_RATIO).tolist()
+        self.x_start = [0.0] * 4  # x_ref at hand-over
+        self.x_ref = [0.0] * 4
+        self.x = [0.0] * 4
+        self.e = [0.0] * 4
+        self.ramp = 0.0
+        self._q_start = [0.0] * 4
+        self._f_last = [0.0] * 4
+        self._fingers = (True, True)
+        self._release_pending = False
+        self._cmd = Command()
+
+    def act(self, name: str) -> None:
+        """A user action: "release" opens the hand (retraction) from any state."""
+        if name not in ACTIONS:
+            raise ValueError(f"action: unknown {name!r}; allowed: {', '.join(ACTIONS)}")
+        self._release_pending = True
+
+    def handover(self, obs: Observation, last: Command) -> None:
+        """Take over a live grasp without a jump: the setpoints start at the previous law's
+        targets; if every active fingertip already touches, straight into the hybrid state."""
+        self.setpoint = [float(v) for v in last.drive_target]
+        for k, doa in enumerate(SENSED_DOA):
+            self.overshoot_m[k] = max(0.0, self.setpoint[doa] - float(obs.drive_ref[doa]))
+            self.contact[k] = bool(obs.force_n[k] >= self.params.contact_force_n)
+        if self._all_touch(obs):
+            self._enter_hybrid(obs)
+
+    def state(self) -> dict[str, object]:
+        """State-machine state, contacts, x, x_ref and e in the transformed space. While
+        closing, x is T q* of the closing setpoints (ratio as it stands) and x_ref = x."""
+        if self.mode == "closing":
+            q = self._q(self.setpoint)
+            self.ratio = self._closing_ratio(q, *self._fingers)
+            self.x = transformed(transform(self.ratio, *self._fingers), q, self._f_last)
+            self.x_ref = list(self.x)
+        return {
+            "state": self.mode,
+            "contact": list(self.contact),
+            "closure_ratio": self.ratio,
+            "x": list(self.x),
+            "x_ref": list(self.x_ref),
+            "e": list(self.e),
+            "ramp": self.ramp,
+            "hybrid_since_s": self.hybrid_since_s,
+            "setpoint": list(self.setpoint),
+        }
+
+    def step(self, obs: Observation, dt: float) -> Command:
+        if self._release_pending:
+            self.mode = "retraction"
+            self._release_pending = False
+        if self.mode == "closing":
+            self._closing(obs, dt)
+            if self._all_touch(obs):
+                self._enter_hybrid(obs)
+        elif self.mode == "hybrid":
+            self._hybrid(obs, dt)
+        else:
+            self._retraction(dt)
+        p = self.params
+        self._cmd.drive_force[:] = pd_drive_forces(
+            obs,
+            self.setpoint,
+            p.kp_n_per_m,
+            p.kd_ns_per_m,
+            p.aa_kp_nm_per_rad,
+            p.aa_kd_nms_per_rad,
+        )
+        self._cmd.drive_target[:] = self.setpoint
+        return self._cmd
+
+    # --- states --------------------------------------------------------------------------
+
+    def _closing(self, obs: Observation, dt: float) -> None:
+        """Seed 002 Sec. V-C state 1: position control toward the plan until contact."""
+        p = self.params
+        ref = obs.drive_ref.tolist()
+        top = obs.drive_max.tolist()
+        force = obs.force_n.tolist()
+        act = obs.sensed_active.tolist()
+        self._fingers = (act[1], act[2])
+        sp = self.setpoint
+        sp[:] = ref
+        for k, doa in enumerate(SENSED_DOA):
+            if not act[k]:
+                continue
+            if force[k] >= p.contact_force_n:
+                self.contact[k] = True
+            if not self.contact[k]:
+                o = self.overshoot_m[k] + p.closing_speed_mps * dt
+                self.overshoot_m[k] = min(o, p.closing_overshoot_max_m)
+            sp[doa] = min(ref[doa] + self.overshoot_m[k], top[doa])
+        self._f_last = self._f(obs)
+
+    def _enter_hybrid(self, obs: Observation) -> None:
+        """Bumpless hand-over: the hybrid references start where closing left off."""
+        self.mode = "hybrid"
+        self.hybrid_since_s = float(obs.time_s)
+        act = obs.sensed_active.tolist()
+        self._fingers = (act[1], act[2])
+        q = self._q(self.setpoint)
+        fixed = self.params.closure_ratio
+        self.ratio = fixed if fixed > 0.0 else self._closing_ratio(q, *self._fingers)
+        self.t_mat = transform(self.ratio, *self._fingers).tolist()
+        self._q_start = q
+        self.x_start = transformed(self.t_mat, q, self._f(obs))
+        self.x_ref = list(self.x_start)
+        self.x = list(self.x_start)
+        self.e = [0.0] * 4
+        self.ramp = 0.0
+
+    def _hybrid(self, obs: Observation, dt: float) -> None:
+        """Seed 002 Sec. V-C state 2: eqs. 1-2 and u_q = T^T D e, ramped references."""
+        p = self.params
+        t_mat = self.t_mat
+        elapsed = float(obs.time_s) - (self.hybrid_since_s or 0.0)
+        s = 1.0 if p.ramp_s <= 0.0 else min(max(elapsed / p.ramp_s, 0.0), 1.0)
+        self.ramp = s
+        self.x_ref = [a + s * (b - a) for a, b in zip(self.x_start, self._goal(obs), strict=True)]
+        q = self._q(self.setpoint)
+        self.e = errors(t_mat, self.x_ref, q, self._f(obs))
+        self.x = [r - e for r, e in zip(self.x_ref, self.e, strict=True)]
+        gains = (p.d_aa_per_s, p.d_force_m_per_ns, p.d_ratio_per_s, p.d_diff_per_s)
+        u_q = joint_command(t_mat, gains, self.e)
+        top = obs.drive_max.tolist()
+        lim = p.squeeze_max_m
+        for j, doa in enumerate(Q_DRIVES):
+            v = q[j] + u_q[j] * dt
+            if doa != THUMB_AA:
+                q0 = self._q_start[j]
+                v = min(max(v, q0 - lim, 0.0), q0 + lim, top[doa])
+            else:
+                v = min(v, top[doa])
+            self.setpoint[doa] = v
+        self.setpoint[RING_LITTLE] = float(obs.drive_ref[RING_LITTLE])
+
+    def _retraction(self, dt: float) -> None:
+        """Seed 002 Sec. V-C state 3: open the sliders, thumb rotation held."""
+        step = self.params.retract_speed_mps * dt
+        for doa in (INDEX, MIDDLE, THUMB_FE, RING_LITTLE):
+            self.setpoint[doa] = max(self.setpoint[doa] - step, 0.0)
+
+    # --- helpers -------------------------------------------------------------------------
+
+    def _goal(self, obs: Observation) -> list[float]:
+        """Final hybrid references: the plan's thumb rotation, the grip's force sum over the
+        active tips, x_3 = 0, the plan's finger difference (row 4 of T on the plan)."""
+        plan = self._q(obs.drive_ref.tolist())
+        refs, act = obs.force_ref_n.tolist(), obs.sensed_active.tolist()
+        force = sum(r for r, a in zip(refs, act, strict=True) if a)
+        return [plan[0], force, 0.0, _dot(self.t_mat[DIFF_ROW], plan)]
+
+    def _all_touch(self, obs: Observation) -> bool:
+        act = obs.sensed_active.tolist()
+        return any(act) and all(c for c, a in zip(self.contact, act, strict=True) if a)
+
+    @staticmethod
+    def _q(drive_values: list[float]) -> list[float]:
+        return [drive_values[d] for d in Q_DRIVES]
+
+    @staticmethod
+    def _f(obs: Observation) -> list[float]:
+        """Fingertip forces lined up with q (zero for the thumb base and inactive tips)."""
+        f, act = obs.force_n.tolist(), obs.sensed_active.tolist()
+        return [0.0 if k is None or not act[k] else f[k] for k in Q_SENSED]
+
+    @staticmethod
+    def _closing_ratio(q: list[float], index_active: bool, middle_active: bool) -> float:
+        """Mean closure of the active opposing fingers over the thumb's, in RATIO_LIMITS."""
+        fingers = [v for v, a in ((q[1], index_active), (q[2], middle_active)) if a]
+        mean = sum(fingers) / len(fingers) if fingers else 0.0
+        lo, hi = RATIO_LIMITS
+        if q[3] <= 0.0:
+            return hi if mean > 0.0 else PAPER_RATIO
+        r = mean / q[3]
+        return hi if math.isnan(r) else min(max(r, lo), hi)

@@ -1,0 +1,398 @@
+"""Seed 002's hybrid force/position law and grasp quality, by hand and in the sim."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from app.rig import RELEASE_S, Rig
+from controllers.hybrid import (
+    FORCE_ROW,
+    HybridController,
+    HybridParams,
+    joint_command,
+    transform,
+    transformed,
+)
+from controllers.interface import INDEX, MIDDLE, RING_LITTLE, THUMB_AA, THUMB_FE, Observation
+from controllers.spec import param_infos
+from sim import quality
+from sim.scene import SceneConfig
+from sim.world import World
+
+DT = 0.0005
+
+
+# --- the law: eqs. 1-2 and u_q = T^T D e ------------------------------------------------
+
+
+def test_transform_with_the_papers_ratio_is_seed002_eq1() -> None:
+    expected = [
+        [1.0, 0.0, 0.0, 0.0],  # thumb base rotation
+        [0.0, 1.0, 1.0, 1.0],  # sum of the fingertip forces
+        [0.0, 1 / 3, 1 / 3, -1.0],  # fingers' mean = 3/2 thumb
+        [0.0, 1.0, -1.0, 0.0],  # index minus middle
+    ]
+    np.testing.assert_allclose(transform(1.5), expected, rtol=0, atol=1e-15)
+
+
+def test_x_is_T_q_on_position_rows_and_T_f_on_the_force_row() -> None:
+    # q = (A/A, index, middle, thumb), f = the same fingers' tip forces.
+    q = [0.2, 0.010, 0.008, 0.004]
+    f = [0.0, 0.5, 0.7, 1.2]
+    x = transformed(transform(1.5), q, f)
+    # x1 = 0.2 rad; x2 = 0.5 + 0.7 + 1.2 = 2.4 N; x3 = (0.010 + 0.008) / 3 - 0.004 = 0.002 m;
+    # x4 = 0.010 - 0.008 = 0.002 m.
+    assert x == pytest.approx([0.2, 2.4, 0.002, 0.002], abs=1e-15)
+
+
+def test_u_q_is_T_transpose_D_e() -> None:
+    e = [0.1, 0.5, 0.003, -0.001]
+    d = [10.0, 0.002, 20.0, 5.0]
+    u = joint_command(transform(1.5), d, e)
+    # u_x = D e = (1.0, 0.001, 0.06, -0.005); T^T u_x:
+    # A/A 1.0; index 0.001 + 0.06 / 3 - 0.005 = 0.016; middle 0.001 + 0.02 + 0.005 = 0.026;
+    # thumb 0.001 - 0.06 = -0.059.
+    assert u == pytest.approx([1.0, 0.016, 0.026, -0.059], abs=1e-15)
+    assert u == pytest.approx(transform(1.5).T @ (np.array(d) * e), abs=1e-15)
+
+
+def test_bi_digital_transform_drops_the_middle_finger_and_stays_invertible() -> None:
+    t = transform(2.0, index_active=True, middle_active=False)
+    # Force row sums thumb and index only; ratio row is index / 2 - thumb; the last row
+    # holds the unused middle slider.
+    np.testing.assert_allclose(t[1], [0.0, 1.0, 0.0, 1.0])
+    np.testing.assert_allclose(t[2], [0.0, 0.5, 0.0, -1.0])
+    np.testing.assert_allclose(t[3], [0.0, 0.0, 1.0, 0.0])
+    # det over (index, middle, thumb): 1 + 1 / ratio.
+    assert np.linalg.det(t) == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="needs the index or the middle"):
+        transform(1.5, index_active=False, middle_active=False)
+    with pytest.raises(ValueError, match="must be > 0"):
+        transform(0.0)
+
+
+# --- the state machine on hand-made observations ---------------------------------------
+
+
+def _obs() -> Observation:
+    obs = Observation()
+    obs.drive_ref[:] = [0.008, 0.008, 0.004, 0.3, 0.0]
+    obs.drive_max[:] = [0.025, 0.025, 0.025, 1.047, 0.025]
+    obs.drive_active[:] = [True, True, True, True, False]
+    obs.sensed_active[:] = [True, True, True]
+    obs.force_ref_n[:] = [1.0, 0.5, 0.5]  # goal of the force row: 2.0 N
+    return obs
+
+
+def _run(c: HybridController, obs: Observation, n: int) -> None:
+    for _ in range(n):
+        c.step(obs, DT)
+        obs.time_s += DT
+
+
+def _to_hybrid(params: HybridParams) -> tuple[HybridController, Observation]:
+    """Close for 100 ticks without contact, then the thumb touches, then all three."""
+    c = HybridController(params)
+    obs = _obs()
+    _run(c, obs, 100)
+    obs.force_n[:] = [0.4, 0.0, 0.0]
+    _run(c, obs, 1)
+    assert c.mode == "closing"
+    obs.force_n[:] = [0.4, 0.35, 0.3]
+    _run(c, obs, 1)
+    return c, obs
+
+
+def test_closing_overshoots_the_plan_until_each_finger_touches() -> None:
+    c = HybridController(HybridParams(closing_speed_mps=0.01, kd_ns_per_m=0.0))
+    obs = _obs()
+    obs.drive_pos[:] = [0.008, 0.0, 0.0, 0.0, 0.0]
+    _run(c, obs, 100)
+    # 100 ticks at 0.01 m/s: 0.5 mm past the plan on each sensed finger's slider.
+    assert c.mode == "closing"
+    assert c.setpoint[INDEX] == pytest.approx(0.0085, abs=1e-12)
+    assert c.setpoint[THUMB_FE] == pytest.approx(0.0045, abs=1e-12)
+    assert c.setpoint[THUMB_AA] == 0.3 and c.setpoint[RING_LITTLE] == 0.0
+    # The inner loop: F = T_g + T_e + k_p (target - x) = 2.1e5 * (0.0085 - 0.008) = 105 N.
+    assert c.step(obs, DT).drive_force[INDEX] == pytest.approx(105.0 + 2.1e5 * 5e-6)
+
+
+def test_hand_over_to_hybrid_on_contact_is_bumpless() -> None:
+    c, obs = _to_hybrid(HybridParams(closing_speed_mps=0.01, d_force_m_per_ns=0.002))
+    assert c.mode == "hybrid" and c.state()["state"] == "hybrid"
+    # Thumb stopped at its touch (100 ticks), index and middle one tick later (101 ticks).
+    assert c.setpoint[THUMB_FE] == pytest.approx(0.0045, abs=1e-12)
+    assert c.setpoint[INDEX] == pytest.approx(0.008505, abs=1e-12)
+    before = list(c.setpoint)
+    # x_ref starts at x of the hand-over: A/A 0.3, the measured force sum 1.05 N, x3 = 0
+    # (the ratio is that of the hand-over, 0.008505 / 0.0045), x4 = 0.
+    assert c.state()["x_ref"] == pytest.approx([0.3, 1.05, 0.0, 0.0], abs=1e-12)
+    assert c.ratio == pytest.approx(0.008505 / 0.0045)
+    cmd = c.step(obs, DT)
+    # One tick into the 2 s ramp: e_f = (0.0005 / 2) * (2.0 - 1.05) = 2.375e-4 N, the other
+    # rows still at their goals; each flexion setpoint moves D_2 e_f dt = 2.375e-10 m.
+    assert c.e == pytest.approx([0.0, 2.375e-4, 0.0, 0.0], abs=1e-15)
+    for doa in (INDEX, MIDDLE, THUMB_FE):
+        assert cmd.drive_target[doa] - before[doa] == pytest.approx(2.375e-10, rel=1e-6)
+    assert cmd.drive_target[THUMB_AA] == before[THUMB_AA]
+
+
+def test_references_ramp_over_two_seconds_then_hold() -> None:
+    c, obs = _to_hybrid(HybridParams())
+    start = c.hybrid_since_s
+    assert start is not None
+    obs.time_s = start + 1.0
+    c.step(obs, DT)
+    # Halfway: 1.05 + 0.5 * (2.0 - 1.05) = 1.525 N.
+    assert c.x_ref[FORCE_ROW] == pytest.approx(1.525, abs=1e-12)
+    assert c.ramp == pytest.approx(0.5)
+    obs.time_s = start + 3.0
+    c.step(obs, DT)
+    assert c.x_ref[FORCE_ROW] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_hybrid_step_moves_setpoints_by_T_transpose_D_e() -> None:
+    # Fixed ratio 3/2 and no ramp: x_ref is the goal at once.
+    p = HybridParams(closure_ratio=1.5, ramp_s=0.0, d_force_m_per_ns=0.002, d_ratio_per_s=10.0)
+    c, obs = _to_hybrid(p)
+    before = list(c.setpoint)
+    c.step(obs, DT)
+    # x3 at hand-over: 0.008505 / 1.5 - 0.0045 = 0.00117 m, goal 0: e3 = -0.00117 m;
+    # e_f = 2.0 - 1.05 = 0.95 N.
+    assert c.e == pytest.approx([0.0, 0.95, -0.00117, 0.0], abs=1e-12)
+    # u_index = 0.002 * 0.95 + (1/3) * 10 * -0.00117 = -0.002 m/s;
+    # u_thumb = 0.002 * 0.95 - 10 * -0.00117 = 0.0136 m/s.
+    assert c.setpoint[INDEX] - before[INDEX] == pytest.approx(-0.002 * DT, rel=1e-9)
+    assert c.setpoint[MIDDLE] - before[MIDDLE] == pytest.approx(-0.002 * DT, rel=1e-9)
+    assert c.setpoint[THUMB_FE] - before[THUMB_FE] == pytest.approx(0.0136 * DT, rel=1e-9)
+
+
+def test_release_action_retracts_and_unknown_actions_are_refused() -> None:
+    c, obs = _to_hybrid(HybridParams(retract_speed_mps=0.05))
+    assert HybridController.actions == ("release",)
+    with pytest.raises(ValueError, match=r"action: unknown 'grip'; allowed: release$"):
+        c.act("grip")
+    before = list(c.setpoint)
+    c.act("release")
+    c.step(obs, DT)
+    assert c.state()["state"] == "retraction"
+    # 0.05 m/s for one tick: 25 um open on every slider; the thumb rotation is held.
+    assert c.setpoint[INDEX] == pytest.approx(before[INDEX] - 2.5e-5)
+    assert c.setpoint[THUMB_AA] == before[THUMB_AA]
+    _run(c, obs, 1000)
+    assert c.setpoint[INDEX] == c.setpoint[MIDDLE] == c.setpoint[THUMB_FE] == 0.0
+    c.reset()
+    assert c.mode == "closing"
+
+
+def test_every_hybrid_parameter_is_declared_with_unit_and_range() -> None:
+    infos = {i.name: i for i in param_infos(HybridParams)}
+    assert infos["d_force_m_per_ns"].unit == "m/(N s)"
+    assert infos["ramp_s"].default == 2.0
+    assert len(infos) == len(HybridParams.__dataclass_fields__)
+
+
+# --- epsilon by hand -------------------------------------------------------------------
+
+
+def test_edge_wrenches_have_unit_normal_force_and_scaled_torque() -> None:
+    p = np.array([[0.0, 0.0, 0.05]])
+    n = np.array([[0.0, 0.0, -1.0]])
+    w = quality.primitive_wrenches(p, n, 0.5, np.zeros(3), 0.05, edges=4)
+    assert w.shape == (4, 6)
+    f, tau = w[:, :3], w[:, 3:]
+    np.testing.assert_allclose(f @ n[0], 1.0)  # unit normal component
+    np.testing.assert_allclose(np.linalg.norm(f - n[0], axis=1), 0.5)  # tangential mu
+    # tau / L = (0, 0, 0.05) x f / 0.05 = (-f_y, f_x, 0).
+    np.testing.assert_allclose(tau, np.column_stack([-f[:, 1], f[:, 0], 0 * f[:, 0]]), atol=1e-15)
+
+
+def test_ball_radius_of_known_polytopes() -> None:
+    eye = np.eye(6)
+    # Cross-polytope conv{+-e_i}: facets x . s = 1 with s in {+-1}^6, distance 1 / sqrt(6).
+    assert quality.ball_radius(np.vstack([eye, -eye])) == pytest.approx(1 / math.sqrt(6))
+    cube = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T
+    assert quality.ball_radius(cube) == pytest.approx(1.0)
+    assert quality.ball_radius(cube + 1.0) == 0.0  # origin on a corner: not inside
+    flat = cube.copy()
+    flat[:, 5] = 0.0  # a 5D cube in 6D: no ball fits
+    assert quality.ball_radius(flat) == 0.0
+    assert quality.ball_radius(eye) == 0.0  # six points cannot enclose a 6D ball
+
+
+def _on_sphere(dirs: list[tuple[float, float, float]], r: float = 0.04) -> tuple[np.ndarray, ...]:
+    d = np.array(dirs, dtype=float)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return r * d, -d  # points on the surface, normals into the sphere
+
+
+EQUATOR = [(math.cos(a), math.sin(a), 0.0) for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)]
+TETRA = [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)]
+
+
+def test_two_antipodal_point_contacts_are_not_force_closure() -> None:
+    # Point contacts with friction on the x axis: every force passes through the axis, so
+    # no wrench has a torque about it; the wrench set is 5-dimensional and the hull is flat.
+    p, n = _on_sphere([(1.0, 0.0, 0.0), (-1.0, 0.0, 0.0)])
+    w = quality.primitive_wrenches(p, n, 1.0, np.zeros(3), 0.04)
+    assert np.allclose(w[:, 3], 0.0)
+    assert quality.epsilon(p, n, 1.0, np.zeros(3), 0.04) == (False, 0.0)
+
+
+def test_three_contacts_round_the_equator_need_friction() -> None:
+    p, n = _on_sphere(EQUATOR)
+    fc, eps = quality.epsilon(p, n, 0.5, np.zeros(3), 0.04)
+    assert fc and eps > 0.0
+    # Frictionless, all normals pass through the centre: no torque at all.
+    assert quality.epsilon(p, n, 0.0, np.zeros(3), 0.04) == (False, 0.0)
+    eps_mu = [quality.epsilon(p, n, mu, np.zeros(3), 0.04)[1] for mu in (0.2, 0.4, 0.8)]
+    assert eps_mu[0] < eps_mu[1] < eps_mu[2]  # wider cones, larger hull
+
+
+def test_epsilon_is_at_most_the_hulls_support_in_any_direction() -> None:
+    p, n = _on_sphere(TETRA)
+    w = quality.primitive_wrenches(p, n, 0.4, np.zeros(3), 0.04)
+    fc, eps = quality.epsilon(p, n, 0.4, np.zeros(3), 0.04)
+    assert fc
+    u = np.random.default_rng(0).standard_normal((500, 6))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    # The ball of radius eps lies in the hull, so eps <= max_i w_i . u for every unit u.
+    assert eps <= (w @ u.T).max(axis=0).min() + 1e-12
+
+
+def test_epsilon_invariant_to_moving_and_scaling_the_whole_grasp() -> None:
+    p, n = _on_sphere(TETRA)
+    c = np.zeros(3)
+    eps = quality.epsilon(p, n, 0.4, c, 0.04)[1]
+    shift = np.array([0.3, -0.1, 0.2])
+    assert quality.epsilon(p + shift, n, 0.4, c + shift, 0.04)[1] == pytest.approx(eps)
+    # Twice the size with twice the torque scale: same dimensionless wrenches.
+    assert quality.epsilon(2 * p, n, 0.4, c, 0.08)[1] == pytest.approx(eps)
+
+
+def test_epsilon_of_a_rotated_grasp_is_bracketed_by_the_cone_linearisation() -> None:
+    # The m-edge cone of radius mu contains the round cone of radius mu cos(pi/m), which
+    # contains the m-edge cone of that radius in any orientation about the normal: so a
+    # rotated grasp's epsilon lies between those of the unrotated one at mu cos(pi/m) and
+    # at mu / cos(pi/m), whatever tangent basis the rotation gives each contact.
+    p, n = _on_sphere(TETRA)
+    mu, m = 0.4, 8
+    a, b = 0.7, 1.9
+    rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    rx = np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]])
+    r = rz @ rx
+    c = np.zeros(3)
+    rotated = quality.epsilon(p @ r.T, n @ r.T, mu, c, 0.04, m)[1]
+    lo = quality.epsilon(p, n, mu * math.cos(math.pi / m), c, 0.04, m)[1]
+    hi = quality.epsilon(p, n, mu / math.cos(math.pi / m), c, 0.04, m)[1]
+    assert lo <= rotated + 1e-12 and rotated <= hi + 1e-12
+
+
+def test_contacts_all_on_one_side_are_not_force_closure() -> None:
+    # Four contacts near the bottom of a sphere, normals 30 deg off vertical: with mu 0.5
+    # (cone half-angle 26.6 deg) every edge force has an upward component; nothing pulls down.
+    s = math.sin(math.radians(30.0))
+    dirs = [(s, 0.0, -1.0), (-s, 0.0, -1.0), (0.0, s, -1.0), (0.0, -s, -1.0)]
+    p, n = _on_sphere(dirs)
+    w = quality.primitive_wrenches(p, n, 0.5, np.zeros(3), 0.04)
+    assert (w[:, 2] > 0.0).all()
+    assert quality.epsilon(p, n, 0.5, np.zeros(3), 0.04) == (False, 0.0)
+    assert quality.epsilon(np.zeros((0, 3)), np.zeros((0, 3)), 0.5, np.zeros(3), 0.04) == (
+        False,
+        0.0,
+    )
+
+
+# --- true contacts from MuJoCo ------------------------------------------------------------
+
+
+def _pressed(object_shape: str) -> tuple[mujoco.MjModel, mujoco.MjData, int]:
+    """An object resting 0.5 mm into the floor and pressed 0.5 mm from +x by a fixed pad of
+    the other shape. MuJoCo orders a pair by geom type (sphere before box), so the object is
+    geom1 as a sphere and geom2 as a box."""
+    pad_shape = "box" if object_shape == "sphere" else "sphere"
+    size = {"sphere": "0.01", "box": "0.01 0.01 0.01"}[object_shape]
+    pad_size = {"box": "0.005 0.02 0.02", "sphere": "0.005"}[pad_shape]
+    xml = f"""<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
+      <body name="object" pos="0 0 0.0095"><freejoint/>
+        <geom type="{object_shape}" size="{size}" friction="0.6 0 0" priority="2"/></body>
+      <body name="pad" pos="0.0145 0 0.0095">
+        <geom type="{pad_shape}" size="{pad_size}" friction="1.0 0 0" priority="1"/></body>
+    </worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    return m, d, m.body("object").id
+
+
+@pytest.mark.parametrize("object_shape", ["sphere", "box"])
+def test_contacts_point_into_the_object_and_skip_the_floor(object_shape: str) -> None:
+    m, d, obj = _pressed(object_shape)
+    assert d.ncon > 1  # the floor touches the object too, but it is not the hand
+    cs = quality.contacts(m, d, obj)
+    assert len(cs) == 1
+    pos, normal, mu = cs[0]
+    np.testing.assert_allclose(normal, [-1.0, 0.0, 0.0], atol=1e-9)  # from the pad inward
+    assert pos[0] == pytest.approx(0.00975, abs=1e-4)  # mid-penetration
+    assert mu == pytest.approx(0.6)  # the higher-priority geom's friction, the object's
+
+
+# --- in the sim --------------------------------------------------------------------------
+
+
+def _hold(obj: str) -> tuple[Rig, HybridController]:
+    c = HybridController()
+    rig = Rig(World(SceneConfig(obj, "tri")), c, safety_factor=3.0)
+    while rig.world.time_s < 4.0:
+        rig.tick()
+    return rig, c
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("obj", ["cup", "egg"])
+def test_hybrid_law_holds_cup_and_egg_for_3_s_after_release(obj: str) -> None:
+    rig, c = _hold(obj)
+    m = rig.recorder.m
+    assert m.outcome == "held", m.failure_reason
+    crush = rig.world.cfg.obj.crush_force_n
+    assert crush is not None and m.peak_force_n < crush
+    # The grasp formed (every finger touched) while the weld still held the object.
+    assert c.mode == "hybrid"
+    assert c.hybrid_since_s is not None and c.hybrid_since_s < RELEASE_S
+    # The sum-of-forces row reached the grip: FSR sum within the sensors' 10 % (seed 002).
+    target = sum(rig.force_ref_n)
+    assert abs(float(rig.obs.force_n.sum()) - target) < 0.1 * target
+
+
+@pytest.mark.slow
+def test_held_cup_is_force_closure_from_its_true_contacts() -> None:
+    rig, _ = _hold("cup")
+    w = rig.world
+    obj = w.object_body_id
+    cs = quality.contacts(w.model, w.data, obj)
+    assert len(cs) >= 3
+    com = w.data.xipos[obj]
+    for pos, normal, mu in cs:
+        assert normal @ (com - pos) > 0.0  # normals point into the object
+        assert mu == pytest.approx(w.cfg.obj.friction)
+    q = quality.grasp_quality(w.model, w.data, obj)
+    assert q.force_closure and q.epsilon > 0.0
+
+
+@pytest.mark.slow
+def test_release_opens_the_hand_and_lets_the_cup_go() -> None:
+    c = HybridController()
+    rig = Rig(World(SceneConfig("cup", "tri")), c, safety_factor=3.0)
+    while rig.world.time_s < 2.0:
+        rig.tick()
+    assert rig.recorder.m.outcome == "held"
+    c.act("release")
+    while rig.world.time_s < 3.5:
+        rig.tick()
+    assert c.mode == "retraction"
+    assert max(rig.obs.drive_pos[[INDEX, MIDDLE, THUMB_FE]]) < 0.001
+    assert rig.recorder.m.outcome == "dropped", rig.recorder.m.failure_reason
