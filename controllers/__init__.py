@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from controllers.hybrid import HybridController
+from controllers.impedance import ImpedanceController
 from controllers.interface import Controller
 from controllers.parallel import ParallelController
 from controllers.pd import PdController
@@ -15,6 +16,7 @@ CONTROLLERS: dict[str, Any] = {
     "parallel": ParallelController,
     "pd": PdController,
     "hybrid": HybridController,
+    "impedance": ImpedanceController,
 }
 
 
