@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -38,6 +39,16 @@ def _force_refs(text: str) -> tuple[float, float, float]:
     return (a, b, c)
 
 
+def _targets(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(p) for p in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not numbers like 3,6 (N)") from None
+    if not values or any(not 0.3 <= v <= 20.0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: each target in [0.3, 20] N")
+    return values
+
+
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="grasplab", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -60,19 +71,34 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="no seeded trial-to-trial variation (placement, friction, onset)",
     )
+    t.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
     e = sub.add_parser("experiment", help="run a paper's experiment over seeded trials")
-    e.add_argument("name", choices=["table6"], help="table6: seed 000's slip experiment")
-    e.add_argument("--seeds", type=int, default=6, help="repetitions per cell (paper: 6)")
+    e.add_argument(
+        "name",
+        choices=["table6", "grip"],
+        help="table6: seed 000's slip experiment; grip: seed 001's grip-strength tracking "
+        "(hierarchical against the threshold baseline, sec. III-B)",
+    )
+    e.add_argument("--seeds", type=int, default=6, help="table6: repetitions (paper: 6)")
+    e.add_argument("--poses", type=int, default=5, help="grip: start poses per cell")
+    e.add_argument("--targets", type=_targets, default=(3.0, 6.0), help="grip: g* in N, a,b")
     e.add_argument("--workers", type=int, default=2, help="worker processes")
     e.add_argument("--json", action="store_true")
+    lp = sub.add_parser(
+        "learn-poses", help="seed 001's stable-pose GMM from sim grasps that survive a shake"
+    )
+    lp.add_argument("--out", default="poses.npz", help="where to save the model (.npz/.json)")
+    lp.add_argument("--seeds", type=int, default=2, help="seeded demonstrations per setting")
+    lp.add_argument("--workers", type=int, default=2)
     s = sub.add_parser("serve", help="the live lab: engine, viser dashboard and HTTP API")
     s.add_argument("--host", default="127.0.0.1", help="interface for both servers (loopback)")
     s.add_argument("--port", type=int, default=8000, help="HTTP API and dashboard page")
     s.add_argument("--viser-port", type=int, default=8080, help="viser 3D viewer")
     s.add_argument("--token", default=None, help="needed to change state (or GRASPLAB_TOKEN)")
     s.add_argument("--workers", type=int, default=1, help="processes for posted trials")
+    s.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
     b.add_argument("--steps", type=int, default=4000)
     b.add_argument(
@@ -103,6 +129,7 @@ def _trial(args: argparse.Namespace) -> int:
         force_ref_n=args.force_ref,
         shake=args.shake,
         variability=not args.no_variability,
+        pose_model=args.pose_model,
     )
     try:
         result = run_trial(spec, record=args.csv is not None)
@@ -124,6 +151,8 @@ def _trial(args: argparse.Namespace) -> int:
 def _experiment(args: argparse.Namespace) -> int:
     from app.experiment import format_table6, table6
 
+    if args.name == "grip":
+        return _grip_experiment(args)
     if not 1 <= args.seeds <= 100:
         print(
             f"grasplab: error: seeds: {args.seeds} is out of range; allowed [1, 100]",
@@ -151,6 +180,38 @@ def _experiment(args: argparse.Namespace) -> int:
         print(json.dumps(rows))
     else:
         print(format_table6(cells))
+    return 0
+
+
+def _grip_experiment(args: argparse.Namespace) -> int:
+    from app.experiment_grip import format_grip, grip_experiment
+
+    for name, v, lo, hi in (("poses", args.poses, 1, 50), ("workers", args.workers, 1, 64)):
+        if not lo <= v <= hi:
+            print(
+                f"grasplab: error: {name}: {v} is out of range; allowed [{lo}, {hi}]",
+                file=sys.stderr,
+            )
+            return EXIT_BAD_INPUT
+    rows = grip_experiment(args.targets, args.poses, args.workers)
+    if args.json:
+        print(json.dumps([dataclasses.asdict(r) for r in rows]))
+    else:
+        print(format_grip(rows))
+    return 0
+
+
+def _learn_poses(args: argparse.Namespace) -> int:
+    from app.pose_learning import train
+
+    if not 1 <= args.seeds <= 20:
+        print(
+            f"grasplab: error: seeds: {args.seeds} is out of range; allowed [1, 20]",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    summary = train(args.out, seeds=tuple(range(args.seeds)), workers=args.workers)
+    print(json.dumps(summary, default=str))
     return 0
 
 
@@ -191,6 +252,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _trial(args)
     if args.command == "experiment":
         return _experiment(args)
+    if args.command == "learn-poses":
+        return _learn_poses(args)
     if args.command == "serve":
         from app.server import serve
 
@@ -203,7 +266,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 bad = f"{name}: {v} is out of range; allowed [{lo}, {hi}]"
                 print(f"grasplab: error: {bad}", file=sys.stderr)
                 return EXIT_BAD_INPUT
-        return serve(args.host, args.port, args.viser_port, args.token, args.workers)
+        return serve(
+            args.host, args.port, args.viser_port, args.token, args.workers, args.pose_model
+        )
     if args.command == "bench" and args.live:
         from app.bench_live import bench_live
 

@@ -22,9 +22,12 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from app.rig import SERIES_COLUMNS, Rig, build_controller
+from app.rig import SERIES_COLUMNS, Rig
+from app.rig import build_controller as _build_controller
 from app.telemetry import Telemetry
+from app.trial import attach_pose_model
 from controllers import CONTROLLERS
+from controllers.interface import Controller
 from controllers.slip import SlipParams
 from controllers.spec import ParamError, params_dict, replace_params
 from sim import quality
@@ -192,8 +195,10 @@ class Engine:
         controller: str = "parallel",
         slip: bool = True,
         seed: int = 0,
+        pose_model: str | None = None,
     ) -> None:
         self.seed = seed
+        self.pose_model = pose_model  # seed 001's stable-pose GMM for the hierarchical law
         self._queue: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -207,7 +212,7 @@ class Engine:
         world = self._build_world(object_name, grasp)
         self.rig = Rig(
             world,
-            build_controller(controller, slip, self._params[controller]),
+            self._law(controller),
             safety_factor=LIVE_SAFETY,
         )
         self.rig.detector.set_params(self._slip_params)
@@ -308,7 +313,7 @@ class Engine:
                 return "unchanged"
             old = self._controller_name
             self._controller_name = name
-            ctrl = build_controller(name, self._slip_enabled, self._params[name])
+            ctrl = self._law(name)
             handover = getattr(ctrl, "handover", None)
             rig = self.rig
             if handover is not None:
@@ -382,9 +387,7 @@ class Engine:
 
         def apply() -> tuple[str, str]:
             custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
-            ctrl = build_controller(
-                self._controller_name, self._slip_enabled, self._params[self._controller_name]
-            )
+            ctrl = self._law(self._controller_name)
             self.rig = Rig(world, ctrl, self._slip_params, custom, LIVE_SAFETY)
             self._scene_version += 1
             self._new_episode("scene", f"scene changed to {object_name} ({grasp})")
@@ -493,6 +496,12 @@ class Engine:
         self.call(lambda: fn(self.rig))
 
     # --- the engine thread -----------------------------------------------------------------
+
+    def _law(self, name: str) -> Controller:
+        ctrl = _build_controller(name, self._slip_enabled, self._params[name])
+        if self.pose_model and hasattr(ctrl, "set_pose_model"):
+            attach_pose_model(ctrl, self.pose_model)
+        return ctrl
 
     def _build_world(self, object_name: str, grasp: str) -> World:
         if object_name not in OBJECTS:

@@ -216,6 +216,8 @@ def _trial_model() -> type[BaseModel]:
     fields: dict[str, Any] = {}
     for f in dataclasses.fields(TrialSpec):
         kind = hints[f.name]
+        if f.name == "pose_model":
+            continue  # a server-side file: not for remote clients to name
         if f.name in ("controller_params", "slip_params"):
             fields[f.name] = (dict[str, float], Field(default_factory=dict))
         elif f.name == "object":

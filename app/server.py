@@ -53,9 +53,10 @@ def build_lab(
     workers: int = 1,
     object_name: str = "cup",
     grasp: str = "tri",
+    pose_model: str | None = None,
 ) -> Lab:
     """Start the engine and the viewer; the API server is configured, not yet running."""
-    engine = Engine(object_name, grasp)
+    engine = Engine(object_name, grasp, pose_model=pose_model)
     engine.start()
     viewer = Viewer(engine, host=host, port=viser_port, token=token)
     viewer.start()
@@ -71,6 +72,7 @@ def serve(
     viser_port: int = 8080,
     token: str | None = None,
     workers: int = 1,
+    pose_model: str | None = None,
 ) -> int:
     token = token or os.environ.get(TOKEN_ENV) or None
     if not is_loopback(host):
@@ -82,7 +84,7 @@ def serve(
     # Hand the GIL over every 1 ms instead of 5: the engine thread then waits less behind
     # the API and viewer threads (tick lag, grasplab bench --live).
     sys.setswitchinterval(0.001)
-    lab = build_lab(host, port, viser_port, token, workers)
+    lab = build_lab(host, port, viser_port, token, workers, pose_model=pose_model)
     # Everything built so far lives as long as the server: keep it out of the collector's
     # full passes, which otherwise stall the engine thread for tens of ms at a time.
     gc.collect()

@@ -45,6 +45,7 @@ class TrialSpec:
     variability: bool = True
     controller_params: Mapping[str, float] = field(default_factory=dict)
     slip_params: Mapping[str, float] = field(default_factory=dict)
+    pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
 
     def validate(self) -> None:
         """Raise ParamError naming the first bad field and what it allows."""
@@ -118,6 +119,23 @@ class TrialResult:
         return d
 
 
+def attach_pose_model(controller: object, path: str) -> None:
+    """Give a law that uses seed 001's stable-pose model (hierarchical) the model in path.
+
+    Raises:
+        ParamError: the law takes no pose model, or the file does not load.
+    """
+    from controllers.posegmm import PoseModel
+
+    setter = getattr(controller, "set_pose_model", None)
+    if setter is None:
+        raise ParamError(f"pose-model: {getattr(controller, 'name', '?')} uses no pose model")
+    try:
+        setter(PoseModel.load(path))
+    except (OSError, ValueError, KeyError) as e:
+        raise ParamError(f"pose-model: cannot load {path!r}: {e}") from None
+
+
 def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """Run one trial as fast as the machine allows. Same spec and seed, same result.
 
@@ -130,6 +148,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         controller.params, spec.controller_params, prefix="controller."
     )
     slip_params = replace_params(SlipParams(), spec.slip_params, prefix="slip.")
+    if spec.pose_model is not None:
+        attach_pose_model(controller, spec.pose_model)
     rng = np.random.default_rng(spec.seed)
     if spec.variability:
         scale = float(rng.uniform(0.9, 1.1))

@@ -4,17 +4,21 @@ from __future__ import annotations
 
 from typing import Any
 
+from controllers.hierarchical import HierarchicalController
 from controllers.hybrid import HybridController
 from controllers.impedance import ImpedanceController
 from controllers.interface import Controller
 from controllers.parallel import ParallelController
 from controllers.pd import PdController
+from controllers.threshold import ThresholdController
 
 # Each law's class: its params_type, name, and an optional handover() (takes over a live
 # grasp without a jump) and actions/act() (e.g. the hybrid law's release).
 CONTROLLERS: dict[str, Any] = {
     "parallel": ParallelController,
     "pd": PdController,
+    "hierarchical": HierarchicalController,
+    "threshold": ThresholdController,
     "hybrid": HybridController,
     "impedance": ImpedanceController,
 }

@@ -1,0 +1,603 @@
+"""Hierarchical grasp control of seed 001: finger force PIDs, object-position PID, pose GMM."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.interface import (
+    INDEX,
+    MIDDLE,
+    N_DOA,
+    N_SENSED,
+    RING_LITTLE,
+    SENSED_DOA,
+    THUMB_AA,
+    THUMB_FE,
+    Command,
+    Observation,
+)
+from controllers.pd import pd_drive_forces
+from controllers.posegmm import PoseModel
+from controllers.spec import param
+
+# The hand's kinematic model, as the controller knows it (the defaults of sim.hand.HandParams;
+# tests/test_hierarchical.py checks that they agree). Palm frame: fingers along +x, palm
+# facing -z; every proximal flexion axis is close to palm y (the thumb's exactly at zero A/A),
+# so Fig. 5's triangle is projected on the palm x-z plane.
+MIDDLE_BASE_XZ_M = (0.045, -0.004)  # A: the middle finger's MCP hinge (Fig. 5)
+THUMB_BASE_XZ_M = (0.0, -0.030)  # B: the thumb's MCP hinge at zero A/A (Fig. 5)
+# Pad (distal capsule) radii of thumb, index, middle: for the arc length of eq. 11.
+PAD_RADIUS_M = (0.0095 * 0.97, 0.0085 * 0.97, 0.0085 * 0.97)
+AA_MIN_RAD = math.radians(-10.0)  # lower end of thumb A/A; obs.drive_max has the upper one
+POSE_EVERY = 10  # ticks between pose-layer updates: the kinematic terms change every 5 ms
+ENCODER_COUNTS = 255
+FINGERS = (1, 2)  # index and middle among the sensed tips (thumb is 0)
+
+
+# --- the laws, on plain numbers ------------------------------------------------------------
+
+
+def grip_strength(f_thumb: float, f_fingers: Sequence[float]) -> float:
+    """Eq. 4: g = 2/3 f_th + 1/3 (f_ind + f_mid), the most likely grip given the readings.
+
+    With n opposing fingers the same derivation (equal noise per tip, f_IM's variance n
+    times the thumb's) gives g = (n f_th + sum f_fingers) / (n + 1); n = 2 is eq. 4, n = 1
+    (a bi-digital pinch) the plain mean of thumb and index."""
+    n = len(f_fingers)
+    return (n * f_thumb + sum(f_fingers)) / (n + 1)
+
+
+def resultant(f_thumb: float, f_fingers: Sequence[float]) -> float:
+    """Eq. 6: u(f) = f_ind + f_mid - f_th; u > 0 pushes the object toward the thumb."""
+    return sum(f_fingers) - f_thumb
+
+
+def partition(g_star: float, u_star: float, n_fingers: int = 2) -> tuple[float, float]:
+    """Eq. 8: the references solving u(f) = u*, g(f) = g*, f_ind = f_mid (eq. 7).
+
+    Returns:
+        (f_th, f_finger): f_th = g* - u*/3 and f_ind = f_mid = g*/2 + u*/3 for n = 2; for
+        n opposing fingers f_th = g* - u*/(n + 1), f_finger = g*/n + u*/(n + 1).
+    """
+    return g_star - u_star / (n_fingers + 1), g_star / n_fingers + u_star / (n_fingers + 1)
+
+
+def u_limits(g_star: float, f_min: float, n_fingers: int = 2) -> tuple[float, float]:
+    """The u* range in which eq. 8 keeps every reference at or above f_min."""
+    lo = (n_fingers + 1) * (f_min - g_star / n_fingers)
+    hi = (n_fingers + 1) * (g_star - f_min)
+    return (lo, hi) if lo <= hi else (0.0, 0.0)
+
+
+def object_angle(centre_x_m: float, centre_z_m: float) -> float:
+    """Fig. 5: alpha_o, the angle between OC_o and OA in the palm x-z plane, O midway between
+    A (middle finger base) and B (thumb base).
+
+    Signed so that it grows as C_o moves from A toward B, the direction eq. 6's u > 0 moves
+    the object: 0 with C_o on OA, pi on OB; a pinched object sits on the palmar side of AB,
+    at about 1.2-1.7 rad.
+    """
+    ax, az = MIDDLE_BASE_XZ_M
+    bx, bz = THUMB_BASE_XZ_M
+    ox, oz = 0.5 * (ax + bx), 0.5 * (az + bz)
+    a = math.atan2(az - oz, ax - ox) - math.atan2(centre_z_m - oz, centre_x_m - ox)
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def centroid(points: Sequence[Sequence[float]]) -> tuple[float, float, float]:
+    """C_o: the centroid of the contact triangle (Fig. 5); of the segment in a pinch."""
+    n = len(points)
+    return (
+        sum(p[0] for p in points) / n,
+        sum(p[1] for p in points) / n,
+        sum(p[2] for p in points) / n,
+    )
+
+
+def edge_lengths(tips: Sequence[Sequence[float]]) -> tuple[float, float, float]:
+    """L of sec. II-D: thumb-index, thumb-middle, index-middle distances, m."""
+    return (math.dist(tips[0], tips[1]), math.dist(tips[0], tips[2]), math.dist(tips[1], tips[2]))
+
+
+def bounds_penalty(pos: Sequence[float], lo: Sequence[float], hi: Sequence[float]) -> float:
+    """Eq. 10, eta_B = sum_i 1 / (Theta_i - Theta_min,i) + 1 / (Theta_max,i - Theta_i), on
+    each drive's position as a fraction of its range: sliders (m) and thumb A/A (rad) then
+    weigh alike, and a drive at mid range adds 4. A drive at a bound counts as half an
+    encoder count inside it (the index is infinite at the bound itself)."""
+    eps = 0.5 / ENCODER_COUNTS
+    total = 0.0
+    for x, a, b in zip(pos, lo, hi, strict=True):
+        s = min(max((x - a) / (b - a), eps), 1.0 - eps)
+        total += 1.0 / s + 1.0 / (1.0 - s)
+    return total
+
+
+def contact_penalty(offsets_m: Sequence[float]) -> float:
+    """Eq. 11: eta_C = sqrt(d_th^2 + d_ind^2 + d_mid^2), m."""
+    return math.sqrt(sum(d * d for d in offsets_m))
+
+
+def _angle(u: Sequence[float], v: Sequence[float]) -> float:
+    nu = math.sqrt(sum(a * a for a in u))
+    nv = math.sqrt(sum(b * b for b in v))
+    if nu == 0.0 or nv == 0.0:
+        return 0.0
+    c = sum(a * b for a, b in zip(u, v, strict=True)) / (nu * nv)
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+def contact_offsets(
+    tips: Sequence[Sequence[float]], normals: Sequence[Sequence[float]], active: Sequence[bool]
+) -> list[float]:
+    """d_i of eq. 11, estimated from kinematics: the hand senses force, not where on the pad
+    it acts. In a pinch the contact normal lies along the grasp axis (thumb toward the
+    fingers, each finger toward the thumb); the pad's outward normal at its centre, turned
+    theta_i away from it, puts the contact r_pad theta_i of arc from the centre."""
+    fingers = [tips[k] for k in FINGERS if active[k]]
+    out = []
+    for k in range(N_SENSED):
+        if not active[k]:
+            continue
+        if k == 0:
+            toward = [c - t for c, t in zip(centroid(fingers), tips[0], strict=True)]
+        else:
+            toward = [t - f for t, f in zip(tips[0], tips[k], strict=True)]
+        out.append(PAD_RADIUS_M[k] * _angle(normals[k], toward))
+    return out
+
+
+def pose_features(drive_pos: Sequence[float], tips: Sequence[Sequence[float]]) -> dict[str, float]:
+    """G = <Theta_np, alpha_o, L> of sec. II-D for a tri-digital grasp, by feature name
+    (controllers.posegmm). This hand's only non-proximal joint is thumb A/A; the flexion
+    sliders join it, as their positions are the rest of the pose the GMM should learn."""
+    c = centroid(tips)
+    lengths = edge_lengths(tips)
+    return {
+        "drive_index": drive_pos[INDEX],
+        "drive_middle": drive_pos[MIDDLE],
+        "drive_thumb_fe": drive_pos[THUMB_FE],
+        "drive_thumb_aa": drive_pos[THUMB_AA],
+        "alpha_o": object_angle(c[0], c[2]),
+        "edge_thumb_index": lengths[0],
+        "edge_thumb_middle": lengths[1],
+        "edge_index_middle": lengths[2],
+    }
+
+
+# --- the controller ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class HierarchicalParams:
+    kp_n_per_m: float = param(
+        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="inner slider position gain (seed 000: 210,000)"
+    )
+    kd_ns_per_m: float = param(
+        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="inner slider damping (seed 000: 1000)"
+    )
+    kfp_m_per_n: float = param(
+        4e-4, lo=0.0, hi=0.02, unit="m/N", doc="finger force PID, proportional (Fig. 3)"
+    )
+    kfi_m_per_ns: float = param(
+        0.02, lo=0.0, hi=0.5, unit="m/(N s)", doc="finger force PID, integral (Fig. 3)"
+    )
+    kfd_ms_per_n: float = param(
+        0.0, lo=0.0, hi=1e-3, unit="m s/N", doc="finger force PID, derivative on the reading"
+    )
+    force_filter_s: float = param(
+        0.01, lo=0.0, hi=0.2, unit="s", doc="time constant of the force derivative's filter"
+    )
+    integral_common: float = param(
+        0.0,
+        lo=0.0,
+        hi=1.0,
+        unit="",
+        doc="share of each force integral fed by the grip error g* - g instead of the "
+        "finger's own error once the high-level loop runs (0: seed 001's per-finger "
+        "PIDs; before, always 1)",
+    )
+    xf_max_m: float = param(
+        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of each force PID's slider correction"
+    )
+    kap_n_per_rad: float = param(
+        20.0, lo=0.0, hi=500.0, unit="N/rad", doc="object-position PID on u (eq. 6), proportional"
+    )
+    kai_n_per_rad_s: float = param(
+        40.0, lo=0.0, hi=2000.0, unit="N/(rad s)", doc="object-position PID, integral"
+    )
+    kad_ns_per_rad: float = param(
+        0.0, lo=0.0, hi=50.0, unit="N s/rad", doc="object-position PID, derivative on alpha_o"
+    )
+    alpha_filter_s: float = param(
+        0.02, lo=0.0, hi=0.5, unit="s", doc="time constant of alpha_o's derivative filter"
+    )
+    grip_n: float = param(
+        0.0,
+        lo=0.0,
+        hi=20.0,
+        unit="N",
+        doc="g*, requested grip strength; 0: eq. 4 of the grasp's force references",
+    )
+    alpha_ref_rad: float = param(
+        0.0,
+        lo=0.0,
+        hi=math.pi,
+        unit="rad",
+        doc="alpha_o^r, object position reference; 0: where the object is when the "
+        "high-level loop starts",
+    )
+    alpha_shift_rad: float = param(
+        0.0, lo=-0.5, hi=0.5, unit="rad", doc="added to alpha_o^r (start poses of experiments)"
+    )
+    sine_amp_rad: float = param(
+        0.0, lo=0.0, hi=0.5, unit="rad", doc="sine on alpha_o^r, amplitude (Fig. 9: 10 deg)"
+    )
+    sine_period_s: float = param(
+        4.0, lo=0.2, hi=60.0, unit="s", doc="sine on alpha_o^r, period (Fig. 9: 4 s)"
+    )
+    hl_start_s: float = param(
+        1.0,
+        lo=0.0,
+        hi=30.0,
+        unit="s",
+        doc="when the high-level loop starts (the lab's scene holds the object until 1 s)",
+    )
+    f_min_n: float = param(
+        0.3, lo=0.0, hi=5.0, unit="N", doc="least fingertip reference (FSR floor: 0.2 N)"
+    )
+    use_pose_model: float = param(
+        1.0, lo=0.0, hi=1.0, unit="", doc="1: steer alpha_o and thumb A/A to the pose GMM's R*"
+    )
+    trust_sigma: float = param(
+        3.0,
+        lo=0.0,
+        hi=100.0,
+        unit="",
+        doc="steer to R* only while L lies within this many standard deviations of the "
+        "demonstrations",
+    )
+    ref_rate_rad_s: float = param(
+        0.1,
+        lo=0.0,
+        hi=10.0,
+        unit="rad/s",
+        doc="rate at which alpha_o^r (before the sine) and the thumb A/A target move to a new "
+        "goal: a changed reference or shift, or the GMM's R*; 0: at once",
+    )
+    adapt_after_s: float = param(
+        0.0,
+        lo=0.0,
+        hi=30.0,
+        unit="s",
+        doc="time from the high-level loop's start before the GMM's R* takes over the "
+        "references (the start pose holds until then)",
+    )
+    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
+    aa_kd_nms_per_rad: float = param(
+        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+    )
+
+
+class HierarchicalController:
+    """Seed 001 Fig. 6 on the slider hand.
+
+    Low level (Fig. 3): one PID per sensed finger on its fingertip force; the paper's PID
+    drives motor voltage, here its output is a slider correction x_f added to the plan's
+    reference, which the inner slider PD tracks (the drives are not backdrivable, so force
+    is commanded through position, as in controllers.parallel). The slider force also
+    carries the J^T f load term of seed 000 eq. 10.
+
+    High level (Fig. 6): a PID on the object position error alpha_o^r - alpha_o gives u*,
+    partitioned with the grip strength g* into the finger references by eq. 8. Once it runs,
+    each finger's integral acts on its own error (the paper's per-finger PIDs): a u* off
+    the equilibrium u_eq makes the opposing loops push the object along the closing path,
+    and the high-level integral finds the u* that holds alpha_o at its reference. Before it
+    runs, nothing closes that differential mode, and the integrals see the grip error
+    g* - g alone (see _force_loops). In a power grasp
+    (ring and little closed, the palm holding the object) alpha_o does not move with u:
+    u* stays 0, as seed 001 treats precision grasps only.
+
+    Pose layer (sec. II-D): with a PoseModel, alpha_o^r and the thumb A/A target move at
+    ref_rate toward R* = E[R | L] (GMR) while L lies near the demonstrations. The
+    pose-quality indexes eta_B (eq. 10) and eta_C (eq. 11) are computed every 5 ms from the
+    current pose; with a model, also the pose's distance from R* and eq. 9's likelihood.
+    """
+
+    name = "hierarchical"
+    params_type = HierarchicalParams
+
+    def __init__(
+        self, params: HierarchicalParams | None = None, pose_model: PoseModel | None = None
+    ) -> None:
+        self.params = params or HierarchicalParams()
+        self.slip_enabled = False
+        self.pose_model = pose_model
+        self._cmd = Command()
+        self.reset()
+
+    def set_pose_model(self, model: PoseModel | None) -> None:
+        self.pose_model = model
+
+    def reset(self) -> None:
+        self._cmd = Command()
+        self._tick = 0
+        self.force_integral = [0.0] * N_SENSED  # int (f^r - f) dt, N s
+        self.x_f = [0.0] * N_SENSED  # force PIDs' slider corrections, m
+        self._f_prev = [0.0] * N_SENSED
+        self._df = [0.0] * N_SENSED  # filtered df/dt, N/s
+        self._touching = [False] * N_SENSED
+        self.force_ref = [0.0] * N_SENSED  # f^r from eq. 8, N
+        self.g = 0.0  # eq. 4 on the readings
+        self.g_star = 0.0
+        self.u = 0.0  # eq. 6 on the readings
+        self.u_star = 0.0
+        self.alpha_o = 0.0
+        self.alpha_ref = 0.0
+        self._alpha_prev: float | None = None
+        self._dalpha = 0.0
+        self.alpha_integral = 0.0  # int (alpha^r - alpha) dt, rad s
+        self.engaged_s: float | None = None  # when the high-level loop started
+        self._alpha_base = 0.0  # alpha_o^r before the sine, rate-limited toward its goal
+        self._alpha_latched = 0.0  # alpha_o when the high-level loop started
+        self._model_goal: float | None = None  # the GMM's alpha_o*, while it steers
+        self._aa_offset = 0.0  # thumb A/A target minus the plan's, rad
+        self.eta_b: float | None = None
+        self.eta_c: float | None = None
+        self.pose_error: float | None = None
+        self.pose_loglik: float | None = None
+        self.r_star: dict[str, float] | None = None
+        self.query_sigma: float | None = None
+
+    def handover(self, obs: Observation, last: Command) -> None:
+        """Take over a live grasp without a jump: seed each force integral so that x_f
+        reproduces the previous law's slider target at the current force error (u* = 0);
+        the high-level loop then starts from the object's present alpha_o."""
+        p = self.params
+        active = obs.sensed_active.tolist()
+        force = obs.force_n.tolist()
+        refs = obs.force_ref_n.tolist()
+        fingers = [k for k in FINGERS if active[k]]
+        if not (active[0] and fingers) or p.kfi_m_per_ns <= 0.0:
+            return
+        self.g_star = p.grip_n or grip_strength(refs[0], [refs[k] for k in fingers])
+        f_th, f_fi = partition(self.g_star, 0.0, len(fingers))
+        lim = p.xf_max_m
+        for k in [0, *fingers]:
+            d = SENSED_DOA[k]
+            x = max(-lim, min(lim, float(last.drive_target[d] - obs.drive_ref[d])))
+            ref = max(f_th if k == 0 else f_fi, p.f_min_n)
+            self.force_integral[k] = (x - p.kfp_m_per_n * (ref - force[k])) / p.kfi_m_per_ns
+            self.x_f[k] = x
+            self._touching[k] = force[k] > 0.0
+            self._f_prev[k] = force[k]
+
+    def state(self) -> dict[str, object]:
+        """The law's internal state, for the live readouts."""
+        return {
+            "g_n": self.g,
+            "g_star_n": self.g_star,
+            "u_n": self.u,
+            "u_star_n": self.u_star,
+            "alpha_o_rad": self.alpha_o,
+            "alpha_ref_rad": self.alpha_ref,
+            "force_ref_n": list(self.force_ref),
+            "x_f_m": list(self.x_f),
+            "engaged": self.engaged_s is not None,
+            "eta_B": self.eta_b,
+            "eta_C_m": self.eta_c,
+            "pose_error": self.pose_error,
+            "pose_loglik": self.pose_loglik,
+            "alpha_star_rad": self.r_star.get("alpha_o") if self.r_star is not None else None,
+            "pose_query_sigma": self.query_sigma,
+        }
+
+    def step(self, obs: Observation, dt: float) -> Command:
+        # Scalar Python on lists, as in controllers.parallel: numpy's per-call cost on 3- and
+        # 5-element arrays dominates a 2 kHz step.
+        p = self.params
+        active = obs.sensed_active.tolist()
+        force = obs.force_n.tolist()
+        tips = obs.tip_pos_palm_m.tolist()
+        fingers = [k for k in FINGERS if active[k]]
+        n = len(fingers)
+        precision = active[0] and n > 0 and not bool(obs.drive_active[RING_LITTLE])
+        refs_in = obs.force_ref_n.tolist()
+        if n:
+            self.g = grip_strength(force[0], [force[k] for k in fingers])
+            self.u = resultant(force[0], [force[k] for k in fingers])
+            # g* = 0: the lab's grip slider sets force_ref_n; eq. 4 on those references is
+            # the grip strength they ask for (grip_refs' thumb T, fingers T/2 give g* = T).
+            self.g_star = p.grip_n or grip_strength(refs_in[0], [refs_in[k] for k in fingers])
+            c = centroid([tips[0]] + [tips[k] for k in fingers])
+            self.alpha_o = object_angle(c[0], c[2])
+        if self._tick % POSE_EVERY == 0:
+            self._pose_layer(obs, tips, active, dt * POSE_EVERY)
+        self._tick += 1
+        if precision:
+            self._high_level(obs.time_s, all(force[k] > 0.0 for k in [0, *fingers]), dt, n)
+        else:
+            self.u_star = 0.0
+        if n:
+            f_th, f_fi = partition(self.g_star, self.u_star, n)
+            refs = [max(f_th, p.f_min_n)] + [max(f_fi, p.f_min_n)] * 2
+        else:
+            refs = list(refs_in)
+        target = obs.drive_ref.tolist()
+        self._force_loops(refs, force, active, obs.drive_pos.tolist(), target, dt)
+        target[THUMB_AA] += self._aa_offset
+        f = pd_drive_forces(
+            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
+        )
+        for k in range(N_SENSED):
+            if active[k]:
+                # J^T f_a: the slider force that balances the measured fingertip force.
+                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * force[k]
+        self._cmd.drive_force[:] = f
+        self._cmd.drive_target[:] = target
+        return self._cmd
+
+    def _force_loops(
+        self,
+        refs: list[float],
+        force: list[float],
+        active: list[bool],
+        pos: list[float],
+        target: list[float],
+        dt: float,
+    ) -> None:
+        """Fig. 3 per finger: x_f = k_p e + k_i int e dt - k_d df/dt, added to the plan's
+        slider reference; the integral stops while x_f is saturated (anti-windup).
+
+        A per-finger integral also integrates the opposing fingers' disagreement (eq. 8's
+        references at u* = 0 are not in equilibrium when u_eq != 0). Without the
+        high-level loop to answer it, a finger's free underactuated mode absorbs it: at
+        constant force the finger rolls on along the object, its slider creeping, until
+        at hand-over the pad slides off (the bottle in the lab, while the scene holds it).
+        So until that loop runs the integrals see only the grip error; after, the share
+        integral_common of it (0: seed 001)."""
+        p = self.params
+        lim = p.xf_max_m
+        plan = list(target)
+        n = max(sum(active[k] for k in FINGERS), 1)
+        grip_err = self.g_star - self.g
+        # Until the high-level loop runs, nothing closes the differential mode (u_eq is
+        # unknown): the integrals see the grip error alone.
+        w = p.integral_common if self.engaged_s is not None else 1.0
+        beta = dt / (p.force_filter_s + dt)
+        for k in range(N_SENSED):
+            if not active[k]:
+                self.x_f[k] = 0.0
+                self.force_ref[k] = 0.0
+                continue
+            self.force_ref[k] = refs[k]
+            err = refs[k] - force[k]
+            # Derivative on the reading, not the error: a reference step (eq. 8 moves them
+            # every tick) gives no kick.
+            self._df[k] += beta * ((force[k] - self._f_prev[k]) / dt - self._df[k])
+            self._f_prev[k] = force[k]
+            rest = p.kfp_m_per_n * err - p.kfd_ms_per_n * self._df[k]
+            touching = force[k] > 0.0
+            if touching and not self._touching[k] and p.kfi_m_per_ns > 0.0:
+                # Bumpless touch: while the finger closed on air the integral wound up on the
+                # whole reference and its target ran ahead of the slider; at first contact
+                # the target is cut back to where the slider is (plus the proportional
+                # term), or the wound-up correction would overshoot the force about twofold.
+                d = SENSED_DOA[k]
+                at_slider = (pos[d] - plan[d]) / p.kfi_m_per_ns
+                self.force_integral[k] = min(self.force_integral[k], max(at_slider, 0.0))
+            self._touching[k] = touching
+            # What the integral sees: the finger's own error (seed 001's per-finger PID,
+            # integral_common = 0) blended with its share of the grip error g* - g (eq. 8
+            # at u = 0: the thumb carries g, each finger g/n).
+            share = 1.0 if k == 0 else 1.0 / n
+            e_int = (1.0 - w) * err + w * share * grip_err
+            trial = self.force_integral[k] + e_int * dt
+            if abs(rest + p.kfi_m_per_ns * trial) < lim:
+                self.force_integral[k] = trial
+            x = rest + p.kfi_m_per_ns * self.force_integral[k]
+            self.x_f[k] = lim if x > lim else -lim if x < -lim else x
+            target[SENSED_DOA[k]] += self.x_f[k]
+
+    def _high_level(self, t: float, contact: bool, dt: float, n: int) -> None:
+        """Fig. 6's object-position PID: u* = k_p e + k_i int e dt - k_d dalpha_o/dt, with
+        e = alpha_o^r - alpha_o, held inside the u* range that keeps eq. 8's references at
+        f_min (conditional integration); it waits for hl_start_s and contact on every tip."""
+        p = self.params
+        if self.engaged_s is None:
+            if t < p.hl_start_s or not contact:
+                self.u_star = 0.0
+                self.alpha_ref = self.alpha_o
+                return
+            self.engaged_s = t
+            self._alpha_latched = self._alpha_base = self.alpha_o
+        # The goal: the GMM's alpha_o* while it steers, else the reference (or where the
+        # grasp formed) plus the start-pose shift; read every tick, so live changes apply.
+        goal = self._model_goal
+        if goal is None:
+            goal = (p.alpha_ref_rad or self._alpha_latched) + p.alpha_shift_rad
+        if p.ref_rate_rad_s > 0.0:
+            self._alpha_base += _toward(self._alpha_base, goal, p.ref_rate_rad_s * dt)
+        else:
+            self._alpha_base = goal
+        a_beta = dt / (p.alpha_filter_s + dt)
+        if self._alpha_prev is not None:
+            self._dalpha += a_beta * ((self.alpha_o - self._alpha_prev) / dt - self._dalpha)
+        self._alpha_prev = self.alpha_o
+        phase = 2.0 * math.pi * (t - self.engaged_s) / p.sine_period_s
+        self.alpha_ref = self._alpha_base + p.sine_amp_rad * math.sin(phase)
+        err = self.alpha_ref - self.alpha_o
+        lo, hi = u_limits(self.g_star, p.f_min_n, n)
+        rest = p.kap_n_per_rad * err - p.kad_ns_per_rad * self._dalpha
+        trial = self.alpha_integral + err * dt
+        # Integrate only with every tip on the object (alpha_o is meaningless otherwise)
+        # and while u* is inside its range, or when the step brings it back inside.
+        u_trial = rest + p.kai_n_per_rad_s * trial
+        if contact and (lo < u_trial < hi or abs(trial) < abs(self.alpha_integral)):
+            self.alpha_integral = trial
+        u = rest + p.kai_n_per_rad_s * self.alpha_integral
+        self.u_star = hi if u > hi else lo if u < lo else u
+
+    def _pose_layer(
+        self, obs: Observation, tips: list[list[float]], active: list[bool], dt: float
+    ) -> None:
+        """Eqs. 10-11 on the current pose, and with a model, GMR toward R* (sec. II-D)."""
+        pos = obs.drive_pos.tolist()
+        hi = obs.drive_max.tolist()
+        lo = [0.0] * N_DOA
+        lo[THUMB_AA] = AA_MIN_RAD
+        drives = [i for i, a in enumerate(obs.drive_active.tolist()) if a and hi[i] > lo[i]]
+        if drives:
+            self.eta_b = bounds_penalty(
+                [pos[i] for i in drives], [lo[i] for i in drives], [hi[i] for i in drives]
+            )
+        if active[0] and any(active[k] for k in FINGERS):
+            offsets = contact_offsets(tips, obs.tip_normal_palm.tolist(), active)
+            self.eta_c = contact_penalty(offsets)
+        model = self.pose_model
+        if model is None or not all(active):
+            return
+        feats = pose_features(pos, tips)
+        if not all(name in feats for name in model.names):
+            return
+        q = [feats[nm] for nm in model.object_features]
+        r_star = model.regress(q)
+        self.query_sigma = model.query_sigma(q)
+        self.r_star = dict(zip(model.controllable, r_star.tolist(), strict=True))
+        r_now = np.array([feats[nm] for nm in model.controllable])
+        nr = len(model.controllable)
+        # Distance of the pose from R* in the model's normalised units (range [-1, 1] over
+        # the demonstrations), RMS over the controllable features.
+        dz = (r_now - r_star) / model.scale[:nr]
+        self.pose_error = float(np.sqrt(np.mean(dz * dz)))
+        self.pose_loglik = model.log_likelihood([feats[nm] for nm in model.names])
+        p = self.params
+        self._model_goal = None
+        if (
+            p.use_pose_model < 0.5
+            or self.engaged_s is None
+            or obs.time_s - self.engaged_s < p.adapt_after_s
+            or self.query_sigma > p.trust_sigma
+        ):
+            return
+        # Steer only within the demonstrated range of each feature: far from the data the
+        # regression extrapolates, and its R* means nothing.
+        goal = np.clip(
+            r_star, model.offset[:nr] - model.scale[:nr], model.offset[:nr] + model.scale[:nr]
+        )
+        want = dict(zip(model.controllable, goal.tolist(), strict=True))
+        self._model_goal = want.get("alpha_o")
+        if "drive_thumb_aa" in want:
+            # Theta_np*: the non-proximal joint, in position (sec. II-D).
+            aa = want["drive_thumb_aa"] - float(obs.drive_ref[THUMB_AA])
+            step = p.ref_rate_rad_s * dt
+            self._aa_offset += _toward(self._aa_offset, aa, step) if step > 0.0 else aa
+
+
+def _toward(x: float, goal: float, step: float) -> float:
+    """The increment that moves x toward goal by at most step."""
+    d = goal - x
+    return d if abs(d) <= step else math.copysign(step, d)

@@ -1,0 +1,119 @@
+"""Seed 001's baseline (sec. III-B): close at constant speed, stop at a force threshold."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from controllers.pd import pd_drive_forces
+from controllers.spec import param
+
+
+@dataclass(frozen=True)
+class ThresholdParams:
+    kp_n_per_m: float = param(
+        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="slider position gain (seed 000: 210,000)"
+    )
+    kd_ns_per_m: float = param(
+        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="slider damping (seed 000: 1000)"
+    )
+    speed_mps: float = param(
+        0.02, lo=0.001, hi=0.1, unit="m/s", doc="constant closing speed of each slider target"
+    )
+    grip_n: float = param(
+        0.0,
+        lo=0.0,
+        hi=20.0,
+        unit="N",
+        doc="x: stop the thumb at x, index and middle at x/2; 0: at the grasp's force references",
+    )
+    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
+    aa_kd_nms_per_rad: float = param(
+        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+    )
+
+
+def thresholds(grip_n: float, n_fingers: int) -> tuple[float, float]:
+    """Seed 001 sec. III-B: for a grip strength x, x on the thumb and x/2 on index and
+    middle; with one opposing finger (a pinch) it carries x, as eq. 4's n = 1 form asks."""
+    return grip_n, grip_n / max(n_fingers, 1)
+
+
+class ThresholdController:
+    """Per sensed finger, the slider target moves from open at speed_mps until that
+    fingertip's force reading reaches its threshold; then the ramp stops and the slider
+    holds that target for good. Thumb A/A, ring and little, and drives outside the grasp
+    follow the plan's references, as in the pd law.
+
+    No force feedback after the stop. Seed 001 saw the baseline overshoot its target (tactile
+    lag on the iCub); on this hand the drive's tracking lag adds a little force after the
+    stop, but then the underactuated fingers relax at constant slider position (the free
+    mode rolls the pads), so the grip settles below the target.
+    """
+
+    name = "threshold"
+    params_type = ThresholdParams
+
+    def __init__(self, params: ThresholdParams | None = None) -> None:
+        self.params = params or ThresholdParams()
+        self.slip_enabled = False
+        self._cmd = Command()
+        self.reset()
+
+    def reset(self) -> None:
+        self._cmd = Command()
+        self.closing_target = [0.0] * N_SENSED  # slider targets of thumb, index, middle, m
+        self.stopped_s: list[float | None] = [None] * N_SENSED
+        self.threshold_n = [0.0] * N_SENSED
+
+    def handover(self, obs: Observation, last: Command) -> None:
+        """Take over a live grasp without a jump: each closing ramp starts from the previous
+        law's slider target, already stopped where its finger is at its threshold."""
+        self._update_thresholds(obs)
+        for k, d in enumerate(SENSED_DOA):
+            self.closing_target[k] = float(last.drive_target[d])
+            if obs.sensed_active[k] and obs.force_n[k] >= self.threshold_n[k] > 0.0:
+                self.stopped_s[k] = obs.time_s
+
+    def _update_thresholds(self, obs: Observation) -> None:
+        """The force thresholds of thumb, index and middle for this tick."""
+        p = self.params
+        if p.grip_n > 0.0:
+            th, fi = thresholds(p.grip_n, int(obs.sensed_active[1]) + int(obs.sensed_active[2]))
+            self.threshold_n = [th, fi, fi]
+        else:
+            self.threshold_n = obs.force_ref_n.tolist()
+
+    def state(self) -> dict[str, object]:
+        return {
+            "closing_target_m": list(self.closing_target),
+            "threshold_n": list(self.threshold_n),
+            "stopped_s": list(self.stopped_s),
+        }
+
+    def step(self, obs: Observation, dt: float) -> Command:
+        p = self.params
+        active = obs.sensed_active.tolist()
+        force = obs.force_n.tolist()
+        top = obs.drive_max.tolist()
+        self._update_thresholds(obs)
+        target = obs.drive_ref.tolist()
+        step = p.speed_mps * dt
+        for k in range(N_SENSED):
+            if not active[k]:
+                continue
+            d = SENSED_DOA[k]
+            if self.stopped_s[k] is None:
+                if force[k] >= self.threshold_n[k] > 0.0:
+                    # The ramp stops: the target stays where it was, ahead of the slider by
+                    # the loop's tracking lag, which the drive then closes (overshoot).
+                    self.stopped_s[k] = obs.time_s
+                else:
+                    x = self.closing_target[k] + step
+                    self.closing_target[k] = min(x, top[d]) if top[d] > 0.0 else x
+            target[d] = self.closing_target[k]
+        self._cmd.drive_force[:] = pd_drive_forces(
+            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
+        )
+        self._cmd.drive_target[:] = target
+        return self._cmd
