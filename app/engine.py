@@ -231,6 +231,9 @@ class Engine:
         self._contacts_at = 0.0
         self._quality: dict[str, object] = {"force_closure": None, "epsilon": None, "time_s": None}
         self._quality_thread: threading.Thread | None = None
+        self._trace: collections.deque[tuple[float, dict[str, object]]] = collections.deque(
+            maxlen=int(TELEMETRY_S / PUBLISH_PERIOD_S)
+        )
         self._episode = 0
         self._episode_start_wall = time.time()
         self._health = _Health()
@@ -730,9 +733,46 @@ class Engine:
             quality=self._quality,
         )
 
+    def law_trace(self, key: str, seconds: float) -> tuple[np.ndarray, np.ndarray]:
+        """Times and values (one column per element) of a numeric entry of the law's state
+        over the last `seconds` (sampled with the snapshots, 100 Hz)."""
+        with self._lock:
+            rows = list(self._trace)
+        keep = [(t, st[key]) for t, st in rows if key in st]
+        if not keep:
+            return np.zeros(0), np.zeros((0, 0))
+        t = np.array([k[0] for k in keep])
+        v = np.array([k[1] for k in keep], dtype=float).reshape(len(keep), -1)
+        first = np.searchsorted(t, t[-1] - seconds)
+        return t[first:], v[first:]
+
+    def law_keys(self) -> list[str]:
+        """The numeric entries of the active law's state (what law_trace can plot)."""
+        with self._lock:
+            return list(self._trace[-1][1]) if self._trace else []
+
+    def _record_law_state(self, state: dict[str, object], t: float) -> None:
+        numeric: dict[str, object] = {}
+        for k, v in state.items():
+            if isinstance(v, bool) or v is None:
+                continue
+            if isinstance(v, int | float):
+                numeric[k] = float(v)
+            elif (
+                isinstance(v, list)
+                and v
+                and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+            ):
+                numeric[k] = [float(x) for x in v]
+        with self._lock:
+            if self._trace and (self._trace[-1][0] > t or set(self._trace[-1][1]) != set(numeric)):
+                self._trace.clear()  # a new episode or another law
+            self._trace.append((t, numeric))
+
     def _publish(self) -> None:
         self._published_at = time.perf_counter()
         snap = self._make_snapshot()
+        self._record_law_state(snap.controller_state, snap.time_s)
         with self._lock:
             self._snapshot = snap
 

@@ -13,7 +13,7 @@ from typing import Any
 import viser
 
 from app.engine import ConflictError, Engine, EngineError, Settings, Snapshot
-from app.plots import DEFAULT_WINDOW_S, PlotSet, add_charts
+from app.plots import DEFAULT_WINDOW_S, PlotSet, add_charts, add_law_chart, numeric_keys
 from app.rig import SERIES_COLUMNS, grip_refs
 from app.telemetry import to_csv
 from controllers import CONTROLLERS
@@ -76,6 +76,18 @@ class Panel:
             )
             self.window.on_update(lambda _: setattr(self, "window_s", float(self.window.value)))
             self.charts = add_charts(client)
+            keys = numeric_keys(snap.controller_state) or ["(none)"]
+            self.law_signal: Handle = gui.add_dropdown(
+                "Law signal",
+                tuple(keys),
+                initial_value=keys[0],
+                hint="plot an entry of the law's state",
+            )
+            self.law_key = keys[0] if keys[0] != "(none)" else ""
+            self.law_signal.on_update(lambda _: self._pick_law_key(str(self.law_signal.value)))
+            self.law_chart: viser.GuiUplotHandle | None = None
+            self.law_chart_for: tuple[str, int] = ("", 0)
+            self._plots_folder = gui.add_folder("Law state chart")
         self._set_enabled(self.authorized)
         self.sync(snap)
 
@@ -255,6 +267,17 @@ class Panel:
             rows, name = self.engine.telemetry.rows(), "grasplab-last-60s.csv"
         self.client.send_file_download(name, to_csv(SERIES_COLUMNS, rows).encode())
 
+    def _pick_law_key(self, key: str) -> None:
+        self.law_key = "" if key == "(none)" else key
+
+    def replace_law_chart(self, key: str, dims: int) -> None:
+        """A new chart for another entry (or another law): series follow its elements."""
+        if self.law_chart is not None:
+            self.law_chart.remove()
+        with self._plots_folder:
+            self.law_chart = add_law_chart(self.client, key, dims)
+        self.law_chart_for = (key, dims)
+
     # --- sync ------------------------------------------------------------------------------
 
     def _status_text(self, s: Snapshot) -> str:
@@ -280,6 +303,12 @@ class Panel:
         """Show the engine's state in this client's controls."""
         self.status.content = self._status_text(snap)
         self.law_state.content = _law_state_text(snap.controller_state)
+        keys = tuple(numeric_keys(snap.controller_state)) or ("(none)",)
+        if tuple(self.law_signal.options) != keys:
+            self.law_signal.options = keys
+            if self.law_key not in keys:
+                self.law_signal.value = keys[0]
+                self._pick_law_key(keys[0])
         self.paused.value = snap.paused
         self.speed.value = snap.speed
         self.recording.value = snap.recording

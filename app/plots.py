@@ -98,6 +98,37 @@ def add_charts(client: viser.ClientHandle) -> list[viser.GuiUplotHandle]:
     return handles
 
 
+def numeric_keys(state: dict[str, object]) -> list[str]:
+    """Entries of a law's state that can be plotted: numbers and lists of numbers."""
+    out = []
+    for k, v in state.items():
+        if isinstance(v, bool) or v is None:
+            continue
+        if isinstance(v, int | float) or (
+            isinstance(v, list) and v and all(isinstance(x, int | float) for x in v)
+        ):
+            out.append(k)
+    return out
+
+
+def add_law_chart(client: viser.ClientHandle, key: str, dims: int) -> viser.GuiUplotHandle:
+    """A chart of one entry of the law's state over time: one series per element."""
+    names = ("thumb", "index", "middle") if dims == 3 else tuple(f"[{i}]" for i in range(dims))
+    series: list[dict[str, Any]] = [{"label": "t (s)"}]
+    for i, n in enumerate(names[:dims] if dims > 1 else (key,)):
+        color = TIP_COLORS.get(n, _SLIP_COLORS[i % len(_SLIP_COLORS)])
+        series.append({"label": n, "stroke": color, "width": 1.5})
+    empty = tuple(np.zeros(2, dtype=np.float32) for _ in range(len(series)))
+    return client.gui.add_uplot(
+        data=empty,
+        series=tuple(series),  # type: ignore[arg-type]
+        title=f"law state: {key}",
+        scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
+        legend={"show": True},
+        aspect=1.6,
+    )
+
+
 class PlotSet:
     """Thins the telemetry window once per update and hands it to every client's charts."""
 
@@ -131,5 +162,22 @@ class PlotSet:
                 cache[w] = self.data(w)
             for handle, data in zip(panel.charts, cache[w], strict=True):
                 handle.data = data
+            self._law_chart(panel, w)
             panel.plotted_time = snap.time_s
         self.updates += 1
+
+    def _law_chart(self, panel: Panel, window_s: float) -> None:
+        key = panel.law_key
+        if not key:
+            return
+        t, v = self.engine.law_trace(key, window_s)
+        if len(t) < 2:
+            return
+        dims = v.shape[1]
+        if panel.law_chart is None or panel.law_chart_for != (key, dims):
+            panel.replace_law_chart(key, dims)
+        if panel.law_chart is not None:
+            step = max(1, len(t) // PLOT_POINTS)
+            data: list[np.ndarray] = [t[::step].astype(np.float32)]
+            data += [v[::step, i].astype(np.float32) for i in range(dims)]
+            panel.law_chart.data = tuple(data)

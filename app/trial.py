@@ -108,10 +108,14 @@ class TrialResult:
     metrics: TrialMetrics
     force_ref_n: tuple[float, ...]
     series: dict[str, np.ndarray] | None = None
+    # The law's internal state at the end (seed 001's eta_B/eta_C, seed 002's state machine,
+    # seed 003's estimates, ...).
+    law_state: dict[str, object] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self.metrics)
         d["force_ref_n"] = list(self.force_ref_n)
+        d["law_state"] = self.law_state
         s = dataclasses.asdict(self.spec)
         s["controller_params"] = dict(self.spec.controller_params)
         s["slip_params"] = dict(self.spec.slip_params)
@@ -187,7 +191,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     data = None
     if series is not None:
         data = {c: series[:, j] for j, c in enumerate(SERIES_COLUMNS)}
-    return TrialResult(spec, metrics, rig.force_ref_n, data)
+    return TrialResult(spec, metrics, rig.force_ref_n, data, rig.controller.state())
 
 
 def write_csv(result: TrialResult, path: str) -> None:

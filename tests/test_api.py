@@ -267,6 +267,7 @@ def test_posted_trial_runs_in_a_worker_and_reports_its_result(api: httpx.Client)
     assert job["status"] == "done", job
     assert job["outcome"] == "held" and job["result"]["spec"]["seed"] == 3
     assert job["result"]["force_closure"] is True and job["result"]["epsilon"] > 0
+    assert len(job["result"]["law_state"]["x_fs_m"]) == 3  # the law's state at the end
     assert any(t["id"] == job["id"] for t in api.get("/api/trials").json())
     missing = api.get("/api/trials/9999")
     assert missing.status_code == 404 and "known ids" in missing.json()["detail"]

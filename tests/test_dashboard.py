@@ -60,6 +60,8 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         label = viewer.locator("label", has_text="Grip strength (N)")
         label.wait_for(timeout=60_000)
         assert viewer.locator(".uplot").count() >= 3  # force, position and slip charts
+        # ... and a chart of the active law's internal state (the parallel law's x_fs).
+        viewer.get_by_text("law state: x_fs_m").wait_for(timeout=30_000)
 
         _wait(lambda: api.get("/api/state").json()["grasp"]["released"], timeout=30.0)
         # Move the grip slider: click at 30 % of its track (range 0-10 N).
