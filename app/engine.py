@@ -224,7 +224,7 @@ class Engine:
         self._paused = False
         self._speed = 1.0
         self._pending_steps = 0
-        self._step_done: threading.Event | None = None
+        self._step_waiters: list[threading.Event] = []
         self._rebase = False
         self._published_at = 0.0
         self._contact_set: tuple[Any, ...] | None = None
@@ -239,6 +239,8 @@ class Engine:
         self._health = _Health()
         self._events: collections.deque[EngineEvent] = collections.deque(maxlen=50)
         self._perturbations: list[PerturbationRecord] = []
+        self._pert_final: dict[int, str] = {}  # status of records whose episode has ended
+        self._last_time = 0.0  # simulated time of the last tick, kept across a reset
         self._next_pert_id = 1
         self._version = 0
         self._scene_version = 0
@@ -286,19 +288,21 @@ class Engine:
         try:
             return fut.result(timeout)
         except TimeoutError:
+            fut.cancel()  # not applied later behind the caller's back
             raise EngineError(f"the engine did not answer within {timeout:g} s") from None
 
     def set_params(self, overrides: dict[str, object], replace: bool = False) -> dict[str, float]:
         """Change gains of the active controller (replace: the others go back to default)."""
-        name = self._controller_name
-        cls = CONTROLLERS[name].params_type
-        base = cls() if replace else self._params[name]
-        new = replace_params(base, overrides)
+        # Checked here (a bad value fails at once, naming the field), merged on the engine
+        # thread: two changes in flight both land, on the law active when they apply.
+        replace_params(CONTROLLERS[self._controller_name].params_type(), overrides)
 
         def apply() -> dict[str, float]:
+            name = self._controller_name
+            cls = CONTROLLERS[name].params_type
+            new = replace_params(cls() if replace else self._params[name], overrides)
             self._params[name] = new
-            if self.rig.controller.name == name:
-                self.rig.controller.params = new
+            self.rig.controller.params = new
             self._changed()
             return params_dict(new)
 
@@ -335,14 +339,15 @@ class Engine:
 
     def act(self, action: str) -> str:
         """A controller's own action (e.g. the hybrid law's release)."""
-        allowed = tuple(getattr(self.rig.controller, "actions", ()))
-        if action not in allowed:
-            names = ", ".join(allowed) or "none"
-            raise ParamError(
-                f"action: unknown {action!r} for {self._controller_name}; allowed: {names}"
-            )
 
         def apply() -> str:
+            # Checked on the engine thread, against the law active when it applies.
+            allowed = tuple(getattr(self.rig.controller, "actions", ()))
+            if action not in allowed:
+                names = ", ".join(allowed) or "none"
+                raise ParamError(
+                    f"action: unknown {action!r} for {self._controller_name}; allowed: {names}"
+                )
             self.rig.controller.act(action)  # type: ignore[attr-defined]
             self._event("action", f"{self._controller_name}: {action}")
             return action
@@ -359,9 +364,10 @@ class Engine:
         return self.call(apply)
 
     def set_slip_params(self, overrides: dict[str, object]) -> dict[str, float]:
-        new = replace_params(self._slip_params, overrides, prefix="slip.")
+        replace_params(self._slip_params, overrides, prefix="slip.")
 
         def apply() -> dict[str, float]:
+            new = replace_params(self._slip_params, overrides, prefix="slip.")
             self._slip_params = new
             self.rig.detector.set_params(new)
             self._changed()
@@ -411,6 +417,7 @@ class Engine:
             if paused is not None:
                 self._paused = paused
                 self._pending_steps = 0
+                self._release_step_waiters()  # steps still owed are cancelled
             if speed is not None:
                 self._speed = float(speed)
 
@@ -428,11 +435,17 @@ class Engine:
             if not self._paused:
                 raise ConflictError("run: stepping needs the run paused; pause it first")
             self._pending_steps += count
-            self._step_done = done
+            self._step_waiters.append(done)
 
         self.call(apply)
-        done.wait(COMMAND_TIMEOUT_S + count * 0.005)
+        if not done.wait(COMMAND_TIMEOUT_S + count * 0.005):
+            raise EngineError(f"steps: {count} ticks did not finish in time")
         return self.snapshot().time_s
+
+    def _release_step_waiters(self) -> None:
+        for ev in self._step_waiters:
+            ev.set()
+        self._step_waiters = []
 
     def reset(self) -> None:
         """Back to the open hand and the object held by the scene, settings kept."""
@@ -471,7 +484,8 @@ class Engine:
         snap = self.snapshot()
         with self._lock:
             recs = list(self._perturbations)
-        return [(r, r.status(snap.time_s, snap.episode)) for r in recs]
+            final = dict(self._pert_final)
+        return [(r, final.get(r.id) or r.status(snap.time_s, snap.episode)) for r in recs]
 
     def set_recording(self, active: bool) -> int:
         """Start (clearing the last recording) or stop recording the time series."""
@@ -558,10 +572,9 @@ class Engine:
             done = self._run_chunk(n)
             if self._paused:
                 self._pending_steps = max(0, self._pending_steps - done)
-                if self._pending_steps == 0 and self._step_done is not None:
+                if self._pending_steps == 0 and self._step_waiters:
                     self._publish()
-                    self._step_done.set()
-                    self._step_done = None
+                    self._release_step_waiters()
             if time.perf_counter() - self._contacts_at >= QUALITY_PERIOD_S:
                 self._grab_contacts()
             if self._paused or time.perf_counter() - self._published_at >= PUBLISH_PERIOD_S:
@@ -581,24 +594,29 @@ class Engine:
     def _run_chunk(self, n: int) -> int:
         rows = self._chunk
         done = 0
+        first = 0  # rows before a reset inside this chunk belong to the old episode
+        episode = self._episode
         try:
             for i in range(n):
                 self._drain()
+                if self._episode != episode:
+                    episode, first = self._episode, i
                 if self._paused and self._pending_steps == 0:
                     break
                 self.rig.tick()
                 self.rig.write_row(rows[i])
+                self._last_time = self.rig.world.time_s
                 done += 1
         except DivergenceError as e:
             self._recover(str(e))
             return done
         finally:
             self._health.ticks += done
-        self.telemetry.append(rows[:done])
-        if self._recording is not None and done:
+        self.telemetry.append(rows[first:done])
+        if self._recording is not None and done > first:
             with self._lock:
-                self._recording.append(rows[:done].copy())
-                self._recorded_rows += done
+                self._recording.append(rows[first:done].copy())
+                self._recorded_rows += done - first
             if self._recorded_rows * self.rig.world.dt >= RECORDING_MAX_S:
                 self._recording = None
                 self._event("recording", f"recording stopped at its {RECORDING_MAX_S:.0f} s limit")
@@ -653,6 +671,10 @@ class Engine:
         self._new_episode(None, "")
 
     def _new_episode(self, kind: str | None, message: str) -> None:
+        with self._lock:
+            for r in self._perturbations:
+                if r.id not in self._pert_final and r.episode == self._episode:
+                    self._pert_final[r.id] = "done" if self._last_time >= r.end_s else "cancelled"
         self._episode += 1
         self._health.rate.clear()
         self._rebase = True  # a new episode starts on schedule: no catching up

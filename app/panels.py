@@ -159,7 +159,7 @@ class Panel:
             gui.add_slider(
                 "Grip strength (N)",
                 0.0,
-                10.0,
+                20.0,
                 0.05,
                 st.force_ref_n[0],
                 hint="desired thumb force; index and middle share it",
@@ -323,7 +323,7 @@ class Panel:
             h.value = st.params[name]
         self.object.value = st.object
         self.grasp.value = st.grasp
-        self.grip.value = min(max(st.force_ref_n[0], 0.0), 10.0)
+        self.grip.value = min(max(st.force_ref_n[0], 0.0), 20.0)
         self.slip.value = st.slip_enabled
 
 

@@ -105,7 +105,9 @@ def numeric_keys(state: dict[str, object]) -> list[str]:
         if isinstance(v, bool) or v is None:
             continue
         if isinstance(v, int | float) or (
-            isinstance(v, list) and v and all(isinstance(x, int | float) for x in v)
+            isinstance(v, list)
+            and v
+            and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
         ):
             out.append(k)
     return out

@@ -7,6 +7,7 @@ import gc
 import ipaddress
 import logging
 import os
+import signal
 import sys
 from dataclasses import dataclass
 
@@ -19,6 +20,10 @@ from app.viewer import Viewer
 
 TOKEN_ENV = "GRASPLAB_TOKEN"
 log = logging.getLogger("grasplab")
+
+
+def _sigterm_as_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def is_loopback(host: str) -> bool:
@@ -95,8 +100,11 @@ def serve(
     if token:
         print("grasplab: state-changing requests need the token")
     sys.stdout.flush()
+    # uvicorn shuts down on SIGINT or SIGTERM, then raises the signal again once it has
+    # restored the handlers found here: make SIGTERM end like Ctrl-C, so that the engine,
+    # the viewer and the trial workers are stopped too.
+    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     try:
-        # uvicorn shuts down on Ctrl-C (SIGINT) or SIGTERM, then raises the signal again.
         lab.server.run()
     except KeyboardInterrupt:
         pass

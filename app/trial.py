@@ -69,6 +69,14 @@ class TrialSpec:
         rng("speed", self.speed_mps, 0.001, 0.2, "m/s")
         rng("distance", self.distance_m, 0.0, 0.05, "m")
         rng("pushes", self.pushes, 0, 10, "")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise ParamError(f"seed: {self.seed!r} is not an integer; allowed [0, 4294967295]")
+        if not 0 <= self.seed <= 2**32 - 1:
+            raise ParamError(f"seed: {self.seed} is out of range; allowed [0, 4294967295]")
+        replace_params(
+            CONTROLLERS[self.controller].params_type(), self.controller_params, prefix="controller."
+        )
+        replace_params(SlipParams(), self.slip_params, prefix="slip.")
         rng("push-onset", self.push_onset_s, RELEASE_S + 0.2, 30.0, "s")
         rng("push-interval", self.push_interval_s, 0.2, 10.0, "s")
         rng("safety-factor", self.safety_factor, 0.5, 20.0, "")

@@ -199,7 +199,10 @@ class Viewer:
     def _on_connect(self, client: viser.ClientHandle) -> None:
         panel = Panel(client, self.engine, self.plots, token=self.token)
         with self._panels_lock:
-            self._panels[client.client_id] = panel
+            # The tab may have closed while its panel was being built (connect and
+            # disconnect callbacks run as separate tasks): keep panels of live clients only.
+            if client.client_id in self.server.get_clients():
+                self._panels[client.client_id] = panel
 
     def _on_disconnect(self, client: viser.ClientHandle) -> None:
         with self._panels_lock:

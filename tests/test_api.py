@@ -137,6 +137,13 @@ def test_bad_gains_get_422_naming_the_field_and_range(
         ("post", "/api/run/steps", {"count": 0}, "count: 0 is out of range; allowed [1, 20000]"),
         ("patch", "/api/slip/params", {"threshold_n": -1}, "threshold_n: -1 is out of range"),
         ("post", "/api/trials", {"object": "cup", "speed_mps": 9}, "speed: 9 is out of range"),
+        (
+            "post",
+            "/api/trials",
+            {"controller_params": {"bogus": 1}},
+            "controller.bogus: unknown parameter; known: kp_n_per_m",
+        ),
+        ("post", "/api/trials", {"seed": -1}, "seed: -1 is out of range; allowed [0, 4294967295]"),
     ],
 )
 def test_bad_requests_get_422_and_the_engine_runs_on(

@@ -64,11 +64,11 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         viewer.get_by_text("law state: x_fs_m").wait_for(timeout=30_000)
 
         _wait(lambda: api.get("/api/state").json()["grasp"]["released"], timeout=30.0)
-        # Move the grip slider: click at 30 % of its track (range 0-10 N).
+        # Move the grip slider: click at 15 % of its track (range 0-20 N).
         slider = viewer.locator(f'[id="{label.get_attribute("for")}"]')
         box = slider.bounding_box()
         assert box is not None
-        page.mouse.click(box["x"] + 0.3 * box["width"], box["y"] + box["height"] / 2)
+        page.mouse.click(box["x"] + 0.15 * box["width"], box["y"] + box["height"] / 2)
         _wait(lambda: api.get("/api/grip").json()["thumb_n"] != before_refs["thumb_n"])
         refs = api.get("/api/grip").json()
         assert refs["custom"] is True

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterator
 
 import numpy as np
 import pytest
 
-from app.engine import ConflictError, Engine
+from app.engine import COMMAND_TIMEOUT_S, ConflictError, Engine
 from app.rig import Rig
 from app.telemetry import Telemetry
 from controllers.parallel import ParallelParams
@@ -120,3 +121,35 @@ def test_switching_laws_hands_over_without_a_jump_or_resets_and_says_which(
     # No jump: the slider targets move by less than one encoder count (25 mm / 255).
     assert np.abs(after - before).max() < 0.025 / 255
     engine.set_run(paused=False)
+
+
+def test_concurrent_gain_changes_both_land(engine: Engine) -> None:
+    engine.set_params({}, replace=True)
+    t1 = threading.Thread(target=engine.set_params, args=({"kp_n_per_m": 5e5},))
+    t2 = threading.Thread(target=engine.set_params, args=({"kd_ns_per_m": 5e3},))
+    t1.start()
+    t2.start()
+    t1.join()
+    t2.join()
+    params = engine.snapshot().settings.params
+    assert (params["kp_n_per_m"], params["kd_ns_per_m"]) == (5e5, 5e3)
+    engine.set_params({}, replace=True)
+
+
+def test_resuming_cancels_owed_steps_and_the_stepper_returns(engine: Engine) -> None:
+    engine.set_run(paused=True)
+    stepper = threading.Thread(target=engine.step, args=(20000,))
+    stepper.start()
+    time.sleep(0.1)
+    engine.set_run(paused=False)
+    stepper.join(timeout=COMMAND_TIMEOUT_S / 2)
+    assert not stepper.is_alive()  # released, not left waiting for 20000 ticks
+
+
+def test_telemetry_after_a_reset_holds_only_the_new_episode(engine: Engine) -> None:
+    for _ in range(5):
+        time.sleep(0.03)
+        engine.reset()
+    time.sleep(0.2)
+    t = engine.telemetry.rows()[:, 0]
+    assert len(t) > 0 and t[0] <= 0.001 and bool(np.all(np.diff(t) > 0))
