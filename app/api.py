@@ -6,6 +6,7 @@ import asyncio
 import hmac
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -425,15 +426,20 @@ def create_app(
         every = min(max(int(every), 1), 10000)
         await ws.send_json({"columns": list(SERIES_COLUMNS), "every": every})
         last_t, episode = -1.0, engine.snapshot().episode
+        quiet_since = time.monotonic()
         try:
             while True:
                 snap = engine.snapshot()
                 if snap.episode != episode:
                     last_t, episode = -1.0, snap.episode
                 rows = engine.telemetry.since(last_t, every, 2000)
-                if len(rows):
-                    last_t = float(rows[-1, 0]) + 0.25 * every * 5e-4
+                if len(rows) or time.monotonic() - quiet_since > 1.0:
+                    # While paused an empty batch once a second: a send is how a closed
+                    # connection shows up, and the client learns the stream is alive.
+                    if len(rows):
+                        last_t = float(rows[-1, 0]) + 0.25 * every * 5e-4
                     await ws.send_json({"episode": episode, "rows": rows.tolist()})
+                    quiet_since = time.monotonic()
                 await asyncio.sleep(WS_PERIOD_S)
         except (WebSocketDisconnect, RuntimeError):
             return

@@ -148,6 +148,8 @@ class Snapshot:
     recording: bool
     recorded_rows: int
     quality: dict[str, object]
+    model: Any  # the scene's MjModel (read-only once built): what the viewer draws
+    object_body_id: int
 
 
 @dataclass
@@ -753,6 +755,8 @@ class Engine:
             recording=self._recording is not None,
             recorded_rows=self._recorded_rows,
             quality=self._quality,
+            model=w.model,
+            object_body_id=w.object_body_id,
         )
 
     def law_trace(self, key: str, seconds: float) -> tuple[np.ndarray, np.ndarray]:

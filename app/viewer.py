@@ -98,7 +98,7 @@ class Viewer:
 
     def _build_scene(self, snap: Snapshot) -> _SceneHandles:
         """Scene nodes for every visible body, created once per scene (object) version."""
-        model = self.engine.rig.world.model
+        model = snap.model
         scene = self.server.scene
         scene.reset()
         scene.set_up_direction("+z")
@@ -106,7 +106,7 @@ class Viewer:
         bodies: dict[int, viser.FrameHandle] = {}
         pads: list[viser.MeshHandle] = []
         object_mesh = None
-        obj_id = self.engine.rig.world.object_body_id
+        obj_id = snap.object_body_id
         for g in range(model.ngeom):
             b = int(model.geom_bodyid[g])
             if b == 0 or model.geom_group[g] >= 3:
