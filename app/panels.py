@@ -70,12 +70,14 @@ class Panel:
             self._add_perturbations()
         with gui.add_folder("Record"):
             self._add_record()
-        with gui.add_folder("Plots"):
+        self.plots_folder = gui.add_folder("Plots")
+        with self.plots_folder:
             self.window = gui.add_slider(
                 "window (s)", min=1.0, max=30.0, step=1.0, initial_value=DEFAULT_WINDOW_S
             )
             self.window.on_update(lambda _: setattr(self, "window_s", float(self.window.value)))
             self.charts = add_charts(client)
+            self.charts_episode = snap.episode
             keys = numeric_keys(snap.controller_state) or ["(none)"]
             self.law_signal: Handle = gui.add_dropdown(
                 "Law signal",
@@ -266,6 +268,19 @@ class Panel:
         if len(rows) == 0:  # nothing recorded: the telemetry ring (this episode, 60 s)
             rows, name = self.engine.telemetry.rows(), "grasplab-last-60s.csv"
         self.client.send_file_download(name, to_csv(SERIES_COLUMNS, rows).encode())
+
+    def reset_charts(self, episode: int) -> None:
+        """New charts for a new episode: simulated time starts again at zero, and the
+        browser's charts would keep the old episode's time range."""
+        orders = [h.order for h in self.charts]
+        for h in self.charts:
+            h.remove()
+        with self.plots_folder:
+            self.charts = add_charts(self.client, orders)
+        if self.law_chart is not None:
+            self.law_chart.remove()
+            self.law_chart, self.law_chart_for = None, ("", 0)
+        self.charts_episode = episode
 
     def _pick_law_key(self, key: str) -> None:
         self.law_key = "" if key == "(none)" else key

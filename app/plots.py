@@ -79,8 +79,11 @@ def _series(chart: Chart, index: int) -> list[dict[str, Any]]:
     return out
 
 
-def add_charts(client: viser.ClientHandle) -> list[viser.GuiUplotHandle]:
-    """The three charts in a client's panel, empty until the first update."""
+def add_charts(
+    client: viser.ClientHandle, orders: list[float] | None = None
+) -> list[viser.GuiUplotHandle]:
+    """The three charts in a client's panel, empty until the first update (at the given
+    places in the panel, when they replace earlier ones)."""
     handles = []
     for k, chart in enumerate(CHARTS):
         empty = tuple(np.zeros(2, dtype=np.float32) for _ in range(len(chart.columns) + 1))
@@ -93,6 +96,7 @@ def add_charts(client: viser.ClientHandle) -> list[viser.GuiUplotHandle]:
                 scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
                 legend={"show": True},
                 aspect=1.6,
+                order=orders[k] if orders else None,
             )
         )
     return handles
@@ -159,6 +163,8 @@ class PlotSet:
         for panel in panels:
             if not panel.plots_visible or (snap.paused and panel.plotted_time == snap.time_s):
                 continue
+            if panel.charts_episode != snap.episode:
+                panel.reset_charts(snap.episode)
             w = panel.window_s
             if w not in cache:
                 cache[w] = self.data(w)
