@@ -762,15 +762,22 @@ class Engine:
     def law_trace(self, key: str, seconds: float) -> tuple[np.ndarray, np.ndarray]:
         """Times and values (one column per element) of a numeric entry of the law's state
         over the last `seconds` (sampled with the snapshots, 100 Hz)."""
-        with self._lock:
-            rows = list(self._trace)
-        keep = [(t, st[key]) for t, st in rows if key in st]
+        keep: list[tuple[float, object]] = []
+        with self._lock:  # newest first, only the window: the trace holds 60 s
+            if not self._trace:
+                return np.zeros(0), np.zeros((0, 0))
+            t_end = self._trace[-1][0]
+            for t, st in reversed(self._trace):
+                if t < t_end - seconds:
+                    break
+                if key in st:
+                    keep.append((t, st[key]))
         if not keep:
             return np.zeros(0), np.zeros((0, 0))
-        t = np.array([k[0] for k in keep])
+        keep.reverse()
+        t_arr = np.array([k[0] for k in keep])
         v = np.array([k[1] for k in keep], dtype=float).reshape(len(keep), -1)
-        first = np.searchsorted(t, t[-1] - seconds)
-        return t[first:], v[first:]
+        return t_arr, v
 
     def law_keys(self) -> list[str]:
         """The numeric entries of the active law's state (what law_trace can plot)."""

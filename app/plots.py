@@ -141,6 +141,7 @@ class PlotSet:
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self.updates = 0
+        self._law_cache: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]] = {}
 
     def data(self, window_s: float) -> list[tuple[np.ndarray, ...]]:
         rows = self.engine.telemetry.window(window_s, PLOT_POINTS)
@@ -160,6 +161,7 @@ class PlotSet:
 
     def update(self, panels: Sequence[Panel], snap: Snapshot) -> None:
         cache: dict[float, list[tuple[np.ndarray, ...]]] = {}
+        self._law_cache = {}
         for panel in panels:
             if not panel.plots_visible or (snap.paused and panel.plotted_time == snap.time_s):
                 continue
@@ -178,7 +180,9 @@ class PlotSet:
         key = panel.law_key
         if not key:
             return
-        t, v = self.engine.law_trace(key, window_s)
+        if (key, window_s) not in self._law_cache:  # once per update for all clients
+            self._law_cache[key, window_s] = self.engine.law_trace(key, window_s)
+        t, v = self._law_cache[key, window_s]
         if len(t) < 2:
             return
         dims = v.shape[1]
