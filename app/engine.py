@@ -29,7 +29,7 @@ from app.trial import attach_pose_model
 from controllers import CONTROLLERS
 from controllers.interface import Controller
 from controllers.slip import SlipParams
-from controllers.spec import ParamError, params_dict, replace_params
+from controllers.spec import ParamError, check_range, params_dict, replace_params
 from sim import quality
 from sim.metrics import TRUE_SLIP_SPEED_MPS
 from sim.objects import GRASPS, OBJECTS
@@ -55,6 +55,22 @@ DIVERGE_AGAIN_S = 1.0  # a second divergence this soon after a reset restores de
 LIVE_SAFETY = 3.0
 
 T = TypeVar("T")
+
+
+def numeric_state(state: dict[str, object]) -> dict[str, object]:
+    """The entries of a law's state that can be plotted: numbers and lists of numbers (not
+    booleans, not None, not strings)."""
+
+    def number(x: object) -> bool:
+        return isinstance(x, int | float) and not isinstance(x, bool)
+
+    out: dict[str, object] = {}
+    for k, v in state.items():
+        if number(v):
+            out[k] = float(v)  # type: ignore[arg-type]
+        elif isinstance(v, list) and v and all(number(x) for x in v):
+            out[k] = [float(x) for x in v]
+    return out
 
 
 class EngineError(RuntimeError):
@@ -427,10 +443,7 @@ class Engine:
 
     def step(self, count: int = 1) -> float:
         """Advance `count` ticks while paused; returns the simulated time afterwards."""
-        if isinstance(count, bool) or not isinstance(count, int):
-            raise ParamError(f"count: {count!r} is not an integer; allowed [1, 20000]")
-        if not STEP_RANGE[0] <= count <= STEP_RANGE[1]:
-            raise ParamError(f"count: {count} is out of range; allowed [1, 20000]")
+        check_range("count", count, *STEP_RANGE, integer=True)
         done = threading.Event()
 
         def apply() -> None:
@@ -785,18 +798,7 @@ class Engine:
             return list(self._trace[-1][1]) if self._trace else []
 
     def _record_law_state(self, state: dict[str, object], t: float) -> None:
-        numeric: dict[str, object] = {}
-        for k, v in state.items():
-            if isinstance(v, bool) or v is None:
-                continue
-            if isinstance(v, int | float):
-                numeric[k] = float(v)
-            elif (
-                isinstance(v, list)
-                and v
-                and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
-            ):
-                numeric[k] = [float(x) for x in v]
+        numeric = numeric_state(state)
         with self._lock:
             if self._trace and (self._trace[-1][0] > t or set(self._trace[-1][1]) != set(numeric)):
                 self._trace.clear()  # a new episode or another law
@@ -810,14 +812,6 @@ class Engine:
             self._snapshot = snap
 
 
-def _number(name: str, v: object, lo: float, hi: float, unit: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise ParamError(f"{name}: {v!r} is not a finite number; allowed [{lo:g}, {hi:g}] {unit}")
-    if not lo <= v <= hi:
-        raise ParamError(f"{name}: {v:g} is out of range; allowed [{lo:g}, {hi:g}] {unit}")
-    return float(v)
-
-
 PERTURBATION_KINDS = ("push", "shake", "impulse")
 
 
@@ -826,7 +820,7 @@ def make_perturbations(kind: str, spec: dict[str, Any]) -> list[Perturbation]:
     bad field. A push may repeat (count, interval_s), as in seed 000's two-push trials."""
 
     def num(name: str, default: float, lo: float, hi: float, unit: str) -> float:
-        return _number(name, spec.get(name, default), lo, hi, unit)
+        return check_range(name, spec.get(name, default), lo, hi, unit)
 
     delay = num("delay_s", 0.0, 0.0, 10.0, "s")
     if kind == "push":
@@ -834,8 +828,7 @@ def make_perturbations(kind: str, spec: dict[str, Any]) -> list[Perturbation]:
         if direction not in DIRECTIONS:
             raise ParamError(f"direction: unknown {direction!r}; allowed: {', '.join(DIRECTIONS)}")
         count = spec.get("count", 1)
-        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 10:
-            raise ParamError(f"count: {count!r} is out of range; allowed integers [1, 10]")
+        check_range("count", count, 1, 10, "pushes", integer=True)
         interval = num("interval_s", 1.5, 0.2, 10.0, "s")
         distance = num("distance_m", 0.01, 0.0, 0.05, "m")
         speed = num("speed_mps", 0.04, 0.001, 0.2, "m/s")
@@ -855,6 +848,6 @@ def make_perturbations(kind: str, spec: dict[str, Any]) -> list[Perturbation]:
         force = spec.get("force_n", [0.0, 0.0, -2.0])
         if not isinstance(force, list | tuple) or len(force) != 3:
             raise ParamError(f"force_n: {force!r} is not three numbers; allowed [-50, 50] N each")
-        fx, fy, fz = (_number("force_n", f, -50.0, 50.0, "N") for f in force)
+        fx, fy, fz = (check_range("force_n", f, -50.0, 50.0, "N") for f in force)
         return [Impulse(delay, (fx, fy, fz), num("duration_s", 0.02, 0.001, 1.0, "s"))]
     raise ParamError(f"kind: unknown {kind!r}; allowed: {', '.join(PERTURBATION_KINDS)}")

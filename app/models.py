@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import typing
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal, TypeAlias
@@ -24,7 +23,7 @@ from pydantic_core import core_schema
 from app.trial import TrialSpec
 from controllers import CONTROLLERS
 from controllers.slip import SlipParams
-from controllers.spec import ParamInfo, check_value, param_infos
+from controllers.spec import ParamInfo, check_range, check_value, param_infos
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
 
@@ -119,15 +118,8 @@ class Range:
         self.lo, self.hi, self.unit, self.integer = lo, hi, unit, integer
 
     def check(self, v: object) -> object:
-        allowed = f"allowed [{self.lo:g}, {self.hi:g}] {self.unit}".rstrip()
-        if v is None:
-            return v
-        if self.integer and (isinstance(v, bool) or not isinstance(v, int)):
-            raise ValueError(f"{v!r} is not an integer; {allowed}")
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise ValueError(f"{v!r} is not a finite number; {allowed}")
-        if not self.lo <= v <= self.hi:
-            raise ValueError(f"{v:g} is out of range; {allowed}")
+        if v is not None:  # the field name is added by the API's error handler
+            check_range("", v, self.lo, self.hi, self.unit, self.integer)
         return v
 
     def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> Any:

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import viser
 
-from app.engine import Engine, Snapshot
+from app.engine import Engine, Snapshot, numeric_state
 from app.rig import COL
 
 if TYPE_CHECKING:
@@ -103,18 +103,8 @@ def add_charts(
 
 
 def numeric_keys(state: dict[str, object]) -> list[str]:
-    """Entries of a law's state that can be plotted: numbers and lists of numbers."""
-    out = []
-    for k, v in state.items():
-        if isinstance(v, bool) or v is None:
-            continue
-        if isinstance(v, int | float) or (
-            isinstance(v, list)
-            and v
-            and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
-        ):
-            out.append(k)
-    return out
+    """Entries of a law's state that the law-state chart can plot."""
+    return list(numeric_state(state))
 
 
 def add_law_chart(client: viser.ClientHandle, key: str, dims: int) -> viser.GuiUplotHandle:

@@ -72,13 +72,15 @@ class Telemetry:
     # are copied (the ring holds 60 s at 2 kHz: copying it all per plot update starved the
     # engine thread).
 
+    def _oldest(self) -> int:
+        """Physical index of the oldest row held."""
+        return self._total % self.capacity if self._total > self.capacity else 0
+
     def _physical(self, logical: int) -> int:
-        start = self._total % self.capacity if self._total > self.capacity else 0
-        return (start + logical) % self.capacity
+        return (self._oldest() + logical) % self.capacity
 
     def _take(self, logical: np.ndarray) -> np.ndarray:
-        start = self._total % self.capacity if self._total > self.capacity else 0
-        return self._buf[(start + logical) % self.capacity]
+        return self._buf[(self._oldest() + logical) % self.capacity]
 
     def _first_after(self, t_s: float, n: int, strict: bool) -> int:
         """Logical index of the first row with time > t_s (strict) or >= t_s."""

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -14,7 +13,7 @@ import numpy as np
 from app.rig import RELEASE_S, SERIES_COLUMNS, Rig
 from controllers import CONTROLLERS, make_controller
 from controllers.slip import SlipParams
-from controllers.spec import ParamError, replace_params
+from controllers.spec import ParamError, check_range, replace_params
 from sim.metrics import TrialMetrics
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
@@ -49,15 +48,6 @@ class TrialSpec:
 
     def validate(self) -> None:
         """Raise ParamError naming the first bad field and what it allows."""
-
-        def rng(name: str, v: float, lo: float, hi: float, unit: str) -> None:
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ParamError(
-                    f"{name}: {v!r} is not a finite number; allowed [{lo:g}, {hi:g}] {unit}"
-                )
-            if not lo <= v <= hi:
-                raise ParamError(f"{name}: {v:g} is out of range; allowed [{lo:g}, {hi:g}] {unit}")
-
         for name, value, allowed in (
             ("object", self.object, tuple(OBJECTS)),
             ("grasp", self.grasp, GRASPS),
@@ -66,9 +56,9 @@ class TrialSpec:
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
-        rng("speed", self.speed_mps, 0.001, 0.2, "m/s")
-        rng("distance", self.distance_m, 0.0, 0.05, "m")
-        rng("pushes", self.pushes, 0, 10, "")
+        check_range("speed", self.speed_mps, 0.001, 0.2, "m/s")
+        check_range("distance", self.distance_m, 0.0, 0.05, "m")
+        check_range("pushes", self.pushes, 0, 10, "")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise ParamError(f"seed: {self.seed!r} is not an integer; allowed [0, 4294967295]")
         if not 0 <= self.seed <= 2**32 - 1:
@@ -77,18 +67,18 @@ class TrialSpec:
             CONTROLLERS[self.controller].params_type(), self.controller_params, prefix="controller."
         )
         replace_params(SlipParams(), self.slip_params, prefix="slip.")
-        rng("push-onset", self.push_onset_s, RELEASE_S + 0.2, 30.0, "s")
-        rng("push-interval", self.push_interval_s, 0.2, 10.0, "s")
-        rng("safety-factor", self.safety_factor, 0.5, 20.0, "")
+        check_range("push-onset", self.push_onset_s, RELEASE_S + 0.2, 30.0, "s")
+        check_range("push-interval", self.push_interval_s, 0.2, 10.0, "s")
+        check_range("safety-factor", self.safety_factor, 0.5, 20.0, "")
         if self.duration_s is not None:
-            rng("duration", self.duration_s, RELEASE_S + 0.1, 120.0, "s")
+            check_range("duration", self.duration_s, RELEASE_S + 0.1, 120.0, "s")
         if self.force_ref_n is not None:
             for name, f in zip(
                 ("force-ref thumb", "force-ref index", "force-ref middle"),
                 self.force_ref_n,
                 strict=True,
             ):
-                rng(name, f, 0.0, 20.0, "N")
+                check_range(name, f, 0.0, 20.0, "N")
 
     def pushes_list(self, rng: np.random.Generator) -> list[ProbePush]:
         """The probe pushes; with variability, onset and landing point vary by seed (the

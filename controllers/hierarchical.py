@@ -20,7 +20,7 @@ from controllers.interface import (
     Command,
     Observation,
 )
-from controllers.pd import pd_drive_forces
+from controllers.pd import SliderPdParams
 from controllers.posegmm import PoseModel
 from controllers.spec import param
 
@@ -172,13 +172,7 @@ def pose_features(drive_pos: Sequence[float], tips: Sequence[Sequence[float]]) -
 
 
 @dataclass(frozen=True)
-class HierarchicalParams:
-    kp_n_per_m: float = param(
-        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="inner slider position gain (seed 000: 210,000)"
-    )
-    kd_ns_per_m: float = param(
-        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="inner slider damping (seed 000: 1000)"
-    )
+class HierarchicalParams(SliderPdParams):
     kfp_m_per_n: float = param(
         4e-4, lo=0.0, hi=0.02, unit="m/N", doc="finger force PID, proportional (Fig. 3)"
     )
@@ -275,10 +269,6 @@ class HierarchicalParams:
         unit="s",
         doc="time from the high-level loop's start before the GMM's R* takes over the "
         "references (the start pose holds until then)",
-    )
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
-    aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
     )
 
 
@@ -429,9 +419,7 @@ class HierarchicalController:
         target = obs.drive_ref.tolist()
         self._force_loops(refs, force, active, obs.drive_pos.tolist(), target, dt)
         target[THUMB_AA] += self._aa_offset
-        f = pd_drive_forces(
-            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
-        )
+        f = p.drive_forces(obs, target)
         for k in range(N_SENSED):
             if active[k]:
                 # J^T f_a: the slider force that balances the measured fingertip force.

@@ -19,7 +19,7 @@ from controllers.interface import (
     Command,
     Observation,
 )
-from controllers.pd import pd_drive_forces
+from controllers.pd import SliderPdParams
 from controllers.spec import param
 
 # q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
@@ -102,7 +102,7 @@ def _dot(a: Vector, b: Vector) -> float:
 
 
 @dataclass(frozen=True)
-class HybridParams:
+class HybridParams(SliderPdParams):
     d_aa_per_s: float = param(
         10.0, lo=0.0, hi=200.0, unit="1/s", doc="D_1 of u_x = D e: thumb rotation row"
     )
@@ -143,16 +143,6 @@ class HybridParams:
     )
     retract_speed_mps: float = param(
         0.05, lo=0.001, hi=0.2, unit="m/s", doc="opening speed of the sliders in retraction"
-    )
-    kp_n_per_m: float = param(
-        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="inner slider position loop gain"
-    )
-    kd_ns_per_m: float = param(
-        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="inner slider velocity damping"
-    )
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
-    aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
     )
 
 
@@ -260,14 +250,7 @@ class HybridController:
         else:
             self._retraction(dt)
         p = self.params
-        self._cmd.drive_force[:] = pd_drive_forces(
-            obs,
-            self.setpoint,
-            p.kp_n_per_m,
-            p.kd_ns_per_m,
-            p.aa_kp_nm_per_rad,
-            p.aa_kd_nms_per_rad,
-        )
+        self._cmd.drive_force[:] = p.drive_forces(obs, self.setpoint)
         self._cmd.drive_target[:] = self.setpoint
         return self._cmd
 

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import pd_drive_forces
+from controllers.pd import SliderPdParams
 from controllers.spec import param
 
 # Projection bounds of a-hat and b-hat as multiples of their initial values, a standard
@@ -23,7 +23,7 @@ ACC_TAU_S = 0.005  # low-pass of the reference acceleration of u_c (eq. 30's r''
 
 
 @dataclass(frozen=True)
-class ImpedanceParams:
+class ImpedanceParams(SliderPdParams):
     # Impedance layer, eqs. 2-16, in slider form: fingertip force (N) against slider metres.
     kt_n_per_m: float = param(3000.0, lo=100.0, hi=1e5, unit="N/m", doc="k_t, stiffness (eq. 2)")
     bt_ns_per_m: float = param(150.0, lo=1.0, hi=1e4, unit="N s/m", doc="b_t, damping (eq. 2)")
@@ -91,12 +91,6 @@ class ImpedanceParams:
     )
     u_max_n: float = param(250.0, lo=1.0, hi=250.0, unit="N", doc="motor force limit")
     # Plain PD for the drives without a fingertip sensor (ring/little, thumb A/A).
-    kp_n_per_m: float = param(2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="ring/little slider gain")
-    kd_ns_per_m: float = param(1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="ring/little damping")
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
-    aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
-    )
 
 
 # --- impedance layer, eqs. 2-16 -------------------------------------------------------------
@@ -403,9 +397,7 @@ class ImpedanceController:
         err_sum = sum(fg.mu * (force_ref[k] - force[k]) for k, fg, _ in fingers)
         self._common_err = err_sum / mu_sum if mu_sum > 0.0 else 0.0
         target = list(ref)
-        out = pd_drive_forces(
-            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
-        )
+        out = p.drive_forces(obs, target)
         grav, elastic = obs.gravity_drive.tolist(), obs.elastic_drive.tolist()
         tip_to_drive = obs.tip_to_drive.tolist()
         for k, fg, d in fingers:

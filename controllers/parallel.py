@@ -5,18 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import pd_drive_forces
+from controllers.pd import SliderPdParams
 from controllers.spec import param
 
 
 @dataclass(frozen=True)
-class ParallelParams:
-    kp_n_per_m: float = param(
-        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="k_p, inner position loop (seed 000: 210,000)"
-    )
-    kd_ns_per_m: float = param(
-        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="k_d, inner velocity damping (seed 000: 1000)"
-    )
+class ParallelParams(SliderPdParams):
     kfp_m_per_n: float = param(
         4e-4, lo=0.0, hi=0.02, unit="m/N", doc="k_fp, outer PI force loop proportional gain"
     )
@@ -37,10 +31,6 @@ class ParallelParams:
         unit="",
         doc="share of the force integral fed by the grasp's mean force error (0: per finger, "
         "as seed 000; 1: no drift of the object toward one side)",
-    )
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
-    aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
     )
 
 
@@ -131,9 +121,7 @@ class ParallelController:
             x = kfp * err + kfi * integral[k]
             x_fs[k] = lim if x > lim else -lim if x < -lim else x
             target[SENSED_DOA[k]] += x_fs[k] + self.e_s
-        f = pd_drive_forces(
-            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
-        )
+        f = p.drive_forces(obs, target)
         for k in range(N_SENSED):
             if active[k]:
                 # J^T f_a: the slider force that balances the measured fingertip force.

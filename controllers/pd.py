@@ -9,19 +9,37 @@ from controllers.spec import param
 
 
 @dataclass(frozen=True)
-class PdParams:
+class SliderPdParams:
+    """The inner loop every law drives through (pd_drive_forces): the slider position PD of
+    seed 000 eq. 10 and the thumb A/A hinge PD. Each law's params inherit these four."""
+
     kp_n_per_m: float = param(
         2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="k_p, slider position gain (seed 000: 210,000)"
     )
     kd_ns_per_m: float = param(
         1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="k_d, slider velocity gain (seed 000: 1000)"
     )
-    closure_offset_m: float = param(
-        0.001, lo=-0.005, hi=0.01, unit="m", doc="a-priori squeeze past the planned touch point"
-    )
     aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
     aa_kd_nms_per_rad: float = param(
         0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+    )
+
+    def drive_forces(self, obs: Observation, target: list[float]) -> list[float]:
+        """pd_drive_forces with these gains."""
+        return pd_drive_forces(
+            obs,
+            target,
+            self.kp_n_per_m,
+            self.kd_ns_per_m,
+            self.aa_kp_nm_per_rad,
+            self.aa_kd_nms_per_rad,
+        )
+
+
+@dataclass(frozen=True)
+class PdParams(SliderPdParams):
+    closure_offset_m: float = param(
+        0.001, lo=-0.005, hi=0.01, unit="m", doc="a-priori squeeze past the planned touch point"
     )
 
 
@@ -71,8 +89,6 @@ class PdController:
             for r, on in zip(obs.drive_ref.tolist(), obs.drive_active.tolist(), strict=True)
         ]
         t[THUMB_AA] = float(obs.drive_ref[THUMB_AA])
-        self._cmd.drive_force[:] = pd_drive_forces(
-            obs, t, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
-        )
+        self._cmd.drive_force[:] = p.drive_forces(obs, t)
         self._cmd.drive_target[:] = t
         return self._cmd

@@ -66,6 +66,22 @@ def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> float:
     return x
 
 
+def check_range(
+    name: str, v: object, lo: float, hi: float, unit: str = "", integer: bool = False
+) -> float:
+    """Return v as a float, or raise ParamError: not a (finite, integral) number, or outside
+    [lo, hi]. The message starts with the name (none when empty) and gives the range."""
+    allowed = f"allowed [{lo:g}, {hi:g}] {unit}".rstrip()
+    prefix = f"{name}: " if name else ""
+    if integer and (isinstance(v, bool) or not isinstance(v, int)):
+        raise ParamError(f"{prefix}{v!r} is not an integer; {allowed}")
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise ParamError(f"{prefix}{v!r} is not a finite number; {allowed}")
+    if not lo <= v <= hi:
+        raise ParamError(f"{prefix}{v:g} is out of range; {allowed}")
+    return float(v)
+
+
 P = TypeVar("P")
 
 

@@ -5,18 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import pd_drive_forces
+from controllers.pd import SliderPdParams
 from controllers.spec import param
 
 
 @dataclass(frozen=True)
-class ThresholdParams:
-    kp_n_per_m: float = param(
-        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="slider position gain (seed 000: 210,000)"
-    )
-    kd_ns_per_m: float = param(
-        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="slider damping (seed 000: 1000)"
-    )
+class ThresholdParams(SliderPdParams):
     speed_mps: float = param(
         0.02, lo=0.001, hi=0.1, unit="m/s", doc="constant closing speed of each slider target"
     )
@@ -26,10 +20,6 @@ class ThresholdParams:
         hi=20.0,
         unit="N",
         doc="x: stop the thumb at x, index and middle at x/2; 0: at the grasp's force references",
-    )
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
-    aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
     )
 
 
@@ -112,8 +102,6 @@ class ThresholdController:
                     x = self.closing_target[k] + step
                     self.closing_target[k] = min(x, top[d]) if top[d] > 0.0 else x
             target[d] = self.closing_target[k]
-        self._cmd.drive_force[:] = pd_drive_forces(
-            obs, target, p.kp_n_per_m, p.kd_ns_per_m, p.aa_kp_nm_per_rad, p.aa_kd_nms_per_rad
-        )
+        self._cmd.drive_force[:] = p.drive_forces(obs, target)
         self._cmd.drive_target[:] = target
         return self._cmd
