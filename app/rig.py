@@ -13,6 +13,7 @@ from controllers.interface import N_DOA, THUMB_AA, Command, Controller, Observat
 from controllers.slip import SlipDetector, SlipParams
 from sim.metrics import MetricsRecorder
 from sim.objects import OBJECTS
+from sim.scene import slider_refs_m
 from sim.world import Truth, World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
@@ -123,13 +124,11 @@ class Rig:
         references x_ds."""
         plan = self.world.plan
         hand = self.world.cfg.hand
-        ratio = hand.slider_per_mcp_m
         fingers = plan.fingers
+        index, middle, thumb, ring = slider_refs_m(plan, hand)
         ref = np.zeros(N_DOA)
-        ref[0] = plan.finger_curl_rad * ratio if "index" in fingers else 0.0
-        ref[1] = plan.finger_curl_rad * ratio if "middle" in fingers else 0.0
-        ref[2] = plan.thumb_curl_rad * ratio
-        ref[4] = plan.ring_curl_rad * ratio + RING_SQUEEZE_M if "ring" in fingers else 0.0
+        ref[0], ref[1], ref[2] = index, middle, thumb
+        ref[4] = ring + RING_SQUEEZE_M if "ring" in fingers else 0.0
         np.minimum(ref, hand.slider_travel_m, out=ref)
         ref[THUMB_AA] = plan.thumb_aa_rad
         drive_fingers = ("index", "middle", "thumb", "thumb", "ring")

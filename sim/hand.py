@@ -97,6 +97,15 @@ class HandParams:
     """Dry friction of each finger joint (tendon over its pulley, bushing), N m. It also
     stiffens the underactuated finger's free mode, in which a pinched object could roll
     the pad along with it."""
+    stiction_impedance: float = 0.9999
+    """d of MuJoCo's frictionloss constraint on every joint (sliders, thumb A/A, finger
+    joints). The constraint is soft: under a load F below the friction level a joint does
+    not stick but creeps at v = F (1 - d) t_c / (2 M), t_c its time constant (MuJoCo's floor,
+    2 timesteps = 1 ms, is used) and M the joint's inertia. With MuJoCo's defaults (d 0.9,
+    t_c 20 ms) a finger joint (M about 2e-5 kg m^2) creeps at 0.25 rad/s under 5 mN m and a
+    slider (1 kg) at 3 cm/s under 30 N: stopped fingers roll along the object and the grip
+    relaxes, the drives are backdrivable. At 0.9999 the creep is 1e-5 rad/s and 2 um/s:
+    dry friction that sticks, as the IH2's joints and its non-backdrivable drives do."""
     phalanx_density_kg_m3: float = 1100.0
     palm_mass_kg: float = 0.35
     pad_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
@@ -140,6 +149,12 @@ def _thumb_quat(back_deg: float) -> tuple[float, float, float, float]:
     return (q[0], q[1], q[2], q[3])
 
 
+def _stiction(p: HandParams) -> str:
+    """Joint attributes that make frictionloss stick (HandParams.stiction_impedance)."""
+    d = p.stiction_impedance
+    return f'solreffriction="0.001 1" solimpfriction="{d:.6g} {d:.6g} 0.001"'
+
+
 def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = "") -> str:
     """Two bodies, MCP and PIP hinges about local y; phalanges along local +x."""
     mcp = f"{f.name}_mcp"
@@ -158,7 +173,7 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
     <body name="{f.name}_prox" pos="{_v(pos)}" {quat}>
       <joint name="{mcp}" type="hinge" axis="0 1 0" range="0 {math.radians(p.mcp_range_deg):.6g}"
              stiffness="{k1:.6g}" springref="{ref1:.6g}" damping="0.002"
-             frictionloss="{p.joint_friction_nm:.6g}"
+             frictionloss="{p.joint_friction_nm:.6g}" {_stiction(p)}
              armature="1e-5"/>
       <geom name="{f.name}_prox_geom" type="capsule" fromto="0 0 0 {f.proximal_m} 0 0"
             size="{r}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
@@ -166,7 +181,7 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
       <body name="{f.name}_dist" pos="{f.proximal_m} 0 0">
         <joint name="{pip}" type="hinge" axis="0 1 0" range="0 {math.radians(p.pip_range_deg):.6g}"
                stiffness="{k2:.6g}" springref="{ref2:.6g}" damping="0.002"
-               frictionloss="{p.joint_friction_nm:.6g}"
+               frictionloss="{p.joint_friction_nm:.6g}" {_stiction(p)}
                armature="1e-5"/>
         <geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
               size="{r * 0.97:.6g}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
@@ -193,7 +208,7 @@ def hand_body_xml(
       <body name="slider_{n}" pos="{-hx * 0.5:.6g} {y:.6g} 0">
         <joint name="slider_{n}" type="slide" axis="-1 0 0" range="0 {p.slider_travel_m}"
                armature="{p.slider_mass_kg}" damping="{p.slider_damping_ns_per_m}"
-               frictionloss="{p.friction.static_n}"/>
+               frictionloss="{p.friction.static_n}" {_stiction(p)}/>
         <geom type="box" size="0.004 0.003 0.003" contype="0" conaffinity="0" mass="0.002"
               rgba="0.3 0.3 0.35 1" group="3"/>
         <body name="cable_{n}">
@@ -223,7 +238,7 @@ def hand_body_xml(
           <joint name="thumb_aa" type="hinge" axis="1 0 0"
                  range="{math.radians(lo):.6g} {math.radians(hi):.6g}"
                  armature="{p.aa_armature_kgm2}" damping="{p.aa_damping_nms}"
-                 frictionloss="{p.friction.aa_static_nm}"/>
+                 frictionloss="{p.friction.aa_static_nm}" {_stiction(p)}/>
           <geom name="thumb_meta" type="capsule" fromto="0 0 0 0 0 {-p.thumb_metacarpal_m}"
                 size="{t.radius_m * 1.1:.6g}" density="{p.phalanx_density_kg_m3}" {col}
                 rgba="0.7 0.7 0.74 1"/>

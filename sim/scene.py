@@ -30,6 +30,11 @@ HAND_QUAT = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
 OBJ_CONTYPE, OBJ_CONAFFINITY = 2, 1 | 4 | 8
 FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8
 PROBE_RADIUS_M = 0.003
+# A power grasp holds the object against the palm: the palm is the surface the fingers press
+# it onto. Planned 3 mm off it, the fingers' forces were not in balance while the weld held
+# the object, and at release the object moved the 3 mm to the palm, away from proximal
+# phalanges that stay where they stopped (the joints stick): the grasp fell apart.
+PALM_GAP_M = 0.0002
 # Contact places the planner may use: the pad's palmar face (0.15-1) and its tip cap up to
 # 0.8 rad from the palmar face (a pen is pinched between the tips).
 PAD_REACH = 1.8
@@ -93,11 +98,34 @@ class GraspPlan:
     """Thumb MCP angle where its pad touches (IP = c * MCP), rad."""
     ring_curl_rad: float = 0.0
     """Ring and little MCP angle where they touch (power grasp only), rad."""
+    finger_pip_rad: float | None = None
+    """Index and middle PIP angle of the wrapped finger (power grasp: the proximal phalanx
+    stopped on the object, the tendon curls the distal one on until its pad touches); None:
+    on the free path, c * MCP."""
+    thumb_pip_rad: float | None = None
+    ring_pip_rad: float | None = None
     contact_u: tuple[float, float] = (0.7, 0.7)
     """Where thumb and finger pads touch: fraction along the distal pad, beyond 1 round
     the tip's cap (see _pad_points)."""
     opposition_deg: float = 180.0
     """Angle between the thumb's and the index's pad normals (180: antipodal), deg."""
+
+
+def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, float, float]:
+    """Slider positions of index, middle, thumb and ring/little at the plan's touch pose:
+    seed 000 eq. 9, x_s = r1 q1 + r2 q2 (q2 = c q1 unless the plan wraps the finger)."""
+    c, r1, r2 = hand.pip_curl_ratio, hand.pulley_mcp_m, hand.pulley_pip_m
+
+    def slider(q1: float, q2: float | None) -> float:
+        return r1 * q1 + r2 * (c * q1 if q2 is None else q2)
+
+    finger = slider(plan.finger_curl_rad, plan.finger_pip_rad)
+    return (
+        finger if "index" in plan.fingers else 0.0,
+        finger if "middle" in plan.fingers else 0.0,
+        slider(plan.thumb_curl_rad, plan.thumb_pip_rad),
+        slider(plan.ring_curl_rad, plan.ring_pip_rad) if "ring" in plan.fingers else 0.0,
+    )
 
 
 def _object_geom_xml(o: ObjectSpec, friction: float) -> str:
@@ -261,13 +289,30 @@ def _touch_angle(
     return limit
 
 
+def _wrap_angle(
+    m: mujoco.MjModel, d: mujoco.MjData, c: float, finger: str, q1: float, limit: float
+) -> float | None:
+    """With the MCP held at q1 (its proximal phalanx on the object), the PIP angle at which
+    the distal pad comes within 0.5 mm of the object: how an underactuated finger wraps once
+    its proximal phalanx is stopped. None if the pad is already there (the free path's c q1)."""
+    target = m.geom("object_geom").id
+    pad = m.geom(f"{finger}_pad").id
+    d.joint(f"{finger}_mcp").qpos = q1
+    for q2 in np.linspace(c * q1, limit, 120):
+        d.joint(f"{finger}_pip").qpos = q2
+        mujoco.mj_kinematics(m, d)
+        if mujoco.mj_geomDistance(m, d, pad, target, 0.01, None) < 0.0005:
+            return None if q2 == c * q1 else float(q2)
+    return float(limit)
+
+
 def _plan_power(cfg: SceneConfig) -> GraspPlan:
     """A power grasp: the object against the palm just in front of the thumb, every finger
-    closed along its free path until it touches."""
+    closed along its free path until it touches, then wrapped until its pad touches too."""
     hand, o = cfg.hand, cfg.obj
     r = o.half_extent(0)
     x = max(0.012, hand.thumb.base_m[0] + hand.thumb.radius_m + r + 0.003)
-    pos = (x, 0.0, -hand.palm_half_m[2] - r - 0.003)
+    pos = (x, 0.0, -hand.palm_half_m[2] - r - PALM_GAP_M)
     aa = math.radians(25)
     plan = GraspPlan(pos, aa, FINGER_NAMES)
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, plan))
@@ -277,7 +322,19 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     full = hand.slider_travel_m / hand.slider_per_mcp_m
     limit = min(full, math.radians(hand.mcp_range_deg))
     curl = {f: _touch_angle(m, d, c, (f,), limit) for f in ("index", "thumb", "ring")}
-    return GraspPlan(pos, aa, FINGER_NAMES, curl["index"], curl["thumb"], curl["ring"])
+    pip_limit = math.radians(hand.pip_range_deg)
+    wrap = {f: _wrap_angle(m, d, c, f, curl[f], pip_limit) for f in curl}
+    return GraspPlan(
+        pos,
+        aa,
+        FINGER_NAMES,
+        curl["index"],
+        curl["thumb"],
+        curl["ring"],
+        finger_pip_rad=wrap["index"],
+        thumb_pip_rad=wrap["thumb"],
+        ring_pip_rad=wrap["ring"],
+    )
 
 
 @functools.cache

@@ -344,12 +344,6 @@ def test_threshold_baseline_holds_the_cup_3_s_after_release() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the baseline stops at its thresholds and then only holds position: the "
-    "underactuated fingers relax on the egg (grip 0.7 N of 2 N asked) and it slides out "
-    "at t = 3.2 s, as seed 001 Table I's baseline loses slippery objects",
-)
 def test_threshold_baseline_holds_the_egg_3_s_after_release() -> None:
     rig = _hold("egg", ThresholdController())
     m = rig.recorder.m
