@@ -24,7 +24,8 @@ from app.telemetry import to_csv
 from app.trial import TrialSpec
 from controllers import CONTROLLERS
 from controllers.slip import SlipParams
-from controllers.spec import ParamError, param_infos
+from controllers.presets import PRESETS
+from controllers.spec import ParamError, ParamValue, param_infos
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
 
@@ -111,6 +112,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
         "settings": {
             "version": st.version,
             "controller": st.controller,
+            "preset": st.preset,
             "params": st.params,
             "slip_enabled": st.slip_enabled,
             "slip_params": st.slip_params,
@@ -127,11 +129,13 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
 
 
 def _spec_list(cls: type) -> list[dict[str, Any]]:
-    return [
-        {"name": i.name, "unit": i.unit, "default": i.default, "min": i.min, "max": i.max}
-        | {"doc": i.doc}
-        for i in param_infos(cls)
-    ]
+    """Each parameter's spec: a number with unit and range, or its named choices."""
+    out: list[dict[str, Any]] = []
+    for i in param_infos(cls):
+        d: dict[str, Any] = {"name": i.name, "unit": i.unit, "default": i.default, "doc": i.doc}
+        d |= {"choices": list(i.choices)} if i.choices else {"min": i.min, "max": i.max}
+        out.append(d)
+    return out
 
 
 def _validate(model: type[BaseModel], body: Any) -> dict[str, Any]:
@@ -219,6 +223,7 @@ def create_app(
             "objects": list(OBJECTS),
             "grasps": list(GRASPS),
             "controllers": list(CONTROLLERS),
+            "presets": list(PRESETS),
             "directions": list(DIRECTIONS),
         }
 
@@ -239,6 +244,8 @@ def create_app(
         st = snap.settings
         return {
             "name": st.controller,
+            "preset": st.preset,
+            "slip_input": CONTROLLERS[st.controller].slip_input,
             "actions": list(getattr(CONTROLLERS[st.controller], "actions", ())),
             "state": snap.controller_state,
             "available": list(CONTROLLERS),
@@ -258,6 +265,19 @@ def create_app(
         how = engine.set_controller(body.name)
         return controller_dict() | {"switch": how}
 
+    @app.get("/api/presets")
+    def get_presets() -> list[dict[str, Any]]:
+        """The named configurations (the papers' published ones and the lab's own)."""
+        return [p.to_dict() for p in PRESETS.values()]
+
+    @app.put("/api/controller/preset")
+    def put_preset(body: models.PresetIn) -> dict[str, Any]:
+        """Load a preset: its law (taking over the live grasp if it can), its parameters and
+        slip prevention's; the rest go back to their defaults. `switch` says how the law
+        changed."""
+        how = engine.apply_preset(body.name)
+        return controller_dict() | {"switch": how}
+
     @app.post("/api/controller/actions", status_code=201)
     def post_action(body: models.ActionIn) -> dict[str, Any]:
         """Trigger an action of the active law (the hybrid law's "release")."""
@@ -265,18 +285,18 @@ def create_app(
         return controller_dict()
 
     @app.get("/api/controller/params")
-    def get_params() -> dict[str, float]:
+    def get_params() -> dict[str, ParamValue]:
         return engine.snapshot().settings.params
 
     @app.put("/api/controller/params", openapi_extra=_one_of(models.CONTROLLER_PARAMS))
-    async def put_params(request: Request) -> dict[str, float]:
+    async def put_params(request: Request) -> dict[str, ParamValue]:
         """Replace every gain of the active controller (omitted ones take their default)."""
         name = engine.snapshot().settings.controller
         values = _validate(models.CONTROLLER_PARAMS[name], await _json(request))
         return await asyncio.to_thread(engine.set_params, values, True)
 
     @app.patch("/api/controller/params", openapi_extra=_one_of(models.CONTROLLER_PATCH))
-    async def patch_params(request: Request) -> dict[str, float]:
+    async def patch_params(request: Request) -> dict[str, ParamValue]:
         """Change some gains of the active controller; applied at the start of the next tick."""
         name = engine.snapshot().settings.controller
         values = _validate(models.CONTROLLER_PATCH[name], await _json(request))
@@ -332,7 +352,7 @@ def create_app(
         return get_slip()
 
     @app.patch("/api/slip/params", openapi_extra=_one_of({"slip": models.SLIP_PATCH}))
-    async def patch_slip_params(request: Request) -> dict[str, float]:
+    async def patch_slip_params(request: Request) -> dict[str, ParamValue]:
         values = _validate(models.SLIP_PATCH, await _json(request))
         values = {k: v for k, v in values.items() if v is not None}
         return await asyncio.to_thread(engine.set_slip_params, values)

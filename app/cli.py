@@ -16,6 +16,8 @@ from controllers import CONTROLLERS
 from controllers.spec import ParamError
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
+from sim.scene import STARTS
+from sim.variability import LEVELS
 
 EXIT_BAD_INPUT = 2
 
@@ -39,6 +41,17 @@ def _force_refs(text: str) -> tuple[float, float, float]:
     return (a, b, c)
 
 
+def _offset(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        x, y, z = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not three numbers x,y,z (m)") from None
+    return (x, y, z)
+
+
 def _targets(text: str) -> tuple[float, ...]:
     try:
         values = tuple(float(p) for p in text.split(","))
@@ -55,7 +68,18 @@ def _build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("trial", help="run one perturbation trial headless")
     t.add_argument("--object", default="cup", choices=list(OBJECTS))
     t.add_argument("--grasp", default="tri", choices=list(GRASPS))
-    t.add_argument("--controller", default="parallel", choices=list(CONTROLLERS))
+    t.add_argument(
+        "--controller", default=None, choices=list(CONTROLLERS), help="default: the preset's law"
+    )
+    t.add_argument("--preset", default=None, help="a named configuration (grasplab presets)")
+    t.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set one parameter of the law, or of slip prevention as slip.NAME (repeatable; "
+        "after the preset)",
+    )
     t.add_argument("--slip", default="on", choices=["on", "off"])
     t.add_argument("--speed", type=float, default=0.04, help="probe speed, m/s")
     t.add_argument("--distance", type=float, default=0.01, help="probe stroke, m")
@@ -67,13 +91,35 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--force-ref", type=_force_refs, default=None, help="thumb,index,middle N")
     t.add_argument("--shake", action="store_true", help="add the seed 001 wrist shake")
     t.add_argument(
+        "--variability",
+        default="default",
+        choices=list(LEVELS),
+        help="seeded trial-to-trial variation from its physical sources (README)",
+    )
+    t.add_argument(
         "--no-variability",
         action="store_true",
-        help="no seeded trial-to-trial variation (placement, friction, onset)",
+        help="the same as --variability none",
+    )
+    t.add_argument(
+        "--start",
+        default="weld",
+        choices=list(STARTS),
+        help="weld: the scene holds the object until the grasp forms; support: it rests on a "
+        "support that drops away, so a grasp can fail to form",
+    )
+    t.add_argument(
+        "--offset",
+        type=_offset,
+        default=(0.0, 0.0, 0.0),
+        metavar="X,Y,Z",
+        help="where the object sits from where the planner expects it, m (world axes)",
     )
     t.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    pr = sub.add_parser("presets", help="list the named law configurations")
+    pr.add_argument("--json", action="store_true")
     e = sub.add_parser("experiment", help="run a paper's experiment over seeded trials")
     e.add_argument(
         "name",
@@ -112,12 +158,19 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _trial(args: argparse.Namespace) -> int:
-    from app.trial import TrialSpec, run_trial, write_csv
+    from app.trial import TrialSpec, parse_params, run_trial, write_csv
 
+    try:
+        law = TrialSpec(controller=args.controller, preset=args.preset).law
+        law_params, slip_params = parse_params(law, args.param)
+    except ParamError as e:
+        print(f"grasplab: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     spec = TrialSpec(
         object=args.object,
         grasp=args.grasp,
         controller=args.controller,
+        preset=args.preset,
         slip=args.slip == "on",
         speed_mps=args.speed,
         distance_m=args.distance,
@@ -128,7 +181,11 @@ def _trial(args: argparse.Namespace) -> int:
         push_onset_s=args.onset,
         force_ref_n=args.force_ref,
         shake=args.shake,
-        variability=not args.no_variability,
+        variability="none" if args.no_variability else args.variability,
+        start=args.start,
+        offset_m=args.offset,
+        controller_params=law_params,
+        slip_params=slip_params,
         pose_model=args.pose_model,
     )
     try:
@@ -145,6 +202,19 @@ def _trial(args: argparse.Namespace) -> int:
         for k, v in d.items():
             if k != "spec":
                 print(f"{k:24s} {v}")
+    return 0
+
+
+def _presets(args: argparse.Namespace) -> int:
+    from controllers.presets import PRESETS
+
+    if args.json:
+        print(json.dumps([p.to_dict() for p in PRESETS.values()]))
+        return 0
+    width = max(len(n) for n in PRESETS)
+    for p in PRESETS.values():
+        print(f"{p.name:{width}s}  {p.law:12s}  {p.source}")
+        print(f"{'':{width}s}  {'':12s}  {p.description}")
     return 0
 
 
@@ -254,6 +324,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _experiment(args)
     if args.command == "learn-poses":
         return _learn_poses(args)
+    if args.command == "presets":
+        return _presets(args)
     if args.command == "serve":
         from app.server import serve
 

@@ -28,8 +28,9 @@ from app.telemetry import Telemetry
 from app.trial import attach_pose_model
 from controllers import CONTROLLERS
 from controllers.interface import Controller
+from controllers.presets import get_preset
 from controllers.slip import SlipParams
-from controllers.spec import ParamError, check_range, params_dict, replace_params
+from controllers.spec import ParamError, ParamValue, check_range, params_dict, replace_params
 from sim import quality
 from sim.metrics import TRUE_SLIP_SPEED_MPS
 from sim.objects import GRASPS, OBJECTS
@@ -97,9 +98,10 @@ class Settings:
 
     version: int
     controller: str
-    params: dict[str, float]
+    preset: str | None
+    params: dict[str, ParamValue]
     slip_enabled: bool
-    slip_params: dict[str, float]
+    slip_params: dict[str, ParamValue]
     object: str
     grasp: str
     force_ref_n: tuple[float, float, float]
@@ -227,13 +229,10 @@ class Engine:
         self._slip_params = SlipParams()
         self._slip_enabled = slip
         self._controller_name = controller
+        self._preset: str | None = None
         world = self._build_world(object_name, grasp)
-        self.rig = Rig(
-            world,
-            self._law(controller),
-            safety_factor=LIVE_SAFETY,
-        )
-        self.rig.detector.set_params(self._slip_params)
+        self.rig = Rig(world, self._law(controller), self._slip_params, None, LIVE_SAFETY)
+        self.rig.slip_enabled = slip
         self.telemetry = Telemetry(SERIES_COLUMNS, int(TELEMETRY_S / world.dt))
         self._chunk = np.zeros((CHUNK_TICKS, len(SERIES_COLUMNS)))
         self._recording: list[np.ndarray] | None = None
@@ -309,20 +308,43 @@ class Engine:
             fut.cancel()  # not applied later behind the caller's back
             raise EngineError(f"the engine did not answer within {timeout:g} s") from None
 
-    def set_params(self, overrides: dict[str, object], replace: bool = False) -> dict[str, float]:
+    def set_params(
+        self, overrides: dict[str, object], replace: bool = False
+    ) -> dict[str, ParamValue]:
         """Change gains of the active controller (replace: the others go back to default)."""
         # Checked here (a bad value fails at once, naming the field), merged on the engine
         # thread: two changes in flight both land, on the law active when they apply.
         replace_params(CONTROLLERS[self._controller_name].params_type(), overrides)
 
-        def apply() -> dict[str, float]:
+        def apply() -> dict[str, ParamValue]:
             name = self._controller_name
             cls = CONTROLLERS[name].params_type
             new = replace_params(cls() if replace else self._params[name], overrides)
             self._params[name] = new
             self.rig.controller.params = new
+            self._preset = None
             self._changed()
             return params_dict(new)
+
+        return self.call(apply)
+
+    def apply_preset(self, name: str) -> str:
+        """Load a named configuration: its law (taking over the live grasp if it can, as
+        set_controller), its parameters and slip prevention's; everything the preset does not
+        name goes back to its default. Returns how the law switched."""
+        preset = get_preset(name)
+        params = preset.law_params(CONTROLLERS[preset.law].params_type)
+        slip = preset.slip_params()
+
+        def apply() -> str:
+            self._params[preset.law] = params
+            self._slip_params = slip
+            self.rig.set_slip_params(slip)
+            how = self._switch(preset.law)
+            self.rig.controller.params = params
+            self._preset = name
+            self._event("preset", f"preset {name} loaded ({preset.law}, {how})")
+            return how
 
         return self.call(apply)
 
@@ -334,26 +356,33 @@ class Engine:
             raise ParamError(f"controller: unknown {name!r}; allowed: {', '.join(CONTROLLERS)}")
 
         def apply() -> str:
-            if name == self._controller_name:
-                return "unchanged"
-            old = self._controller_name
-            self._controller_name = name
-            ctrl = self._law(name)
-            handover = getattr(ctrl, "handover", None)
-            rig = self.rig
-            if handover is not None:
-                handover(rig.obs, rig.cmd)
-                rig.set_controller(ctrl)
-                self._event("controller", f"{old} -> {name}: handed over without a jump")
-                return "handed over"
-            rig.set_controller(ctrl)
-            rig.reset()
-            self._new_episode(
-                "controller", f"{old} -> {name}: {name} cannot take over a live grasp; grasp reset"
-            )
-            return "reset"
+            how = self._switch(name)
+            if how != "unchanged":
+                self._preset = None
+            return how
 
         return self.call(apply)
+
+    def _switch(self, name: str) -> str:
+        """On the engine thread: make name the running law (see set_controller)."""
+        if name == self._controller_name:
+            return "unchanged"
+        old = self._controller_name
+        self._controller_name = name
+        ctrl = self._law(name)
+        handover = getattr(ctrl, "handover", None)
+        rig = self.rig
+        if handover is not None:
+            handover(rig.obs, rig.cmd)
+            rig.set_controller(ctrl)
+            self._event("controller", f"{old} -> {name}: handed over without a jump")
+            return "handed over"
+        rig.set_controller(ctrl)
+        rig.reset()
+        self._new_episode(
+            "controller", f"{old} -> {name}: {name} cannot take over a live grasp; grasp reset"
+        )
+        return "reset"
 
     def act(self, action: str) -> str:
         """A controller's own action (e.g. the hybrid law's release)."""
@@ -373,21 +402,24 @@ class Engine:
         return self.call(apply)
 
     def set_slip(self, enabled: bool) -> bool:
+        """Slip prevention on or off, whatever law runs (off sets e_s to zero)."""
+
         def apply() -> bool:
             self._slip_enabled = enabled
-            self.rig.controller.slip_enabled = enabled and self._controller_name == "parallel"
+            self.rig.slip_enabled = enabled
             self._changed()
             return enabled
 
         return self.call(apply)
 
-    def set_slip_params(self, overrides: dict[str, object]) -> dict[str, float]:
+    def set_slip_params(self, overrides: dict[str, object]) -> dict[str, ParamValue]:
         replace_params(self._slip_params, overrides, prefix="slip.")
 
-        def apply() -> dict[str, float]:
+        def apply() -> dict[str, ParamValue]:
             new = replace_params(self._slip_params, overrides, prefix="slip.")
             self._slip_params = new
-            self.rig.detector.set_params(new)
+            self.rig.set_slip_params(new)
+            self._preset = None
             self._changed()
             return params_dict(new)
 
@@ -416,6 +448,7 @@ class Engine:
             custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
             ctrl = self._law(self._controller_name)
             self.rig = Rig(world, ctrl, self._slip_params, custom, LIVE_SAFETY)
+            self.rig.slip_enabled = self._slip_enabled
             self._scene_version += 1
             self._new_episode("scene", f"scene changed to {object_name} ({grasp})")
             return object_name, grasp
@@ -530,7 +563,7 @@ class Engine:
     # --- the engine thread -----------------------------------------------------------------
 
     def _law(self, name: str) -> Controller:
-        ctrl = _build_controller(name, self._slip_enabled, self._params[name])
+        ctrl = _build_controller(name, self._params[name])
         if self.pose_model and hasattr(ctrl, "set_pose_model"):
             attach_pose_model(ctrl, self.pose_model)
         return ctrl
@@ -715,6 +748,7 @@ class Engine:
         return Settings(
             version=self._version,
             controller=self._controller_name,
+            preset=self._preset,
             params=params_dict(self.rig.controller.params),
             slip_enabled=self._slip_enabled,
             slip_params=params_dict(self._slip_params),
@@ -750,7 +784,7 @@ class Engine:
             tip_contact=truth.tip_contact,
             tip_slipping=tuple(v > TRUE_SLIP_SPEED_MPS for v in truth.slip_speed_mps),
             slip_signal=tuple(bool(s) for s in obs.slip),
-            slip_integral_m=cmd.slip_integral_m,
+            slip_integral_m=rig.slip.e_s,
             force_n=tuple(obs.force_n.tolist()),
             force_ref_n=tuple(obs.force_ref_n.tolist()),
             drive_pos=tuple(obs.drive_pos.tolist()),
@@ -763,7 +797,7 @@ class Engine:
             slip_events=m.slip_events,
             object_slip_m=m.slip_distance_m,
             settings=self._settings,
-            controller_state=rig.controller.state(),
+            controller_state=rig.law_state(),
             events=tuple(self._events),
             recording=self._recording is not None,
             recorded_rows=self._recorded_rows,

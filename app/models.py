@@ -22,14 +22,17 @@ from pydantic_core import core_schema
 
 from app.trial import TrialSpec
 from controllers import CONTROLLERS
+from controllers.presets import PRESETS
 from controllers.slip import SlipParams
-from controllers.spec import ParamInfo, check_range, check_value, param_infos
+from controllers.spec import ParamInfo, ParamValue, check_range, check_value, param_infos
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
+from sim.scene import STARTS
+from sim.variability import LEVELS
 
 
 def _checker(info: ParamInfo) -> Any:
-    def check(v: object) -> float | None:
+    def check(v: object) -> ParamValue | None:
         return None if v is None else check_value(info, v)
 
     return check
@@ -54,12 +57,18 @@ def params_model(cls: type, title: str, *, partial: bool) -> type[BaseModel]:
     infos = param_infos(cls)
     fields: dict[str, Any] = {}
     for info in infos:
+        extra: dict[str, Any] = (
+            {"enum": list(info.choices)}
+            if info.choices
+            else {"minimum": info.min, "maximum": info.max, "unit": info.unit}
+        )
         meta = Field(
             default=None if partial else info.default,
             description=f"{info.doc} [{info.unit}]" if info.unit else info.doc,
-            json_schema_extra={"minimum": info.min, "maximum": info.max, "unit": info.unit},
+            json_schema_extra=extra,
         )
-        kind = float | None if partial else float
+        base: Any = str if info.choices else float
+        kind = base | None if partial else base
         fields[info.name] = (Annotated[kind, BeforeValidator(_checker(info))], meta)
     names = tuple(i.name for i in infos)
     return create_model(
@@ -108,6 +117,15 @@ Direction: TypeAlias = Annotated[
     Field(json_schema_extra={"enum": list(DIRECTIONS)}),
     _one_of_names("direction", tuple(DIRECTIONS)),
 ]
+PresetName: TypeAlias = Annotated[
+    str, Field(json_schema_extra={"enum": list(PRESETS)}), _one_of_names("preset", tuple(PRESETS))
+]
+VariabilityLevel: TypeAlias = Annotated[
+    str, Field(json_schema_extra={"enum": list(LEVELS)}), _one_of_names("variability", LEVELS)
+]
+StartMode: TypeAlias = Annotated[
+    str, Field(json_schema_extra={"enum": list(STARTS)}), _one_of_names("start", STARTS)
+]
 
 
 class Range:
@@ -139,6 +157,10 @@ class _Strict(BaseModel):
 
 class ControllerIn(_Strict):
     name: ControllerName = Field(description="the control law")
+
+
+class PresetIn(_Strict):
+    name: PresetName = Field(description="a named configuration (GET /api/presets)")
 
 
 class ActionIn(_Strict):
@@ -211,15 +233,21 @@ def _trial_model() -> type[BaseModel]:
         if f.name == "pose_model":
             continue  # a server-side file: not for remote clients to name
         if f.name in ("controller_params", "slip_params"):
-            fields[f.name] = (dict[str, float], Field(default_factory=dict))
+            fields[f.name] = (dict[str, float | str], Field(default_factory=dict))
         elif f.name == "object":
             fields[f.name] = (ObjectName, f.default)
         elif f.name == "grasp":
             fields[f.name] = (GraspName, f.default)
         elif f.name == "controller":
-            fields[f.name] = (ControllerName, f.default)
+            fields[f.name] = (ControllerName | None, f.default)
+        elif f.name == "preset":
+            fields[f.name] = (PresetName | None, f.default)
         elif f.name == "direction":
             fields[f.name] = (Direction, f.default)
+        elif f.name == "variability":
+            fields[f.name] = (VariabilityLevel, f.default)
+        elif f.name == "start":
+            fields[f.name] = (StartMode, f.default)
         else:
             fields[f.name] = (kind, f.default)
     return create_model(

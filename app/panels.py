@@ -17,13 +17,16 @@ from app.plots import DEFAULT_WINDOW_S, PlotSet, add_charts, add_law_chart, nume
 from app.rig import SERIES_COLUMNS, grip_refs
 from app.telemetry import to_csv
 from controllers import CONTROLLERS
-from controllers.spec import ParamError, ParamInfo, param_infos
+from controllers.presets import PRESETS
+from controllers.slip import SlipParams
+from controllers.spec import ParamError, ParamInfo, ParamValue, param_infos
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS
 
 log = logging.getLogger("grasplab.panels")
 
 Handle = Any  # a viser GUI input handle
+CUSTOM = "(custom)"  # the preset menu's entry once settings differ from every preset
 
 
 def _step(info: ParamInfo) -> float:
@@ -66,6 +69,8 @@ class Panel:
             self._add_grasp(snap.settings)
         with gui.add_folder("Controller"):
             self._add_controller(snap.settings)
+        with gui.add_folder("Slip prevention", expand_by_default=False):
+            self._add_slip(snap.settings)
         with gui.add_folder("Perturbations"):
             self._add_perturbations()
         with gui.add_folder("Record"):
@@ -173,13 +178,22 @@ class Panel:
             gui.add_checkbox(
                 "Slip prevention",
                 st.slip_enabled,
-                hint="seed 000's e_s term; off sets it to zero",
+                hint="seed 000's e_s, for whichever law runs; off sets it to zero",
             ),
             lambda v: e.set_slip(bool(v)),
         )
 
     def _add_controller(self, st: Settings) -> None:
         gui = self.client.gui
+        self.preset = self._control(
+            gui.add_dropdown(
+                "Preset",
+                (CUSTOM, *PRESETS),
+                initial_value=st.preset or CUSTOM,
+                hint="a named configuration: the papers' published laws and the lab's own",
+            ),
+            lambda v: None if v == CUSTOM else self.engine.apply_preset(str(v)),
+        )
         self.controller = self._control(
             gui.add_dropdown("Law", tuple(CONTROLLERS), initial_value=st.controller),
             lambda v: self.engine.set_controller(str(v)),
@@ -198,16 +212,8 @@ class Panel:
         self._gain_handles = {}
         with self.gains:
             for info in param_infos(CONTROLLERS[st.controller].params_type):
-                label = f"{info.name} [{info.unit}]" if info.unit else info.name
-                slider = self.client.gui.add_slider(
-                    label,
-                    info.min,
-                    info.max,
-                    _step(info),
-                    st.params[info.name],
-                    hint=info.doc,
-                )
-                self._gain_handles[info.name] = self._control(slider, self._gain_setter(info.name))
+                handle = self._param_input(info, st.params[info.name])
+                self._gain_handles[info.name] = self._control(handle, self._gain_setter(info))
         for h in self._action_handles:
             self._controls.remove(h)
             h.remove()
@@ -222,8 +228,31 @@ class Panel:
     def _action(self, name: str) -> Callable[[], object]:
         return lambda: self.engine.act(name)
 
-    def _gain_setter(self, name: str) -> Callable[[Any], object]:
+    def _param_input(self, info: ParamInfo, value: ParamValue) -> Handle:
+        """A slider for a number, a dropdown for a choice, from the parameter's spec."""
+        label = f"{info.name} [{info.unit}]" if info.unit else info.name
+        gui = self.client.gui
+        if info.choices:
+            return gui.add_dropdown(label, info.choices, initial_value=str(value), hint=info.doc)
+        return gui.add_slider(label, info.min, info.max, _step(info), float(value), hint=info.doc)
+
+    def _gain_setter(self, info: ParamInfo) -> Callable[[Any], object]:
+        name = info.name
+        if info.choices:
+            return lambda v: self.engine.set_params({name: str(v)})
         return lambda v: self.engine.set_params({name: float(v)})
+
+    def _add_slip(self, st: Settings) -> None:
+        """Slip prevention's detector and e_s settings, from their spec."""
+        self._slip_handles: dict[str, Handle] = {}
+        for info in param_infos(SlipParams):
+            handle = self._param_input(info, st.slip_params[info.name])
+            name, choices = info.name, bool(info.choices)
+
+            def setter(v: Any, name: str = name, choices: bool = choices) -> object:
+                return self.engine.set_slip_params({name: str(v) if choices else float(v)})
+
+            self._slip_handles[name] = self._control(handle, setter)
 
     def _add_perturbations(self) -> None:
         gui, e = self.client.gui, self.engine
@@ -334,8 +363,11 @@ class Panel:
         if st.controller != self._gains_for:
             self._build_gains(st)
         self.controller.value = st.controller
+        self.preset.value = st.preset or CUSTOM
         for name, h in self._gain_handles.items():
             h.value = st.params[name]
+        for name, h in self._slip_handles.items():
+            h.value = st.slip_params[name]
         self.object.value = st.object
         self.grasp.value = st.grasp
         self.grip.value = min(max(st.force_ref_n[0], 0.0), 20.0)

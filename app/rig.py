@@ -6,18 +6,36 @@ in a script, in an experiment and in the browser.
 
 from __future__ import annotations
 
+import collections
+import dataclasses
+
 import numpy as np
 
 from controllers import make_controller
-from controllers.interface import N_DOA, THUMB_AA, Command, Controller, Observation
-from controllers.slip import SlipDetector, SlipParams
+from controllers.interface import N_DOA, N_SENSED, THUMB_AA, Command, Controller, Observation
+from controllers.slip import SlipDetector, SlipLayer, SlipParams
 from sim.metrics import MetricsRecorder
 from sim.objects import OBJECTS
+from sim.perturb import Perturbation
 from sim.scene import slider_refs_m
 from sim.world import Truth, World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
-RELEASE_S = 1.0  # the weld lets go once the forces are steady
+# The scene lets go of the object once the fingertip forces are steady (seed 000: the arm
+# was started "as soon as the forces reached a steady state"), at RELEASE_S at the earliest
+# and RELEASE_LATEST_S at the latest. Protocol times (push onsets, trial length) are stated
+# for a release at RELEASE_S and shift with the actual one.
+RELEASE_S = 1.0
+RELEASE_LATEST_S = 4.0
+STEADY_WINDOW_S = 0.1  # forces steady: each active tip's reading within a band this long
+STEADY_BAND_N = 0.05  # ... of this width plus STEADY_BAND_REL of its mean
+STEADY_BAND_REL = 0.05
+# ... and the grasp in balance: what the scene's hold still pushes the object with, beyond its
+# weight, under this share of the weight (or HOLD_IMBALANCE_MIN_N): a grasp whose fingers push
+# the object sideways would shove it out of the hand the moment it is let go.
+HOLD_IMBALANCE_REL = 0.5
+HOLD_IMBALANCE_MIN_N = 0.1
+_STEADY_EVERY = 10  # ticks between samples of the steadiness window
 GRAVITY = 9.81
 # Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
 RING_SQUEEZE_M = 0.001
@@ -77,7 +95,10 @@ class Rig:
     ) -> None:
         self.world = world
         self.controller = controller
-        self.detector = SlipDetector(slip_params or SlipParams(), world.dt)
+        self.slip_params = slip_params or SlipParams()
+        self.detector = SlipDetector(self.slip_params, world.dt)
+        self.slip = SlipLayer(self.slip_params)
+        self.slip_enabled = True  # slip prevention on (e_s reaches the law)
         self.safety_factor = safety_factor
         self.obs = Observation()
         self.x_ds = self._plan_inputs()
@@ -97,13 +118,71 @@ class Rig:
         self.world.reset()
         self.controller.reset()
         self.detector.reset()
+        self.slip.reset()
         obj = self.world.cfg.obj
         self.recorder = MetricsRecorder(self.world.plan.fingers, obj.crush_force_n, self.world.dt)
         self.cmd = Command()
         self.truth: Truth = self.world.truth()
+        self.release_s: float | None = None  # when the scene let go of the object
+        self._steady: collections.deque[list[float]] = collections.deque(
+            maxlen=round(STEADY_WINDOW_S / (_STEADY_EVERY * self.world.dt)) + 1
+        )
+        self._protocol: list[Perturbation] = []
 
     def set_controller(self, controller: Controller) -> None:
         self.controller = controller
+
+    def set_slip_params(self, params: SlipParams) -> None:
+        self.slip_params = params
+        self.detector.set_params(params)
+        self.slip.params = params
+
+    def after_release(self, perturbations: list[Perturbation]) -> None:
+        """Perturbations of a protocol whose times assume a release at RELEASE_S: they are
+        shifted by how much later the scene actually lets go."""
+        self._protocol.extend(perturbations)
+
+    @property
+    def release_delay_s(self) -> float:
+        """How much later than RELEASE_S the scene let go (or, before it has, at most)."""
+        if self.release_s is None:
+            return RELEASE_LATEST_S - RELEASE_S
+        return self.release_s - RELEASE_S
+
+    def law_state(self) -> dict[str, object]:
+        """The law's internal state and slip prevention's e_s, for readouts and results."""
+        return self.controller.state() | {"e_s_m": self.slip.e_s}
+
+    def _forces_steady(self, t: float) -> bool:
+        """Every active fingertip's reading steady over STEADY_WINDOW_S (a tip under the FSR's
+        threshold reads a steady zero: the operator sees no change either), and the grasp in
+        balance (World.hold_imbalance_n)."""
+        obs = self.obs
+        if self.world.tick_count % _STEADY_EVERY:
+            return False
+        self._steady.append(obs.force_n.tolist())
+        if t < RELEASE_S or len(self._steady) < (self._steady.maxlen or 0):
+            return False
+        active = obs.sensed_active.tolist()
+        for k in range(N_SENSED):
+            if not active[k]:
+                continue
+            xs = [row[k] for row in self._steady]
+            lo, hi = min(xs), max(xs)
+            if hi - lo > STEADY_BAND_N + STEADY_BAND_REL * 0.5 * (hi + lo):
+                return False
+        w = self.world
+        limit = max(HOLD_IMBALANCE_REL * w.object_weight_n, HOLD_IMBALANCE_MIN_N)
+        return w.hold_imbalance_n() <= limit
+
+    def _release(self, t: float) -> None:
+        self.world.release()
+        self.detector.rearm()
+        self.release_s = t
+        shift = t - RELEASE_S
+        for p in self._protocol:
+            self.world.add_perturbation(dataclasses.replace(p, onset_s=p.onset_s + shift))
+        self._protocol = []
 
     def set_force_refs(
         self, force_ref_n: tuple[float, float, float] | None
@@ -147,11 +226,11 @@ class Rig:
         ramp = min(t / CLOSE_RAMP_S, 1.0)
         np.multiply(self.x_ds, ramp, out=obs.drive_ref)
         obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
-        if not world.released and t >= RELEASE_S:
-            world.release()
-            self.detector.rearm()
         world.sense(obs)
+        if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
+            self._release(t)
         obs.slip[:] = self.detector.update(obs.force_n, obs.sensed_active)
+        self.slip.update(obs, self.slip_enabled, self.controller.slip_input, world.dt)
         self.cmd = self.controller.step(obs, world.dt)
         world.actuate(self.cmd)
         world.step()
@@ -167,15 +246,12 @@ class Rig:
         row[7:12] = cmd.drive_target
         row[12:17] = obs.drive_pos
         row[17] = float(obs.slip.any())
-        row[18] = cmd.slip_integral_m
+        row[18] = self.slip.e_s
         row[19] = self.world.probe_travel_m
         row[20] = self.recorder.m.slip_distance_m
         row[21:24] = self.truth.normal_n
 
 
-def build_controller(name: str, slip: bool, params: object | None = None) -> Controller:
-    """A controller by name with the slip toggle and, if given, its parameters."""
-    ctrl = make_controller(name, slip=slip)
-    if params is not None:
-        ctrl.params = params
-    return ctrl
+def build_controller(name: str, params: object | None = None) -> Controller:
+    """A controller by name with, if given, its parameters."""
+    return make_controller(name, params)

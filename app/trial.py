@@ -1,4 +1,4 @@
-"""Headless trials: close the hand on an object, let go of the weld, perturb, report."""
+"""Headless trials: close the hand on an object, let go of it, perturb, report."""
 
 from __future__ import annotations
 
@@ -12,23 +12,42 @@ import numpy as np
 
 from app.rig import RELEASE_S, SERIES_COLUMNS, Rig
 from controllers import CONTROLLERS, make_controller
+from controllers.presets import get_preset
 from controllers.slip import SlipParams
-from controllers.spec import ParamError, check_range, replace_params
+from controllers.spec import (
+    ParamError,
+    ParamInfo,
+    ParamValue,
+    check_range,
+    param_infos,
+    parse_value,
+    replace_params,
+)
 from sim.metrics import TrialMetrics
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
 from sim.quality import grasp_quality
-from sim.scene import SceneConfig, SceneError
+from sim.scene import STARTS, SceneConfig, SceneError
+from sim.sensors import FsrParams
+from sim.variability import LEVELS, Draw, draw, push_draw, variability
 from sim.world import DivergenceError, World
+
+DEFAULT_CONTROLLER = "parallel"
+SLIP_PREFIX = "slip."
 
 
 @dataclass(frozen=True)
 class TrialSpec:
-    """One trial, as the command line and the API describe it (SI units)."""
+    """One trial, as the command line and the API describe it (SI units).
+
+    Protocol times (push onsets, duration) assume the scene lets go of the object at
+    app.rig.RELEASE_S; they shift with the actual release (once the forces are steady).
+    """
 
     object: str = "cup"
     grasp: str = "tri"
-    controller: str = "parallel"
+    controller: str | None = None  # the preset's law, else parallel
+    preset: str | None = None  # a named configuration (controllers/presets.toml)
     slip: bool = True
     speed_mps: float = 0.04
     distance_m: float = 0.01
@@ -41,21 +60,43 @@ class TrialSpec:
     force_ref_n: tuple[float, float, float] | None = None
     safety_factor: float = 1.6
     shake: bool = False
-    variability: bool = True
-    controller_params: Mapping[str, float] = field(default_factory=dict)
-    slip_params: Mapping[str, float] = field(default_factory=dict)
+    variability: str = "default"
+    start: str = "weld"
+    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    controller_params: Mapping[str, ParamValue] = field(default_factory=dict)
+    slip_params: Mapping[str, ParamValue] = field(default_factory=dict)
     pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
+
+    @property
+    def law(self) -> str:
+        """The law that runs: the named one, else the preset's, else parallel."""
+        if self.controller is not None:
+            return self.controller
+        if self.preset is not None:
+            return get_preset(self.preset).law
+        return DEFAULT_CONTROLLER
 
     def validate(self) -> None:
         """Raise ParamError naming the first bad field and what it allows."""
         for name, value, allowed in (
             ("object", self.object, tuple(OBJECTS)),
             ("grasp", self.grasp, GRASPS),
-            ("controller", self.controller, tuple(CONTROLLERS)),
             ("direction", self.direction, tuple(DIRECTIONS)),
+            ("variability", self.variability, LEVELS),
+            ("start", self.start, STARTS),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
+        if self.controller is not None and self.controller not in CONTROLLERS:
+            names = ", ".join(CONTROLLERS)
+            raise ParamError(f"controller: unknown {self.controller!r}; allowed: {names}")
+        if self.preset is not None:
+            law = get_preset(self.preset).law
+            if self.controller is not None and self.controller != law:
+                raise ParamError(
+                    f"controller: {self.controller!r}, but preset {self.preset!r} configures "
+                    f"{law!r}; give one of them, or the same law"
+                )
         check_range("speed", self.speed_mps, 0.001, 0.2, "m/s")
         check_range("distance", self.distance_m, 0.0, 0.05, "m")
         check_range("pushes", self.pushes, 0, 10, "")
@@ -63,10 +104,8 @@ class TrialSpec:
             raise ParamError(f"seed: {self.seed!r} is not an integer; allowed [0, 4294967295]")
         if not 0 <= self.seed <= 2**32 - 1:
             raise ParamError(f"seed: {self.seed} is out of range; allowed [0, 4294967295]")
-        replace_params(
-            CONTROLLERS[self.controller].params_type(), self.controller_params, prefix="controller."
-        )
-        replace_params(SlipParams(), self.slip_params, prefix="slip.")
+        self.law_params()
+        self.detector_params()
         check_range("push-onset", self.push_onset_s, RELEASE_S + 0.2, 30.0, "s")
         check_range("push-interval", self.push_interval_s, 0.2, 10.0, "s")
         check_range("safety-factor", self.safety_factor, 0.5, 20.0, "")
@@ -79,25 +118,66 @@ class TrialSpec:
                 strict=True,
             ):
                 check_range(name, f, 0.0, 20.0, "N")
+        for axis, v in zip("xyz", self.offset_m, strict=True):
+            check_range(f"offset {axis}", v, -0.03, 0.03, "m")
+
+    def law_params(self) -> Any:
+        """The law's parameters: defaults, the preset's, then controller_params."""
+        cls = CONTROLLERS[self.law].params_type
+        base = get_preset(self.preset).law_params(cls) if self.preset else cls()
+        return replace_params(base, self.controller_params, prefix="controller.")
+
+    def detector_params(self) -> SlipParams:
+        """Slip prevention's parameters: defaults, the preset's, then slip_params."""
+        base = get_preset(self.preset).slip_params() if self.preset else SlipParams()
+        return replace_params(base, self.slip_params, prefix=SLIP_PREFIX)
 
     def pushes_list(self, rng: np.random.Generator) -> list[ProbePush]:
-        """The probe pushes; with variability, onset and landing point vary by seed (the
-        paper's arm was triggered by hand once the forces were steady)."""
+        """The probe pushes; onset, landing point and direction vary by seed (sim.variability)."""
+        v = variability(self.variability)
         out = []
         for i in range(self.pushes):
-            jitter = float(rng.uniform(0.0, 0.3)) if self.variability else 0.0
-            off = tuple(rng.uniform(-0.003, 0.003, 2)) if self.variability else (0.0, 0.0)
-            onset = self.push_onset_s + i * self.push_interval_s + jitter
+            delay, off, tilt = push_draw(v, rng)
+            onset = self.push_onset_s + i * self.push_interval_s + delay
             out.append(
-                ProbePush(
-                    onset,
-                    self.distance_m,
-                    self.speed_mps,
-                    self.direction,
-                    (float(off[0]), float(off[1])),
-                )
+                ProbePush(onset, self.distance_m, self.speed_mps, self.direction, off, tilt)
             )
         return out
+
+
+def param_catalogue(law: str) -> dict[str, ParamInfo]:
+    """Every name `--param` takes for a law: its parameters, and slip prevention's as
+    slip.NAME."""
+    out = {i.name: i for i in param_infos(CONTROLLERS[law].params_type)}
+    out |= {SLIP_PREFIX + i.name: i for i in param_infos(SlipParams)}
+    return out
+
+
+def parse_params(
+    law: str, items: list[str]
+) -> tuple[dict[str, ParamValue], dict[str, ParamValue]]:
+    """NAME=VALUE items (the command line's --param) as (law overrides, slip overrides).
+
+    Raises:
+        ParamError: one line naming the item and what it allows.
+    """
+    known = param_catalogue(law)
+    law_over: dict[str, ParamValue] = {}
+    slip_over: dict[str, ParamValue] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise ParamError(f"param: {item!r} is not NAME=VALUE")
+        if name not in known:
+            raise ParamError(f"param: unknown {name!r} for {law}; known: {', '.join(known)}")
+        if name.startswith(SLIP_PREFIX):
+            slip_over[name.removeprefix(SLIP_PREFIX)] = parse_value(
+                known[name], text.strip(), prefix=SLIP_PREFIX
+            )
+        else:
+            law_over[name] = parse_value(known[name], text.strip(), prefix="param ")
+    return law_over, slip_over
 
 
 @dataclass
@@ -107,14 +187,19 @@ class TrialResult:
     force_ref_n: tuple[float, ...]
     series: dict[str, np.ndarray] | None = None
     # The law's internal state at the end (seed 001's eta_B/eta_C, seed 002's state machine,
-    # seed 003's estimates, ...).
+    # seed 003's estimates, ...) and slip prevention's e_s.
     law_state: dict[str, object] = field(default_factory=dict)
+    variation: dict[str, object] = field(default_factory=dict)
+    release_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self.metrics)
         d["force_ref_n"] = list(self.force_ref_n)
         d["law_state"] = self.law_state
+        d["variation"] = self.variation
+        d["release_s"] = self.release_s
         s = dataclasses.asdict(self.spec)
+        s["controller"] = self.spec.law
         s["controller_params"] = dict(self.spec.controller_params)
         s["slip_params"] = dict(self.spec.slip_params)
         d["spec"] = s
@@ -138,58 +223,78 @@ def attach_pose_model(controller: object, path: str) -> None:
         raise ParamError(f"pose-model: cannot load {path!r}: {e}") from None
 
 
+def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
+    """The trial's rig (scene with this seed's variation, law, slip prevention) and its
+    protocol perturbations (not yet scheduled: see Rig.after_release).
+
+    Raises:
+        ParamError: a bad field of the spec.
+    """
+    spec.validate()
+    controller = make_controller(spec.law, spec.law_params())
+    if spec.pose_model is not None:
+        attach_pose_model(controller, spec.pose_model)
+    rng = np.random.default_rng(spec.seed)
+    var = draw(variability(spec.variability), rng)
+    offset = tuple(a + b for a, b in zip(var.offset_m, spec.offset_m, strict=True))
+    try:
+        cfg = SceneConfig(
+            spec.object,
+            spec.grasp,
+            friction_scale=var.friction_scale,
+            offset_m=offset,  # type: ignore[arg-type]
+            yaw_deg=var.yaw_deg,
+            tilt_deg=var.tilt_deg,
+            mass_scale=var.mass_scale,
+            start=spec.start,
+        )
+        fsr = FsrParams(offset_v=var.fsr_offset_v, drift_v_per_s=var.fsr_drift_v_per_s)
+        world = World(cfg, fsr, seed=spec.seed)
+    except SceneError as e:
+        raise ParamError(str(e)) from None
+    rig = Rig(world, controller, spec.detector_params(), spec.force_ref_n, spec.safety_factor)
+    rig.slip_enabled = spec.slip
+    pert: list[Perturbation] = list(spec.pushes_list(rng))
+    if spec.shake:
+        pert.append(WristShake(spec.push_onset_s))
+    return rig, var, pert
+
+
 def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """Run one trial as fast as the machine allows. Same spec and seed, same result.
 
     Raises:
         ParamError: a bad field of the spec (nothing has run).
     """
-    spec.validate()
-    controller = make_controller(spec.controller, slip=spec.slip)
-    controller.params = replace_params(
-        controller.params, spec.controller_params, prefix="controller."
-    )
-    slip_params = replace_params(SlipParams(), spec.slip_params, prefix="slip.")
-    if spec.pose_model is not None:
-        attach_pose_model(controller, spec.pose_model)
-    rng = np.random.default_rng(spec.seed)
-    if spec.variability:
-        scale = float(rng.uniform(0.9, 1.1))
-        offset = tuple(float(v) for v in rng.uniform(-0.001, 0.001, 3))
-    else:
-        scale, offset = 1.0, (0.0, 0.0, 0.0)
-    try:
-        cfg = SceneConfig(spec.object, spec.grasp, friction_scale=scale, offset_m=offset)  # type: ignore[arg-type]
-        world = World(cfg, seed=spec.seed)
-    except SceneError as e:
-        raise ParamError(str(e)) from None
-    rig = Rig(world, controller, slip_params, spec.force_ref_n, spec.safety_factor)
-    pert: list[Perturbation] = list(spec.pushes_list(rng))
-    if spec.shake:
-        pert.append(WristShake(spec.push_onset_s))
-    for p in pert:
-        world.add_perturbation(p)
+    rig, var, pert = build_rig(spec)
+    world = rig.world
+    rig.after_release(pert)
     last_end = max((p.end_s for p in pert), default=RELEASE_S)
     duration = spec.duration_s or max(5.0, last_end + 2.0)
-    n_steps = round(duration / world.dt)
-    series = np.zeros((n_steps, len(SERIES_COLUMNS))) if record else None
+    n_max = round((duration + rig.release_delay_s) / world.dt)
+    series = np.zeros((n_max, len(SERIES_COLUMNS))) if record else None
+    n = 0
     try:
-        for i in range(n_steps):
+        # Until the protocol's end, shifted by how much later than RELEASE_S the scene let go.
+        while n < n_max and world.time_s < duration + rig.release_delay_s:
             rig.tick()
             if series is not None:
-                rig.write_row(series[i])
+                rig.write_row(series[n])
+            n += 1
     except DivergenceError as e:
         metrics = rig.recorder.m
         metrics.outcome = "diverged"
         metrics.failure_reason = str(e)
-        return TrialResult(spec, metrics, rig.force_ref_n)
+        return TrialResult(spec, metrics, rig.force_ref_n, variation=var.to_dict())
     metrics = rig.recorder.finish()
     q = grasp_quality(world.model, world.data, world.object_body_id)
     metrics.force_closure, metrics.epsilon = q.force_closure, q.epsilon
     data = None
     if series is not None:
-        data = {c: series[:, j] for j, c in enumerate(SERIES_COLUMNS)}
-    return TrialResult(spec, metrics, rig.force_ref_n, data, rig.controller.state())
+        data = {c: series[:n, j] for j, c in enumerate(SERIES_COLUMNS)}
+    return TrialResult(
+        spec, metrics, rig.force_ref_n, data, rig.law_state(), var.to_dict(), rig.release_s
+    )
 
 
 def write_csv(result: TrialResult, path: str) -> None:

@@ -12,8 +12,9 @@ from controllers.parallel import ParallelController
 from controllers.pd import PdController
 from controllers.threshold import ThresholdController
 
-# Each law's class: its params_type, name, and an optional handover() (takes over a live
-# grasp without a jump) and actions/act() (e.g. the hybrid law's release).
+# Each law's class: its params_type, name, slip_input (how it takes slip prevention's e_s),
+# and an optional handover() (takes over a live grasp without a jump) and actions/act()
+# (e.g. the hybrid law's release).
 CONTROLLERS: dict[str, Any] = {
     "parallel": ParallelController,
     "pd": PdController,
@@ -24,10 +25,11 @@ CONTROLLERS: dict[str, Any] = {
 }
 
 
-def make_controller(name: str, slip: bool = True) -> Controller:
-    """A fresh controller by name, with the slip toggle set (ignored by laws without it)."""
+def make_controller(name: str, params: object | None = None) -> Controller:
+    """A fresh controller by name, with its parameters if given."""
     if name not in CONTROLLERS:
         raise KeyError(f"controller: unknown {name!r}; allowed: {', '.join(CONTROLLERS)}")
     ctrl: Controller = CONTROLLERS[name]()
-    ctrl.slip_enabled = slip and name == "parallel"
+    if params is not None:
+        ctrl.params = params
     return ctrl

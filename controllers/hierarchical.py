@@ -295,16 +295,18 @@ class HierarchicalController:
     ref_rate toward R* = E[R | L] (GMR) while L lies near the demonstrations. The
     pose-quality indexes eta_B (eq. 10) and eta_C (eq. 11) are computed every 5 ms from the
     current pose; with a model, also the pose's distance from R* and eq. 9's likelihood.
+
+    Slip prevention (seed 000's e_s) raises the finger force references after eq. 8.
     """
 
     name = "hierarchical"
     params_type = HierarchicalParams
+    slip_input = "force"
 
     def __init__(
         self, params: HierarchicalParams | None = None, pose_model: PoseModel | None = None
     ) -> None:
         self.params = params or HierarchicalParams()
-        self.slip_enabled = False
         self.pose_model = pose_model
         self._cmd = Command()
         self.reset()
@@ -416,6 +418,8 @@ class HierarchicalController:
             refs = [max(f_th, p.f_min_n)] + [max(f_fi, p.f_min_n)] * 2
         else:
             refs = list(refs_in)
+        # Slip prevention raises the fingertip references it tightens (SlipLayer).
+        refs = [r + s for r, s in zip(refs, obs.slip_force_n.tolist(), strict=True)]
         target = obs.drive_ref.tolist()
         self._force_loops(refs, force, active, obs.drive_pos.tolist(), target, dt)
         target[THUMB_AA] += self._aa_offset

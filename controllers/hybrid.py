@@ -170,15 +170,18 @@ class HybridController:
     slider keeps the plan's position, as in the paper's three-finger KTHand they do not exist.
 
     Retraction (act("release")): the sliders open at retract_speed_mps; the object is let go.
+
+    Slip prevention (seed 000's e_s) raises the force row's reference (the fingertip
+    references it tightens, summed).
     """
 
     name = "hybrid"
     params_type = HybridParams
     actions = ACTIONS
+    slip_input = "force"
 
     def __init__(self, params: HybridParams | None = None) -> None:
         self.params = params or HybridParams()
-        self.slip_enabled = False
         self._cmd = Command()
         self.reset()
 
@@ -332,7 +335,8 @@ class HybridController:
         active tips, x_3 = 0, the plan's finger difference (row 4 of T on the plan)."""
         plan = self._q(obs.drive_ref.tolist())
         refs, act = obs.force_ref_n.tolist(), obs.sensed_active.tolist()
-        force = sum(r for r, a in zip(refs, act, strict=True) if a)
+        raised = obs.slip_force_n.tolist()  # slip prevention's raise (SlipLayer)
+        force = sum(r + s for r, s, a in zip(refs, raised, act, strict=True) if a)
         return [plan[0], force, 0.0, _dot(self.t_mat[DIFF_ROW], plan)]
 
     def _all_touch(self, obs: Observation) -> bool:

@@ -334,15 +334,17 @@ class ImpedanceController:
        the drive's eq. 19 friction, adapting a, b, T_c and T_fm online.
 
     Ring/little and thumb A/A, which carry no sensor, get a plain PD to their plan references,
-    as do sensed fingers outside the grasp.
+    as do sensed fingers outside the grasp. Slip prevention (seed 000's e_s, which seed 003
+    does not have) raises the force references.
     """
 
     name = "impedance"
     params_type = ImpedanceParams
 
-    def __init__(self, params: ImpedanceParams | None = None, slip_enabled: bool = False) -> None:
+    slip_input = "force"
+
+    def __init__(self, params: ImpedanceParams | None = None) -> None:
         self.params = params or ImpedanceParams()
-        self.slip_enabled = slip_enabled  # seed 003 has no slip reflex; kept for the protocol
         self._cmd = Command()
         self.reset()
 
@@ -385,7 +387,9 @@ class ImpedanceController:
         pos = obs.drive_pos.tolist()
         vel = obs.drive_vel.tolist()
         force = obs.force_n.tolist()
-        force_ref = obs.force_ref_n.tolist()
+        # Slip prevention raises the references it tightens (SlipLayer; seed 003 has none).
+        raised = obs.slip_force_n.tolist()
+        force_ref = [r + s for r, s in zip(obs.force_ref_n.tolist(), raised, strict=True)]
         active = obs.sensed_active.tolist()
         drive_max = obs.drive_max.tolist()
         travel = [m if m > 0.0 else 0.025 for m in drive_max]

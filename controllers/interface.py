@@ -38,6 +38,11 @@ class Observation:
     force_n: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
     # Binary slip signal of each sensed fingertip, from the slip detector.
     slip: np.ndarray = field(default_factory=lambda: np.zeros(N_SENSED, dtype=bool))
+    # Slip prevention (controllers.slip.SlipLayer): e_s of seed 000 eq. 10 as an additional
+    # position error per drive (laws with slip_input "position"), or as a raise of each
+    # fingertip's force reference (slip_input "force"). Zero with slip prevention off.
+    slip_pos_m: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    slip_force_n: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
     # Grasp plan: drive references x_ds (seed 000 eq. 10) and desired fingertip forces.
     drive_ref: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
     force_ref_n: np.ndarray = field(default_factory=lambda: _zeros(N_SENSED))
@@ -56,6 +61,12 @@ class Observation:
     tip_normal_palm: np.ndarray = field(default_factory=lambda: np.zeros((N_SENSED, 3)))
     # Upper end of each drive's range: slider travel in m, thumb A/A in rad.
     drive_max: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    # Series compliance of each flexion drive (tendon and silicone cap), m/N of tendon
+    # tension: with tip_to_drive, the slider travel a fingertip force costs (the hand's model).
+    drive_compliance_m_per_n: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    # Static friction of each drive (N on sliders, N m on thumb A/A): a position loop of
+    # stiffness k_p stops up to stiction / k_p short of its target.
+    drive_stiction: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
 
 
 @dataclass
@@ -63,24 +74,24 @@ class Command:
     """One motor force per degree of actuation (N on sliders, N m on thumb A/A).
 
     drive_target is what the inner position loop tracks (x_fs + x_ds + e_s), kept for plots
-    and the position-error metric.
+    and the tracking-error metric.
     """
 
     drive_force: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
     drive_target: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
-    slip_integral_m: float = 0.0
 
 
 class Controller(Protocol):
     """A grasp control law: pure computation from Observation to Command.
 
     params is a frozen params dataclass (controllers.spec), params_type its class;
-    slip_enabled is the slip-prevention toggle (ignored by laws without one).
+    slip_input says how the law takes slip prevention's e_s (controllers.slip.SlipLayer):
+    "position" (obs.slip_pos_m) or "force" (obs.slip_force_n).
     """
 
     name: str
     params: Any
-    slip_enabled: bool
+    slip_input: str
 
     @property
     def params_type(self) -> type: ...

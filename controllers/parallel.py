@@ -5,32 +5,63 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import SliderPdParams
-from controllers.spec import param
+from controllers.pd import SliderPdParams, grasp_positions
+from controllers.spec import choice, param
 
 
 @dataclass(frozen=True)
 class ParallelParams(SliderPdParams):
     kfp_m_per_n: float = param(
-        4e-4, lo=0.0, hi=0.02, unit="m/N", doc="k_fp, outer PI force loop proportional gain"
+        4e-4,
+        lo=0.0,
+        hi=0.02,
+        unit="m/N",
+        doc="k_fp, outer PI force loop proportional gain (seed 000: 50,000, read as 5e-4 m/N; "
+        "see the seed000 preset)",
     )
     kfi_m_per_ns: float = param(
-        0.02, lo=0.0, hi=0.2, unit="m/(N s)", doc="k_fi, outer PI force loop integral gain"
+        0.02,
+        lo=0.0,
+        hi=0.2,
+        unit="m/(N s)",
+        doc="k_fi, outer PI force loop integral gain (seed 000: 1,000, read as 1e-5 m/(N s): "
+        "k_fi / k_fp = 0.02 1/s)",
     )
     xfs_max_m: float = param(
         0.008, lo=0.0, hi=0.025, unit="m", doc="limit of the force loop's correction x_fs"
     )
-    slip_gain_mps: float = param(
-        0.03, lo=0.0, hi=0.5, unit="m/s", doc="rate of the slip integral e_s while slipping"
+    closure_offset_m: float = param(
+        0.0,
+        lo=-0.005,
+        hi=0.01,
+        unit="m",
+        doc="x_ds past the planned touch point by this much (and grip_squeeze): references "
+        "that grasp the object, as the pd law's predetermined positions (seed 000 Table 3: "
+        "the learned and the predetermined cup positions agree to 0.5 mm); 0: the touch "
+        "positions, and the force loop closes the rest",
     )
-    slip_max_m: float = param(0.006, lo=0.0, hi=0.025, unit="m", doc="limit of e_s")
+    grip_squeeze: float = param(
+        0.0,
+        lo=0.0,
+        hi=3.0,
+        unit="",
+        doc="x_ds past the touch point by this share of what the force references cost in "
+        "slider travel (the tendon's stretch and the stiction band, as the pd law's)",
+    )
     integral_common: float = param(
         1.0,
         lo=0.0,
         hi=1.0,
         unit="",
-        doc="share of the force integral fed by the grasp's mean force error (0: per finger, "
-        "as seed 000; 1: no drift of the object toward one side)",
+        doc="share of the force integral fed by the grasp's mean force error (seed 000: 0, "
+        "per finger; 1: no drift of the object toward one side, this project's extension)",
+    )
+    integral_on_slip: str = choice(
+        "hold",
+        ("hold", "run"),
+        doc="the force integral once slip prevention has tightened the grip (e_s > 0): run "
+        "on (seed 000: the loop keeps regulating, Fig. 10) or hold, so that a fast integral "
+        "does not take back the tightening (this project's extension)",
     )
 
 
@@ -41,26 +72,25 @@ class ParallelController:
 
     with x_fs from the PI force loop (eq. 8 in slider form):
         x_fs = k_fp (f_d - f) + k_fi int (f_d - f) dt
-    and e_s the integral of the binary slip signal (eq. 10's slip term). The paper writes
-    "- e_s" with its own sign convention; here the slider axis is positive in flexion and a
-    slip must tighten the grip (Figs. 10c, 11c), so e_s enters with the closing sign. The
-    slider force replaces eq. 10's "[...] r": our actuator is the slider itself. The slip
-    toggle sets e_s to zero, as the paper's user interface did.
+    and e_s the integral of the binary slip signal, from controllers.slip.SlipLayer
+    (obs.slip_pos_m: it is on the index drive alone in seed 000). The paper writes "- e_s"
+    with its own sign convention; here the slider axis is positive in flexion and a slip
+    must tighten the grip (Figs. 10c, 11c), so e_s enters with the closing sign. The slider
+    force replaces eq. 10's "[...] r": our actuator is the slider itself.
     """
 
     name = "parallel"
     params_type = ParallelParams
+    slip_input = "position"
 
-    def __init__(self, params: ParallelParams | None = None, slip_enabled: bool = True) -> None:
+    def __init__(self, params: ParallelParams | None = None) -> None:
         self.params = params or ParallelParams()
-        self.slip_enabled = slip_enabled
         self._cmd = Command()
         self.reset()
 
     def reset(self) -> None:
         self.force_integral = [0.0] * N_SENSED  # int (f_d - f) dt, N s
         self.x_fs = [0.0] * N_SENSED  # x_fs, m
-        self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
         self._cmd = Command()
 
     def handover(self, obs: Observation, last: Command) -> None:
@@ -71,18 +101,17 @@ class ParallelController:
         for k, doa in enumerate(SENSED_DOA):
             if not obs.sensed_active[k] or kfi <= 0.0:
                 continue
-            x = max(-lim, min(lim, float(last.drive_target[doa] - obs.drive_ref[doa])))
+            p = self.params
+            x_ds = grasp_positions(obs, p.closure_offset_m, p.grip_squeeze, p.kp_n_per_m)
+            x = last.drive_target[doa] - x_ds[doa] - obs.slip_pos_m[doa]
+            x = max(-lim, min(lim, float(x)))
             err = float(obs.force_ref_n[k] - obs.force_n[k])
             self.force_integral[k] = (x - kfp * err) / kfi
             self.x_fs[k] = x
 
     def state(self) -> dict[str, object]:
         """The law's internal state, for the live readouts."""
-        return {
-            "x_fs_m": list(self.x_fs),
-            "e_s_m": self.e_s,
-            "force_integral_ns": list(self.force_integral),
-        }
+        return {"x_fs_m": list(self.x_fs), "force_integral_ns": list(self.force_integral)}
 
     def step(self, obs: Observation, dt: float) -> Command:
         # Scalar Python on lists: at 2 kHz, numpy's per-call cost on 3- and 5-element arrays
@@ -90,17 +119,16 @@ class ParallelController:
         p = self.params
         active = obs.sensed_active.tolist()
         force = obs.force_n.tolist()
-        if not self.slip_enabled:
-            self.e_s = 0.0
-        elif any(s and a for s, a in zip(obs.slip.tolist(), active, strict=True)):
-            self.e_s = min(self.e_s + p.slip_gain_mps * dt, p.slip_max_m)
-        target = obs.drive_ref.tolist()
+        slip_pos = obs.slip_pos_m.tolist()
+        x_ds = grasp_positions(obs, p.closure_offset_m, p.grip_squeeze, p.kp_n_per_m)
+        target = [r + s for r, s in zip(x_ds, slip_pos, strict=True)]
         kfp, kfi, lim = p.kfp_m_per_n, p.kfi_m_per_ns, p.xfs_max_m
         integral, x_fs = self.force_integral, self.x_fs
         refs = obs.force_ref_n.tolist()
         errs = [r - f for r, f, a in zip(refs, force, active, strict=True) if a]
         common = sum(errs) / len(errs) if errs else 0.0
         w = p.integral_common
+        integrate = p.integral_on_slip == "run" or not any(slip_pos)
         for k, ref in enumerate(refs):
             if not active[k]:
                 x_fs[k] = 0.0
@@ -111,16 +139,13 @@ class ParallelController:
             # disagreement, which moves the grasp as a whole (the object drifts toward one
             # side at constant grip force); the mean error only tightens or loosens the grip.
             e_int = (1.0 - w) * err + w * common
-            # Eq. 8 with conditional integration: the integral stops while x_fs is
-            # saturated, and once a slip has been answered (e_s > 0): the force rise that
-            # e_s buys is the point (seed 000: force errors "rose up significantly" with slip
-            # control), and the paper's integral is far slower than its proportional term
-            # (k_fi / k_fp = 1/50 s).
-            if abs(kfp * err + kfi * (integral[k] + e_int * dt)) < lim and self.e_s == 0.0:
+            # Eq. 8 with conditional integration: the integral stops while x_fs is saturated
+            # (and, with integral_on_slip "hold", once a slip has been answered).
+            if integrate and abs(kfp * err + kfi * (integral[k] + e_int * dt)) < lim:
                 integral[k] += e_int * dt
             x = kfp * err + kfi * integral[k]
             x_fs[k] = lim if x > lim else -lim if x < -lim else x
-            target[SENSED_DOA[k]] += x_fs[k] + self.e_s
+            target[SENSED_DOA[k]] += x_fs[k]
         f = p.drive_forces(obs, target)
         for k in range(N_SENSED):
             if active[k]:
@@ -128,5 +153,4 @@ class ParallelController:
                 f[SENSED_DOA[k]] += obs.tip_to_drive[k] * force[k]
         self._cmd.drive_force[:] = f
         self._cmd.drive_target[:] = target
-        self._cmd.slip_integral_m = self.e_s
         return self._cmd

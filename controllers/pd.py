@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from controllers.interface import THUMB_AA, Command, Observation
+from controllers.interface import SENSED_DOA, THUMB_AA, Command, Observation
 from controllers.spec import param
 
 
@@ -39,7 +39,22 @@ class SliderPdParams:
 @dataclass(frozen=True)
 class PdParams(SliderPdParams):
     closure_offset_m: float = param(
-        0.001, lo=-0.005, hi=0.01, unit="m", doc="a-priori squeeze past the planned touch point"
+        0.001,
+        lo=-0.005,
+        hi=0.01,
+        unit="m",
+        doc="fixed squeeze past the planned touch point: half the placement tolerance (sim."
+        "variability), so that the fingers reach an object that sits off the plan",
+    )
+    grip_squeeze: float = param(
+        1.0,
+        lo=0.0,
+        hi=3.0,
+        unit="",
+        doc="share of what the grasp's force references cost in slider travel (the tendon's "
+        "stretch and the drive's stiction band, from the hand's model) added to the planned "
+        "positions (seed 000: positions 'planned thanks to a priori knowledge of the "
+        "object'); 0: the touch positions and the offset alone",
     )
 
 
@@ -65,15 +80,49 @@ def pd_drive_forces(
     return out
 
 
+def grasp_positions(obs: Observation, offset_m: float, squeeze: float, kp: float) -> list[float]:
+    """Predetermined slider positions that grasp the object (seed 000: "planned thanks to a
+    priori knowledge of the object size and position"), from the hand's model: each active
+    sensed drive's planned touch position x_ds, plus the share squeeze of what the grasp
+    costs on its way to the reference force, plus a fixed offset:
+
+    - the series spring's stretch under the tendon's tension at that force, (T_e + T_g +
+      J^T f_d) times the compliance (the touch positions assume a slack-free tendon);
+    - the stiction band of a position loop of stiffness kp: the drive stops up to
+      stiction / kp short of its target.
+
+    Thumb A/A, ring and little and drives at rest keep x_ds plus the offset."""
+    ref = obs.drive_ref.tolist()
+    out = list(ref)
+    on = obs.drive_active.tolist()
+    for d, r in enumerate(ref):
+        if on[d] and r > 0.0 and d != THUMB_AA:
+            out[d] = r + offset_m
+    if squeeze == 0.0:
+        return out
+    load = obs.gravity_drive.tolist()
+    spring = obs.elastic_drive.tolist()
+    for k, d in enumerate(SENSED_DOA):
+        if not (obs.sensed_active[k] and ref[d] > 0.0):
+            continue
+        tension = max(spring[d] + load[d] + float(obs.force_ref_n[k] * obs.tip_to_drive[k]), 0.0)
+        stretch = tension * float(obs.drive_compliance_m_per_n[d])
+        band = float(obs.drive_stiction[d]) / kp if kp > 0.0 else 0.0
+        out[d] += squeeze * (stretch + band)
+    return out
+
+
 class PdController:
-    """Closes each drive to its planned position plus a fixed squeeze; no force feedback."""
+    """Closes each drive to its planned position plus an a-priori squeeze (a fixed offset and
+    the travel the grasp's forces cost through the hand's compliance); no force feedback.
+    Slip prevention's e_s adds to the position references (seed 000 eq. 10's e_s)."""
 
     name = "pd"
     params_type = PdParams
+    slip_input = "position"
 
     def __init__(self, params: PdParams | None = None) -> None:
         self.params = params or PdParams()
-        self.slip_enabled = False
         self._cmd = Command()
 
     def reset(self) -> None:
@@ -84,11 +133,8 @@ class PdController:
 
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
-        t = [
-            r + p.closure_offset_m if on and r > 0.0 else r
-            for r, on in zip(obs.drive_ref.tolist(), obs.drive_active.tolist(), strict=True)
-        ]
-        t[THUMB_AA] = float(obs.drive_ref[THUMB_AA])
+        t = grasp_positions(obs, p.closure_offset_m, p.grip_squeeze, p.kp_n_per_m)
+        t = [x + s for x, s in zip(t, obs.slip_pos_m.tolist(), strict=True)]
         self._cmd.drive_force[:] = p.drive_forces(obs, t)
         self._cmd.drive_target[:] = t
         return self._cmd

@@ -1,10 +1,14 @@
-"""Slip detection on the FSR force signal: preprocessing, rectification, threshold.
+"""Slip prevention for any law: detection on the FSR force signal, and the slip integral e_s.
 
 Seed 000: "after preprocessing and rectification, a threshold mechanism has been adopted to
 extract a binary slip signal". Here the preprocessing is a first-order high-pass (removes the
 steady grip force) followed by a first-order low-pass (removes sensor noise); the rectified
 band is compared with a threshold, and a detection is held for a minimum time so that one slip
 event gives one clean pulse.
+
+The binary signal is integrated into e_s (seed 000 eq. 10: "the slippage signal (the integral
+signal) which acts as an additional error of the position inner control loop"), and SlipLayer
+hands e_s to the running law where that law takes it (see SlipLayer).
 """
 
 from __future__ import annotations
@@ -14,8 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.interface import N_SENSED
-from controllers.spec import param
+from controllers.interface import N_SENSED, SENSED_DOA, Observation
+from controllers.spec import choice, param
+
+INDEX_TIP = 1  # the index among the sensed fingertips (thumb, index, middle)
+# How a law takes e_s: as a slider position error (seed 000 eq. 10) or as a raise of its
+# force references (the laws that regulate force; see SlipLayer).
+SLIP_INPUTS = ("position", "force")
 
 
 @dataclass(frozen=True)
@@ -40,6 +49,46 @@ class SlipParams:
         hi=1.0,
         unit="",
         doc="weight of force rises against drops in the rectified band (1: full-wave)",
+    )
+    # The slip integral e_s (seed 000 eq. 10) and where it goes.
+    watch: str = choice(
+        "grasp",
+        ("index", "grasp"),
+        doc="fingertips whose slip signal drives e_s: the index FSR (seed 000: 'the index "
+        "finger, on which the slippage prevention algorithm is computed') or any sensed tip "
+        "of the grasp (this project's extension)",
+    )
+    drives: str = choice(
+        "grasp",
+        ("index", "grasp"),
+        doc="drives that e_s tightens: the index slider (seed 000: the 'middle finger does not "
+        "modify its action') or every sensed drive of the grasp (this project's extension)",
+    )
+    rate_mps: float = param(
+        0.05,
+        lo=0.0,
+        hi=0.5,
+        unit="m/s",
+        doc="growth of e_s while the slip signal is on (seed 000 gives no value): 5 cm/s, "
+        "under half the slider's top speed, so that one 30 ms pulse tightens 1.5 mm before "
+        "a probe at 2-4 cm/s has dragged the object off the pads' few millimetres of contact",
+    )
+    max_m: float = param(
+        0.003,
+        lo=0.0,
+        hi=0.025,
+        unit="m",
+        doc="limit of e_s: two pulses' worth, about 9 N of extra fingertip force at the hand's "
+        "3 N/mm (3.6 N behind seed 000's proportional force loop)",
+    )
+    force_gain_n_per_m: float = param(
+        3000.0,
+        lo=0.0,
+        hi=1e5,
+        unit="N/m",
+        doc="for laws that regulate force: raise of each tightened fingertip's force "
+        "reference per metre of e_s (3000: the force e_s would add through the hand's "
+        "fingertip stiffness of about 3 N per mm of slider)",
     )
 
 
@@ -110,3 +159,51 @@ class SlipDetector:
         self._x_prev = f
         self.slip[:] = out
         return self.slip
+
+
+class SlipLayer:
+    """e_s for whichever law runs (seed 000 eq. 10), from the detector's binary signal.
+
+    e_s grows at rate_mps while any watched fingertip reports slip, up to max_m; it never
+    falls during a grasp (the paper's integral of the slip signal). With slip prevention
+    off it is zero, as the paper's interface set it. A law takes it as its class attribute
+    slip_input says:
+
+    - "position": e_s is added to the slider position reference of each tightened drive
+      (obs.slip_pos_m), the additional position error of eq. 10's inner loop;
+    - "force": each tightened fingertip's force reference is raised by force_gain * e_s
+      (obs.slip_force_n): a law that regulates force would otherwise take a position offset
+      back out through its force loop.
+    """
+
+    def __init__(self, params: SlipParams) -> None:
+        self.params = params
+        self.reset()
+
+    def reset(self) -> None:
+        self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
+
+    def update(self, obs: Observation, enabled: bool, slip_input: str, dt: float) -> float:
+        """Advance e_s one tick and write it into obs.slip_pos_m or obs.slip_force_n."""
+        p = self.params
+        active = obs.sensed_active.tolist()
+        slip = obs.slip.tolist()
+        if not enabled:
+            self.e_s = 0.0
+        else:
+            tips = [INDEX_TIP] if p.watch == "index" else range(N_SENSED)
+            if any(slip[k] and active[k] for k in tips):
+                self.e_s = min(self.e_s + p.rate_mps * dt, p.max_m)
+        tightened = [INDEX_TIP] if p.drives == "index" else range(N_SENSED)
+        pos, force = obs.slip_pos_m, obs.slip_force_n
+        pos[:] = 0.0
+        force[:] = 0.0
+        if self.e_s > 0.0:
+            for k in tightened:
+                if not active[k]:
+                    continue
+                if slip_input == "force":
+                    force[k] = p.force_gain_n_per_m * self.e_s
+                else:
+                    pos[SENSED_DOA[k]] = self.e_s
+        return self.e_s

@@ -13,16 +13,28 @@ class ParamError(ValueError):
     """A parameter value that is unknown, non-finite or out of range; the message names it."""
 
 
+ParamValue = float | str  # a number in a range, or one of a few named choices
+
+
 @dataclass(frozen=True)
 class ParamInfo:
-    """What a GUI slider or an API field needs to know about one parameter."""
+    """What a GUI control or an API field needs to know about one parameter: a number in
+    [min, max] with its unit, or (choices not empty) one of the named choices."""
 
     name: str
     unit: str
-    default: float
+    default: ParamValue
     min: float
     max: float
     doc: str
+    choices: tuple[str, ...] = ()
+
+    @property
+    def allowed(self) -> str:
+        """The allowed values, as the error messages and the help text say them."""
+        if self.choices:
+            return "allowed: " + ", ".join(self.choices)
+        return f"allowed range [{self.min:g}, {self.max:g}] {self.unit}".rstrip()
 
 
 def param(default: float, *, lo: float, hi: float, unit: str, doc: str) -> Any:
@@ -33,29 +45,45 @@ def param(default: float, *, lo: float, hi: float, unit: str, doc: str) -> Any:
     return dataclasses.field(default=default, metadata=meta)
 
 
+def choice(default: str, options: tuple[str, ...], *, doc: str) -> Any:
+    """Declare a dataclass field that takes one of a few named values."""
+    if default not in options:
+        raise ValueError(f"default {default!r} not in {options}")
+    meta = {"unit": "", "min": 0.0, "max": float(len(options) - 1), "doc": doc}
+    return dataclasses.field(default=default, metadata=meta | {"choices": options})
+
+
 def param_infos(cls: type) -> tuple[ParamInfo, ...]:
     """The spec of every parameter field of a params dataclass, in declaration order."""
     infos = []
     for f in dataclasses.fields(cls):
         if "unit" not in f.metadata:
             continue
+        choices = tuple(f.metadata.get("choices", ()))
+        default = f.default if choices else float(f.default)  # type: ignore[arg-type]
         infos.append(
             ParamInfo(
                 name=f.name,
                 unit=f.metadata["unit"],
-                default=float(f.default),  # type: ignore[arg-type]
+                default=default,  # type: ignore[arg-type]
                 min=f.metadata["min"],
                 max=f.metadata["max"],
                 doc=f.metadata["doc"],
+                choices=choices,
             )
         )
     return tuple(infos)
 
 
-def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> float:
-    """Return value as a float, or raise ParamError naming the field and its range."""
+def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> ParamValue:
+    """Return value as a float (or a choice's name), or raise ParamError naming the field
+    and what it allows."""
     label = f"{prefix}{info.name}"
-    allowed = f"allowed range [{info.min:g}, {info.max:g}] {info.unit}".rstrip()
+    allowed = info.allowed
+    if info.choices:
+        if isinstance(value, str) and value in info.choices:
+            return value
+        raise ParamError(f"{label}: unknown {value!r}; {allowed}")
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParamError(f"{label}: expected a number, got {value!r}; {allowed}")
     x = float(value)
@@ -92,7 +120,7 @@ def replace_params(params: P, overrides: Mapping[str, object], *, prefix: str = 
         ParamError: for an unknown name (listing the known ones) or a bad value.
     """
     infos = {i.name: i for i in param_infos(type(params))}
-    clean: dict[str, float] = {}
+    clean: dict[str, ParamValue] = {}
     for name, value in overrides.items():
         if name not in infos:
             known = ", ".join(infos)
@@ -101,6 +129,20 @@ def replace_params(params: P, overrides: Mapping[str, object], *, prefix: str = 
     return dataclasses.replace(params, **clean)  # type: ignore[type-var]
 
 
-def params_dict(params: object) -> dict[str, float]:
+def params_dict(params: object) -> dict[str, ParamValue]:
     """The current values of a params dataclass, by name."""
-    return {i.name: float(getattr(params, i.name)) for i in param_infos(type(params))}
+    return {
+        i.name: getattr(params, i.name) if i.choices else float(getattr(params, i.name))
+        for i in param_infos(type(params))
+    }
+
+
+def parse_value(info: ParamInfo, text: str, *, prefix: str = "") -> ParamValue:
+    """A value typed on the command line (NAME=VALUE), checked like any other."""
+    if info.choices:
+        return check_value(info, text, prefix=prefix)
+    try:
+        x = float(text)
+    except ValueError:
+        raise ParamError(f"{prefix}{info.name}: {text!r} is not a number; {info.allowed}") from None
+    return check_value(info, x, prefix=prefix)

@@ -35,18 +35,20 @@ class ThresholdController:
     holds that target for good. Thumb A/A, ring and little, and drives outside the grasp
     follow the plan's references, as in the pd law.
 
-    No force feedback after the stop. Seed 001 saw the baseline overshoot its target (tactile
-    lag on the iCub); on this hand the drive's tracking lag adds a little force after the
-    stop, but then the underactuated fingers relax at constant slider position (the free
-    mode rolls the pads), so the grip settles below the target.
+    No force feedback after the stop: the slider holds its place (the drives are not
+    backdrivable). Seed 001 saw the baseline overshoot its target "probably due to a delay
+    in the tactile response": here the FSR-and-cap lag (sim.sensors.FsrParams.lag_s) and the
+    drive's tracking lag make the reading reach the threshold after the force has, so the
+    grip ends above it by about the closing rate times the lag. Slip prevention's e_s adds
+    to the held targets (a position loop, seed 000 eq. 10).
     """
 
     name = "threshold"
     params_type = ThresholdParams
+    slip_input = "position"
 
     def __init__(self, params: ThresholdParams | None = None) -> None:
         self.params = params or ThresholdParams()
-        self.slip_enabled = False
         self._cmd = Command()
         self.reset()
 
@@ -101,7 +103,7 @@ class ThresholdController:
                 else:
                     x = self.closing_target[k] + step
                     self.closing_target[k] = min(x, top[d]) if top[d] > 0.0 else x
-            target[d] = self.closing_target[k]
+            target[d] = self.closing_target[k] + float(obs.slip_pos_m[d])
         self._cmd.drive_force[:] = p.drive_forces(obs, target)
         self._cmd.drive_target[:] = target
         return self._cmd

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from controllers.interface import N_SENSED, Command, Observation
+from controllers.interface import N_SENSED, THUMB_AA, Command, Observation
 from sim.hand import FINGER_NAMES
 from sim.world import Truth
 
@@ -20,8 +20,14 @@ class TrialMetrics:
     failure_reason: str = ""
     slip_distance_m: float = 0.0
     max_slip_distance_m: float = 0.0
+    # Seed 000 Table 7, averaged over the fingers-only hold: |f_d - f| over the grasp's sensed
+    # tips (the desired force, not slip prevention's raise); |x_ds - x_s| over its sliders,
+    # x_ds the high level's reference of eq. 10 (the thumb A/A hinge on its own, in rad);
+    # and the inner loop's |target - x_s| over the same sliders.
     mean_force_error_n: float = 0.0
     mean_position_error_m: float = 0.0
+    mean_thumb_aa_error_rad: float = 0.0
+    mean_tracking_error_m: float = 0.0
     peak_force_n: float = 0.0
     slip_detected_s: float | None = None
     true_slip_onset_s: float | None = None
@@ -51,6 +57,8 @@ class MetricsRecorder:
         self.counters = [0.0] * len(FINGER_NAMES)  # tc_finger of eq. 6, in s
         self._force_err_sum = 0.0
         self._pos_err_sum = 0.0
+        self._aa_err_sum = 0.0
+        self._track_err_sum = 0.0
         self._n = 0
         self._ref_pos: tuple[float, float, float] | None = None
         self._lost_s = [0.0, 0.0]  # thumb, index
@@ -92,18 +100,13 @@ class MetricsRecorder:
         ]
         if f_err:
             self._force_err_sum += sum(f_err) / len(f_err)
-        x_err = [
-            abs(r - x)
-            for r, x, a in zip(
-                cmd.drive_target.tolist(),
-                obs.drive_pos.tolist(),
-                obs.drive_active.tolist(),
-                strict=True,
-            )
-            if a
-        ]
-        if x_err:
-            self._pos_err_sum += sum(x_err) / len(x_err)
+        x_s, x_ds = obs.drive_pos.tolist(), obs.drive_ref.tolist()
+        target = cmd.drive_target.tolist()
+        sliders = [i for i, a in enumerate(obs.drive_active.tolist()) if a and i != THUMB_AA]
+        if sliders:
+            self._pos_err_sum += sum(abs(x_ds[i] - x_s[i]) for i in sliders) / len(sliders)
+            self._track_err_sum += sum(abs(target[i] - x_s[i]) for i in sliders) / len(sliders)
+        self._aa_err_sum += abs(x_ds[THUMB_AA] - x_s[THUMB_AA])
         self._n += 1
         r0 = self._ref_pos
         slip = math.sqrt((pos[0] - r0[0]) ** 2 + (pos[1] - r0[1]) ** 2 + (pos[2] - r0[2]) ** 2)
@@ -145,6 +148,8 @@ class MetricsRecorder:
         n = max(self._n, 1)
         self.m.mean_force_error_n = self._force_err_sum / n
         self.m.mean_position_error_m = self._pos_err_sum / n
+        self.m.mean_thumb_aa_error_rad = self._aa_err_sum / n
+        self.m.mean_tracking_error_m = self._track_err_sum / n
         # Eq. 5: J_max = n_max * tc_max; eq. 6: J = sum of the counters; cost J_d = J_max - J
         # (eq. 2).
         n_max = sum(self._expected)
@@ -156,6 +161,8 @@ class MetricsRecorder:
             "max_slip_distance_m",
             "mean_force_error_n",
             "mean_position_error_m",
+            "mean_thumb_aa_error_rad",
+            "mean_tracking_error_m",
             "peak_force_n",
             "contact_cost",
             "contact_j",

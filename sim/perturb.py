@@ -27,6 +27,7 @@ class ProbePush:
         speed_mps: probe speed, m/s.
         direction: push direction in the world frame, a name of DIRECTIONS.
         offset_m: where on the object's face it lands, two offsets across direction, m.
+        tilt_rad: deviation of the push direction toward the same two cross axes, rad.
         gap_m: approach gap before contact, m.
         dwell_s: time the probe stays at the end of its stroke, s.
     """
@@ -36,6 +37,7 @@ class ProbePush:
     speed_mps: float = 0.04
     direction: str = "down"
     offset_m: tuple[float, float] = (0.0, 0.0)
+    tilt_rad: tuple[float, float] = (0.0, 0.0)
     gap_m: float = 0.002
     dwell_s: float = 0.1
 

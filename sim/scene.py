@@ -28,7 +28,10 @@ HAND_POS_M = (0.0, 0.0, 0.30)
 # The hand on its side: palm frame y is world up, the palm faces world +y.
 HAND_QUAT = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
 OBJ_CONTYPE, OBJ_CONAFFINITY = 2, 1 | 4 | 8
-FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8
+FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8  # the support shares the floor's bits
+STARTS = ("weld", "support")
+SUPPORT_HALF_M = (0.03, 0.03, 0.01)  # the support's box, half sizes, m
+SUPPORT_FRICTION = 0.5
 PROBE_RADIUS_M = 0.003
 # A power grasp holds the object against the palm: the palm is the surface the fingers press
 # it onto. Planned 3 mm off it, the fingers' forces were not in balance while the weld held
@@ -61,18 +64,31 @@ class SceneConfig:
         impratio: friction cone impedance ratio (DESIGN.md: creep scales with 1/impratio).
         friction_scale: multiplies the object's friction coefficient.
         offset_m: shift of the object's planned position, m (trial-to-trial placement).
+        yaw_deg: turn of the object about the vertical, deg (trial-to-trial placement).
+        tilt_deg: tilt of the object about the world x axis, deg (placement).
+        mass_scale: multiplies the object's mass (its tolerance).
+        start: "weld": the scene holds the object where it is placed until the grasp has
+            formed; "support": it rests on a support there, free to be pushed by the closing
+            fingers, and the support drops away when the grasp has formed, so a grasp can
+            fail to form (seed 002's position-accuracy grid).
         noslip_iterations: 0 by default; 2-3 for the optional no-creep mode.
     """
 
     object_name: str = "cup"
     grasp: str = "tri"
     hand: HandParams = field(default_factory=HandParams)
-    impratio: float = 20.0
+    impratio: float = 100.0
     friction_scale: float = 1.0
     offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_deg: float = 0.0
+    tilt_deg: float = 0.0
+    mass_scale: float = 1.0
+    start: str = "weld"
     noslip_iterations: int = 0
 
     def __post_init__(self) -> None:
+        if self.start not in STARTS:
+            raise SceneError(f"start: unknown {self.start!r}; allowed: {', '.join(STARTS)}")
         if self.object_name not in OBJECTS:
             raise SceneError(
                 f"object: unknown name {self.object_name!r}; allowed: {', '.join(OBJECTS)}"
@@ -111,6 +127,30 @@ class GraspPlan:
     """Angle between the thumb's and the index's pad normals (180: antipodal), deg."""
 
 
+def _v4(q: tuple[float, float, float, float]) -> str:
+    return " ".join(f"{c:.8g}" for c in q)
+
+
+def _placement_quat(yaw_deg: float, tilt_deg: float) -> tuple[float, float, float, float]:
+    """The object's orientation: turned yaw about the vertical, then tilted about world x."""
+    y, t = math.radians(yaw_deg) / 2.0, math.radians(tilt_deg) / 2.0
+    # q_tilt (about x) * q_yaw (about z), wxyz.
+    cy, sy, ct, st = math.cos(y), math.sin(y), math.cos(t), math.sin(t)
+    return (ct * cy, st * cy, -st * sy, ct * sy)
+
+
+def _lowest_point_m(o: ObjectSpec, tilt_deg: float) -> float:
+    """How far below its centre the object reaches when tilted about a horizontal axis."""
+    t = math.radians(tilt_deg)
+    if o.shape == "sphere":
+        return o.size_m[0]
+    if o.shape == "cylinder":
+        r, h = o.size_m[0], o.size_m[1]
+        return h * math.cos(t) + r * abs(math.sin(t))
+    a, c = o.size_m[1], o.size_m[2]  # ellipsoid semi-axes across (y) and along (z) the tilt
+    return math.sqrt((c * math.cos(t)) ** 2 + (a * math.sin(t)) ** 2)
+
+
 def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, float, float]:
     """Slider positions of index, middle, thumb and ring/little at the plan's touch pose:
     seed 000 eq. 9, x_s = r1 q1 + r2 q2 (q2 = c q1 unless the plan wraps the finger)."""
@@ -128,11 +168,11 @@ def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, floa
     )
 
 
-def _object_geom_xml(o: ObjectSpec, friction: float) -> str:
+def _object_geom_xml(o: ObjectSpec, friction: float, mass_kg: float) -> str:
     size = " ".join(f"{s:.6g}" for s in o.size_m)
     condim = 6 if o.rolls else 4
     return (
-        f'<geom name="object_geom" type="{o.shape}" size="{size}" mass="{o.mass_kg}" '
+        f'<geom name="object_geom" type="{o.shape}" size="{size}" mass="{mass_kg:.6g}" '
         f'friction="{friction:.6g} 0.005 0.0001" condim="{condim}" priority="2" '
         f'contype="{OBJ_CONTYPE}" conaffinity="{OBJ_CONAFFINITY}" solref="0.004 1" '
         f'solimp="0.95 0.99 0.001" rgba="0.9 0.55 0.2 1"/>'
@@ -172,6 +212,10 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     py = HAND_POS_M[1] - oz + cfg.offset_m[1]
     pz = HAND_POS_M[2] + oy + cfg.offset_m[2]
     fr = o.friction * cfg.friction_scale
+    quat = _placement_quat(cfg.yaw_deg, cfg.tilt_deg)
+    sx, sy, sz = SUPPORT_HALF_M
+    # The support's top meets the object's lowest point (the object may be tilted).
+    support_z = pz - _lowest_point_m(o, cfg.tilt_deg) - sz
     return f"""
 <mujoco model="grasplab_{o.name}_{cfg.grasp}">
   <compiler angle="radian" autolimits="true"/>
@@ -183,9 +227,14 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     <geom name="floor" type="plane" size="0.6 0.6 0.01" contype="{FLOOR_CONTYPE}"
           conaffinity="{OBJ_CONTYPE}" rgba="0.85 0.85 0.8 1"/>
     {hand_body_xml(p, HAND_POS_M, HAND_QUAT)}
-    <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}">
+    <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}" quat="{_v4(quat)}">
       <freejoint name="object_free"/>
-      {_object_geom_xml(o, fr)}
+      {_object_geom_xml(o, fr, o.mass_kg * cfg.mass_scale)}
+    </body>
+    <body name="support" mocap="true" pos="{px:.6g} {py:.6g} {support_z:.6g}">
+      <geom name="support_geom" type="box" size="{sx} {sy} {sz}" contype="{FLOOR_CONTYPE}"
+            conaffinity="{OBJ_CONTYPE}" friction="{SUPPORT_FRICTION} 0.005 0.0001"
+            rgba="0.5 0.45 0.4 1"/>
     </body>
     <body name="probe" mocap="true" pos="0.3 0.3 0.05">
       <geom name="probe_geom" type="capsule" fromto="0 0 0 0 0 0.08" size="{PROBE_RADIUS_M}"

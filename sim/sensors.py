@@ -51,18 +51,35 @@ class FsrParams:
         noise_v: white voltage noise of the bridge amplifier, V (1 sigma).
         threshold_n: discrimination threshold; readings below it are zero, N.
         range_n: measurement range; the reading saturates there, N.
+        lag_s: time constant of the fingertip-sensor-cap response, s. The FSR itself answers
+            in under a millisecond, but it sits under a prosthetic silicone cap (seed 000
+            Fig. 4b; the paper calibrated "the whole structure made of fingertip-sensor-cap"):
+            a viscoelastic layer through which the load reaches the sensor as a first-order
+            response. 20 ms is the low end of what soft silicone (Shore A 20-40) shows under
+            compression; it is the "delay in the tactile response" with which seed 001
+            explains its threshold baseline's overshoot.
+        offset_v: voltage offset of each bridge (thumb, index, middle), V: the cap's preload
+            and the bridge's balance differ from the calibration's, and the controller's
+            calibration does not know it.
+        drift_v_per_s: drift of each offset while the trial runs, V/s (FSR creep and
+            temperature).
     """
 
     noise_v: float = 0.003
     threshold_n: float = 0.2
     range_n: float = 20.0
+    lag_s: float = 0.02
+    offset_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    drift_v_per_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     calibration: tuple[FsrCalibration, ...] = TABLE1
 
-    def read(self, finger: int, true_force_n: float, noise: float) -> float:
-        """One sample: the true normal force through the sensor, voltage noise, and the
-        calibration back to force, with threshold and saturation."""
+    def read(self, finger: int, true_force_n: float, noise: float, time_s: float = 0.0) -> float:
+        """One sample: the force on the sensor (after the cap's lag, see World.sense) through
+        eq. 11, offset, drift and voltage noise, and the calibration back to force, with
+        threshold and saturation."""
         cal = self.calibration[finger]
         v = cal.voltage(min(true_force_n, self.range_n)) + self.noise_v * noise
+        v += self.offset_v[finger] + self.drift_v_per_s[finger] * time_s
         f = cal.force(v)
         if f < self.threshold_n:
             return 0.0

@@ -24,6 +24,7 @@ _OBJ_POS = slice(_FLOOR + 1, _FLOOR + 4)
 _OBJ_QUAT = slice(_FLOOR + 4, _FLOOR + 8)
 _MODEL_TERMS_EVERY = 10  # ticks between updates of the kinematic model terms (5 ms)
 _PARK = np.array([0.3, 0.3, 0.05])
+_SUPPORT_PARK = np.array([-0.3, 0.3, 0.05])
 _DIVERGENCE_WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "a bad acceleration"),
     (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad velocity (NaN or huge)"),
@@ -78,6 +79,9 @@ class World:
         self._obj_body = m.body("object").id
         self._palm_body = m.body("palm").id
         self._weld = m.equality("hold").id
+        self._support_home = m.body("support").pos.copy()
+        self._probe_mocap = int(m.body_mocapid[m.body("probe").id])
+        self._support_mocap = int(m.body_mocapid[m.body("support").id])
         self._wrist_act = m.actuator("wrist_servo").id
         fingers = {f: (m.joint(f"{f}_mcp").id, m.joint(f"{f}_pip").id) for f in FINGER_NAMES}
         self._finger_dofs = {f: [int(m.jnt_dofadr[j]) for j in js] for f, js in fingers.items()}
@@ -107,8 +111,10 @@ class World:
 
     def reset(self) -> None:
         mujoco.mj_resetData(self.model, self.data)
-        self.data.eq_active[self._weld] = 1
-        self.data.mocap_pos[0] = _PARK
+        weld = self.cfg.start == "weld"
+        self.data.eq_active[self._weld] = 1 if weld else 0
+        self.data.mocap_pos[self._probe_mocap] = _PARK
+        self.data.mocap_pos[self._support_mocap] = self._support_home if not weld else _SUPPORT_PARK
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(self.seed)
         self._noise: list[list[float]] = self._rng.standard_normal((4096, N_SENSED)).tolist()
@@ -116,6 +122,7 @@ class World:
         self._tick = 0
         self._enc_prev = [0.0] * N_DOA
         self._vel_f = [0.0] * N_DOA
+        self._cap_n = [0.0] * N_SENSED  # force through the cap's lag, on each FSR
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None
         self.probe_travel_m = 0.0
@@ -123,9 +130,36 @@ class World:
         self.time_s = 0.0
 
     def release(self) -> None:
-        """Let go of the weld: from now on only the fingers hold the object."""
+        """Let go of the object (the weld, or the support drops away): from now on only the
+        fingers hold it."""
         self.data.eq_active[self._weld] = 0
+        self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
         self.released = True
+
+    def hold_imbalance_n(self) -> float:
+        """How hard the weld still pushes the object beyond carrying its weight, N: the net
+        force of the fingers on it, which the weld takes while it holds (a hand that holds
+        the object for the grasp feels this). Zero without the weld (support start)."""
+        d = self.data
+        if not d.eq_active[self._weld]:
+            return 0.0
+        rows = np.flatnonzero(
+            (d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld)
+        )
+        if len(rows) < 3:
+            return 0.0
+        f = d.efc_force[rows[:3]]
+        weight = float(self.model.body_subtreemass[self._obj_body]) * -self.model.opt.gravity[2]
+        return math.hypot(float(f[0]), float(f[1]), float(f[2]) - weight)
+
+    @property
+    def object_weight_n(self) -> float:
+        return float(self.model.body_subtreemass[self._obj_body]) * -float(self.model.opt.gravity[2])
+
+    @property
+    def tick_count(self) -> int:
+        """Ticks since the last reset."""
+        return self._tick
 
     def add_perturbation(self, p: Perturbation) -> None:
         self._perturbations.append(p)
@@ -157,11 +191,15 @@ class World:
             self._noise_i = 0
         noise = self._noise[self._noise_i]
         self._noise_i += 1
-        read = self.fsr.read
+        read, t = self.fsr.read, self.time_s
+        # The silicone cap: the contact force reaches the FSR through a first-order lag.
+        a = self.dt / (self.fsr.lag_s + self.dt)
+        cap = self._cap_n
         forces = []
         for k in range(N_SENSED):
             fn = vals[_TIPS + k * _TIP_STRIDE + 1]
-            forces.append(read(k, fn if fn > 0.0 else 0.0, noise[k]))
+            cap[k] += a * ((fn if fn > 0.0 else 0.0) - cap[k])
+            forces.append(read(k, cap[k], noise[k], t))
         obs.force_n[:] = forces
         obs.time_s = self.time_s
         if self._tick % _MODEL_TERMS_EVERY == 0:
@@ -200,6 +238,11 @@ class World:
             obs.tip_normal_palm[k] = r_palm.T @ n_out
         obs.drive_max[:] = self._travel
         obs.drive_max[3] = self._aa_lo + self._aa_span
+        hand = self.cfg.hand
+        obs.drive_compliance_m_per_n[:] = 1.0 / hand.cable_stiffness_n_per_m
+        obs.drive_compliance_m_per_n[3] = 0.0
+        obs.drive_stiction[:] = hand.friction.static_n
+        obs.drive_stiction[3] = hand.friction.aa_static_nm
 
     # --- actuation and stepping ------------------------------------------------------------
 
@@ -265,14 +308,16 @@ class World:
 
     def _push(self, p: ProbePush, t: float) -> bool:
         """Move the mocap probe; True while the push is still going on."""
-        u = np.array(DIRECTIONS[p.direction])
+        u0 = np.array(DIRECTIONS[p.direction])
+        a = np.array([u0[1], u0[2], u0[0]]) if abs(u0[2]) < 0.9 else np.array([1.0, 0, 0])
+        b = np.cross(u0, a)
+        u = u0 + math.tan(p.tilt_rad[0]) * a + math.tan(p.tilt_rad[1]) * b
+        u /= float(np.linalg.norm(u))
         if self._probe_origin is None:
             # Start gap_m short of the object's face along u, offset across it.
             o = self.cfg.obj
-            ext = abs(u[0]) * o.half_extent(0) + abs(u[1]) * o.half_extent(1)
-            ext += abs(u[2]) * o.half_extent(2)
-            a = np.array([u[1], u[2], u[0]]) if abs(u[2]) < 0.9 else np.array([1.0, 0, 0])
-            b = np.cross(u, a)
+            ext = abs(u0[0]) * o.half_extent(0) + abs(u0[1]) * o.half_extent(1)
+            ext += abs(u0[2]) * o.half_extent(2)
             centre = self.data.xpos[self._obj_body]
             start = centre - u * (ext + PROBE_RADIUS_M + p.gap_m)
             start = start + p.offset_m[0] * a + p.offset_m[1] * b
@@ -280,14 +325,14 @@ class World:
             quat = np.zeros(4)
             # Probe shaft along -u behind its tip: rotate local +z onto -u.
             mujoco.mju_quatZ2Vec(quat, -u)
-            self.data.mocap_quat[0] = quat
+            self.data.mocap_quat[self._probe_mocap] = quat
         if t >= p.end_s:
-            self.data.mocap_pos[0] = _PARK
+            self.data.mocap_pos[self._probe_mocap] = _PARK
             self._probe_origin = None
             self.probe_travel_m = 0.0
             return False
         self.probe_travel_m = p.travel(t)
-        self.data.mocap_pos[0] = self._probe_origin + u * self.probe_travel_m
+        self.data.mocap_pos[self._probe_mocap] = self._probe_origin + u * self.probe_travel_m
         return True
 
     # --- ground truth ----------------------------------------------------------------------

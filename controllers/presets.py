@@ -1,0 +1,95 @@
+"""Named law configurations shipped with the package (controllers/presets.toml).
+
+A preset names a law, its source and a one-line description, and overrides some of the law's
+parameters and of slip prevention's (controllers.slip.SlipParams); everything it does not name
+keeps its default. `grasplab presets` lists them, `--preset NAME` selects one for a trial (then
+`--param` overrides), and the live lab loads one through the API or the dashboard.
+
+How the seed 000 gains are read (preset "seed000"). The paper prints k_p = 210,000,
+k_d = 1,000, k_fi = 1,000 and k_fp = 50,000 without units.
+
+- k_p and k_d multiply slider errors inside eq. 10's bracket, which is a slider force (the
+  bracket times the pulley radii r is a joint torque). In SI they are 210,000 N/m and
+  1,000 N s/m: 1 mm of error asks for 210 N, the order of the drive's own stiction (60 N) and
+  force limit (250 N), and k_d / k_p = 4.8 ms puts the position loop's corner at 33 Hz, in
+  line with "the fingers closed quickly, taking around 0.5 s to reach a steady position".
+- k_fp and k_fi map the force error (eq. 8) onto the slider reference x_fs. Read in SI they
+  would be 50 km of slider per newton. Their ratio is unit-free: k_fi / k_fp = 1,000 / 50,000
+  = 0.02 1/s, an integral time of 50 s, so over a 10 s trial the force loop is essentially
+  proportional; that matches Fig. 10, where the grip rises after a slip and stays up while
+  the loop keeps regulating. The scale is set by the loop's physics: the tendon and the
+  silicone cap give K = 3 N of fingertip force per mm of slider (about 20 kN/m of series
+  spring through the finger's moment arms), so the proportional loop gain is k_fp K. One
+  printed unit read as 1e-8 m/N gives k_fp = 5e-4 m/N and k_fp K = 1.5, a loop that settles
+  without ringing behind the cap's 20 ms lag; read as 1e-9 m/N (k_fp K = 0.15) the force
+  loop would do nothing, and as 1e-7 m/N (k_fp K = 15) it oscillates against that lag (see
+  the README's seed 000 section for the measured runs). So k_fp = 50,000 x 1e-8 =
+  5e-4 m/N and k_fi = 1,000 x 1e-8 = 1e-5 m/(N s).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Any
+
+from controllers.slip import SlipParams
+from controllers.spec import ParamError, ParamValue, replace_params
+
+# Printed units of the seed 000 force gains, m/N per unit (see the module docstring).
+SEED000_FORCE_GAIN_UNIT = 1e-8
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One named configuration."""
+
+    name: str
+    law: str
+    source: str
+    description: str
+    params: dict[str, ParamValue] = field(default_factory=dict)
+    slip: dict[str, ParamValue] = field(default_factory=dict)
+
+    def law_params(self, params_type: type) -> Any:
+        """The law's parameters: defaults with this preset's overrides."""
+        return replace_params(params_type(), self.params, prefix=f"preset {self.name}: ")
+
+    def slip_params(self) -> SlipParams:
+        return replace_params(SlipParams(), self.slip, prefix=f"preset {self.name}: slip.")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "law": self.law,
+            "source": self.source,
+            "description": self.description,
+            "params": dict(self.params),
+            "slip": dict(self.slip),
+        }
+
+
+def _load() -> dict[str, Preset]:
+    text = resources.files("controllers").joinpath("presets.toml").read_text()
+    out: dict[str, Preset] = {}
+    for name, body in tomllib.loads(text).items():
+        out[name] = Preset(
+            name=name,
+            law=str(body["law"]),
+            source=str(body["source"]),
+            description=str(body["description"]),
+            params=dict(body.get("params", {})),
+            slip=dict(body.get("slip", {})),
+        )
+    return out
+
+
+PRESETS: dict[str, Preset] = _load()
+
+
+def get_preset(name: str) -> Preset:
+    """The preset of that name, or ParamError listing the known ones."""
+    if name not in PRESETS:
+        raise ParamError(f"preset: unknown {name!r}; allowed: {', '.join(PRESETS)}")
+    return PRESETS[name]

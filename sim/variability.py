@@ -1,0 +1,168 @@
+"""Trial-to-trial variability from named physical sources, one set of values for every trial.
+
+A real trial differs from the last: the object is put into the hand a little off, its
+friction and mass are not the catalogue's, the arm's probe meets it a little elsewhere, the
+FSRs' offsets drift, and the operator starts the arm when the forces look steady. Each source
+is a field of Variability with its magnitude and reason; `grasplab trial --variability none`
+turns them all off. The same values serve every experiment: nothing is tuned per table cell.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.spec import ParamInfo, param, param_infos
+
+LEVELS = ("none", "default")
+
+
+@dataclass(frozen=True)
+class Variability:
+    """Magnitudes of the trial-to-trial sources (each drawn uniformly in [-x, x] unless its
+    doc says otherwise)."""
+
+    placement_mm: float = param(
+        2.0,
+        lo=0.0,
+        hi=20.0,
+        unit="mm",
+        doc="where the object sits in the hand, per axis: an object handed into an open "
+        "prosthetic hand lands within a few millimetres of where the grasp was planned",
+    )
+    yaw_deg: float = param(
+        10.0,
+        lo=0.0,
+        hi=180.0,
+        unit="deg",
+        doc="turn of the object about the vertical (no effect on the round catalogue objects, "
+        "kept for those that are not)",
+    )
+    tilt_deg: float = param(
+        3.0,
+        lo=0.0,
+        hi=30.0,
+        unit="deg",
+        doc="tilt of the object's axis away from the vertical as it is put into the hand",
+    )
+    friction_rel: float = param(
+        0.15,
+        lo=0.0,
+        hi=0.9,
+        unit="",
+        doc="relative spread of the friction coefficient: silicone on plastic or shell "
+        "changes with cleanliness and humidity by 10-20 % between trials",
+    )
+    mass_rel: float = param(
+        0.05,
+        lo=0.0,
+        hi=0.5,
+        unit="",
+        doc="relative spread of the mass: seed 000 gives masses as 'around' 60, 50 and 10 g",
+    )
+    probe_offset_mm: float = param(
+        3.0,
+        lo=0.0,
+        hi=20.0,
+        unit="mm",
+        doc="where the probe lands on the object's face, across the push, per axis: the arm "
+        "was positioned by hand against an object held by a compliant grasp",
+    )
+    probe_angle_deg: float = param(
+        5.0,
+        lo=0.0,
+        hi=45.0,
+        unit="deg",
+        doc="deviation of the push direction from the nominal one, per cross axis",
+    )
+    fsr_offset_v: float = param(
+        0.01,
+        lo=0.0,
+        hi=0.5,
+        unit="V",
+        doc="offset of each FSR bridge (cap preload, bridge balance) that the calibration does "
+        "not know; 0.01 V is about 0.03 N at the sensors' 0.3 V/N",
+    )
+    fsr_drift_v_per_s: float = param(
+        0.0005,
+        lo=0.0,
+        hi=0.05,
+        unit="V/s",
+        doc="drift of each FSR offset during the trial (FSR creep under load, temperature)",
+    )
+    onset_s: float = param(
+        0.3,
+        lo=0.0,
+        hi=5.0,
+        unit="s",
+        doc="delay of each push after its nominal time, drawn in [0, x]: the arm was started "
+        "by hand 'as soon as the forces reached a steady state'",
+    )
+
+
+NONE = Variability(**{i.name: 0.0 for i in param_infos(Variability)})
+DEFAULT = Variability()
+
+
+def variability(level: str) -> Variability:
+    """The magnitudes of a named level (none or default)."""
+    return NONE if level == "none" else DEFAULT
+
+
+def sources() -> tuple[ParamInfo, ...]:
+    """Every source with its magnitude, unit and reason (for the README and `--help`)."""
+    return param_infos(Variability)
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One trial's values of every source."""
+
+    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_deg: float = 0.0
+    tilt_deg: float = 0.0
+    friction_scale: float = 1.0
+    mass_scale: float = 1.0
+    fsr_offset_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    fsr_drift_v_per_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def to_dict(self) -> dict[str, object]:
+        return dataclasses.asdict(self)
+
+
+def draw(v: Variability, rng: np.random.Generator) -> Draw:
+    """The trial's scene and sensor values; always the same number of draws from rng, so
+    that the later draws (the pushes) do not depend on the magnitudes."""
+
+    def sym(x: float, n: int) -> list[float]:
+        return [float(u) * x for u in rng.uniform(-1.0, 1.0, n)]
+
+    place = sym(v.placement_mm * 1e-3, 3)
+    yaw, tilt = sym(v.yaw_deg, 1)[0], sym(v.tilt_deg, 1)[0]
+    friction, mass = sym(v.friction_rel, 1)[0], sym(v.mass_rel, 1)[0]
+    offset = sym(v.fsr_offset_v, 3)
+    drift = sym(v.fsr_drift_v_per_s, 3)
+    return Draw(
+        offset_m=(place[0], place[1], place[2]),
+        yaw_deg=yaw,
+        tilt_deg=tilt,
+        friction_scale=1.0 + friction,
+        mass_scale=1.0 + mass,
+        fsr_offset_v=(offset[0], offset[1], offset[2]),
+        fsr_drift_v_per_s=(drift[0], drift[1], drift[2]),
+    )
+
+
+PushDraw = tuple[float, tuple[float, float], tuple[float, float]]
+
+
+def push_draw(v: Variability, rng: np.random.Generator) -> PushDraw:
+    """One push's onset delay (s), landing offset across the push (m) and direction tilt
+    (rad, two cross axes)."""
+    delay = float(rng.uniform(0.0, 1.0)) * v.onset_s
+    off = [float(u) * v.probe_offset_mm * 1e-3 for u in rng.uniform(-1.0, 1.0, 2)]
+    tilt = [math.radians(float(u) * v.probe_angle_deg) for u in rng.uniform(-1.0, 1.0, 2)]
+    return delay, (off[0], off[1]), (tilt[0], tilt[1])
