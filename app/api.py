@@ -23,8 +23,8 @@ from app.rig import DRIVES, SENSED, SERIES_COLUMNS, grip_refs
 from app.telemetry import to_csv
 from app.trial import TrialSpec
 from controllers import CONTROLLERS
-from controllers.slip import SlipParams
 from controllers.presets import PRESETS
+from controllers.slip import SlipParams
 from controllers.spec import ParamError, ParamValue, param_infos
 from sim.objects import GRASPS, OBJECTS
 from sim.perturb import DIRECTIONS

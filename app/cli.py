@@ -128,6 +128,9 @@ def _build_parser() -> argparse.ArgumentParser:
         "(hierarchical against the threshold baseline, sec. III-B)",
     )
     e.add_argument("--seeds", type=int, default=6, help="table6: repetitions (paper: 6)")
+    e.add_argument(
+        "--preset", default="seed000", help="table6: the law's configuration (grasplab presets)"
+    )
     e.add_argument("--poses", type=int, default=5, help="grip: start poses per cell")
     e.add_argument("--targets", type=_targets, default=(3.0, 6.0), help="grip: g* in N, a,b")
     e.add_argument("--workers", type=int, default=2, help="worker processes")
@@ -235,20 +238,19 @@ def _experiment(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
-    cells = table6(args.seeds, args.workers)
+    from controllers.presets import PRESETS
+
+    if args.preset not in PRESETS:
+        allowed = ", ".join(PRESETS)
+        print(
+            f"grasplab: error: preset: unknown {args.preset!r}; allowed: {allowed}", file=sys.stderr
+        )
+        return EXIT_BAD_INPUT
+    cells = table6(args.seeds, args.workers, args.preset)
     if args.json:
-        rows = [
-            {
-                "object": c.object,
-                "grasp": c.grasp,
-                "condition": c.condition,
-                "outcomes": list(c.outcomes),
-                "failure_pct": c.failure_pct,
-            }
-            for c in cells
-        ]
-        print(json.dumps(rows))
+        print(json.dumps({"preset": args.preset, "cells": [c.to_dict() for c in cells]}))
     else:
+        print(f"seed 000 Tables 6 and 7, preset {args.preset}, {args.seeds} seeds per cell")
         print(format_table6(cells))
     return 0
 

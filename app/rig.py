@@ -32,8 +32,8 @@ STEADY_BAND_N = 0.05  # ... of this width plus STEADY_BAND_REL of its mean
 STEADY_BAND_REL = 0.05
 # ... and the grasp in balance: what the scene's hold still pushes the object with, beyond its
 # weight, under this share of the weight (or HOLD_IMBALANCE_MIN_N): a grasp whose fingers push
-# the object sideways would shove it out of the hand the moment it is let go.
-HOLD_IMBALANCE_REL = 0.5
+# the object harder than its weight would shove it out of the hand the moment it is let go.
+HOLD_IMBALANCE_REL = 1.0
 HOLD_IMBALANCE_MIN_N = 0.1
 _STEADY_EVERY = 10  # ticks between samples of the steadiness window
 GRAVITY = 9.81
@@ -119,6 +119,7 @@ class Rig:
         self.controller.reset()
         self.detector.reset()
         self.slip.reset()
+        self.obs.slip[:] = False
         obj = self.world.cfg.obj
         self.recorder = MetricsRecorder(self.world.plan.fingers, obj.crush_force_n, self.world.dt)
         self.cmd = Command()
@@ -171,6 +172,9 @@ class Rig:
             lo, hi = min(xs), max(xs)
             if hi - lo > STEADY_BAND_N + STEADY_BAND_REL * 0.5 * (hi + lo):
                 return False
+        # A law may say its grasp is still forming (the hybrid law's reference ramp).
+        if not getattr(self.controller, "grasp_formed", True):
+            return False
         w = self.world
         limit = max(HOLD_IMBALANCE_REL * w.object_weight_n, HOLD_IMBALANCE_MIN_N)
         return w.hold_imbalance_n() <= limit
@@ -229,7 +233,9 @@ class Rig:
         world.sense(obs)
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)
-        obs.slip[:] = self.detector.update(obs.force_n, obs.sensed_active)
+        if world.released:
+            obs.slip[:] = self.detector.update(obs.force_n, obs.sensed_active)
+        # While the scene holds the object nothing can slip: the detector starts at the release.
         self.slip.update(obs, self.slip_enabled, self.controller.slip_input, world.dt)
         self.cmd = self.controller.step(obs, world.dt)
         world.actuate(self.cmd)

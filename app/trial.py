@@ -139,9 +139,7 @@ class TrialSpec:
         for i in range(self.pushes):
             delay, off, tilt = push_draw(v, rng)
             onset = self.push_onset_s + i * self.push_interval_s + delay
-            out.append(
-                ProbePush(onset, self.distance_m, self.speed_mps, self.direction, off, tilt)
-            )
+            out.append(ProbePush(onset, self.distance_m, self.speed_mps, self.direction, off, tilt))
         return out
 
 
@@ -153,9 +151,7 @@ def param_catalogue(law: str) -> dict[str, ParamInfo]:
     return out
 
 
-def parse_params(
-    law: str, items: list[str]
-) -> tuple[dict[str, ParamValue], dict[str, ParamValue]]:
+def parse_params(law: str, items: list[str]) -> tuple[dict[str, ParamValue], dict[str, ParamValue]]:
     """NAME=VALUE items (the command line's --param) as (law overrides, slip overrides).
 
     Raises:

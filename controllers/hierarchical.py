@@ -22,7 +22,7 @@ from controllers.interface import (
 )
 from controllers.pd import SliderPdParams
 from controllers.posegmm import PoseModel
-from controllers.spec import param
+from controllers.spec import dead_zone, param
 
 # The hand's kinematic model, as the controller knows it (the defaults of sim.hand.HandParams;
 # tests/test_hierarchical.py checks that they agree). Palm frame: fingers along +x, palm
@@ -193,6 +193,14 @@ class HierarchicalParams(SliderPdParams):
         doc="share of each force integral fed by the grip error g* - g instead of the "
         "finger's own error once the high-level loop runs (0: seed 001's per-finger "
         "PIDs; before, always 1)",
+    )
+    integral_deadband_n: float = param(
+        0.05,
+        lo=0.0,
+        hi=2.0,
+        unit="N",
+        doc="force errors under this do not feed the integral: one encoder count moves a "
+        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts",
     )
     xf_max_m: float = param(
         0.008, lo=0.0, hi=0.025, unit="m", doc="limit of each force PID's slider correction"
@@ -486,7 +494,7 @@ class HierarchicalController:
             # integral_common = 0) blended with its share of the grip error g* - g (eq. 8
             # at u = 0: the thumb carries g, each finger g/n).
             share = 1.0 if k == 0 else 1.0 / n
-            e_int = (1.0 - w) * err + w * share * grip_err
+            e_int = dead_zone((1.0 - w) * err + w * share * grip_err, p.integral_deadband_n)
             trial = self.force_integral[k] + e_int * dt
             if abs(rest + p.kfi_m_per_ns * trial) < lim:
                 self.force_integral[k] = trial

@@ -20,7 +20,7 @@ from controllers.interface import (
     Observation,
 )
 from controllers.pd import SliderPdParams
-from controllers.spec import param
+from controllers.spec import dead_zone, param
 
 # q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
 # fingers opposing the thumb (the paper's "index" and "ring finger"; here index and middle,
@@ -119,6 +119,14 @@ class HybridParams(SliderPdParams):
     d_diff_per_s: float = param(
         10.0, lo=0.0, hi=200.0, unit="1/s", doc="D_4 of u_x = D e: finger difference row"
     )
+    force_deadband_n: float = param(
+        0.05,
+        lo=0.0,
+        hi=2.0,
+        unit="N",
+        doc="errors of the force row under this are not integrated into the setpoints: one "
+        "encoder count moves a fingertip by about 0.3 N, so smaller ones make the drive hunt",
+    )
     closure_ratio: float = param(
         0.0,
         lo=0.0,
@@ -203,6 +211,12 @@ class HybridController:
         self._fingers = (True, True)
         self._release_pending = False
         self._cmd = Command()
+
+    @property
+    def grasp_formed(self) -> bool:
+        """The hybrid state has reached its goal references (the ramp is done): until then
+        the fingers are still moving the grasp toward it."""
+        return self.mode == "hybrid" and self.ramp >= 1.0
 
     def act(self, name: str) -> None:
         """A user action: "release" opens the hand (retraction) from any state."""
@@ -307,6 +321,7 @@ class HybridController:
         self.x_ref = [a + s * (b - a) for a, b in zip(self.x_start, self._goal(obs), strict=True)]
         q = self._q(self.setpoint)
         self.e = errors(t_mat, self.x_ref, q, self._f(obs))
+        self.e[FORCE_ROW] = dead_zone(self.e[FORCE_ROW], p.force_deadband_n)
         self.x = [r - e for r, e in zip(self.x_ref, self.e, strict=True)]
         gains = (p.d_aa_per_s, p.d_force_m_per_ns, p.d_ratio_per_s, p.d_diff_per_s)
         u_q = joint_command(t_mat, gains, self.e)

@@ -86,7 +86,9 @@ class Controller(Protocol):
 
     params is a frozen params dataclass (controllers.spec), params_type its class;
     slip_input says how the law takes slip prevention's e_s (controllers.slip.SlipLayer):
-    "position" (obs.slip_pos_m) or "force" (obs.slip_force_n).
+    "position" (obs.slip_pos_m) or "force" (obs.slip_force_n). A law may also have a
+    grasp_formed property (False while its grasp is still forming: the scene waits for it
+    before it lets go of the object).
     """
 
     name: str

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
 from controllers.pd import SliderPdParams, grasp_positions
-from controllers.spec import choice, param
+from controllers.spec import choice, dead_zone, param
 
 
 @dataclass(frozen=True)
@@ -49,12 +49,23 @@ class ParallelParams(SliderPdParams):
         "slider travel (the tendon's stretch and the stiction band, as the pd law's)",
     )
     integral_common: float = param(
-        1.0,
+        0.0,
         lo=0.0,
         hi=1.0,
         unit="",
-        doc="share of the force integral fed by the grasp's mean force error (seed 000: 0, "
-        "per finger; 1: no drift of the object toward one side, this project's extension)",
+        doc="share of the force integral fed by the grasp's mean force error instead of the "
+        "finger's own (seed 000: 0, per finger; 1 only tightens or loosens the whole grip, "
+        "which stops opposing integrals from pushing the object to one side when sensor "
+        "offsets disagree by more than the dead band)",
+    )
+    integral_deadband_n: float = param(
+        0.05,
+        lo=0.0,
+        hi=2.0,
+        unit="N",
+        doc="force errors under this do not feed the integral: one encoder count moves a "
+        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts "
+        "(seed 000: none)",
     )
     integral_on_slip: str = choice(
         "hold",
@@ -139,6 +150,7 @@ class ParallelController:
             # disagreement, which moves the grasp as a whole (the object drifts toward one
             # side at constant grip force); the mean error only tightens or loosens the grip.
             e_int = (1.0 - w) * err + w * common
+            e_int = dead_zone(e_int, p.integral_deadband_n)
             # Eq. 8 with conditional integration: the integral stops while x_fs is saturated
             # (and, with integral_on_slip "hold", once a slip has been answered).
             if integrate and abs(kfp * err + kfi * (integral[k] + e_int * dt)) < lim:

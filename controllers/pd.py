@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from controllers.interface import SENSED_DOA, THUMB_AA, Command, Observation
 from controllers.spec import param
 
+ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
+
 
 @dataclass(frozen=True)
 class SliderPdParams:
@@ -67,9 +69,20 @@ def pd_drive_forces(
     aa_kd: float,
 ) -> list[float]:
     """Slider force T_g + T_e - k_d dx_s + k_p (target - x_s) (the position part of seed 000
-    eq. 10); the thumb A/A hinge gets its own PD torque."""
+    eq. 10) plus the drive's static-friction compensation; the thumb A/A hinge gets its own
+    PD torque.
+
+    The compensation ramps up to (T_s - k_p c) as the error grows to one encoder count c, so
+    that an error of one count breaks the drive free whatever k_p is: the position loop
+    resolves what its encoder resolves, as the IH2's own firmware does. Without it the
+    non-backdrivable drive (60 N of stiction) sits still inside +-T_s / k_p, three counts at
+    seed 000's k_p, and a force loop's integrator winds up in that dead band until the drive
+    jumps (stick-slip). The thumb A/A hinge (0.4 N m, a 0.1 rad band at its 4 N m/rad) gets
+    the same over one count of its range."""
     x = obs.drive_pos.tolist()
     v = obs.drive_vel.tolist()
+    top = obs.drive_max.tolist()
+    stiction = obs.drive_stiction.tolist()
     out = [
         g + e - kd * vi + kp * (t - xi)
         for g, e, vi, t, xi in zip(
@@ -77,6 +90,12 @@ def pd_drive_forces(
         )
     ]
     out[THUMB_AA] = aa_kp * (target[THUMB_AA] - x[THUMB_AA]) - aa_kd * v[THUMB_AA]
+    for i, (t, xi, hi, ts) in enumerate(zip(target, x, top, stiction, strict=True)):
+        count = hi / ENCODER_COUNTS
+        comp = ts - (aa_kp if i == THUMB_AA else kp) * count
+        if comp > 0.0 and count > 0.0:
+            r = (t - xi) / count
+            out[i] += comp * (1.0 if r > 1.0 else -1.0 if r < -1.0 else r)
     return out
 
 

@@ -82,13 +82,13 @@ class SlipParams:
         "3 N/mm (3.6 N behind seed 000's proportional force loop)",
     )
     force_gain_n_per_m: float = param(
-        3000.0,
+        1000.0,
         lo=0.0,
         hi=1e5,
         unit="N/m",
         doc="for laws that regulate force: raise of each tightened fingertip's force "
-        "reference per metre of e_s (3000: the force e_s would add through the hand's "
-        "fingertip stiffness of about 3 N per mm of slider)",
+        "reference per metre of e_s (1000: about what e_s buys through seed 000's position "
+        "loop, the hand's 3 N/mm at the fingertip over 1 + k_fp K = 2.5)",
     )
 
 

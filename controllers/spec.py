@@ -110,6 +110,14 @@ def check_range(
     return float(v)
 
 
+def dead_zone(x: float, width: float) -> float:
+    """x shrunk toward zero by width (zero inside +-width): what an integrator on a quantised
+    drive should see, or it hunts between encoder counts."""
+    if width <= 0.0:
+        return x
+    return x - width if x > width else x + width if x < -width else 0.0
+
+
 P = TypeVar("P")
 
 

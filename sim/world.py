@@ -154,7 +154,9 @@ class World:
 
     @property
     def object_weight_n(self) -> float:
-        return float(self.model.body_subtreemass[self._obj_body]) * -float(self.model.opt.gravity[2])
+        return float(self.model.body_subtreemass[self._obj_body]) * -float(
+            self.model.opt.gravity[2]
+        )
 
     @property
     def tick_count(self) -> int:

@@ -8,7 +8,8 @@ import pytest
 from controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
 from controllers.parallel import ParallelController, ParallelParams
 from controllers.pd import PdController, PdParams
-from controllers.slip import SlipDetector, SlipParams
+from controllers import CONTROLLERS
+from controllers.slip import SlipDetector, SlipLayer, SlipParams
 from controllers.spec import ParamError, param_infos, replace_params
 
 DT = 0.0005
@@ -37,8 +38,9 @@ def test_parallel_law_matches_seed000_eq10_by_hand() -> None:
         kfi_m_per_ns=1e-2,
         aa_kp_nm_per_rad=2.0,
         aa_kd_nms_per_rad=0.1,
+        integral_deadband_n=0.0,
     )
-    c = ParallelController(p, slip_enabled=False)
+    c = ParallelController(p)
     cmd = c.step(_obs(), DT)
     # Index: e_f = 0.5 - 0.4 = 0.1 N; int e_f = 0.1 * 0.0005 = 5e-5 N s.
     # x_fs = 1e-3 * 0.1 + 1e-2 * 5e-5 = 1.005e-4 m (eq. 8).
@@ -57,9 +59,9 @@ def test_parallel_law_matches_seed000_eq10_by_hand() -> None:
 def test_common_mode_integral_only_tightens_or_loosens_the_whole_grip() -> None:
     obs = _obs()
     obs.force_n[:] = [0.7, 0.4, 0.0]  # thumb 0.1 N over its reference, index 0.1 N under
-    per_finger = ParallelController(ParallelParams(integral_common=0.0), slip_enabled=False)
-    common = ParallelController(ParallelParams(integral_common=1.0), slip_enabled=False)
-    half = ParallelController(ParallelParams(integral_common=0.5), slip_enabled=False)
+    per_finger = ParallelController(ParallelParams(integral_common=0.0, integral_deadband_n=0.0))
+    common = ParallelController(ParallelParams(integral_common=1.0, integral_deadband_n=0.0))
+    half = ParallelController(ParallelParams(integral_common=0.5, integral_deadband_n=0.0))
     for c in (per_finger, common, half):
         c.step(obs, DT)
     # Seed 000: each integral on its own error: -0.1 and +0.1 N times 0.5 ms.
@@ -71,42 +73,115 @@ def test_common_mode_integral_only_tightens_or_loosens_the_whole_grip() -> None:
     assert half.force_integral[:2] == pytest.approx([-2.5e-5, 2.5e-5])
 
 
-def test_slip_integral_tightens_and_toggle_zeroes_it() -> None:
-    # No force integral, so that the two controllers differ only by e_s.
-    p = ParallelParams(slip_gain_mps=0.02, slip_max_m=0.006, kfi_m_per_ns=0.0)
-    c = ParallelController(p, slip_enabled=True)
+def _layer(slip_input: str, **kw: object) -> tuple[SlipLayer, Observation]:
+    params = {"rate_mps": 0.02, "max_m": 0.006} | kw
+    layer = SlipLayer(SlipParams(**params))  # type: ignore[arg-type]
     obs = _obs()
+    obs.sensed_active[:] = [True, True, True]
+    obs.slip[:] = [False, False, True]  # the middle fingertip slips
+    for _ in range(100):  # 50 ms
+        layer.update(obs, True, slip_input, DT)
+    return layer, obs
+
+
+def test_slip_layer_integrates_the_watched_tips_into_e_s_and_off_zeroes_it() -> None:
+    # Watching the whole grasp: 0.02 m/s * 50 ms = 1 mm on every sensed drive.
+    layer, obs = _layer("position", watch="grasp", drives="grasp")
+    assert layer.e_s == pytest.approx(1e-3)
+    assert obs.slip_pos_m[[INDEX, MIDDLE, THUMB_FE]] == pytest.approx([1e-3] * 3)
+    assert obs.slip_pos_m[THUMB_AA] == 0.0 and not obs.slip_force_n.any()
+    # Seed 000: slip is computed on the index alone, so a slipping middle tip does nothing.
+    index_only, _ = _layer("position", watch="index", drives="index")
+    assert index_only.e_s == 0.0
+    # The toggle off sets e_s to zero (seed 000's user interface).
+    layer.update(obs, False, "position", DT)
+    assert layer.e_s == 0.0 and not obs.slip_pos_m.any()
+    # Limit.
+    long, _ = _layer("position", max_m=0.0005)
+    assert long.e_s == 0.0005
+
+
+def test_slip_layer_tightens_the_index_drive_only_as_seed000_does() -> None:
+    layer = SlipLayer(SlipParams(rate_mps=0.02, watch="index", drives="index"))
+    obs = _obs()
+    obs.sensed_active[:] = [True, True, True]
     obs.slip[:] = [False, True, False]
-    for _ in range(100):  # 50 ms of slip
-        c.step(obs, DT)
-    # e_s = 0.02 m/s * 0.05 s = 1 mm, added to the closing reference of every grasp drive.
-    assert c.e_s == pytest.approx(1e-3)
-    without = ParallelController(p, slip_enabled=False)
-    for _ in range(100):
-        without.step(obs, DT)
-    assert without.e_s == 0.0
-    diff = c.step(obs, DT).drive_target[INDEX] - without.step(obs, DT).drive_target[INDEX]
-    assert diff == pytest.approx(1e-3 + 0.02 * DT)
+    layer.update(obs, True, "position", DT)
+    assert obs.slip_pos_m[INDEX] == pytest.approx(1e-5)
+    assert obs.slip_pos_m[MIDDLE] == 0.0 and obs.slip_pos_m[THUMB_FE] == 0.0
+    layer.update(obs, True, "force", DT)
+    # A law that regulates force gets the raise on the index reference: 1000 N/m * 2e-5 m.
+    assert obs.slip_force_n.tolist() == pytest.approx([0.0, 0.02, 0.0])
+    assert not obs.slip_pos_m.any()
 
 
-def test_force_integral_holds_still_once_a_slip_has_been_answered() -> None:
-    c = ParallelController(ParallelParams(kfi_m_per_ns=0.02), slip_enabled=True)
+def _grasp_obs() -> Observation:
+    obs = Observation()
+    obs.time_s = 2.0
+    obs.drive_pos[:] = [0.0080, 0.0080, 0.0020, 0.05, 0.0]
+    obs.drive_ref[:] = [0.0080, 0.0080, 0.0020, 0.05, 0.0]
+    obs.drive_max[:] = [0.025, 0.025, 0.025, 1.0, 0.025]
+    obs.force_n[:] = [1.0, 0.5, 0.5]
+    obs.force_ref_n[:] = [1.0, 0.5, 0.5]
+    obs.drive_active[:] = [True, True, True, True, False]
+    obs.sensed_active[:] = [True, True, True]
+    obs.tip_to_drive[:] = [7.0, 7.0, 7.0]
+    obs.tip_pos_palm_m[:] = [[0.04, 0.018, -0.05], [0.07, 0.027, -0.08], [0.07, 0.009, -0.08]]
+    return obs
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_the_slip_layer_reaches_every_law_where_it_takes_it(name: str) -> None:
+    """e_s enters each law as its slip_input says: a position error on the tightened drives,
+    or a raise of the tightened fingertips' force references (the same as asking for it)."""
+    cls = CONTROLLERS[name]
+    e_s = 0.001
+    if cls.slip_input == "position":
+        plain, slipped = cls(), cls()
+        a, b = _grasp_obs(), _grasp_obs()
+        b.slip_pos_m[INDEX] = e_s
+        ta = plain.step(a, DT).drive_target.copy()
+        tb = slipped.step(b, DT).drive_target.copy()
+        assert tb[INDEX] - ta[INDEX] == pytest.approx(e_s, abs=1e-12)
+        others = [d for d in range(5) if d != INDEX]
+        assert tb[others] == pytest.approx(ta[others], abs=1e-12)
+    else:
+        # A 1 N raise on the index, held for 2.5 s (the hybrid law ramps its references
+        # over 2 s): the law drives the index harder than without it.
+        assert cls.slip_input == "force"
+        plain, raised = cls(), cls()
+        for i in range(5000):
+            a, b = _grasp_obs(), _grasp_obs()
+            a.time_s = b.time_s = 2.0 + i * DT
+            b.slip_force_n[1] = 1000.0 * e_s
+            ta = plain.step(a, DT).drive_target.copy()
+            tb = raised.step(b, DT).drive_target.copy()
+        # The reading stays at the reference, so the raised law keeps closing the index.
+        assert tb[INDEX] > ta[INDEX] + 1e-4
+
+
+def test_force_integral_holds_or_runs_once_a_slip_has_been_answered() -> None:
     obs = _obs()
-    for _ in range(10):
-        c.step(obs, DT)
-    before = c.force_integral.copy()
+    held = ParallelController(ParallelParams(integral_on_slip="hold"))
+    run = ParallelController(ParallelParams(integral_on_slip="run"))
+    for c in (held, run):
+        for _ in range(10):
+            c.step(obs, DT)
+    before = held.force_integral.copy()
     assert before[1] != 0.0  # the index has a force error, so it was integrating
-    obs.slip[:] = [False, True, False]
-    for _ in range(50):
-        c.step(obs, DT)
-    # The slip response raised the grip; the force loop must not integrate it away.
-    assert c.e_s > 0.0
-    assert np.array_equal(c.force_integral, before)
+    obs.slip_pos_m[INDEX] = 0.001  # slip prevention has tightened the index
+    for c in (held, run):
+        for _ in range(50):
+            c.step(obs, DT)
+    # This project's default: the force loop does not integrate the tightening away.
+    assert held.force_integral == before
+    # Seed 000 (Fig. 10): the loop keeps regulating.
+    assert run.force_integral[1] > before[1]
 
 
 def test_force_loop_correction_saturates_and_stops_integrating() -> None:
     p = ParallelParams(kfp_m_per_n=0.0, kfi_m_per_ns=1.0, xfs_max_m=0.001)
-    c = ParallelController(p, slip_enabled=False)
+    c = ParallelController(p)
     obs = _obs()
     for _ in range(4000):  # 2 s of 0.1 N error would wind the integral to 0.2 N s
         c.step(obs, DT)

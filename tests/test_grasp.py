@@ -36,9 +36,9 @@ def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -
     r = run_trial(spec, record=True)
     assert r.metrics.outcome == "held", r.metrics.failure_reason
     # Settled, not creeping: over the last 3 s the object moves under a millimetre.
-    assert r.series is not None
+    assert r.series is not None and r.release_s is not None
     t, slip = r.series["time_s"], r.series["object_slip_m"]
-    settled = slip[np.searchsorted(t, RELEASE_S + 2.0)]
+    settled = slip[np.searchsorted(t, r.release_s + 2.0)]
     assert abs(slip[-1] - settled) < 0.001
 
 

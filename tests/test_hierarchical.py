@@ -153,7 +153,9 @@ def test_high_level_pid_moves_references_by_eq8() -> None:
 
 
 def test_force_pid_one_step_by_hand() -> None:
-    p = HierarchicalParams(grip_n=1.5, kfp_m_per_n=4e-4, kfi_m_per_ns=0.02, kp_n_per_m=1e5)
+    p = HierarchicalParams(
+        grip_n=1.5, kfp_m_per_n=4e-4, kfi_m_per_ns=0.02, kp_n_per_m=1e5, integral_deadband_n=0.0
+    )
     c = HierarchicalController(p)
     obs = _tri_obs()
     obs.force_n[:] = [1.0, 0.5, 0.5]

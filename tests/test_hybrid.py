@@ -122,7 +122,9 @@ def test_closing_overshoots_the_plan_until_each_finger_touches() -> None:
 
 
 def test_hand_over_to_hybrid_on_contact_is_bumpless() -> None:
-    c, obs = _to_hybrid(HybridParams(closing_speed_mps=0.01, d_force_m_per_ns=0.002))
+    c, obs = _to_hybrid(
+        HybridParams(closing_speed_mps=0.01, d_force_m_per_ns=0.002, force_deadband_n=0.0)
+    )
     assert c.mode == "hybrid" and c.state()["state"] == "hybrid"
     # Thumb stopped at its touch (100 ticks), index and middle one tick later (101 ticks).
     assert c.setpoint[THUMB_FE] == pytest.approx(0.0045, abs=1e-12)
@@ -157,7 +159,13 @@ def test_references_ramp_over_two_seconds_then_hold() -> None:
 
 def test_hybrid_step_moves_setpoints_by_T_transpose_D_e() -> None:
     # Fixed ratio 3/2 and no ramp: x_ref is the goal at once.
-    p = HybridParams(closure_ratio=1.5, ramp_s=0.0, d_force_m_per_ns=0.002, d_ratio_per_s=10.0)
+    p = HybridParams(
+        closure_ratio=1.5,
+        ramp_s=0.0,
+        d_force_m_per_ns=0.002,
+        d_ratio_per_s=10.0,
+        force_deadband_n=0.0,
+    )
     c, obs = _to_hybrid(p)
     before = list(c.setpoint)
     c.step(obs, DT)

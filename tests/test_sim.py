@@ -59,7 +59,7 @@ def test_probe_moves_as_commanded() -> None:
     seen = []
     while w.time_s < push.onset_s + push.stroke_s + 0.05:
         w.step()
-        seen.append((w.time_s, w.probe_travel_m, w.data.mocap_pos[0].copy()))
+        seen.append((w.time_s, w.probe_travel_m, w.data.body("probe").xpos.copy()))
     mid = next(s for s in seen if abs(s[0] - (push.onset_s + 0.1)) < 1e-6)
     assert mid[1] == pytest.approx(0.004, abs=1e-4)  # 0.1 s at 4 cm/s
     start = next(s for s in seen if s[0] > push.onset_s)[2]
