@@ -13,6 +13,7 @@ import math
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 from app.trial import TrialSpec, run_trial
 
@@ -109,7 +110,7 @@ class CellResult:
     def thumb_aa_error_rad(self) -> tuple[float, float]:
         return mean_sd([t.thumb_aa_error_rad for t in self.trials])
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         key = (self.object, self.grasp)
         col = [c[0] for c in TABLE6_CONDITIONS].index(self.condition)
         return {

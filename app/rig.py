@@ -30,11 +30,6 @@ RELEASE_LATEST_S = 4.0
 STEADY_WINDOW_S = 0.1  # forces steady: each active tip's reading within a band this long
 STEADY_BAND_N = 0.05  # ... of this width plus STEADY_BAND_REL of its mean
 STEADY_BAND_REL = 0.05
-# ... and the grasp in balance: what the scene's hold still pushes the object with, beyond its
-# weight, under this share of the weight (or HOLD_IMBALANCE_MIN_N): a grasp whose fingers push
-# the object harder than its weight would shove it out of the hand the moment it is let go.
-HOLD_IMBALANCE_REL = 1.0
-HOLD_IMBALANCE_MIN_N = 0.1
 _STEADY_EVERY = 10  # ticks between samples of the steadiness window
 GRAVITY = 9.81
 # Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
@@ -156,8 +151,8 @@ class Rig:
 
     def _forces_steady(self, t: float) -> bool:
         """Every active fingertip's reading steady over STEADY_WINDOW_S (a tip under the FSR's
-        threshold reads a steady zero: the operator sees no change either), and the grasp in
-        balance (World.hold_imbalance_n)."""
+        threshold reads a steady zero: the operator sees no change either), and the law's
+        grasp formed (a law with a grasp_formed property)."""
         obs = self.obs
         if self.world.tick_count % _STEADY_EVERY:
             return False
@@ -173,11 +168,7 @@ class Rig:
             if hi - lo > STEADY_BAND_N + STEADY_BAND_REL * 0.5 * (hi + lo):
                 return False
         # A law may say its grasp is still forming (the hybrid law's reference ramp).
-        if not getattr(self.controller, "grasp_formed", True):
-            return False
-        w = self.world
-        limit = max(HOLD_IMBALANCE_REL * w.object_weight_n, HOLD_IMBALANCE_MIN_N)
-        return w.hold_imbalance_n() <= limit
+        return bool(getattr(self.controller, "grasp_formed", True))
 
     def _release(self, t: float) -> None:
         self.world.release()

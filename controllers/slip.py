@@ -174,6 +174,9 @@ class SlipLayer:
     - "force": each tightened fingertip's force reference is raised by force_gain * e_s
       (obs.slip_force_n): a law that regulates force would otherwise take a position offset
       back out through its force loop.
+
+    With drives "grasp" the thumb takes the full amount and each opposing finger its share
+    (see _shares), so that the tightened grasp stays in balance.
     """
 
     def __init__(self, params: SlipParams) -> None:
@@ -182,6 +185,19 @@ class SlipLayer:
 
     def reset(self) -> None:
         self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
+
+    @staticmethod
+    def _shares(drives: str, active: list[bool]) -> list[tuple[int, float]]:
+        """(sensed tip, share of e_s) for each tightened tip. Seed 000 tightens the index
+        alone. Tightening the whole grasp keeps it in balance: the thumb takes e_s and each
+        of the n fingers opposing it e_s / n (seed 001 eq. 8's split of a grip strength), so
+        the raise squeezes the object instead of pushing it toward the thumb."""
+        if drives == "index":
+            return [(INDEX_TIP, 1.0)] if active[INDEX_TIP] else []
+        fingers = [k for k in range(1, N_SENSED) if active[k]]
+        out = [(0, 1.0)] if active[0] else []
+        n = len(fingers)
+        return out + [(k, 1.0 / n if active[0] else 1.0) for k in fingers]
 
     def update(self, obs: Observation, enabled: bool, slip_input: str, dt: float) -> float:
         """Advance e_s one tick and write it into obs.slip_pos_m or obs.slip_force_n."""
@@ -194,16 +210,13 @@ class SlipLayer:
             tips = [INDEX_TIP] if p.watch == "index" else range(N_SENSED)
             if any(slip[k] and active[k] for k in tips):
                 self.e_s = min(self.e_s + p.rate_mps * dt, p.max_m)
-        tightened = [INDEX_TIP] if p.drives == "index" else range(N_SENSED)
         pos, force = obs.slip_pos_m, obs.slip_force_n
         pos[:] = 0.0
         force[:] = 0.0
         if self.e_s > 0.0:
-            for k in tightened:
-                if not active[k]:
-                    continue
+            for k, w in self._shares(p.drives, active):
                 if slip_input == "force":
-                    force[k] = p.force_gain_n_per_m * self.e_s
+                    force[k] = w * p.force_gain_n_per_m * self.e_s
                 else:
-                    pos[SENSED_DOA[k]] = self.e_s
+                    pos[SENSED_DOA[k]] = w * self.e_s
         return self.e_s

@@ -136,28 +136,6 @@ class World:
         self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
         self.released = True
 
-    def hold_imbalance_n(self) -> float:
-        """How hard the weld still pushes the object beyond carrying its weight, N: the net
-        force of the fingers on it, which the weld takes while it holds (a hand that holds
-        the object for the grasp feels this). Zero without the weld (support start)."""
-        d = self.data
-        if not d.eq_active[self._weld]:
-            return 0.0
-        rows = np.flatnonzero(
-            (d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld)
-        )
-        if len(rows) < 3:
-            return 0.0
-        f = d.efc_force[rows[:3]]
-        weight = float(self.model.body_subtreemass[self._obj_body]) * -self.model.opt.gravity[2]
-        return math.hypot(float(f[0]), float(f[1]), float(f[2]) - weight)
-
-    @property
-    def object_weight_n(self) -> float:
-        return float(self.model.body_subtreemass[self._obj_body]) * -float(
-            self.model.opt.gravity[2]
-        )
-
     @property
     def tick_count(self) -> int:
         """Ticks since the last reset."""

@@ -23,6 +23,8 @@ def api(server: Served) -> Iterator[httpx.Client]:
         c.put("/api/controller", json={"name": "parallel"}).raise_for_status()
         c.put("/api/controller/params", json={}).raise_for_status()
         c.put("/api/slip", json={"enabled": True}).raise_for_status()
+        spec = c.get("/api/slip").json()["spec"]
+        c.patch("/api/slip/params", json={i["name"]: i["default"] for i in spec}).raise_for_status()
         c.put("/api/grip", json={"default": True}).raise_for_status()
         scene = c.get("/api/scene").json()
         if (scene["object"], scene["grasp"]) != ("cup", "tri"):
@@ -181,6 +183,49 @@ def test_slip_prevention_toggle_and_detector_params(api: httpx.Client) -> None:
     assert p["threshold_n"] == 0.08
     assert api.get("/api/slip").json()["params"]["threshold_n"] == 0.08
     api.patch("/api/slip/params", json={"threshold_n": 0.04})
+
+
+def test_a_preset_loads_its_law_gains_and_slip_settings_live(api: httpx.Client) -> None:
+    presets = {p["name"]: p for p in api.get("/api/presets").json()}
+    assert presets["seed000"]["law"] == "parallel"
+    r = api.put("/api/controller/preset", json={"name": "seed001-baseline"})
+    assert r.status_code == 200, r.text
+    c = r.json()
+    assert c["name"] == "threshold" and c["preset"] == "seed001-baseline"
+    assert c["switch"] == "handed over" and c["slip_input"] == "position"
+    c = api.put("/api/controller/preset", json={"name": "seed000"}).json()
+    assert c["name"] == "parallel" and c["preset"] == "seed000"
+    assert c["params"]["kfp_m_per_n"] == pytest.approx(5e-4)
+    assert c["params"]["integral_on_slip"] == "run"
+    slip = api.get("/api/slip").json()["params"]
+    assert slip["watch"] == "index" and slip["drives"] == "index"
+    # Slip prevention's e_s is in the law's state, whatever law runs.
+    assert "e_s_m" in c["state"]
+    # A hand-made change means the settings are no preset's any more.
+    api.patch("/api/controller/params", json={"kd_ns_per_m": 900.0}).raise_for_status()
+    assert api.get("/api/controller").json()["preset"] is None
+    bad = api.put("/api/controller/preset", json={"name": "seed999"})
+    assert bad.status_code == 422
+    assert "preset: unknown 'seed999'; allowed: seed000" in bad.json()["detail"]
+    choice = api.patch("/api/controller/params", json={"integral_on_slip": "sometimes"})
+    assert choice.status_code == 422
+    assert "allowed: hold, run" in choice.json()["detail"]
+
+
+def test_the_slip_toggle_reaches_a_law_that_regulates_force(api: httpx.Client) -> None:
+    c = api.put("/api/controller", json={"name": "hierarchical"}).json()
+    assert c["slip_input"] == "force" and "e_s_m" in c["state"]
+    t = wait_for(api, lambda s: s["grasp"]["released"], timeout=30.0)["time_s"]
+    wait_for(api, lambda s: s["time_s"] > t + 1.0)  # the detector arms on a settled grasp
+    api.post("/api/perturbations", json={"kind": "push", "distance_m": 0.01}).raise_for_status()
+    deadline = time.monotonic() + 15.0
+    while api.get("/api/controller").json()["state"]["e_s_m"] == 0.0:
+        assert time.monotonic() < deadline, api.get("/api/state").json()["grasp"]
+        time.sleep(0.1)
+    assert api.get("/api/state").json()["grasp"]["slip_integral_m"] > 0.0
+    api.put("/api/slip", json={"enabled": False}).raise_for_status()
+    time.sleep(0.1)
+    assert api.get("/api/controller").json()["state"]["e_s_m"] == 0.0
 
 
 def test_scene_change_starts_a_new_episode_with_the_new_object(api: httpx.Client) -> None:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from controllers import CONTROLLERS
 from controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
 from controllers.parallel import ParallelController, ParallelParams
 from controllers.pd import PdController, PdParams
-from controllers import CONTROLLERS
 from controllers.slip import SlipDetector, SlipLayer, SlipParams
 from controllers.spec import ParamError, param_infos, replace_params
 
@@ -85,10 +85,11 @@ def _layer(slip_input: str, **kw: object) -> tuple[SlipLayer, Observation]:
 
 
 def test_slip_layer_integrates_the_watched_tips_into_e_s_and_off_zeroes_it() -> None:
-    # Watching the whole grasp: 0.02 m/s * 50 ms = 1 mm on every sensed drive.
+    # Watching the whole grasp: e_s = 0.02 m/s * 50 ms = 1 mm; the thumb takes all of it and
+    # each of the two fingers opposing it half, so that the grasp stays in balance.
     layer, obs = _layer("position", watch="grasp", drives="grasp")
     assert layer.e_s == pytest.approx(1e-3)
-    assert obs.slip_pos_m[[INDEX, MIDDLE, THUMB_FE]] == pytest.approx([1e-3] * 3)
+    assert obs.slip_pos_m[[INDEX, MIDDLE, THUMB_FE]] == pytest.approx([5e-4, 5e-4, 1e-3])
     assert obs.slip_pos_m[THUMB_AA] == 0.0 and not obs.slip_force_n.any()
     # Seed 000: slip is computed on the index alone, so a slipping middle tip does nothing.
     index_only, _ = _layer("position", watch="index", drives="index")

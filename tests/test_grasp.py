@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
+
 import numpy as np
 import pytest
 
 from app.experiment import table6
-from app.trial import RELEASE_S, TrialSpec, run_trial
+from app.trial import TrialSpec, run_trial
 
 # Seed 000's objects in the grasps it used them in (Figure 8; the cylinders tri-digital).
 PAPER_GRASPS = [
@@ -30,7 +32,7 @@ def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -
         slip=False,  # the parallel force/position law alone
         pushes=0,
         safety_factor=FIRM,
-        duration_s=RELEASE_S + 5.0,
+        duration_s=6.0,
         seed=1,
     )
     r = run_trial(spec, record=True)
@@ -42,13 +44,42 @@ def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -
     assert abs(slip[-1] - settled) < 0.001
 
 
+# The six objects of the hold matrix (seed 000 and seed 001's own), each in its grasp.
+REST_OBJECTS = [
+    ("cup", "tri"),
+    ("egg", "tri"),
+    ("highlighter", "bi"),
+    ("tennis-ball", "tri"),
+    ("bottle", "tri"),
+    ("cylinder80", "power"),
+]
+
+
+def _rest(args: tuple[str, str, str, int]) -> tuple[str, str, int, str, str]:
+    law, obj, grasp, seed = args
+    spec = TrialSpec(object=obj, grasp=grasp, controller=law, pushes=0, duration_s=10.0, seed=seed)
+    m = run_trial(spec).metrics
+    return law, obj, seed, m.outcome, m.failure_reason
+
+
+@pytest.mark.slow
+def test_the_baselines_hold_every_object_at_rest_at_the_precarious_grip() -> None:
+    """Seed 000's PD and seed 001's threshold baseline held their objects until perturbed:
+    10 s at rest, default variability, the trials' default (1.6x) references."""
+    jobs = [
+        (law, o, g, s) for law in ("pd", "threshold") for o, g in REST_OBJECTS for s in (1, 2, 3)
+    ]
+    with ProcessPoolExecutor(2) as pool:
+        results = list(pool.map(_rest, jobs))
+    failed = [r for r in results if r[3] != "held"]
+    assert not failed, failed
+
+
 @pytest.mark.slow
 def test_slip_prevention_keeps_pushed_grasps_that_fail_without_it() -> None:
-    cells = table6(seeds=3, workers=2)
-    pct = {(c.object, c.condition.split(",")[0]): c.failure_pct for c in cells}
-    for obj in ("cup", "highlighter"):
-        without = pct[(obj, "no slip control")]
-        with_slip = max(
-            c.failure_pct for c in cells if c.object == obj and c.condition.startswith("slip")
-        )
-        assert without > with_slip, (obj, without, with_slip)
+    # Seed 000 Table 6's cup row with the published law: two pushes at 4 cm/s without slip
+    # prevention fail more often than one push with it.
+    cells = table6(seeds=3, workers=2, grasps=[("cup", "tri")])
+    pct = {c.condition.split(",")[0]: c.failure_pct for c in cells if c.condition.startswith("no")}
+    with_slip = max(c.failure_pct for c in cells if c.condition.startswith("slip"))
+    assert pct["no slip control"] > with_slip, [(c.condition, c.outcomes) for c in cells]

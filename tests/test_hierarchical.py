@@ -359,6 +359,7 @@ def test_object_position_and_grip_track_their_references() -> None:
     # Start pose shifted 0.05 rad toward the thumb, grip strength 3 N.
     ctrl = HierarchicalController(HierarchicalParams(alpha_shift_rad=0.05, grip_n=3.0))
     rig = Rig(World(SceneConfig("cup", "tri")), ctrl, safety_factor=3.0)
+    rig.slip_enabled = False  # the object moving on purpose is not to be taken for slip
     grips, errors = [], []
     while rig.world.time_s < 4.0:
         rig.tick()

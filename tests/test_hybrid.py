@@ -395,11 +395,12 @@ def test_held_cup_is_force_closure_from_its_true_contacts() -> None:
 def test_release_opens_the_hand_and_lets_the_cup_go() -> None:
     c = HybridController()
     rig = Rig(World(SceneConfig("cup", "tri")), c, safety_factor=3.0)
-    while rig.world.time_s < 2.0:
-        rig.tick()
+    while rig.release_s is None or rig.world.time_s < rig.release_s + 0.5:
+        rig.tick()  # the scene lets go once the grasp has formed (the 2 s ramp is done)
     assert rig.recorder.m.outcome == "held"
     c.act("release")
-    while rig.world.time_s < 3.5:
+    t_release = rig.world.time_s
+    while rig.world.time_s < t_release + 1.5:
         rig.tick()
     assert c.mode == "retraction"
     assert max(rig.obs.drive_pos[[INDEX, MIDDLE, THUMB_FE]]) < 0.001

@@ -338,6 +338,7 @@ def _grasp(obj: str) -> Run:
 
     ctrl = ImpedanceController()
     rig = Rig(World(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)
+    rig.slip_enabled = False  # the law's own force tracking, without slip prevention's raise
     forces, states, tick = [], [], 0
     while rig.world.time_s < 4.0:
         rig.tick()
@@ -358,9 +359,9 @@ def cup() -> Run:
 @pytest.mark.slow
 def test_holds_the_cup_for_3_s_after_release_at_the_asked_forces(cup: Run) -> None:
     assert cup.outcome == "held", cup.reason
-    # Force-tracking impedance: the mean force of each finger is its reference (to 10 %:
-    # one encoder count is about 0.2 N of fingertip force).
-    assert cup.mean_force_n == pytest.approx(cup.force_ref_n, rel=0.1)
+    # Force-tracking impedance: the mean force of each finger is its reference, to within
+    # half an encoder count (one count moves a fingertip by about 0.3 N).
+    assert cup.mean_force_n == pytest.approx(cup.force_ref_n, abs=0.15)
 
 
 @pytest.mark.slow

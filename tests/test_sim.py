@@ -110,6 +110,24 @@ def test_divergence_is_detected_not_reported_as_numbers() -> None:
         (["--distance", "1"], "distance: 1 is out of range; allowed [0, 0.05] m"),
         (["--pushes", "-1"], "pushes: -1 is out of range"),
         (["--force-ref", "1,2"], "expected three numbers"),
+        (["--param", "gain=1"], "param: unknown 'gain' for parallel; known: kp_n_per_m"),
+        (["--param", "kfp_m_per_n"], "param: 'kfp_m_per_n' is not NAME=VALUE"),
+        (
+            ["--param", "kfp_m_per_n=0.5"],
+            "param kfp_m_per_n: 0.5 is out of range; allowed range [0, 0.02] m/N",
+        ),
+        (["--param", "kd_ns_per_m=nan"], "param kd_ns_per_m: nan is not finite"),
+        (["--param", "kd_ns_per_m=fast"], "param kd_ns_per_m: 'fast' is not a number"),
+        (["--param", "slip.watch=thumb"], "slip.watch: unknown 'thumb'; allowed: index, grasp"),
+        (["--param", "slip.rate_mps=-1"], "slip.rate_mps: -1 is out of range"),
+        (["--preset", "seed999"], "preset: unknown 'seed999'; allowed: seed000"),
+        (
+            ["--preset", "seed000", "--controller", "pd"],
+            "controller: 'pd', but preset 'seed000' configures 'parallel'",
+        ),
+        (["--preset", "seed001", "--param", "kfp_m_per_n=nan"], "param kfp_m_per_n: nan"),
+        (["--variability", "some"], "--variability: invalid choice: 'some'"),
+        (["--offset", "1,2"], "is not three numbers x,y,z"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_no_traceback(args: list[str], needle: str) -> None:

@@ -1,0 +1,82 @@
+"""Named law configurations: seed 000's published law exactly, every preset valid, selectable."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from app.trial import TrialSpec, parse_params, run_trial
+from controllers import CONTROLLERS
+from controllers.parallel import ParallelParams
+from controllers.presets import PRESETS, SEED000_FORCE_GAIN_UNIT, get_preset
+from controllers.spec import ParamError
+
+
+def test_seed000_preset_is_the_published_law() -> None:
+    p = get_preset("seed000")
+    assert p.law == "parallel"
+    law: ParallelParams = p.law_params(ParallelParams)
+    # Seed 000, "Experimental setup": k_p = 210,000, k_d = 1,000, k_fi = 1,000, k_fp = 50,000.
+    assert law.kp_n_per_m == 210_000.0
+    assert law.kd_ns_per_m == 1_000.0
+    assert law.kfp_m_per_n == pytest.approx(50_000 * SEED000_FORCE_GAIN_UNIT)
+    assert law.kfi_m_per_ns == pytest.approx(1_000 * SEED000_FORCE_GAIN_UNIT)
+    assert law.kfi_m_per_ns / law.kfp_m_per_n == pytest.approx(1_000 / 50_000)
+    # Eq. 8 per finger, no dead band, and the loop keeps regulating after a slip (Fig. 10).
+    assert law.integral_common == 0.0
+    assert law.integral_deadband_n == 0.0
+    assert law.integral_on_slip == "run"
+    # Slip computed on the index FSR, e_s on the index drive alone.
+    slip = p.slip_params()
+    assert slip.watch == "index" and slip.drives == "index"
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_every_preset_is_valid_for_its_law(name: str) -> None:
+    p = PRESETS[name]
+    assert p.law in CONTROLLERS
+    assert p.source and len(p.description) > 30
+    p.law_params(CONTROLLERS[p.law].params_type)  # raises ParamError on a bad entry
+    p.slip_params()
+
+
+def test_a_trial_runs_the_preset_and_param_overrides_it() -> None:
+    law, slip = parse_params("parallel", ["kd_ns_per_m=900", "slip.rate_mps=0.01"])
+    spec = TrialSpec(
+        object="highlighter",
+        grasp="bi",
+        preset="seed000",
+        pushes=0,
+        duration_s=1.2,
+        controller_params=law,
+        slip_params=slip,
+    )
+    assert spec.law == "parallel"
+    params = spec.law_params()
+    assert params.kd_ns_per_m == 900.0 and params.kp_n_per_m == 210_000.0
+    assert spec.detector_params().rate_mps == 0.01 and spec.detector_params().watch == "index"
+    d = run_trial(spec).to_dict()
+    assert d["spec"]["controller"] == "parallel" and d["spec"]["preset"] == "seed000"
+    with pytest.raises(ParamError, match="preset: unknown 'nope'; allowed: seed000"):
+        TrialSpec(preset="nope").validate()
+
+
+def test_grasplab_presets_lists_name_law_source_and_description() -> None:
+    p = subprocess.run(
+        [sys.executable, "-m", "app.cli", "presets", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode == 0, p.stderr
+    listed = {d["name"]: d for d in json.loads(p.stdout)}
+    assert set(listed) == set(PRESETS)
+    assert listed["seed000"]["law"] == "parallel"
+    assert listed["seed000"]["source"].startswith("seed 000")
+    text = subprocess.run(
+        [sys.executable, "-m", "app.cli", "presets"], capture_output=True, text=True, timeout=60
+    ).stdout
+    assert "seed001-baseline" in text and "threshold" in text
