@@ -29,7 +29,9 @@ CONTROLLERS = ("hierarchical", "threshold")
 # hand-over lost the bottle, the orange and the egg in some poses, a stability test rather
 # than the grip-strength one asked for here.
 POSE_SHIFTS = (0.0, 0.025, -0.025, 0.05, -0.05)
-WINDOW_S = (RELEASE_S + 0.5, RELEASE_S + 2.0)  # where the grip is measured: fingers alone
+# Where the grip is measured, after the scene let go (fingers alone): for a release at
+# RELEASE_S; the trial's times shift with the actual release.
+WINDOW_S = (RELEASE_S + 0.5, RELEASE_S + 2.0)
 DURATION_S = WINDOW_S[1]
 
 
@@ -86,7 +88,8 @@ def grip_trial(spec: TrialSpec) -> tuple[float, float, str]:
     if r.series is None:  # a diverged run keeps no series
         return (math.nan, math.nan, r.metrics.outcome)
     t = r.series["time_s"]
-    w = (t >= WINDOW_S[0]) & (t <= WINDOW_S[1])
+    shift = (r.release_s or RELEASE_S) - RELEASE_S
+    w = (t >= WINDOW_S[0] + shift) & (t <= WINDOW_S[1] + shift)
     sensed = float(np.mean(_eq4(r.series, "force")[w]))
     true = float(np.mean(_eq4(r.series, "true_normal")[w]))
     return (sensed, true, r.metrics.outcome)
@@ -101,7 +104,7 @@ def grip_specs(
         for obj in objects:
             for g in targets:
                 for i in range(poses):
-                    params: dict[str, float] = {"grip_n": g}
+                    params: dict[str, float | str] = {"grip_n": g}
                     if ctrl == "hierarchical":
                         params["alpha_shift_rad"] = POSE_SHIFTS[i % len(POSE_SHIFTS)]
                     spec = TrialSpec(

@@ -17,14 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from app.rig import Rig
-from app.trial import TrialSpec
-from controllers.hierarchical import HierarchicalController, HierarchicalParams, pose_features
+from app.trial import TrialSpec, build_rig
+from controllers.hierarchical import pose_features
 from controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, fit_pose_model
-from controllers.spec import replace_params
 from sim.perturb import WristShake
-from sim.scene import SceneConfig
-from sim.world import DivergenceError, World
+from sim.world import DivergenceError
 
 # Training objects; seed 001's own (tennis ball, bottle) and the egg and orange are left for
 # the experiments, as the paper tests on objects it did not train on.
@@ -70,11 +67,10 @@ def demonstrate(
 ) -> Demonstration:
     """Run one shaken grasp and label it.
 
-    The scene is set up as app.trial.run_trial sets up TrialSpec(object=obj, seed=seed,
-    controller="hierarchical", shake=True, pushes=0): same seeded friction and placement.
-    The loop is run here rather than through run_trial because the features need the
-    hand's kinematic readings (tip positions) at shake onset, which a TrialResult does not
-    carry.
+    The scene is set up by app.trial.build_rig, as for any trial: same seeded variation, the
+    shake's time shifted with the release. The loop is run here rather than through
+    run_trial because the features need the hand's kinematic readings (tip positions) at
+    shake onset, which a TrialResult does not carry.
     """
     spec = TrialSpec(
         object=obj,
@@ -89,24 +85,18 @@ def demonstrate(
         duration_s=SHAKE_ONSET_S + WristShake(SHAKE_ONSET_S).duration_s + SETTLE_AFTER_S,
         controller_params={"alpha_shift_rad": alpha_shift_rad},
     )
-    params = replace_params(HierarchicalParams(), spec.controller_params, prefix="controller.")
-    rng = np.random.default_rng(spec.seed)
-    scale = float(rng.uniform(0.9, 1.1))
-    offset = tuple(float(v) for v in rng.uniform(-0.001, 0.001, 3))
-    cfg = SceneConfig(obj, "tri", friction_scale=scale, offset_m=offset)  # type: ignore[arg-type]
-    world = World(cfg, seed=spec.seed)
-    rig = Rig(world, HierarchicalController(params), safety_factor=spec.safety_factor)
-    shake = WristShake(spec.push_onset_s)
-    world.add_perturbation(shake)
+    rig, _, protocol = build_rig(spec)
+    world = rig.world
+    rig.after_release(protocol)
     assert spec.duration_s is not None
-    n_steps = round(spec.duration_s / world.dt)
     features: dict[str, float] | None = None
     onset_pos: tuple[float, float, float] | None = None
     slip = 0.0
     try:
-        for _ in range(n_steps):
+        while world.time_s < spec.duration_s + rig.release_delay_s:
             rig.tick()
-            if onset_pos is None and world.time_s >= shake.onset_s:
+            shake_at = SHAKE_ONSET_S + rig.release_delay_s
+            if onset_pos is None and rig.release_s is not None and world.time_s >= shake_at:
                 onset_pos = rig.truth.object_pos_palm_m
                 if rig.recorder.m.outcome == "held" and all(rig.obs.force_n > 0.0):
                     features = pose_features(
