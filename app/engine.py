@@ -339,9 +339,15 @@ class Engine:
         def apply() -> str:
             self._params[preset.law] = params
             self._slip_params = slip
-            self.rig.set_slip_params(slip)
-            how = self._switch(preset.law)
-            self.rig.controller.params = params
+            rig = self.rig
+            rig.set_slip_params(slip)
+            # Slip prevention starts afresh under the new settings; the law taking over
+            # absorbs the old e_s in its own state (its hand-over starts from the last
+            # targets), so nothing jumps.
+            rig.slip.reset()
+            rig.obs.slip_pos_m[:] = 0.0
+            rig.obs.slip_force_n[:] = 0.0
+            how = self._switch(preset.law, fresh=True)
             self._preset = name
             self._event("preset", f"preset {name} loaded ({preset.law}, {how})")
             return how
@@ -363,9 +369,10 @@ class Engine:
 
         return self.call(apply)
 
-    def _switch(self, name: str) -> str:
-        """On the engine thread: make name the running law (see set_controller)."""
-        if name == self._controller_name:
+    def _switch(self, name: str, fresh: bool = False) -> str:
+        """On the engine thread: make name the running law (see set_controller); fresh: a
+        new instance (new parameters) takes over even if the law is the same."""
+        if name == self._controller_name and not fresh:
             return "unchanged"
         old = self._controller_name
         self._controller_name = name

@@ -63,7 +63,8 @@ class ThresholdController:
         law's slider target, already stopped where its finger is at its threshold."""
         self._update_thresholds(obs)
         for k, d in enumerate(SENSED_DOA):
-            self.closing_target[k] = float(last.drive_target[d])
+            # Slip prevention's e_s is added again on top of the held target (step).
+            self.closing_target[k] = float(last.drive_target[d] - obs.slip_pos_m[d])
             if obs.sensed_active[k] and obs.force_n[k] >= self.threshold_n[k] > 0.0:
                 self.stopped_s[k] = obs.time_s
 

@@ -94,6 +94,19 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         _wait(lambda: thumb.get_attribute("aria-valuenow") == "1500")
         api.put("/api/controller/params", json={}).raise_for_status()
 
+        # The Preset menu: a preset loaded over HTTP shows in it, and picking one loads it.
+        api.put("/api/controller/preset", json={"name": "seed001-baseline"}).raise_for_status()
+        preset = viewer.locator("label", has_text="Preset")
+        menu = viewer.locator(f'[id="{preset.get_attribute("for")}"]')
+        _wait(lambda: menu.input_value() == "seed001-baseline")
+        menu.click()
+        viewer.get_by_role("option", name="seed000", exact=True).click()
+        _wait(lambda: api.get("/api/controller").json()["preset"] == "seed000")
+        assert api.get("/api/controller").json()["name"] == "parallel"
+        api.put("/api/controller/preset", json={"name": "lab-parallel"}).raise_for_status()
+        spec = api.get("/api/slip").json()["spec"]
+        api.patch("/api/slip/params", json={i["name"]: i["default"] for i in spec})
+
         viewer.locator(".uplot").first.scroll_into_view_if_needed()
         page.wait_for_timeout(1500)  # let the charts show the push
         ARTIFACTS.mkdir(exist_ok=True)

@@ -153,3 +153,24 @@ def test_telemetry_after_a_reset_holds_only_the_new_episode(engine: Engine) -> N
     time.sleep(0.2)
     t = engine.telemetry.rows()[:, 0]
     assert len(t) > 0 and t[0] <= 0.001 and bool(np.all(np.diff(t) > 0))
+
+
+def _tightened(rig: Rig) -> None:
+    rig.slip.e_s = 0.003  # as after a slip answered at full strength
+
+
+def test_a_preset_loaded_after_a_slip_takes_over_without_a_jump(engine: Engine) -> None:
+    engine.reset()
+    _wait(lambda: engine.snapshot().released and engine.snapshot().time_s > 1.5, timeout=10.0)
+    engine.inject(_tightened)
+    time.sleep(0.3)
+    before = np.array(engine.snapshot().drive_target)
+    assert engine.snapshot().slip_integral_m == 0.003
+    for name in ("seed001-baseline", "seed000"):
+        assert engine.apply_preset(name) == "handed over"
+        snap = engine.snapshot()
+        # e_s starts afresh under the new settings; the new law keeps the tightened targets.
+        assert snap.slip_integral_m == 0.0 and snap.settings.preset == name
+        assert np.abs(np.array(snap.drive_target) - before)[[0, 1, 2]].max() < 2e-4
+    assert engine.snapshot().outcome == "held"
+    engine.apply_preset("lab-parallel")
