@@ -39,7 +39,8 @@ class Job:
         d["finished"] = self.finished
         d["spec"] = {"object": self.spec.object, "grasp": self.spec.grasp}
         d["spec"].update(
-            controller=self.spec.controller,
+            controller=self.spec.law,
+            preset=self.spec.preset,
             slip=self.spec.slip,
             pushes=self.spec.pushes,
             speed_mps=self.spec.speed_mps,

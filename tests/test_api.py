@@ -318,6 +318,7 @@ def test_posted_trial_runs_in_a_worker_and_reports_its_result(api: httpx.Client)
         job = api.get(f"/api/trials/{job['id']}").json()
     assert job["status"] == "done", job
     assert job["outcome"] == "held" and job["result"]["spec"]["seed"] == 3
+    assert job["spec"]["controller"] == "parallel"  # the default law, named
     assert job["result"]["force_closure"] is True and job["result"]["epsilon"] > 0
     assert len(job["result"]["law_state"]["x_fs_m"]) == 3  # the law's state at the end
     assert any(t["id"] == job["id"] for t in api.get("/api/trials").json())
