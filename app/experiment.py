@@ -203,30 +203,30 @@ def format_table6(cells: Sequence[CellResult]) -> str:
             for i, c in enumerate(row)
         ]
         out.append(f"{obj} ({grasp}) | {n} | " + " | ".join(cols))
-    out += ["", "Table 7: mean force error, N (sim mean +- SD / paper)"]
-    out.append("object (grasp) | " + " | ".join(labels))
-    for obj, grasp in order:
-        paper_f = PAPER_TABLE7_FORCE.get((obj, grasp))
-        cols = []
-        for i, lab in enumerate(labels):
-            c = by.get((obj, grasp, lab))
-            if c is None:
-                continue
-            ref = f" / {_pm(paper_f[i])}" if paper_f else ""
-            cols.append(_pm(c.force_error_n) + ref)
-        out.append(f"{obj} ({grasp}) | " + " | ".join(cols))
-    out += ["", "Table 7: mean slider position error |x_ds - x_s|, mm (sim / paper)"]
-    out.append("object (grasp) | " + " | ".join(labels))
-    for obj, grasp in order:
-        paper_p = PAPER_TABLE7_POSITION.get((obj, grasp))
-        cols = []
-        for i, lab in enumerate(labels):
-            c = by.get((obj, grasp, lab))
-            if c is None:
-                continue
-            ref = f" / {_pm(paper_p[i], 1e3)}" if paper_p else ""
-            cols.append(_pm(c.position_error_m, 1e3) + ref)
-        out.append(f"{obj} ({grasp}) | " + " | ".join(cols))
+    tables: tuple[
+        tuple[str, dict[tuple[str, str], tuple[tuple[float, float], ...]], str, float], ...
+    ] = (
+        ("mean force error, N (sim mean +- SD / paper)", PAPER_TABLE7_FORCE, "force", 1.0),
+        (
+            "mean slider position error |x_ds - x_s|, mm (sim / paper)",
+            PAPER_TABLE7_POSITION,
+            "position",
+            1e3,
+        ),
+    )
+    for title, paper_table, metric, scale in tables:
+        out += ["", f"Table 7: {title}", "object (grasp) | " + " | ".join(labels)]
+        for obj, grasp in order:
+            ref_row = paper_table.get((obj, grasp))
+            cols = []
+            for i, lab in enumerate(labels):
+                c = by.get((obj, grasp, lab))
+                if c is None:
+                    continue
+                value = c.force_error_n if metric == "force" else c.position_error_m
+                ref = f" / {_pm(ref_row[i], scale)}" if ref_row else ""
+                cols.append(_pm(value, scale) + ref)
+            out.append(f"{obj} ({grasp}) | " + " | ".join(cols))
     out += ["", "thumb A/A error, mrad (sim; the paper reports none)"]
     for obj, grasp in order:
         cols = [

@@ -22,7 +22,7 @@ from controllers.interface import (
 )
 from controllers.pd import SliderPdParams
 from controllers.posegmm import PoseModel
-from controllers.spec import dead_zone, param
+from controllers.spec import dead_zone, integral_deadband, param
 
 # The hand's kinematic model, as the controller knows it (the defaults of sim.hand.HandParams;
 # tests/test_hierarchical.py checks that they agree). Palm frame: fingers along +x, palm
@@ -194,14 +194,7 @@ class HierarchicalParams(SliderPdParams):
         "finger's own error once the high-level loop runs (0: seed 001's per-finger "
         "PIDs; before, always 1)",
     )
-    integral_deadband_n: float = param(
-        0.05,
-        lo=0.0,
-        hi=2.0,
-        unit="N",
-        doc="force errors under this do not feed the integral: one encoder count moves a "
-        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts",
-    )
+    integral_deadband_n: float = integral_deadband()
     xf_max_m: float = param(
         0.008, lo=0.0, hi=0.025, unit="m", doc="limit of each force PID's slider correction"
     )

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
 from controllers.pd import SliderPdParams, grasp_positions
-from controllers.spec import choice, dead_zone, param
+from controllers.spec import choice, dead_zone, integral_deadband, param
 
 
 @dataclass(frozen=True)
@@ -58,15 +58,7 @@ class ParallelParams(SliderPdParams):
         "which stops opposing integrals from pushing the object to one side when sensor "
         "offsets disagree by more than the dead band)",
     )
-    integral_deadband_n: float = param(
-        0.05,
-        lo=0.0,
-        hi=2.0,
-        unit="N",
-        doc="force errors under this do not feed the integral: one encoder count moves a "
-        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts "
-        "(seed 000: none)",
-    )
+    integral_deadband_n: float = integral_deadband(note=" (seed 000: none)")
     integral_on_slip: str = choice(
         "hold",
         ("hold", "run"),

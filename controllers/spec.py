@@ -110,6 +110,15 @@ def check_range(
     return float(v)
 
 
+def integral_deadband(default: float = 0.05, *, note: str = "") -> Any:
+    """Declare the dead band of a force integral: errors under it are not integrated."""
+    doc = (
+        "force errors under this do not feed the integral: one encoder count moves a "
+        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts" + note
+    )
+    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc)
+
+
 def dead_zone(x: float, width: float) -> float:
     """x shrunk toward zero by width (zero inside +-width): what an integrator on a quantised
     drive should see, or it hunts between encoder counts."""
