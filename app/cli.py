@@ -12,12 +12,12 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from controllers import CONTROLLERS
-from controllers.spec import ParamError
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS
-from sim.scene import STARTS
-from sim.variability import LEVELS
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.spec import ParamError
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS
+from grasplab.sim.scene import STARTS
+from grasplab.sim.variability import LEVELS
 
 EXIT_BAD_INPUT = 2
 
@@ -161,7 +161,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _trial(args: argparse.Namespace) -> int:
-    from app.trial import TrialSpec, parse_params, run_trial, write_csv
+    from grasplab.app.batch.trial import TrialSpec, parse_params, run_trial, write_csv
 
     try:
         law = TrialSpec(controller=args.controller, preset=args.preset).law
@@ -209,7 +209,7 @@ def _trial(args: argparse.Namespace) -> int:
 
 
 def _presets(args: argparse.Namespace) -> int:
-    from controllers.presets import PRESETS
+    from grasplab.controllers.presets import PRESETS
 
     if args.json:
         print(json.dumps([p.to_dict() for p in PRESETS.values()]))
@@ -222,7 +222,7 @@ def _presets(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from app.experiment import format_table6, table6
+    from grasplab.app.experiments.table6 import format_table6, table6
 
     if args.name == "grip":
         return _grip_experiment(args)
@@ -238,7 +238,7 @@ def _experiment(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
-    from controllers.presets import PRESETS
+    from grasplab.controllers.presets import PRESETS
 
     if args.preset not in PRESETS:
         allowed = ", ".join(PRESETS)
@@ -256,7 +256,7 @@ def _experiment(args: argparse.Namespace) -> int:
 
 
 def _grip_experiment(args: argparse.Namespace) -> int:
-    from app.experiment_grip import format_grip, grip_experiment
+    from grasplab.app.experiments.grip import format_grip, grip_experiment
 
     for name, v, lo, hi in (("poses", args.poses, 1, 50), ("workers", args.workers, 1, 64)):
         if not lo <= v <= hi:
@@ -274,7 +274,7 @@ def _grip_experiment(args: argparse.Namespace) -> int:
 
 
 def _learn_poses(args: argparse.Namespace) -> int:
-    from app.pose_learning import train
+    from grasplab.app.batch.pose_learning import train
 
     if not 1 <= args.seeds <= 20:
         print(
@@ -289,10 +289,10 @@ def _learn_poses(args: argparse.Namespace) -> int:
 
 def bench(steps: int) -> dict[str, float]:
     """Time bare mj_step on the holding scene, then the full tick loop on the same scene."""
-    from app.rig import Rig
-    from controllers import make_controller
-    from sim.scene import SceneConfig
-    from sim.world import World
+    from grasplab.app.rig import Rig
+    from grasplab.controllers import make_controller
+    from grasplab.sim.scene import SceneConfig
+    from grasplab.sim.world import World
 
     rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
     while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
@@ -329,7 +329,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "presets":
         return _presets(args)
     if args.command == "serve":
-        from app.server import serve
+        from grasplab.app.web.server import serve
 
         for name, v, lo, hi in (
             ("port", args.port, 1, 65535),
@@ -344,7 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.host, args.port, args.viser_port, args.token, args.workers, args.pose_model
         )
     if args.command == "bench" and args.live:
-        from app.bench_live import bench_live
+        from grasplab.app.batch.bench_live import bench_live
 
         if not 1.0 <= args.duration <= 120.0:
             print(

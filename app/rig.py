@@ -11,14 +11,21 @@ import dataclasses
 
 import numpy as np
 
-from controllers import make_controller
-from controllers.interface import N_DOA, N_SENSED, THUMB_AA, Command, Controller, Observation
-from controllers.slip import SlipDetector, SlipLayer, SlipParams
-from sim.metrics import MetricsRecorder
-from sim.objects import OBJECTS
-from sim.perturb import Perturbation
-from sim.scene import slider_refs_m
-from sim.world import Truth, World
+from grasplab.controllers import make_controller
+from grasplab.controllers.interface import (
+    N_DOA,
+    N_SENSED,
+    THUMB_AA,
+    Command,
+    Controller,
+    Observation,
+)
+from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams
+from grasplab.sim.metrics import MetricsRecorder
+from grasplab.sim.objects import OBJECTS
+from grasplab.sim.perturb import Perturbation
+from grasplab.sim.scene import slider_refs_m
+from grasplab.sim.world import Truth, World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
 # The scene lets go of the object once the fingertip forces are steady (seed 000: the arm

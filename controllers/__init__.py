@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from controllers.hierarchical import HierarchicalController
-from controllers.hybrid import HybridController
-from controllers.impedance import ImpedanceController
-from controllers.interface import Controller
-from controllers.parallel import ParallelController
-from controllers.pd import PdController
-from controllers.threshold import ThresholdController
+from grasplab.controllers.hierarchical import HierarchicalController
+from grasplab.controllers.hybrid import HybridController
+from grasplab.controllers.impedance import ImpedanceController
+from grasplab.controllers.interface import Controller
+from grasplab.controllers.parallel import ParallelController
+from grasplab.controllers.pd import PdController
+from grasplab.controllers.threshold import ThresholdController
 
 # Each law's class: its params_type, name, slip_input (how it takes slip prevention's e_s),
 # and an optional handover() (takes over a live grasp without a jump) and actions/act()

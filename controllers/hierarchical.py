@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.interface import (
+from grasplab.controllers.interface import (
     INDEX,
     MIDDLE,
     N_DOA,
@@ -20,9 +20,9 @@ from controllers.interface import (
     Command,
     Observation,
 )
-from controllers.pd import SliderPdParams
-from controllers.posegmm import PoseModel
-from controllers.spec import dead_zone, integral_deadband, param
+from grasplab.controllers.pd import SliderPdParams
+from grasplab.controllers.posegmm import PoseModel
+from grasplab.controllers.spec import dead_zone, integral_deadband, param
 
 # The hand's kinematic model, as the controller knows it (the defaults of sim.hand.HandParams;
 # tests/test_hierarchical.py checks that they agree). Palm frame: fingers along +x, palm

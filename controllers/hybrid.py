@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.interface import (
+from grasplab.controllers.interface import (
     INDEX,
     MIDDLE,
     N_DOA,
@@ -19,8 +19,8 @@ from controllers.interface import (
     Command,
     Observation,
 )
-from controllers.pd import SliderPdParams
-from controllers.spec import dead_zone, param
+from grasplab.controllers.pd import SliderPdParams
+from grasplab.controllers.spec import dead_zone, param
 
 # q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
 # fingers opposing the thumb (the paper's "index" and "ring finger"; here index and middle,

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import SliderPdParams
-from controllers.spec import param
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.pd import SliderPdParams
+from grasplab.controllers.spec import param
 
 # Projection bounds of a-hat and b-hat as multiples of their initial values, a standard
 # addition to eqs. 31-34 (projection onto a range that holds the true value never raises the

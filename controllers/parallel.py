@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import SliderPdParams, grasp_positions
-from controllers.spec import choice, dead_zone, integral_deadband, param
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.pd import SliderPdParams, grasp_positions
+from grasplab.controllers.spec import choice, dead_zone, integral_deadband, param
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from controllers.interface import SENSED_DOA, THUMB_AA, Command, Observation
-from controllers.spec import param
+from grasplab.controllers.interface import SENSED_DOA, THUMB_AA, Command, Observation
+from grasplab.controllers.spec import param
 
 ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
 

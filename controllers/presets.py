@@ -34,8 +34,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
-from controllers.slip import SlipParams
-from controllers.spec import ParamError, ParamValue, replace_params
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, ParamValue, replace_params
 
 # Printed units of the seed 000 force gains, m/N per unit (see the module docstring).
 SEED000_FORCE_GAIN_UNIT = 1e-8

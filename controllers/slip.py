@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.interface import N_SENSED, SENSED_DOA, Observation
-from controllers.spec import choice, param
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Observation
+from grasplab.controllers.spec import choice, param
 
 INDEX_TIP = 1  # the index among the sensed fingertips (thumb, index, middle)
 # How a law takes e_s: as a slider position error (seed 000 eq. 10) or as a raise of its

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
-from controllers.pd import SliderPdParams
-from controllers.spec import param
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.pd import SliderPdParams
+from grasplab.controllers.spec import param
 
 
 @dataclass(frozen=True)

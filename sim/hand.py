@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sim.drive import DriveFriction
+from grasplab.sim.drive import DriveFriction
 
 # Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.
 HAND_CONTYPE, HAND_CONAFFINITY = 1, 2

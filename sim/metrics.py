@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from controllers.interface import N_SENSED, THUMB_AA, Command, Observation
-from sim.hand import FINGER_NAMES
-from sim.world import Truth
+from grasplab.controllers.interface import N_SENSED, THUMB_AA, Command, Observation
+from grasplab.sim.hand import FINGER_NAMES
+from grasplab.sim.world import Truth
 
 DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
 CONTACT_LOSS_S = 0.1  # thumb or index pad off the object this long: the grasp is unstable

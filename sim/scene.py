@@ -15,14 +15,14 @@ import mujoco
 import numpy as np
 from scipy.optimize import minimize
 
-from sim.hand import (
+from grasplab.sim.hand import (
     FINGER_NAMES,
     HandParams,
     hand_actuators_xml,
     hand_body_xml,
     hand_tendons_xml,
 )
-from sim.objects import GRASPS, OBJECTS, ObjectSpec
+from grasplab.sim.objects import GRASPS, OBJECTS, ObjectSpec
 
 HAND_POS_M = (0.0, 0.0, 0.30)
 # The hand on its side: palm frame y is world up, the palm faces world +y.

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.spec import ParamInfo, param, param_infos
+from grasplab.controllers.spec import ParamInfo, param, param_infos
 
 LEVELS = ("none", "default")
 

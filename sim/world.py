@@ -8,12 +8,12 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from controllers.interface import N_DOA, N_SENSED, Command, Observation
-from sim.drive import ENCODER_COUNTS, assist_force
-from sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES
-from sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
-from sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, plan_grasp, scene_xml
-from sim.sensors import FsrParams
+from grasplab.controllers.interface import N_DOA, N_SENSED, Command, Observation
+from grasplab.sim.drive import ENCODER_COUNTS, assist_force
+from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES
+from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
+from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, plan_grasp, scene_xml
+from grasplab.sim.sensors import FsrParams
 
 # Layout of sensordata, as written by sim.scene._sensors_xml.
 _POS, _VEL, _TIPS = slice(0, 5), slice(5, 10), 10

@@ -36,7 +36,7 @@ class Served:
 
 def start_server(token: str | None = None) -> Served:
     port, viser_port = free_port(), free_port()
-    cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port)]
+    cmd = [sys.executable, "-m", "grasplab.app.cli", "serve", "--port", str(port)]
     cmd += ["--viser-port", str(viser_port)]
     if token:
         cmd += ["--token", token]

@@ -8,14 +8,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from app.rig import Rig
-from app.trial import TrialSpec, run_trial
-from controllers.interface import INDEX, MIDDLE, THUMB_FE
-from controllers.threshold import ThresholdController, ThresholdParams
-from sim.scene import SceneConfig
-from sim.sensors import FsrParams
-from sim.variability import DEFAULT, NONE, sources
-from sim.world import World
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.rig import Rig
+from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_FE
+from grasplab.controllers.threshold import ThresholdController, ThresholdParams
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.sensors import FsrParams
+from grasplab.sim.variability import DEFAULT, NONE, sources
+from grasplab.sim.world import World
 
 
 def _creep_rad_s(joint_xml: str) -> float:
@@ -32,7 +32,7 @@ def _creep_rad_s(joint_xml: str) -> float:
 
 
 def test_the_hands_joint_friction_sticks_where_mujocos_default_creeps() -> None:
-    from sim.hand import HandParams, _stiction
+    from grasplab.sim.hand import HandParams, _stiction
 
     # MuJoCo's default frictionloss lets a finger joint creep under half its friction level.
     assert _creep_rad_s("") > 0.1

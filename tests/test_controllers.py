@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers import CONTROLLERS
-from controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
-from controllers.parallel import ParallelController, ParallelParams
-from controllers.pd import PdController, PdParams
-from controllers.slip import SlipDetector, SlipLayer, SlipParams
-from controllers.spec import ParamError, param_infos, replace_params
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
+from grasplab.controllers.parallel import ParallelController, ParallelParams
+from grasplab.controllers.pd import PdController, PdParams
+from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams
+from grasplab.controllers.spec import ParamError, param_infos, replace_params
 
 DT = 0.0005
 

@@ -9,11 +9,11 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from app.engine import COMMAND_TIMEOUT_S, ConflictError, Engine
-from app.rig import Rig
-from app.telemetry import Telemetry
-from controllers.parallel import ParallelParams
-from controllers.spec import ParamError
+from grasplab.app.live.engine import COMMAND_TIMEOUT_S, ConflictError, Engine
+from grasplab.app.live.telemetry import Telemetry
+from grasplab.app.rig import Rig
+from grasplab.controllers.parallel import ParallelParams
+from grasplab.controllers.spec import ParamError
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 
-from app.experiment import table6
-from app.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.experiments.table6 import table6
 
 # Seed 000's objects in the grasps it used them in (Figure 8; the cylinders tri-digital).
 PAPER_GRASPS = [

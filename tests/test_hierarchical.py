@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.rig import Rig
-from controllers.hierarchical import (
+from grasplab.app.rig import Rig
+from grasplab.controllers.hierarchical import (
     AA_MIN_RAD,
     MIDDLE_BASE_XZ_M,
     PAD_RADIUS_M,
@@ -28,12 +28,12 @@ from controllers.hierarchical import (
     resultant,
     u_limits,
 )
-from controllers.interface import INDEX, MIDDLE, THUMB_FE, Command, Observation
-from controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, PoseModel, fit_pose_model
-from controllers.threshold import ThresholdController, ThresholdParams, thresholds
-from sim.hand import HandParams
-from sim.scene import SceneConfig
-from sim.world import World
+from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_FE, Command, Observation
+from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, PoseModel, fit_pose_model
+from grasplab.controllers.threshold import ThresholdController, ThresholdParams, thresholds
+from grasplab.sim.hand import HandParams
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.world import World
 
 DT = 0.0005
 # O, midway between A (middle finger base) and B (thumb base), Fig. 5.

@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from app.rig import RELEASE_S, Rig
-from controllers.hybrid import (
+from grasplab.app.rig import RELEASE_S, Rig
+from grasplab.controllers.hybrid import (
     FORCE_ROW,
     HybridController,
     HybridParams,
@@ -17,11 +17,18 @@ from controllers.hybrid import (
     transform,
     transformed,
 )
-from controllers.interface import INDEX, MIDDLE, RING_LITTLE, THUMB_AA, THUMB_FE, Observation
-from controllers.spec import param_infos
-from sim import quality
-from sim.scene import SceneConfig
-from sim.world import World
+from grasplab.controllers.interface import (
+    INDEX,
+    MIDDLE,
+    RING_LITTLE,
+    THUMB_AA,
+    THUMB_FE,
+    Observation,
+)
+from grasplab.controllers.spec import param_infos
+from grasplab.sim import quality
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.world import World
 
 DT = 0.0005
 

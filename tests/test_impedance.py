@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from controllers.impedance import (
+from grasplab.controllers.impedance import (
     A_HAT_RANGE,
     B_HAT_RANGE,
     ImpedanceController,
@@ -30,9 +30,16 @@ from controllers.impedance import (
     smc_force,
     w_update,
 )
-from controllers.interface import INDEX, MIDDLE, RING_LITTLE, THUMB_AA, THUMB_FE, Observation
-from controllers.pd import pd_drive_forces
-from controllers.spec import param_infos
+from grasplab.controllers.interface import (
+    INDEX,
+    MIDDLE,
+    RING_LITTLE,
+    THUMB_AA,
+    THUMB_FE,
+    Observation,
+)
+from grasplab.controllers.pd import pd_drive_forces
+from grasplab.controllers.spec import param_infos
 
 DT = 0.0005
 P = ImpedanceParams()
@@ -332,9 +339,9 @@ class Run:
 
 
 def _grasp(obj: str) -> Run:
-    from app.rig import Rig
-    from sim.scene import SceneConfig
-    from sim.world import World
+    from grasplab.app.rig import Rig
+    from grasplab.sim.scene import SceneConfig
+    from grasplab.sim.world import World
 
     ctrl = ImpedanceController()
     rig = Rig(World(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)

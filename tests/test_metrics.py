@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from controllers.interface import Command, Observation
-from sim.metrics import MetricsRecorder
-from sim.world import Truth
+from grasplab.controllers.interface import Command, Observation
+from grasplab.sim.metrics import MetricsRecorder
+from grasplab.sim.world import Truth
 
 TRUTH = Truth(
     normal_n=(1.0, 0.5, 0.5),

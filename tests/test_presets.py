@@ -8,11 +8,11 @@ import sys
 
 import pytest
 
-from app.trial import TrialSpec, parse_params, run_trial
-from controllers import CONTROLLERS
-from controllers.parallel import ParallelParams
-from controllers.presets import PRESETS, SEED000_FORCE_GAIN_UNIT, get_preset
-from controllers.spec import ParamError
+from grasplab.app.batch.trial import TrialSpec, parse_params, run_trial
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.parallel import ParallelParams
+from grasplab.controllers.presets import PRESETS, SEED000_FORCE_GAIN_UNIT, get_preset
+from grasplab.controllers.spec import ParamError
 
 
 def test_seed000_preset_is_the_published_law() -> None:
@@ -66,7 +66,7 @@ def test_a_trial_runs_the_preset_and_param_overrides_it() -> None:
 
 def test_grasplab_presets_lists_name_law_source_and_description() -> None:
     p = subprocess.run(
-        [sys.executable, "-m", "app.cli", "presets", "--json"],
+        [sys.executable, "-m", "grasplab.app.cli", "presets", "--json"],
         capture_output=True,
         text=True,
         timeout=60,
@@ -77,6 +77,9 @@ def test_grasplab_presets_lists_name_law_source_and_description() -> None:
     assert listed["seed000"]["law"] == "parallel"
     assert listed["seed000"]["source"].startswith("seed 000")
     text = subprocess.run(
-        [sys.executable, "-m", "app.cli", "presets"], capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "grasplab.app.cli", "presets"],
+        capture_output=True,
+        text=True,
+        timeout=60,
     ).stdout
     assert "seed001-baseline" in text and "threshold" in text

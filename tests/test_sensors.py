@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from sim.drive import assist_force, encoder_counts, friction_force
-from sim.sensors import TABLE1, FsrParams
+from grasplab.sim.drive import assist_force, encoder_counts, friction_force
+from grasplab.sim.sensors import TABLE1, FsrParams
 
 
 @pytest.mark.parametrize("finger", [0, 1, 2])

@@ -10,11 +10,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from app.trial import TrialSpec, run_trial
-from controllers.spec import ParamError
-from sim.perturb import ProbePush
-from sim.scene import SceneConfig
-from sim.world import DivergenceError, World
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.controllers.spec import ParamError
+from grasplab.sim.perturb import ProbePush
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.world import DivergenceError, World
 
 
 def test_hand_has_11_dof_and_5_actuated_drives() -> None:
@@ -132,7 +132,7 @@ def test_divergence_is_detected_not_reported_as_numbers() -> None:
 )
 def test_bad_input_is_one_line_exit_2_no_traceback(args: list[str], needle: str) -> None:
     p = subprocess.run(
-        [sys.executable, "-m", "app.cli", "trial", *args],
+        [sys.executable, "-m", "grasplab.app.cli", "trial", *args],
         capture_output=True,
         text=True,
         timeout=60,
@@ -148,7 +148,7 @@ def test_trial_json_has_the_documented_keys() -> None:
         [
             sys.executable,
             "-m",
-            "app.cli",
+            "grasplab.app.cli",
             "trial",
             "--object",
             "highlighter",

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import uvicorn
 
-from app.api import create_app
-from app.engine import Engine
-from app.jobs import TrialJobs
-from app.viewer import Viewer
+from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.live.engine import Engine
+from grasplab.app.viewer.scene import Viewer
+from grasplab.app.web.api import create_app
 
 TOKEN_ENV = "GRASPLAB_TOKEN"
 log = logging.getLogger("grasplab")

@@ -10,11 +10,11 @@ from typing import Any
 
 import numpy as np
 
-from app.rig import RELEASE_S, SERIES_COLUMNS, Rig
-from controllers import CONTROLLERS, make_controller
-from controllers.presets import get_preset
-from controllers.slip import SlipParams
-from controllers.spec import (
+from grasplab.app.rig import RELEASE_S, SERIES_COLUMNS, Rig
+from grasplab.controllers import CONTROLLERS, make_controller
+from grasplab.controllers.presets import get_preset
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import (
     ParamError,
     ParamInfo,
     ParamValue,
@@ -23,14 +23,14 @@ from controllers.spec import (
     parse_value,
     replace_params,
 )
-from sim.metrics import TrialMetrics
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
-from sim.quality import grasp_quality
-from sim.scene import STARTS, SceneConfig, SceneError
-from sim.sensors import FsrParams
-from sim.variability import LEVELS, Draw, draw, push_draw, variability
-from sim.world import DivergenceError, World
+from grasplab.sim.metrics import TrialMetrics
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
+from grasplab.sim.quality import grasp_quality
+from grasplab.sim.scene import STARTS, SceneConfig, SceneError
+from grasplab.sim.sensors import FsrParams
+from grasplab.sim.variability import LEVELS, Draw, draw, push_draw, variability
+from grasplab.sim.world import DivergenceError, World
 
 DEFAULT_CONTROLLER = "parallel"
 SLIP_PREFIX = "slip."
@@ -208,7 +208,7 @@ def attach_pose_model(controller: object, path: str) -> None:
     Raises:
         ParamError: the law takes no pose model, or the file does not load.
     """
-    from controllers.posegmm import PoseModel
+    from grasplab.controllers.posegmm import PoseModel
 
     setter = getattr(controller, "set_pose_model", None)
     if setter is None:

@@ -16,9 +16,9 @@ import numpy as np
 import trimesh
 import viser
 
-from app.engine import Engine, Snapshot
-from app.panels import Panel
-from app.plots import PlotSet
+from grasplab.app.live.engine import Engine, Snapshot
+from grasplab.app.viewer.charts import PlotSet
+from grasplab.app.viewer.panels import Panel
 
 log = logging.getLogger("grasplab.viewer")
 

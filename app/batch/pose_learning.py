@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from app.trial import TrialSpec, build_rig
-from controllers.hierarchical import pose_features
-from controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, fit_pose_model
-from sim.perturb import WristShake
-from sim.world import DivergenceError
+from grasplab.app.batch.trial import TrialSpec, build_rig
+from grasplab.controllers.hierarchical import pose_features
+from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, fit_pose_model
+from grasplab.sim.perturb import WristShake
+from grasplab.sim.world import DivergenceError
 
 # Training objects; seed 001's own (tennis ball, bottle) and the egg and orange are left for
 # the experiments, as the paper tests on objects it did not train on.
@@ -67,8 +67,8 @@ def demonstrate(
 ) -> Demonstration:
     """Run one shaken grasp and label it.
 
-    The scene is set up by app.trial.build_rig, as for any trial: same seeded variation, the
-    shake's time shifted with the release. The loop is run here rather than through
+    The scene is set up by app.batch.trial.build_rig, as for any trial: same seeded
+    variation, the shake's time shifted with the release. The loop is run here rather than through
     run_trial because the features need the hand's kinematic readings (tip positions) at
     shake onset, which a TrialResult does not carry.
     """

@@ -12,16 +12,22 @@ from typing import Any
 
 import viser
 
-from app.engine import ConflictError, Engine, EngineError, Settings, Snapshot
-from app.plots import DEFAULT_WINDOW_S, PlotSet, add_charts, add_law_chart, numeric_keys
-from app.rig import SERIES_COLUMNS, grip_refs
-from app.telemetry import to_csv
-from controllers import CONTROLLERS
-from controllers.presets import PRESETS
-from controllers.slip import SlipParams
-from controllers.spec import ParamError, ParamInfo, ParamValue, param_infos
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS
+from grasplab.app.live.engine import ConflictError, Engine, EngineError, Settings, Snapshot
+from grasplab.app.live.telemetry import to_csv
+from grasplab.app.rig import SERIES_COLUMNS, grip_refs
+from grasplab.app.viewer.charts import (
+    DEFAULT_WINDOW_S,
+    PlotSet,
+    add_charts,
+    add_law_chart,
+    numeric_keys,
+)
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import PRESETS
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, ParamInfo, ParamValue, param_infos
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS
 
 log = logging.getLogger("grasplab.panels")
 

@@ -7,29 +7,30 @@ import hmac
 import json
 import math
 import time
-from pathlib import Path
+from importlib import resources
 from typing import Any
 
 from fastapi import Depends, FastAPI, HTTPException, Query, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse, Response
+from fastapi.responses import HTMLResponse, JSONResponse, PlainTextResponse, Response
 from pydantic import BaseModel, ValidationError
 from starlette.requests import HTTPConnection
 
-from app import models
-from app.engine import ConflictError, Engine, EngineError, Snapshot
-from app.jobs import TrialJobs
-from app.rig import DRIVES, SENSED, SERIES_COLUMNS, grip_refs
-from app.telemetry import to_csv
-from app.trial import TrialSpec
-from controllers import CONTROLLERS
-from controllers.presets import PRESETS
-from controllers.slip import SlipParams
-from controllers.spec import ParamError, ParamValue, param_infos
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS
+from grasplab import __version__
+from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.live.engine import ConflictError, Engine, EngineError, Snapshot
+from grasplab.app.live.telemetry import to_csv
+from grasplab.app.rig import DRIVES, SENSED, SERIES_COLUMNS, grip_refs
+from grasplab.app.web import models
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import PRESETS
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, ParamValue, param_infos
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS
 
-STATIC = Path(__file__).resolve().parent.parent / "static"
+STATIC = resources.files("grasplab.static")
 TELEMETRY_MAX_ROWS = 120_000
 WS_PERIOD_S = 0.05
 SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
@@ -186,7 +187,7 @@ def create_app(
     app = FastAPI(
         title="grasplab",
         description="Live grasp and slip control of a simulated IH2-style hand.",
-        version="0.2.0",
+        version=__version__,
         dependencies=[Depends(require_token)],
     )
 
@@ -210,8 +211,8 @@ def create_app(
     # --- the page ------------------------------------------------------------------------
 
     @app.get("/", include_in_schema=False)
-    def index() -> FileResponse:
-        return FileResponse(STATIC / "index.html")
+    def index() -> HTMLResponse:
+        return HTMLResponse(STATIC.joinpath("index.html").read_text())
 
     @app.get("/api/info")
     def info() -> dict[str, Any]:

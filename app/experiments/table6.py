@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from app.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import TrialSpec, run_trial
 
 # (label, slip prevention, pushes, speed m/s): the paper's three columns.
 TABLE6_CONDITIONS: tuple[tuple[str, bool, int, float], ...] = (

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.rig import RELEASE_S
-from app.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.rig import RELEASE_S
 
 GRIP_OBJECTS = ("egg", "tennis-ball", "orange", "bottle")
 GRIP_TARGETS_N = (3.0, 6.0)  # the paper's 40 and 80: one target twice the other

@@ -22,21 +22,27 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from app.rig import SERIES_COLUMNS, Rig
-from app.rig import build_controller as _build_controller
-from app.telemetry import Telemetry
-from app.trial import attach_pose_model
-from controllers import CONTROLLERS
-from controllers.interface import Controller
-from controllers.presets import get_preset
-from controllers.slip import SlipParams
-from controllers.spec import ParamError, ParamValue, check_range, params_dict, replace_params
-from sim import quality
-from sim.metrics import TRUE_SLIP_SPEED_MPS
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
-from sim.scene import SceneConfig, SceneError
-from sim.world import DivergenceError, World
+from grasplab.app.batch.trial import attach_pose_model
+from grasplab.app.live.telemetry import Telemetry
+from grasplab.app.rig import SERIES_COLUMNS, Rig
+from grasplab.app.rig import build_controller as _build_controller
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.interface import Controller
+from grasplab.controllers.presets import get_preset
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import (
+    ParamError,
+    ParamValue,
+    check_range,
+    params_dict,
+    replace_params,
+)
+from grasplab.sim import quality
+from grasplab.sim.metrics import TRUE_SLIP_SPEED_MPS
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
+from grasplab.sim.scene import SceneConfig, SceneError
+from grasplab.sim.world import DivergenceError, World
 
 log = logging.getLogger("grasplab.engine")
 

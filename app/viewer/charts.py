@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import viser
 
-from app.engine import Engine, Snapshot, numeric_state
-from app.rig import COL
+from grasplab.app.live.engine import Engine, Snapshot, numeric_state
+from grasplab.app.rig import COL
 
 if TYPE_CHECKING:
-    from app.panels import Panel
+    from grasplab.app.viewer.panels import Panel
 
 PLOT_POINTS = 400  # per series and update: about the pixel width of a chart
 DEFAULT_WINDOW_S = 10.0

@@ -9,7 +9,7 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
-from app.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import TrialSpec, run_trial
 
 
 def run_trial_dict(spec: TrialSpec) -> dict[str, Any]:

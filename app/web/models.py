@@ -20,15 +20,15 @@ from pydantic import (
 )
 from pydantic_core import core_schema
 
-from app.trial import TrialSpec
-from controllers import CONTROLLERS
-from controllers.presets import PRESETS
-from controllers.slip import SlipParams
-from controllers.spec import ParamInfo, ParamValue, check_range, check_value, param_infos
-from sim.objects import GRASPS, OBJECTS
-from sim.perturb import DIRECTIONS
-from sim.scene import STARTS
-from sim.variability import LEVELS
+from grasplab.app.batch.trial import TrialSpec
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import PRESETS
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamInfo, ParamValue, check_range, check_value, param_infos
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import DIRECTIONS
+from grasplab.sim.scene import STARTS
+from grasplab.sim.variability import LEVELS
 
 
 def _checker(info: ParamInfo) -> Any:
@@ -225,7 +225,7 @@ class PerturbationIn(_Strict):
 
 
 def _trial_model() -> type[BaseModel]:
-    """TrialIn mirrors app.trial.TrialSpec field by field (its validate() checks ranges)."""
+    """TrialIn mirrors app.batch.trial.TrialSpec field by field (its validate() checks ranges)."""
     hints = typing.get_type_hints(TrialSpec)
     fields: dict[str, Any] = {}
     for f in dataclasses.fields(TrialSpec):

@@ -120,7 +120,7 @@ def _api_load(
 
 def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2) -> dict[str, Any]:
     port, viser_port = _free_port(), _free_port()
-    cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port)]
+    cmd = [sys.executable, "-m", "grasplab.app.cli", "serve", "--port", str(port)]
     cmd += ["--viser-port", str(viser_port)]
     log = tempfile.TemporaryFile("w+")  # noqa: SIM115 (closed with the process below)
     env = dict(os.environ, GRASPLAB_TOKEN="")

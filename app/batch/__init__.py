@@ -1,0 +1,1 @@
+"""Headless runs: trials, worker pools, learning jobs, benchmarks."""

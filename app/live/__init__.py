@@ -1,0 +1,1 @@
+"""The live engine: the loop and its pacing, commands, state records, telemetry."""

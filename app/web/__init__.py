@@ -1,0 +1,1 @@
+"""The HTTP API: FastAPI app, request models, the server that runs it all."""

@@ -1,0 +1,1 @@
+"""The web shell served at /: package data."""
