@@ -71,7 +71,7 @@ class Preset:
 
 
 def _load() -> dict[str, Preset]:
-    text = resources.files("controllers").joinpath("presets.toml").read_text()
+    text = resources.files(__package__).joinpath("presets.toml").read_text()
     out: dict[str, Preset] = {}
     for name, body in tomllib.loads(text).items():
         out[name] = Preset(
