@@ -18,15 +18,14 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.mark.slow
 def test_the_built_wheel_installs_and_serves_the_dashboard(tmp_path: Path) -> None:
-    run = {"check": True, "capture_output": True, "text": True, "timeout": 600}
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
-        **run,  # type: ignore[arg-type]
-    )
+    def run(*args: str) -> None:
+        subprocess.run(args, check=True, capture_output=True, text=True, timeout=600)
+
+    run(sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT))
     wheel = next(tmp_path.glob("grasplab-*.whl"))
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], **run)  # type: ignore[arg-type]
-    subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel)], **run)  # type: ignore[arg-type]
+    run(sys.executable, "-m", "venv", str(venv))
+    run(str(venv / "bin" / "pip"), "install", "-q", str(wheel))
     # Nothing of the checkout is importable from here: only the installed package serves.
     port, viser_port = free_port(), free_port()
     cmd = [str(venv / "bin" / "grasplab"), "serve", "--port", str(port)]
