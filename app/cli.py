@@ -118,6 +118,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    rp = sub.add_parser("replay", help="re-run a live session (GET /api/session) headless")
+    rp.add_argument("file", help="a session file")
+    rp.add_argument("--json", action="store_true", help="a summary as one JSON object")
+    rp.add_argument("--csv", metavar="FILE", help="write every tick's row")
     pr = sub.add_parser("presets", help="list the named law configurations")
     pr.add_argument("--json", action="store_true")
     e = sub.add_parser("experiment", help="run a paper's experiment over seeded trials")
@@ -206,6 +210,40 @@ def _trial(args: argparse.Namespace) -> int:
             if k != "spec":
                 print(f"{k:24s} {v}")
     return 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from grasplab.app.live.session import Session, replay
+    from grasplab.app.live.telemetry import to_csv
+    from grasplab.app.rig import SERIES_COLUMNS
+
+    try:
+        with open(args.file) as fh:
+            session = Session.from_dict(json.load(fh))
+    except (OSError, ValueError) as e:  # ParamError is a ValueError, and so is bad JSON
+        print(f"grasplab: error: {args.file}: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = replay(session)
+    if args.csv:
+        with open(args.csv, "w") as fh:
+            fh.write(to_csv(SERIES_COLUMNS, result.rows))
+    lab = result.lab
+    summary = {
+        "ticks": session.ticks,
+        "commands": len(session.commands),
+        "time_s": lab.rig.world.time_s,
+        "episode": lab.episode,
+        "controller": lab.controller_name,
+        "outcome": lab.rig.recorder.m.outcome,
+        "failure_reason": lab.rig.recorder.m.failure_reason,
+        "errors": result.errors,
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for k, v in summary.items():
+            print(f"{k:16s} {v}")
+    return 1 if result.errors else 0
 
 
 def _presets(args: argparse.Namespace) -> int:
@@ -328,6 +366,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _learn_poses(args)
     if args.command == "presets":
         return _presets(args)
+    if args.command == "replay":
+        return _replay(args)
     if args.command == "serve":
         from grasplab.app.web.server import serve
 

@@ -105,3 +105,19 @@ class Controller(Protocol):
         ...
 
     def step(self, obs: Observation, dt: float) -> Command: ...
+
+
+def numeric_state(state: dict[str, object]) -> dict[str, object]:
+    """The entries of a law's state that can be plotted: numbers and lists of numbers (not
+    booleans, not None, not strings)."""
+
+    def number(x: object) -> bool:
+        return isinstance(x, int | float) and not isinstance(x, bool)
+
+    out: dict[str, object] = {}
+    for k, v in state.items():
+        if number(v):
+            out[k] = float(v)  # type: ignore[arg-type]
+        elif isinstance(v, list) and v and all(number(x) for x in v):
+            out[k] = [float(x) for x in v]
+    return out

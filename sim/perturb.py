@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+from grasplab.controllers.spec import ParamError, check_range
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "down": (0.0, 0.0, -1.0),
@@ -89,3 +92,44 @@ class Impulse:
 
 
 Perturbation = ProbePush | WristShake | Impulse
+
+
+PERTURBATION_KINDS = ("push", "shake", "impulse")
+
+
+def make_perturbations(kind: str, spec: dict[str, Any]) -> list[Perturbation]:
+    """The perturbations of one request, onsets counted from now; raises ParamError naming a
+    bad field. A push may repeat (count, interval_s), as in seed 000's two-push trials."""
+
+    def num(name: str, default: float, lo: float, hi: float, unit: str) -> float:
+        return check_range(name, spec.get(name, default), lo, hi, unit)
+
+    delay = num("delay_s", 0.0, 0.0, 10.0, "s")
+    if kind == "push":
+        direction = spec.get("direction", "down")
+        if direction not in DIRECTIONS:
+            raise ParamError(f"direction: unknown {direction!r}; allowed: {', '.join(DIRECTIONS)}")
+        count = spec.get("count", 1)
+        check_range("count", count, 1, 10, "pushes", integer=True)
+        interval = num("interval_s", 1.5, 0.2, 10.0, "s")
+        distance = num("distance_m", 0.01, 0.0, 0.05, "m")
+        speed = num("speed_mps", 0.04, 0.001, 0.2, "m/s")
+        return [
+            ProbePush(delay + i * interval, distance, speed, str(direction)) for i in range(count)
+        ]
+    if kind == "shake":
+        return [
+            WristShake(
+                delay,
+                num("period_s", 0.5, 0.05, 5.0, "s"),
+                num("amplitude_deg", 5.0, 0.0, 30.0, "deg"),
+                num("duration_s", 1.0, 0.05, 10.0, "s"),
+            )
+        ]
+    if kind == "impulse":
+        force = spec.get("force_n", [0.0, 0.0, -2.0])
+        if not isinstance(force, list | tuple) or len(force) != 3:
+            raise ParamError(f"force_n: {force!r} is not three numbers; allowed [-50, 50] N each")
+        fx, fy, fz = (check_range("force_n", f, -50.0, 50.0, "N") for f in force)
+        return [Impulse(delay, (fx, fy, fz), num("duration_s", 0.02, 0.001, 1.0, "s"))]
+    raise ParamError(f"kind: unknown {kind!r}; allowed: {', '.join(PERTURBATION_KINDS)}")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import httpx
 import pytest
@@ -361,3 +362,52 @@ def test_token_guards_every_state_change_and_ctrl_c_frees_the_ports() -> None:
     for url in (s.url, s.viser_url):
         with pytest.raises(httpx.ConnectError):
             httpx.get(url, timeout=2.0)
+
+
+@pytest.mark.slow
+def test_a_recorded_session_replays_headless_bit_for_bit(api: httpx.Client, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from grasplab.app.live.session import Session, replay
+
+    api.post("/api/run/resets").raise_for_status()
+    api.put("/api/recording", json={"active": True}).raise_for_status()
+    wait_for(api, lambda s: s["grasp"]["released"], timeout=30.0)
+    api.put("/api/grip", json={"grip_n": 2.0}).raise_for_status()  # grip change
+    api.patch("/api/controller/params", json={"kd_ns_per_m": 1200.0}).raise_for_status()
+    api.post("/api/perturbations", json={"kind": "push", "distance_m": 0.008}).raise_for_status()
+    time.sleep(0.6)
+    assert api.put("/api/controller", json={"name": "hierarchical"}).json()["switch"] == (
+        "handed over"
+    )
+    time.sleep(0.5)
+    api.put("/api/recording", json={"active": False}).raise_for_status()
+    tel = api.get("/api/telemetry", params={"every": 1, "max_rows": 120_000}).json()
+    live = np.array(tel["rows"])  # full precision: this episode, from its first tick
+    r = api.get("/api/session")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("application/json")
+    session = Session.from_dict(r.json())
+    kinds = [c.kind for _, c in session.commands]
+    for k in ("reset", "set_force_refs", "set_params", "perturb", "set_controller"):
+        assert k in kinds
+    result = replay(session)
+    assert result.errors == []
+    # The episode began at the reset's tick: the same rows from there, to the last bit.
+    start = max(t for t, c in session.commands if c.kind == "reset")
+    replayed = result.rows[start : start + len(live)]
+    assert len(live) > 4000 and np.array_equal(replayed, live)
+    assert result.lab.controller_name == "hierarchical"
+    # The command line replays the file as well.
+    path = tmp_path / "session.json"
+    path.write_text(r.text)
+    p = subprocess.run(
+        [sys.executable, "-m", "grasplab.app.cli", "replay", str(path), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["controller"] == "hierarchical"

@@ -48,6 +48,7 @@ def _wait(pred: object, timeout: float = 15.0) -> None:
 def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Browser) -> None:
     with server.client() as api:
         api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
+        api.put("/api/controller/preset", json={"name": "lab-parallel"}).raise_for_status()
         api.put("/api/grip", json={"default": True}).raise_for_status()
         api.post("/api/run/resets").raise_for_status()  # a fresh grasp of the cup
         before_refs = api.get("/api/grip").json()

@@ -9,7 +9,8 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from grasplab.app.live.engine import COMMAND_TIMEOUT_S, ConflictError, Engine
+from grasplab.app.live.controls import COMMAND_TIMEOUT_S
+from grasplab.app.live.engine import ConflictError, Engine
 from grasplab.app.live.telemetry import Telemetry
 from grasplab.app.rig import Rig
 from grasplab.controllers.parallel import ParallelParams

@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import viser
 
-from grasplab.app.live.engine import Engine, Snapshot, numeric_state
+from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.rig import COL
+from grasplab.controllers.interface import numeric_state
 
 if TYPE_CHECKING:
     from grasplab.app.viewer.panels import Panel

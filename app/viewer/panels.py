@@ -12,7 +12,8 @@ from typing import Any
 
 import viser
 
-from grasplab.app.live.engine import ConflictError, Engine, EngineError, Settings, Snapshot
+from grasplab.app.live.engine import ConflictError, Engine, EngineError, Snapshot
+from grasplab.app.live.records import Settings
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS, grip_refs
 from grasplab.app.viewer.charts import (

@@ -465,6 +465,17 @@ def create_app(
         except (WebSocketDisconnect, RuntimeError):
             return
 
+    @app.get("/api/session")
+    async def get_session() -> Response:
+        """The session so far (seed, start settings, every applied command with its tick):
+        `grasplab replay FILE` re-runs it headless to the same trajectory."""
+        session = await asyncio.to_thread(engine.session)
+        return Response(
+            session.to_json(),
+            media_type="application/json",
+            headers={"Content-Disposition": 'attachment; filename="grasplab-session.json"'},
+        )
+
     @app.get("/api/recording")
     def get_recording() -> dict[str, Any]:
         s = engine.snapshot()

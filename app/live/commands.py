@@ -1,0 +1,206 @@
+"""Engine commands as data: frozen records, checked when made, applied at the start of a tick.
+
+Each command has a `kind` and round-trips through plain JSON (to_dict / from_dict), so that
+the engine can log what it applied, at which tick, and a session can be replayed headless
+(app.live.session). Commands that only steer the run (pause, speed, steps, recording) are
+logged too; they do not change the trajectory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import get_preset
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, check_range, replace_params
+from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.perturb import make_perturbations
+
+SPEED_RANGE = (0.1, 1.0)
+STEP_RANGE = (1, 20000)
+FORCE_REF_RANGE = (0.0, 20.0)
+
+
+@dataclass(frozen=True)
+class Command:
+    """Base of every command."""
+
+    kind: ClassVar[str] = ""
+
+    def check(self) -> None:
+        """Raise ParamError naming a bad field (called when the command is made)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind} | dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class SetParams(Command):
+    """Change gains of the running law (replace: the others back to default)."""
+
+    kind: ClassVar[str] = "set_params"
+    overrides: dict[str, Any] = field(default_factory=dict)
+    replace: bool = False
+
+
+@dataclass(frozen=True)
+class SetController(Command):
+    kind: ClassVar[str] = "set_controller"
+    name: str = "parallel"
+
+    def check(self) -> None:
+        if self.name not in CONTROLLERS:
+            allowed = ", ".join(CONTROLLERS)
+            raise ParamError(f"controller: unknown {self.name!r}; allowed: {allowed}")
+
+
+@dataclass(frozen=True)
+class ApplyPreset(Command):
+    kind: ClassVar[str] = "apply_preset"
+    name: str = "seed000"
+
+    def check(self) -> None:
+        get_preset(self.name)
+
+
+@dataclass(frozen=True)
+class Act(Command):
+    """An action of the running law (the hybrid law's release)."""
+
+    kind: ClassVar[str] = "act"
+    action: str = ""
+
+
+@dataclass(frozen=True)
+class SetSlip(Command):
+    kind: ClassVar[str] = "set_slip"
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class SetSlipParams(Command):
+    kind: ClassVar[str] = "set_slip_params"
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    def check(self) -> None:
+        replace_params(SlipParams(), self.overrides, prefix="slip.")
+
+
+@dataclass(frozen=True)
+class SetForceRefs(Command):
+    """Desired fingertip forces (thumb, index, middle), N; None: the object's default."""
+
+    kind: ClassVar[str] = "set_force_refs"
+    refs: tuple[float, float, float] | None = None
+
+    def check(self) -> None:
+        if self.refs is None:
+            return
+        lo, hi = FORCE_REF_RANGE
+        for name, f in zip(("thumb", "index", "middle"), self.refs, strict=True):
+            if not isinstance(f, int | float) or not math.isfinite(f) or not lo <= f <= hi:
+                raise ParamError(f"force_ref.{name}: {f!r} is out of range; allowed [0, 20] N")
+
+
+@dataclass(frozen=True)
+class SetScene(Command):
+    kind: ClassVar[str] = "set_scene"
+    object: str = "cup"
+    grasp: str = "tri"
+
+    def check(self) -> None:
+        if self.object not in OBJECTS:
+            raise ParamError(f"object: unknown {self.object!r}; allowed: {', '.join(OBJECTS)}")
+        if self.grasp not in GRASPS:
+            raise ParamError(f"grasp: unknown {self.grasp!r}; allowed: {', '.join(GRASPS)}")
+
+
+@dataclass(frozen=True)
+class Reset(Command):
+    """Back to the open hand and the object held by the scene, settings kept."""
+
+    kind: ClassVar[str] = "reset"
+
+
+@dataclass(frozen=True)
+class Perturb(Command):
+    """A push, shake or impulse, its onsets counted from the tick it is applied at."""
+
+    kind: ClassVar[str] = "perturb"
+    type: str = "push"
+    spec: dict[str, Any] = field(default_factory=dict)
+
+    def check(self) -> None:
+        make_perturbations(self.type, self.spec)
+
+
+@dataclass(frozen=True)
+class SetRun(Command):
+    kind: ClassVar[str] = "set_run"
+    paused: bool | None = None
+    speed: float | None = None
+
+    def check(self) -> None:
+        if self.speed is not None:
+            check_range("speed", self.speed, *SPEED_RANGE, "x real time")
+
+
+@dataclass(frozen=True)
+class Step(Command):
+    kind: ClassVar[str] = "step"
+    count: int = 1
+
+    def check(self) -> None:
+        check_range("count", self.count, *STEP_RANGE, "ticks", integer=True)
+
+
+@dataclass(frozen=True)
+class SetRecording(Command):
+    kind: ClassVar[str] = "set_recording"
+    active: bool = False
+
+
+COMMANDS: dict[str, type[Command]] = {
+    c.kind: c
+    for c in (
+        SetParams,
+        SetController,
+        ApplyPreset,
+        Act,
+        SetSlip,
+        SetSlipParams,
+        SetForceRefs,
+        SetScene,
+        Reset,
+        Perturb,
+        SetRun,
+        Step,
+        SetRecording,
+    )
+}
+
+
+def from_dict(d: dict[str, Any]) -> Command:
+    """A command from its to_dict() form (a session file's log).
+
+    Raises:
+        ParamError: an unknown kind or field, or a bad value.
+    """
+    body = dict(d)
+    kind = body.pop("kind", None)
+    if kind not in COMMANDS:
+        raise ParamError(f"command: unknown kind {kind!r}; allowed: {', '.join(COMMANDS)}")
+    cls = COMMANDS[kind]
+    names = {f.name for f in dataclasses.fields(cls)}
+    extra = set(body) - names
+    if extra:
+        raise ParamError(f"command {kind}: unknown field {sorted(extra)[0]!r}")
+    if isinstance(body.get("refs"), list):
+        body["refs"] = tuple(body["refs"])
+    cmd = cls(**body)
+    cmd.check()
+    return cmd

@@ -1,0 +1,331 @@
+"""The live lab's state and what the commands do to it: no threads, no clock, deterministic.
+
+The threaded Engine (app.live.engine) applies commands here at the start of a tick and then
+ticks; a headless replay (app.live.session) does the same from a session's log, so a session
+replays to the same trajectory, bit for bit.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from grasplab.app.batch.trial import attach_pose_model
+from grasplab.app.live.commands import (
+    Act,
+    ApplyPreset,
+    Command,
+    Perturb,
+    Reset,
+    SetController,
+    SetForceRefs,
+    SetParams,
+    SetScene,
+    SetSlip,
+    SetSlipParams,
+)
+from grasplab.app.live.records import EngineEvent, PerturbationRecord, Settings
+from grasplab.app.rig import Rig, build_controller
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.interface import Controller
+from grasplab.controllers.presets import get_preset
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, ParamValue, params_dict, replace_params
+from grasplab.sim.perturb import make_perturbations
+from grasplab.sim.scene import SceneConfig, SceneError
+from grasplab.sim.world import DivergenceError, World
+
+log = logging.getLogger("grasplab.engine")
+
+# Default grip of the live lab: 3x the least normal force friction allows (trials and Table 6
+# use seed 000's precarious 1.6x). A lab that is left alone should keep holding; the grip
+# slider goes down to the precarious range.
+LIVE_SAFETY = 3.0
+DIVERGE_AGAIN_S = 1.0  # a second divergence this soon after a reset restores default gains
+
+
+def build_world(object_name: str, grasp: str, seed: int) -> World:
+    """The scene (planning a grasp takes up to a few seconds: build it off the engine thread).
+
+    Raises:
+        ParamError: unknown names, or a grasp the hand cannot reach.
+    """
+    SetScene(object=object_name, grasp=grasp).check()
+    try:
+        return World(SceneConfig(object_name, grasp), seed=seed)
+    except SceneError as e:
+        raise ParamError(str(e)) from None
+
+
+class LiveLab:
+    """The rig, every law's parameters, slip prevention, the episode, events, perturbations,
+    and the log of applied commands with the tick each was applied before.
+
+    Args:
+        object_name, grasp, controller: the scene to start with.
+        slip: slip prevention on.
+        seed: sensor noise seed.
+        pose_model: seed 001's stable-pose GMM file for the hierarchical law.
+        world: the start scene, if already built.
+    """
+
+    def __init__(
+        self,
+        object_name: str = "cup",
+        grasp: str = "tri",
+        controller: str = "parallel",
+        slip: bool = True,
+        seed: int = 0,
+        pose_model: str | None = None,
+        world: World | None = None,
+    ) -> None:
+        SetController(name=controller).check()
+        self.start = {
+            "object": object_name,
+            "grasp": grasp,
+            "controller": controller,
+            "slip": slip,
+            "seed": seed,
+            "pose_model": pose_model,
+        }
+        self.seed = seed
+        self.pose_model = pose_model
+        self.lock = threading.Lock()  # guards events and perturbations for other threads
+        self.params: dict[str, Any] = {n: c.params_type() for n, c in CONTROLLERS.items()}
+        self.slip_params = SlipParams()
+        self.slip_enabled = slip
+        self.controller_name = controller
+        self.preset: str | None = None
+        world = world or build_world(object_name, grasp, seed)
+        self.rig = Rig(world, self._law(controller), self.slip_params, None, LIVE_SAFETY)
+        self.rig.slip_enabled = slip
+        self.ticks = 0  # ticks applied since the start, across episodes
+        self.episode = 0
+        self.last_time = 0.0  # simulated time of the last tick, kept across a reset
+        self.events: collections.deque[EngineEvent] = collections.deque(maxlen=50)
+        self.perturbations: list[PerturbationRecord] = []
+        self.pert_final: dict[int, str] = {}  # status of records whose episode has ended
+        self._next_pert_id = 1
+        self.version = 0
+        self.scene_version = 0
+        self.log: list[tuple[int, Command]] = []
+        self.on_new_episode: Callable[[], None] = lambda: None
+        self.settings = self._make_settings()
+
+    # --- applying commands ------------------------------------------------------------------
+
+    def apply(self, cmd: Command, prepared: World | None = None) -> Any:
+        """Apply one command now (before the next tick) and log it; a bad one raises
+        ParamError and changes nothing. prepared: the world a SetScene was built into."""
+        handler = _HANDLERS.get(type(cmd))
+        result = handler(self, cmd, prepared) if handler else None
+        self.log.append((self.ticks, cmd))
+        return result
+
+    def note(self, cmd: Command) -> None:
+        """Log a command the engine applied itself (run controls): no effect on the lab."""
+        self.log.append((self.ticks, cmd))
+
+    def tick(self) -> None:
+        """One control tick; a diverging simulation is reset (see _recover)."""
+        try:
+            self.rig.tick()
+        except DivergenceError as e:
+            self._recover(str(e))
+        self.ticks += 1
+        self.last_time = self.rig.world.time_s
+
+    def _set_params(self, cmd: SetParams, _: World | None) -> dict[str, ParamValue]:
+        name = self.controller_name
+        cls = CONTROLLERS[name].params_type
+        new = replace_params(cls() if cmd.replace else self.params[name], cmd.overrides)
+        self.params[name] = new
+        self.rig.controller.params = new
+        self.preset = None
+        self.changed()
+        return params_dict(new)
+
+    def _set_controller(self, cmd: SetController, _: World | None) -> str:
+        how = self.switch(cmd.name)
+        if how != "unchanged":
+            self.preset = None
+        return how
+
+    def _apply_preset(self, cmd: ApplyPreset, _: World | None) -> str:
+        preset = get_preset(cmd.name)
+        self.params[preset.law] = preset.law_params(CONTROLLERS[preset.law].params_type)
+        self.slip_params = preset.slip_params()
+        rig = self.rig
+        rig.set_slip_params(self.slip_params)
+        # Slip prevention starts afresh under the new settings; the law taking over absorbs
+        # the old e_s in its own state (its hand-over starts from the last targets).
+        rig.slip.reset()
+        rig.obs.slip_pos_m[:] = 0.0
+        rig.obs.slip_force_n[:] = 0.0
+        how = self.switch(preset.law, fresh=True)
+        self.preset = cmd.name
+        self.event("preset", f"preset {cmd.name} loaded ({preset.law}, {how})")
+        return how
+
+    def _act(self, cmd: Act, _: World | None) -> str:
+        ctrl = self.rig.controller
+        allowed = tuple(getattr(ctrl, "actions", ()))
+        if cmd.action not in allowed:
+            names = ", ".join(allowed) or "none"
+            raise ParamError(
+                f"action: unknown {cmd.action!r} for {self.controller_name}; allowed: {names}"
+            )
+        ctrl.act(cmd.action)  # type: ignore[attr-defined]
+        self.event("action", f"{self.controller_name}: {cmd.action}")
+        return cmd.action
+
+    def _set_slip(self, cmd: SetSlip, _: World | None) -> bool:
+        self.slip_enabled = self.rig.slip_enabled = cmd.enabled
+        self.changed()
+        return cmd.enabled
+
+    def _set_slip_params(self, cmd: SetSlipParams, _: World | None) -> dict[str, ParamValue]:
+        self.slip_params = replace_params(self.slip_params, cmd.overrides, prefix="slip.")
+        self.rig.set_slip_params(self.slip_params)
+        self.preset = None
+        self.changed()
+        return params_dict(self.slip_params)
+
+    def _set_force_refs(self, cmd: SetForceRefs, _: World | None) -> tuple[float, ...]:
+        out = self.rig.set_force_refs(cmd.refs)
+        self.changed()
+        return out
+
+    def _set_scene(self, cmd: SetScene, prepared: World | None) -> tuple[str, str]:
+        world = prepared or build_world(cmd.object, cmd.grasp, self.seed)
+        custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
+        self.rig = Rig(
+            world, self._law(self.controller_name), self.slip_params, custom, LIVE_SAFETY
+        )
+        self.rig.slip_enabled = self.slip_enabled
+        self.scene_version += 1
+        self.new_episode("scene", f"scene changed to {cmd.object} ({cmd.grasp})")
+        return cmd.object, cmd.grasp
+
+    def _reset(self, cmd: Reset, _: World | None) -> None:
+        self.rig.reset()
+        self.new_episode("reset", "reset by the user")
+
+    def _perturb(self, cmd: Perturb, _: World | None) -> PerturbationRecord:
+        parts = make_perturbations(cmd.type, cmd.spec)
+        t = self.rig.world.time_s
+        started = [dataclasses.replace(p, onset_s=t + p.onset_s) for p in parts]
+        for p in started:
+            self.rig.world.add_perturbation(p)
+        rec = PerturbationRecord(
+            self._next_pert_id,
+            cmd.type,
+            started[0].onset_s,
+            max(p.end_s for p in started),
+            self.episode,
+            dict(cmd.spec),
+        )
+        self._next_pert_id += 1
+        with self.lock:
+            self.perturbations.append(rec)
+        return rec
+
+    # --- law switching, episodes, events ------------------------------------------------------
+
+    def switch(self, name: str, fresh: bool = False) -> str:
+        """Make name the running law. A law that can take over (handover(obs, cmd)) starts
+        from the last command without a jump; any other resets the grasp (a new episode).
+        fresh: a new instance (new parameters) takes over even if the law is the same."""
+        if name == self.controller_name and not fresh:
+            return "unchanged"
+        old = self.controller_name
+        self.controller_name = name
+        ctrl = self._law(name)
+        handover = getattr(ctrl, "handover", None)
+        rig = self.rig
+        rig.set_controller(ctrl)
+        if handover is not None:
+            handover(rig.obs, rig.cmd)
+            self.event("controller", f"{old} -> {name}: handed over without a jump")
+            return "handed over"
+        rig.reset()
+        self.new_episode(
+            "controller", f"{old} -> {name}: {name} cannot take over a live grasp; grasp reset"
+        )
+        return "reset"
+
+    def _law(self, name: str) -> Controller:
+        ctrl = build_controller(name, self.params[name])
+        if self.pose_model and hasattr(ctrl, "set_pose_model"):
+            attach_pose_model(ctrl, self.pose_model)
+        return ctrl
+
+    def _recover(self, reason: str) -> None:
+        """A diverging simulation resets to the initial scene; if it diverges again right
+        away, the running law's gains go back to their defaults as well."""
+        t = self.rig.world.time_s
+        log.warning("simulation diverged: %s", reason)
+        self.event("diverged", f"simulation diverged: {reason}; reset to the initial scene")
+        if t < DIVERGE_AGAIN_S:
+            name = self.controller_name
+            self.params[name] = CONTROLLERS[name].params_type()
+            self.rig.controller.params = self.params[name]
+            again = f"diverged again within {DIVERGE_AGAIN_S:g} s: {name} gains back to default"
+            self.event("diverged", again)
+        self.rig.reset()
+        self.new_episode(None, "")
+
+    def new_episode(self, kind: str | None, message: str) -> None:
+        with self.lock:
+            for r in self.perturbations:
+                if r.id not in self.pert_final and r.episode == self.episode:
+                    self.pert_final[r.id] = "done" if self.last_time >= r.end_s else "cancelled"
+        self.episode += 1
+        self.on_new_episode()
+        if kind is not None:
+            self.event(kind, message)
+        self.changed()
+
+    def event(self, kind: str, message: str) -> None:
+        with self.lock:
+            self.events.append(EngineEvent(self.rig.world.time_s, time.time(), kind, message))
+        self.changed()
+
+    def changed(self) -> None:
+        self.version += 1
+        self.settings = self._make_settings()
+
+    def _make_settings(self) -> Settings:
+        rig = self.rig
+        return Settings(
+            version=self.version,
+            controller=self.controller_name,
+            preset=self.preset,
+            params=params_dict(rig.controller.params),
+            slip_enabled=self.slip_enabled,
+            slip_params=params_dict(self.slip_params),
+            object=rig.object_name,
+            grasp=rig.grasp,
+            force_ref_n=rig.force_ref_n,
+            custom_force_ref=rig.custom_force_ref,
+            scene_version=self.scene_version,
+        )
+
+
+_HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
+    SetParams: LiveLab._set_params,
+    SetController: LiveLab._set_controller,
+    ApplyPreset: LiveLab._apply_preset,
+    Act: LiveLab._act,
+    SetSlip: LiveLab._set_slip,
+    SetSlipParams: LiveLab._set_slip_params,
+    SetForceRefs: LiveLab._set_force_refs,
+    SetScene: LiveLab._set_scene,
+    Reset: LiveLab._reset,
+    Perturb: LiveLab._perturb,
+}

@@ -1,0 +1,137 @@
+"""What the live engine reports: events, settings, perturbation records, snapshots, health."""
+
+from __future__ import annotations
+
+import collections
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from grasplab.controllers.spec import ParamValue
+
+
+class EngineError(RuntimeError):
+    """The engine did not answer a command (it is stopped or stuck)."""
+
+
+class ConflictError(RuntimeError):
+    """A command that does not apply in the current run state (e.g. stepping while running)."""
+
+
+@dataclass(frozen=True)
+class EngineEvent:
+    """Something the user should know about: a divergence and its recovery, a reset."""
+
+    time_s: float
+    wall_time: float
+    kind: str
+    message: str
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the user has chosen, with a version that changes whenever any of it does."""
+
+    version: int
+    controller: str
+    preset: str | None
+    params: dict[str, ParamValue]
+    slip_enabled: bool
+    slip_params: dict[str, ParamValue]
+    object: str
+    grasp: str
+    force_ref_n: tuple[float, float, float]
+    custom_force_ref: bool
+    scene_version: int
+
+
+@dataclass(frozen=True)
+class PerturbationRecord:
+    id: int
+    kind: str
+    onset_s: float
+    end_s: float
+    episode: int
+    spec: dict[str, Any]
+
+    def status(self, time_s: float, episode: int) -> str:
+        if episode != self.episode:
+            return "done" if time_s >= self.end_s else "cancelled"
+        if time_s < self.onset_s:
+            return "pending"
+        return "active" if time_s < self.end_s else "done"
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A copy of the live state after a chunk of ticks: safe to read from any thread."""
+
+    time_s: float
+    episode: int
+    paused: bool
+    speed: float
+    rtf: float
+    tick_lag_p99_ms: float
+    tick_lag_max_ms: float
+    dropped_ticks: int
+    ticks: int
+    body_pos: np.ndarray
+    body_quat: np.ndarray
+    tip_pos: np.ndarray
+    tip_normal: np.ndarray
+    tip_normal_n: tuple[float, ...]
+    tip_tangential_n: tuple[float, ...]
+    tip_contact: tuple[bool, ...]
+    tip_slipping: tuple[bool, ...]
+    slip_signal: tuple[bool, ...]
+    slip_integral_m: float
+    force_n: tuple[float, ...]
+    force_ref_n: tuple[float, ...]
+    drive_pos: tuple[float, ...]
+    drive_target: tuple[float, ...]
+    probe_travel_m: float
+    object_pos_m: tuple[float, ...]
+    released: bool
+    outcome: str
+    failure_reason: str
+    slip_events: int
+    object_slip_m: float
+    settings: Settings
+    controller_state: dict[str, object]
+    events: tuple[EngineEvent, ...]
+    recording: bool
+    recorded_rows: int
+    quality: dict[str, object]
+    model: Any  # the scene's MjModel (read-only once built): what the viewer draws
+    object_body_id: int
+
+
+@dataclass
+class Health:
+    """Pacing health: real-time factor, tick lag, dropped ticks."""
+
+    lags_s: collections.deque[float] = field(default_factory=lambda: collections.deque(maxlen=400))
+    rate: collections.deque[tuple[float, float]] = field(
+        default_factory=lambda: collections.deque(maxlen=220)
+    )
+    dropped: int = 0
+    ticks: int = 0
+    _lag_cache: tuple[float, float, float] = (0.0, 0.0, -1.0)  # p99, max, computed at
+
+    def rtf(self) -> float:
+        if len(self.rate) < 2:
+            return 0.0
+        (w0, s0), (w1, s1) = self.rate[0], self.rate[-1]
+        return (s1 - s0) / (w1 - w0) if w1 > w0 else 0.0
+
+    def lag_ms(self) -> tuple[float, float]:
+        """Tick lag p99 and max over the last 400 chunks (2 s), recomputed every 0.25 s."""
+        p99, mx, at = self._lag_cache
+        now = time.perf_counter()
+        if now - at >= 0.25 and self.lags_s:
+            a = np.array(self.lags_s)
+            p99, mx = float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)
+            self._lag_cache = (p99, mx, now)
+        return p99, mx
