@@ -23,6 +23,24 @@ def _zeros(n: int) -> np.ndarray:
     return np.zeros(n)
 
 
+@dataclass(frozen=True)
+class HandGeometry:
+    """What the hand knows of its own build, for laws that reason about the grasp's shape;
+    the world fills it from its hand model (sim.hand.HandParams). Palm frame: fingers along
+    +x, the palm facing -z; every proximal flexion axis is close to palm y (the thumb's
+    exactly at zero A/A), so seed 001's Fig. 5 triangle is projected on the palm x-z plane.
+
+    Attributes:
+        middle_base_xz_m: A of Fig. 5, the middle finger's MCP hinge (x, z), m.
+        thumb_base_xz_m: B of Fig. 5, the thumb's MCP hinge at zero A/A (x, z), m.
+        pad_radius_m: radius of the thumb's, index's and middle's distal pads, m.
+    """
+
+    middle_base_xz_m: tuple[float, float] = (0.045, -0.004)
+    thumb_base_xz_m: tuple[float, float] = (0.0, -0.030)
+    pad_radius_m: tuple[float, float, float] = (0.0092, 0.0082, 0.0082)
+
+
 @dataclass
 class Observation:
     """What the hand knows at one control tick: its own sensors plus its kinematic model.
@@ -59,8 +77,10 @@ class Observation:
     # middle), from the hand's forward kinematics: where the hand believes it touches.
     tip_pos_palm_m: np.ndarray = field(default_factory=lambda: np.zeros((N_SENSED, 3)))
     tip_normal_palm: np.ndarray = field(default_factory=lambda: np.zeros((N_SENSED, 3)))
-    # Upper end of each drive's range: slider travel in m, thumb A/A in rad.
+    # Ends of each drive's range: slider travel in m, thumb A/A in rad.
+    drive_min: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
     drive_max: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    hand: HandGeometry = field(default_factory=HandGeometry)
     # Series compliance of each flexion drive (tendon and silicone cap), m/N of tendon
     # tension: with tip_to_drive, the slider travel a fingertip force costs (the hand's model).
     drive_compliance_m_per_n: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))

@@ -107,6 +107,8 @@ class HandParams:
     relaxes, the drives are backdrivable. At 0.9999 the creep is 1e-5 rad/s and 2 um/s:
     dry friction that sticks, as the IH2's joints and its non-backdrivable drives do."""
     phalanx_density_kg_m3: float = 1100.0
+    pad_radius_ratio: float = 0.97
+    """Distal pad (the contact capsule) radius over its phalanx's."""
     palm_mass_kg: float = 0.35
     pad_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
     wrist_kp_nm_per_rad: float = 400.0
@@ -184,7 +186,8 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
                frictionloss="{p.joint_friction_nm:.6g}" {_stiction(p)}
                armature="1e-5"/>
         <geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
-              size="{r * 0.97:.6g}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
+              size="{r * p.pad_radius_ratio:.6g}" density="{p.phalanx_density_kg_m3}" {col}
+              condim="4"
               friction="{pad_fr}" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001"
               rgba="0.85 0.72 0.62 1"/>
         <site name="{f.name}_tip" pos="{f.distal_m * 0.7:.6g} 0 {-r:.6g}" size="0.002"/>

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from grasplab.controllers.interface import N_DOA, N_SENSED, Command, Observation
+from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
 from grasplab.sim.drive import ENCODER_COUNTS, assist_force
-from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES
+from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, plan_grasp, scene_xml
 from grasplab.sim.sensors import FsrParams
@@ -30,6 +30,20 @@ _DIVERGENCE_WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad velocity (NaN or huge)"),
     (mujoco.mjtWarning.mjWARN_BADQPOS, "a bad position (NaN or huge)"),
 )
+
+
+def hand_geometry(hand: HandParams) -> HandGeometry:
+    """The hand's build as its laws know it (controllers.interface.HandGeometry)."""
+    middle = next(f for f in hand.fingers if f.name == "middle")
+    index = next(f for f in hand.fingers if f.name == "index")
+    # The thumb's MCP sits the metacarpal below its A/A hinge.
+    thumb_z = hand.thumb.base_m[2] - hand.thumb_metacarpal_m
+    pad = hand.pad_radius_ratio
+    return HandGeometry(
+        middle_base_xz_m=(middle.base_m[0], middle.base_m[2]),
+        thumb_base_xz_m=(hand.thumb.base_m[0], thumb_z),
+        pad_radius_m=(hand.thumb.radius_m * pad, index.radius_m * pad, middle.radius_m * pad),
+    )
 
 
 class DivergenceError(RuntimeError):
@@ -90,6 +104,7 @@ class World:
         self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
         self._jac = np.zeros((3, m.nv))
         self._model_maps()
+        self._geometry = hand_geometry(cfg.hand)
         # Views into MjData's buffers: they stay valid for the life of self.data.
         self._sd = self.data.sensordata
         self._qvel = self.data.qvel
@@ -216,8 +231,11 @@ class World:
             obs.tip_to_drive[k] = float(n_out @ (self._jac @ self._w_tip[k]))
             obs.tip_pos_palm_m[k] = r_palm.T @ (d.site_xpos[site] - d.xpos[palm])
             obs.tip_normal_palm[k] = r_palm.T @ n_out
+        obs.drive_min[:] = 0.0
+        obs.drive_min[3] = self._aa_lo
         obs.drive_max[:] = self._travel
         obs.drive_max[3] = self._aa_lo + self._aa_span
+        obs.hand = self._geometry
         hand = self.cfg.hand
         obs.drive_compliance_m_per_n[:] = 1.0 / hand.cable_stiffness_n_per_m
         obs.drive_compliance_m_per_n[3] = 0.0

@@ -11,10 +11,6 @@ import pytest
 
 from grasplab.app.rig import Rig
 from grasplab.controllers.hierarchical import (
-    AA_MIN_RAD,
-    MIDDLE_BASE_XZ_M,
-    PAD_RADIUS_M,
-    THUMB_BASE_XZ_M,
     HierarchicalController,
     HierarchicalParams,
     bounds_penalty,
@@ -28,7 +24,15 @@ from grasplab.controllers.hierarchical import (
     resultant,
     u_limits,
 )
-from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_FE, Command, Observation
+from grasplab.controllers.interface import (
+    INDEX,
+    MIDDLE,
+    THUMB_AA,
+    THUMB_FE,
+    Command,
+    HandGeometry,
+    Observation,
+)
 from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, PoseModel, fit_pose_model
 from grasplab.controllers.threshold import ThresholdController, ThresholdParams, thresholds
 from grasplab.sim.hand import HandParams
@@ -37,6 +41,7 @@ from grasplab.sim.world import World
 
 DT = 0.0005
 # O, midway between A (middle finger base) and B (thumb base), Fig. 5.
+GEO = HandGeometry()  # the default hand, as the world reports it
 O_XZ = (0.0225, -0.017)
 
 
@@ -45,6 +50,7 @@ def _tri_obs() -> Observation:
     obs.sensed_active[:] = True
     obs.drive_active[:] = [True, True, True, True, False]
     obs.drive_max[:] = [0.025, 0.025, 0.025, math.radians(60.0), 0.025]
+    obs.drive_min[THUMB_AA] = math.radians(-10.0)
     # A triangle whose centroid lies at O + 2 (0.013, -0.0225): square to OA (see below).
     obs.tip_pos_palm_m[:] = [
         [0.0185, 0.018, -0.072],
@@ -87,15 +93,24 @@ def test_partition_is_eq8_and_solves_eq7() -> None:
     assert u_limits(3.0, 0.3) == pytest.approx((-3.6, 8.1))
 
 
-def test_hand_geometry_constants_match_the_hand_model() -> None:
-    hand = HandParams()
+def test_the_world_tells_the_law_its_hand_geometry_from_the_hand_model() -> None:
+    hand = HandParams(pad_radius_ratio=0.9)
+    world = World(SceneConfig("cup", "tri", hand=hand))
+    obs = Observation()
+    world.sense(obs)
     middle = hand.fingers[1]
-    assert (middle.base_m[0], middle.base_m[2]) == pytest.approx(MIDDLE_BASE_XZ_M)
+    geo = obs.hand
+    assert geo.middle_base_xz_m == pytest.approx((middle.base_m[0], middle.base_m[2]))
     thumb_mcp_z = hand.thumb.base_m[2] - hand.thumb_metacarpal_m
-    assert (hand.thumb.base_m[0], thumb_mcp_z) == pytest.approx(THUMB_BASE_XZ_M)
-    assert PAD_RADIUS_M[0] == pytest.approx(hand.thumb.radius_m * 0.97)
-    assert PAD_RADIUS_M[1] == pytest.approx(hand.fingers[0].radius_m * 0.97)
-    assert math.radians(hand.thumb_aa_range_deg[0]) == pytest.approx(AA_MIN_RAD)
+    assert geo.thumb_base_xz_m == pytest.approx((hand.thumb.base_m[0], thumb_mcp_z))
+    assert geo.pad_radius_m[0] == pytest.approx(hand.thumb.radius_m * 0.9)
+    assert geo.pad_radius_m[1] == pytest.approx(hand.fingers[0].radius_m * 0.9)
+    assert obs.drive_min[THUMB_AA] == pytest.approx(math.radians(hand.thumb_aa_range_deg[0]))
+    # The interface's defaults are those of the default hand (pure tests use them).
+    default = Observation()
+    World(SceneConfig("cup", "tri")).sense(default)
+    assert default.hand.pad_radius_m == pytest.approx(HandGeometry().pad_radius_m, abs=1e-4)
+    assert default.hand.thumb_base_xz_m == pytest.approx(HandGeometry().thumb_base_xz_m)
 
 
 def test_object_angle_of_known_triangles() -> None:
@@ -104,22 +119,25 @@ def test_object_angle_of_known_triangles() -> None:
     # Centroid: x = (0.0185 + 2 * 0.0635) / 3 = 0.0485, z = (-0.072 - 2 * 0.057) / 3 = -0.062,
     # i.e. O + 2 (0.013, -0.0225); OA = (0.0225, 0.013), and the dot product is zero.
     assert (c[0], c[2]) == pytest.approx((0.0485, -0.062))
-    assert object_angle(c[0], c[2]) == pytest.approx(math.pi / 2)
+    a_xz, b_xz = GEO.middle_base_xz_m, GEO.thumb_base_xz_m
+
+    def angle(x: float, z: float) -> float:
+        return object_angle(x, z, a_xz, b_xz)
+
+    assert angle(c[0], c[2]) == pytest.approx(math.pi / 2)
     # On OA itself: 0; on OB: pi; 60 deg from OA toward the palm side: pi/3.
-    ax, az = MIDDLE_BASE_XZ_M
-    assert object_angle(O_XZ[0] + 2 * (ax - O_XZ[0]), O_XZ[1] + 2 * (az - O_XZ[1])) == (
+    ax, az = a_xz
+    assert angle(O_XZ[0] + 2 * (ax - O_XZ[0]), O_XZ[1] + 2 * (az - O_XZ[1])) == (
         pytest.approx(0.0, abs=1e-12)
     )
-    bx, bz = THUMB_BASE_XZ_M
-    assert abs(object_angle(bx - 0.001 * (ax - bx), bz - 0.001 * (az - bz))) == pytest.approx(
-        math.pi
-    )
+    bx, bz = b_xz
+    assert abs(angle(bx - 0.001 * (ax - bx), bz - 0.001 * (az - bz))) == pytest.approx(math.pi)
     a0 = math.atan2(az - O_XZ[1], ax - O_XZ[0]) - math.pi / 3
-    assert object_angle(O_XZ[0] + 0.05 * math.cos(a0), O_XZ[1] + 0.05 * math.sin(a0)) == (
+    assert angle(O_XZ[0] + 0.05 * math.cos(a0), O_XZ[1] + 0.05 * math.sin(a0)) == (
         pytest.approx(math.pi / 3)
     )
     # The object moving toward the thumb (-x) raises alpha_o, as eq. 6's u > 0 should.
-    assert object_angle(c[0] - 0.005, c[2]) > object_angle(c[0], c[2])
+    assert angle(c[0] - 0.005, c[2]) > angle(c[0], c[2])
 
 
 def test_edge_lengths() -> None:
@@ -177,7 +195,7 @@ def test_force_pid_one_step_by_hand() -> None:
 def test_pose_quality_indexes_eq10_eq11() -> None:
     # Slider at 5 mm of 25: s = 0.2, 1/0.2 + 1/0.8 = 6.25. A/A at 0 rad in [-10, 60] deg:
     # s = 1/7, 7 + 7/6 = 8.1667. Eq. 10 sums them: 14.4167.
-    lo, hi = [0.0, AA_MIN_RAD], [0.025, math.radians(60.0)]
+    lo, hi = [0.0, math.radians(-10.0)], [0.025, math.radians(60.0)]
     assert bounds_penalty([0.005, 0.0], lo, hi) == pytest.approx(6.25 + 7.0 + 7.0 / 6.0)
     assert bounds_penalty([0.0125], [0.0], [0.025]) == pytest.approx(4.0)  # mid range
     assert contact_penalty([0.003, 0.004, 0.0]) == pytest.approx(0.005)
@@ -190,8 +208,8 @@ def test_pose_quality_indexes_eq10_eq11() -> None:
     )
     to_thumb_mid = -np.array(tips[2]) / np.linalg.norm(tips[2])
     normals = [[1.0, 0.0, 0.0], (rot @ to_thumb).tolist(), to_thumb_mid.tolist()]
-    d = contact_offsets(tips, normals, [True, True, True])
-    assert d == pytest.approx([0.0, PAD_RADIUS_M[1] * 0.1, 0.0], abs=1e-9)
+    d = contact_offsets(tips, normals, [True, True, True], GEO.pad_radius_m)
+    assert d == pytest.approx([0.0, GEO.pad_radius_m[1] * 0.1, 0.0], abs=1e-9)
 
 
 def test_controller_reports_pose_indexes_and_model_distance() -> None:

@@ -99,9 +99,9 @@ def demonstrate(
             if onset_pos is None and rig.release_s is not None and world.time_s >= shake_at:
                 onset_pos = rig.truth.object_pos_palm_m
                 if rig.recorder.m.outcome == "held" and all(rig.obs.force_n > 0.0):
-                    features = pose_features(
-                        rig.obs.drive_pos.tolist(), rig.obs.tip_pos_palm_m.tolist()
-                    )
+                    obs = rig.obs
+                    tips = obs.tip_pos_palm_m.tolist()
+                    features = pose_features(obs.drive_pos.tolist(), tips, obs.hand)
             elif onset_pos is not None:
                 slip = max(slip, math.dist(rig.truth.object_pos_palm_m, onset_pos))
         outcome = rig.recorder.finish().outcome

@@ -1,22 +1,34 @@
-"""Hierarchical grasp control of seed 001: finger force PIDs, object-position PID, pose GMM."""
+"""Hierarchical grasp control of seed 001 (Fig. 6): finger force PIDs (Fig. 3), the
+object-position PID (eqs. 6-8) and the stable-pose layer (sec. II-D)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from grasplab.controllers.hierarchical.grip import (
+    FINGERS,
+    centroid,
+    grip_strength,
+    object_angle,
+    partition,
+    resultant,
+    u_limits,
+)
+from grasplab.controllers.hierarchical.pose import (
+    bounds_penalty,
+    contact_offsets,
+    contact_penalty,
+    pose_features,
+)
 from grasplab.controllers.interface import (
-    INDEX,
-    MIDDLE,
     N_DOA,
     N_SENSED,
     RING_LITTLE,
     SENSED_DOA,
     THUMB_AA,
-    THUMB_FE,
     Command,
     Observation,
 )
@@ -24,151 +36,7 @@ from grasplab.controllers.pd import SliderPdParams
 from grasplab.controllers.posegmm import PoseModel
 from grasplab.controllers.spec import dead_zone, integral_deadband, param
 
-# The hand's kinematic model, as the controller knows it (the defaults of sim.hand.HandParams;
-# tests/test_hierarchical.py checks that they agree). Palm frame: fingers along +x, palm
-# facing -z; every proximal flexion axis is close to palm y (the thumb's exactly at zero A/A),
-# so Fig. 5's triangle is projected on the palm x-z plane.
-MIDDLE_BASE_XZ_M = (0.045, -0.004)  # A: the middle finger's MCP hinge (Fig. 5)
-THUMB_BASE_XZ_M = (0.0, -0.030)  # B: the thumb's MCP hinge at zero A/A (Fig. 5)
-# Pad (distal capsule) radii of thumb, index, middle: for the arc length of eq. 11.
-PAD_RADIUS_M = (0.0095 * 0.97, 0.0085 * 0.97, 0.0085 * 0.97)
-AA_MIN_RAD = math.radians(-10.0)  # lower end of thumb A/A; obs.drive_max has the upper one
 POSE_EVERY = 10  # ticks between pose-layer updates: the kinematic terms change every 5 ms
-ENCODER_COUNTS = 255
-FINGERS = (1, 2)  # index and middle among the sensed tips (thumb is 0)
-
-
-# --- the laws, on plain numbers ------------------------------------------------------------
-
-
-def grip_strength(f_thumb: float, f_fingers: Sequence[float]) -> float:
-    """Eq. 4: g = 2/3 f_th + 1/3 (f_ind + f_mid), the most likely grip given the readings.
-
-    With n opposing fingers the same derivation (equal noise per tip, f_IM's variance n
-    times the thumb's) gives g = (n f_th + sum f_fingers) / (n + 1); n = 2 is eq. 4, n = 1
-    (a bi-digital pinch) the plain mean of thumb and index."""
-    n = len(f_fingers)
-    return (n * f_thumb + sum(f_fingers)) / (n + 1)
-
-
-def resultant(f_thumb: float, f_fingers: Sequence[float]) -> float:
-    """Eq. 6: u(f) = f_ind + f_mid - f_th; u > 0 pushes the object toward the thumb."""
-    return sum(f_fingers) - f_thumb
-
-
-def partition(g_star: float, u_star: float, n_fingers: int = 2) -> tuple[float, float]:
-    """Eq. 8: the references solving u(f) = u*, g(f) = g*, f_ind = f_mid (eq. 7).
-
-    Returns:
-        (f_th, f_finger): f_th = g* - u*/3 and f_ind = f_mid = g*/2 + u*/3 for n = 2; for
-        n opposing fingers f_th = g* - u*/(n + 1), f_finger = g*/n + u*/(n + 1).
-    """
-    return g_star - u_star / (n_fingers + 1), g_star / n_fingers + u_star / (n_fingers + 1)
-
-
-def u_limits(g_star: float, f_min: float, n_fingers: int = 2) -> tuple[float, float]:
-    """The u* range in which eq. 8 keeps every reference at or above f_min."""
-    lo = (n_fingers + 1) * (f_min - g_star / n_fingers)
-    hi = (n_fingers + 1) * (g_star - f_min)
-    return (lo, hi) if lo <= hi else (0.0, 0.0)
-
-
-def object_angle(centre_x_m: float, centre_z_m: float) -> float:
-    """Fig. 5: alpha_o, the angle between OC_o and OA in the palm x-z plane, O midway between
-    A (middle finger base) and B (thumb base).
-
-    Signed so that it grows as C_o moves from A toward B, the direction eq. 6's u > 0 moves
-    the object: 0 with C_o on OA, pi on OB; a pinched object sits on the palmar side of AB,
-    at about 1.2-1.7 rad.
-    """
-    ax, az = MIDDLE_BASE_XZ_M
-    bx, bz = THUMB_BASE_XZ_M
-    ox, oz = 0.5 * (ax + bx), 0.5 * (az + bz)
-    a = math.atan2(az - oz, ax - ox) - math.atan2(centre_z_m - oz, centre_x_m - ox)
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def centroid(points: Sequence[Sequence[float]]) -> tuple[float, float, float]:
-    """C_o: the centroid of the contact triangle (Fig. 5); of the segment in a pinch."""
-    n = len(points)
-    return (
-        sum(p[0] for p in points) / n,
-        sum(p[1] for p in points) / n,
-        sum(p[2] for p in points) / n,
-    )
-
-
-def edge_lengths(tips: Sequence[Sequence[float]]) -> tuple[float, float, float]:
-    """L of sec. II-D: thumb-index, thumb-middle, index-middle distances, m."""
-    return (math.dist(tips[0], tips[1]), math.dist(tips[0], tips[2]), math.dist(tips[1], tips[2]))
-
-
-def bounds_penalty(pos: Sequence[float], lo: Sequence[float], hi: Sequence[float]) -> float:
-    """Eq. 10, eta_B = sum_i 1 / (Theta_i - Theta_min,i) + 1 / (Theta_max,i - Theta_i), on
-    each drive's position as a fraction of its range: sliders (m) and thumb A/A (rad) then
-    weigh alike, and a drive at mid range adds 4. A drive at a bound counts as half an
-    encoder count inside it (the index is infinite at the bound itself)."""
-    eps = 0.5 / ENCODER_COUNTS
-    total = 0.0
-    for x, a, b in zip(pos, lo, hi, strict=True):
-        s = min(max((x - a) / (b - a), eps), 1.0 - eps)
-        total += 1.0 / s + 1.0 / (1.0 - s)
-    return total
-
-
-def contact_penalty(offsets_m: Sequence[float]) -> float:
-    """Eq. 11: eta_C = sqrt(d_th^2 + d_ind^2 + d_mid^2), m."""
-    return math.sqrt(sum(d * d for d in offsets_m))
-
-
-def _angle(u: Sequence[float], v: Sequence[float]) -> float:
-    nu = math.sqrt(sum(a * a for a in u))
-    nv = math.sqrt(sum(b * b for b in v))
-    if nu == 0.0 or nv == 0.0:
-        return 0.0
-    c = sum(a * b for a, b in zip(u, v, strict=True)) / (nu * nv)
-    return math.acos(min(1.0, max(-1.0, c)))
-
-
-def contact_offsets(
-    tips: Sequence[Sequence[float]], normals: Sequence[Sequence[float]], active: Sequence[bool]
-) -> list[float]:
-    """d_i of eq. 11, estimated from kinematics: the hand senses force, not where on the pad
-    it acts. In a pinch the contact normal lies along the grasp axis (thumb toward the
-    fingers, each finger toward the thumb); the pad's outward normal at its centre, turned
-    theta_i away from it, puts the contact r_pad theta_i of arc from the centre."""
-    fingers = [tips[k] for k in FINGERS if active[k]]
-    out = []
-    for k in range(N_SENSED):
-        if not active[k]:
-            continue
-        if k == 0:
-            toward = [c - t for c, t in zip(centroid(fingers), tips[0], strict=True)]
-        else:
-            toward = [t - f for t, f in zip(tips[0], tips[k], strict=True)]
-        out.append(PAD_RADIUS_M[k] * _angle(normals[k], toward))
-    return out
-
-
-def pose_features(drive_pos: Sequence[float], tips: Sequence[Sequence[float]]) -> dict[str, float]:
-    """G = <Theta_np, alpha_o, L> of sec. II-D for a tri-digital grasp, by feature name
-    (controllers.posegmm). This hand's only non-proximal joint is thumb A/A; the flexion
-    sliders join it, as their positions are the rest of the pose the GMM should learn."""
-    c = centroid(tips)
-    lengths = edge_lengths(tips)
-    return {
-        "drive_index": drive_pos[INDEX],
-        "drive_middle": drive_pos[MIDDLE],
-        "drive_thumb_fe": drive_pos[THUMB_FE],
-        "drive_thumb_aa": drive_pos[THUMB_AA],
-        "alpha_o": object_angle(c[0], c[2]),
-        "edge_thumb_index": lengths[0],
-        "edge_thumb_middle": lengths[1],
-        "edge_index_middle": lengths[2],
-    }
-
-
-# --- the controller ------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -406,7 +274,8 @@ class HierarchicalController:
             # the grip strength they ask for (grip_refs' thumb T, fingers T/2 give g* = T).
             self.g_star = p.grip_n or grip_strength(refs_in[0], [refs_in[k] for k in fingers])
             c = centroid([tips[0]] + [tips[k] for k in fingers])
-            self.alpha_o = object_angle(c[0], c[2])
+            hand = obs.hand
+            self.alpha_o = object_angle(c[0], c[2], hand.middle_base_xz_m, hand.thumb_base_xz_m)
         if self._tick % POSE_EVERY == 0:
             self._pose_layer(obs, tips, active, dt * POSE_EVERY)
         self._tick += 1
@@ -541,19 +410,20 @@ class HierarchicalController:
         pos = obs.drive_pos.tolist()
         hi = obs.drive_max.tolist()
         lo = [0.0] * N_DOA
-        lo[THUMB_AA] = AA_MIN_RAD
+        lo[THUMB_AA] = float(obs.drive_min[THUMB_AA])
         drives = [i for i, a in enumerate(obs.drive_active.tolist()) if a and hi[i] > lo[i]]
         if drives:
             self.eta_b = bounds_penalty(
                 [pos[i] for i in drives], [lo[i] for i in drives], [hi[i] for i in drives]
             )
         if active[0] and any(active[k] for k in FINGERS):
-            offsets = contact_offsets(tips, obs.tip_normal_palm.tolist(), active)
+            normals = obs.tip_normal_palm.tolist()
+            offsets = contact_offsets(tips, normals, active, obs.hand.pad_radius_m)
             self.eta_c = contact_penalty(offsets)
         model = self.pose_model
         if model is None or not all(active):
             return
-        feats = pose_features(pos, tips)
+        feats = pose_features(pos, tips, obs.hand)
         if not all(name in feats for name in model.names):
             return
         q = [feats[nm] for nm in model.object_features]
