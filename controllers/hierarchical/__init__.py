@@ -9,7 +9,8 @@ from grasplab.controllers.hierarchical.grip import (
     resultant,
     u_limits,
 )
-from grasplab.controllers.hierarchical.law import HierarchicalController, HierarchicalParams
+from grasplab.controllers.hierarchical.law import HierarchicalController
+from grasplab.controllers.hierarchical.params import HierarchicalParams
 from grasplab.controllers.hierarchical.pose import (
     bounds_penalty,
     contact_offsets,

@@ -4,7 +4,6 @@ object-position PID (eqs. 6-8) and the stable-pose layer (sec. II-D)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,6 +16,7 @@ from grasplab.controllers.hierarchical.grip import (
     resultant,
     u_limits,
 )
+from grasplab.controllers.hierarchical.params import HierarchicalParams
 from grasplab.controllers.hierarchical.pose import (
     bounds_penalty,
     contact_offsets,
@@ -32,113 +32,10 @@ from grasplab.controllers.interface import (
     Command,
     Observation,
 )
-from grasplab.controllers.pd import SliderPdParams
 from grasplab.controllers.posegmm import PoseModel
-from grasplab.controllers.spec import dead_zone, integral_deadband, param
+from grasplab.controllers.spec import dead_zone
 
 POSE_EVERY = 10  # ticks between pose-layer updates: the kinematic terms change every 5 ms
-
-
-@dataclass(frozen=True)
-class HierarchicalParams(SliderPdParams):
-    kfp_m_per_n: float = param(
-        4e-4, lo=0.0, hi=0.02, unit="m/N", doc="finger force PID, proportional (Fig. 3)"
-    )
-    kfi_m_per_ns: float = param(
-        0.02, lo=0.0, hi=0.5, unit="m/(N s)", doc="finger force PID, integral (Fig. 3)"
-    )
-    kfd_ms_per_n: float = param(
-        0.0, lo=0.0, hi=1e-3, unit="m s/N", doc="finger force PID, derivative on the reading"
-    )
-    force_filter_s: float = param(
-        0.01, lo=0.0, hi=0.2, unit="s", doc="time constant of the force derivative's filter"
-    )
-    integral_common: float = param(
-        0.0,
-        lo=0.0,
-        hi=1.0,
-        unit="",
-        doc="share of each force integral fed by the grip error g* - g instead of the "
-        "finger's own error once the high-level loop runs (0: seed 001's per-finger "
-        "PIDs; before, always 1)",
-    )
-    integral_deadband_n: float = integral_deadband()
-    xf_max_m: float = param(
-        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of each force PID's slider correction"
-    )
-    kap_n_per_rad: float = param(
-        20.0, lo=0.0, hi=500.0, unit="N/rad", doc="object-position PID on u (eq. 6), proportional"
-    )
-    kai_n_per_rad_s: float = param(
-        40.0, lo=0.0, hi=2000.0, unit="N/(rad s)", doc="object-position PID, integral"
-    )
-    kad_ns_per_rad: float = param(
-        0.0, lo=0.0, hi=50.0, unit="N s/rad", doc="object-position PID, derivative on alpha_o"
-    )
-    alpha_filter_s: float = param(
-        0.02, lo=0.0, hi=0.5, unit="s", doc="time constant of alpha_o's derivative filter"
-    )
-    grip_n: float = param(
-        0.0,
-        lo=0.0,
-        hi=20.0,
-        unit="N",
-        doc="g*, requested grip strength; 0: eq. 4 of the grasp's force references",
-    )
-    alpha_ref_rad: float = param(
-        0.0,
-        lo=0.0,
-        hi=math.pi,
-        unit="rad",
-        doc="alpha_o^r, object position reference; 0: where the object is when the "
-        "high-level loop starts",
-    )
-    alpha_shift_rad: float = param(
-        0.0, lo=-0.5, hi=0.5, unit="rad", doc="added to alpha_o^r (start poses of experiments)"
-    )
-    sine_amp_rad: float = param(
-        0.0, lo=0.0, hi=0.5, unit="rad", doc="sine on alpha_o^r, amplitude (Fig. 9: 10 deg)"
-    )
-    sine_period_s: float = param(
-        4.0, lo=0.2, hi=60.0, unit="s", doc="sine on alpha_o^r, period (Fig. 9: 4 s)"
-    )
-    hl_start_s: float = param(
-        1.0,
-        lo=0.0,
-        hi=30.0,
-        unit="s",
-        doc="when the high-level loop starts (the lab's scene holds the object until 1 s)",
-    )
-    f_min_n: float = param(
-        0.3, lo=0.0, hi=5.0, unit="N", doc="least fingertip reference (FSR floor: 0.2 N)"
-    )
-    use_pose_model: float = param(
-        1.0, lo=0.0, hi=1.0, unit="", doc="1: steer alpha_o and thumb A/A to the pose GMM's R*"
-    )
-    trust_sigma: float = param(
-        3.0,
-        lo=0.0,
-        hi=100.0,
-        unit="",
-        doc="steer to R* only while L lies within this many standard deviations of the "
-        "demonstrations",
-    )
-    ref_rate_rad_s: float = param(
-        0.1,
-        lo=0.0,
-        hi=10.0,
-        unit="rad/s",
-        doc="rate at which alpha_o^r (before the sine) and the thumb A/A target move to a new "
-        "goal: a changed reference or shift, or the GMM's R*; 0: at once",
-    )
-    adapt_after_s: float = param(
-        0.0,
-        lo=0.0,
-        hi=30.0,
-        unit="s",
-        doc="time from the high-level loop's start before the GMM's R* takes over the "
-        "references (the start pose holds until then)",
-    )
 
 
 class HierarchicalController:

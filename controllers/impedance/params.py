@@ -1,0 +1,91 @@
+"""Seed 003's parameters, and the constants the layers share."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from grasplab.controllers.pd import SliderPdParams
+from grasplab.controllers.spec import param
+
+# Projection bounds of a-hat and b-hat as multiples of their initial values, a standard
+# addition to eqs. 31-34 (projection onto a range that holds the true value never raises the
+# Lyapunov function). Without it the laws drift under what eq. 20 leaves out (the 40 Hz
+# velocity filter, stiction, the encoder steps), and b-hat scales the loop gain (beta_per_s).
+A_HAT_RANGE = (1.25, 0.0)
+B_HAT_RANGE = (0.5, 2.0)
+ENCODER_COUNTS = 255  # the IH2's 8-bit slider reading: one count is drive_max / 255
+SETTLED = 0.9  # 'firm' and 'still' together this much: the contact has loaded, k_e holds
+LOST_CONTACT_S = 0.05  # a contact without any force reading this long has ended
+SPEED_TAU_S = 0.02  # low-pass of the motion cue: one encoder step is a 0.2 m/s spike
+ACC_TAU_S = 0.005  # low-pass of the reference acceleration of u_c (eq. 30's r'')
+
+
+@dataclass(frozen=True)
+class ImpedanceParams(SliderPdParams):
+    # Impedance layer, eqs. 2-16, in slider form: fingertip force (N) against slider metres.
+    kt_n_per_m: float = param(3000.0, lo=100.0, hi=1e5, unit="N/m", doc="k_t, stiffness (eq. 2)")
+    bt_ns_per_m: float = param(150.0, lo=1.0, hi=1e4, unit="N s/m", doc="b_t, damping (eq. 2)")
+    eta_w: float = param(0.01, lo=0.0, hi=1.0, unit="", doc="eta, gain of w(t) (eq. 16)")
+    w_common: float = param(
+        1.0,
+        lo=0.0,
+        hi=1.0,
+        unit="",
+        doc="share of the grasp's mean force error in w(t) (0: each finger's own, as seed 003)",
+    )
+    approach_m: float = param(
+        0.001, lo=0.0, hi=0.005, unit="m", doc="free-space reference past the touch point"
+    )
+    ke0_n_per_m: float = param(
+        1500.0, lo=100.0, hi=1e5, unit="N/m", doc="prior environment stiffness k_e (eq. 8)"
+    )
+    ke_tau_s: float = param(
+        0.05, lo=0.001, hi=5.0, unit="s", doc="memory of the k_e fit while loading (eq. 8)"
+    )
+    # Fuzzy mode observer: force relative to its reference, slider speed.
+    rho_light: float = param(0.3, lo=0.01, hi=1.0, unit="", doc="f/f_r that is fully 'light'")
+    rho_firm: float = param(0.7, lo=0.02, hi=2.0, unit="", doc="f/f_r from which it is 'firm'")
+    v_still_mps: float = param(
+        0.005, lo=0.0, hi=0.1, unit="m/s", doc="slider speed under which the drive is 'still'"
+    )
+    v_moving_mps: float = param(
+        0.02, lo=0.001, hi=0.2, unit="m/s", doc="slider speed over which it is 'moving'"
+    )
+    # Adaptive terminal sliding mode position loop, eqs. 21-34, tuned for 0.5 ms ticks and an
+    # 8-bit encoder (one count, 0.098 mm, moves s = c e^(3/5) by about 0.03 m/s):
+    # - c = 8: eq. 22 gives t_s = p/(c (p-q)) |e0|^(2/5) = 20 ms for a 1 mm error.
+    # - delta = 0.03 m/s: the layer holds errors under a count, which the encoder cannot
+    #   resolve, so eqs. 31-34 do not integrate its steps; T_fm-hat sat(s/delta) is then
+    #   about the PD's 20 N per count inside it.
+    # - beta = 1500/s: b-hat beta is the force per unit of s outside the layer; from about
+    #   7500 N s/m on, the slider chatters against the 40 Hz velocity filter (measured), and
+    #   b-hat's projection (at most 2 b_0) keeps it under 3000.
+    c_tsm: float = param(
+        8.0, lo=0.01, hi=1000.0, unit="m^(1-q/p)/s", doc="c, sliding surface gain (eq. 21)"
+    )
+    p_tsm: float = param(5.0, lo=1.0, hi=15.0, unit="", doc="p, odd, q < p (eq. 21)")
+    q_tsm: float = param(3.0, lo=1.0, hi=15.0, unit="", doc="q, odd, q < p (eq. 21)")
+    beta_per_s: float = param(1500.0, lo=0.0, hi=1e5, unit="1/s", doc="beta of u_c (eq. 30)")
+    delta_mps: float = param(
+        0.03, lo=1e-4, hi=1.0, unit="m/s", doc="delta, boundary layer of s (eq. 25)"
+    )
+    v_eps_mps: float = param(
+        0.005, lo=1e-5, hi=0.1, unit="m/s", doc="speed that saturates sgn(x') (eqs. 24, 33)"
+    )
+    a0_ns_per_m: float = param(
+        -2000.0, lo=-1e4, hi=0.0, unit="N s/m", doc="initial a-hat, drive damping (eq. 20)"
+    )
+    b0_kg: float = param(1.0, lo=0.01, hi=20.0, unit="kg", doc="initial b-hat, drive mass")
+    tc0_n: float = param(0.0, lo=0.0, hi=200.0, unit="N", doc="initial T_c-hat (eq. 19)")
+    tfm0_n: float = param(
+        20.0, lo=0.0, hi=200.0, unit="N", doc="initial T_fm-hat: eq. 23's bound T_s - T_c"
+    )
+    eta1: float = param(1e6, lo=0.0, hi=1e9, unit="N s^2/m^3", doc="eta_1 of a-hat (eq. 31)")
+    eta2: float = param(1.0, lo=0.0, hi=1e4, unit="kg s^2/m^2", doc="eta_2 of b-hat (eq. 32)")
+    eta3: float = param(5e4, lo=0.0, hi=1e6, unit="N/m", doc="eta_3 of T_c-hat (eq. 33)")
+    eta4: float = param(200.0, lo=0.0, hi=1e6, unit="N/m", doc="eta_4 of T_fm-hat (eq. 34)")
+    t_max_n: float = param(
+        60.0, lo=1.0, hi=250.0, unit="N", doc="projection bound of T_c-hat and T_fm-hat"
+    )
+    u_max_n: float = param(250.0, lo=1.0, hi=250.0, unit="N", doc="motor force limit")
+    # Plain PD for the drives without a fingertip sensor (ring/little, thumb A/A).
