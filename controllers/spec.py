@@ -1,4 +1,11 @@
-"""Typed parameter specs: every gain and setting declared once, with unit, default and range."""
+"""Typed parameter specs: every gain and setting declared once, with unit, default and range.
+
+A field of a frozen dataclass is declared with param (a number in a range), integer, switch
+(a boolean), choice (one of a few names) or vector (a fixed-length list of numbers in a range),
+each with its unit, a human label (the paper's symbol where it has one) and a line of doc.
+The HTTP models, the dashboard controls, the command-line parsing and the error messages are
+made from these declarations.
+"""
 
 from __future__ import annotations
 
@@ -13,13 +20,14 @@ class ParamError(ValueError):
     """A parameter value that is unknown, non-finite or out of range; the message names it."""
 
 
-ParamValue = float | str  # a number in a range, or one of a few named choices
+# A number, an integer, a switch, a choice's name, or a vector of numbers.
+ParamValue = float | int | bool | str | tuple[float, ...]
+KINDS = ("number", "integer", "switch", "choice", "vector")
 
 
 @dataclass(frozen=True)
 class ParamInfo:
-    """What a GUI control or an API field needs to know about one parameter: a number in
-    [min, max] with its unit, or (choices not empty) one of the named choices."""
+    """What a GUI control or an API field needs to know about one parameter."""
 
     name: str
     unit: str
@@ -28,29 +36,73 @@ class ParamInfo:
     max: float
     doc: str
     choices: tuple[str, ...] = ()
+    kind: str = "number"
+    label: str = ""
+    length: int = 0  # vectors: how many numbers
 
     @property
     def allowed(self) -> str:
         """The allowed values, as the error messages and the help text say them."""
-        if self.choices:
+        if self.kind == "choice":
             return "allowed: " + ", ".join(self.choices)
-        return f"allowed range [{self.min:g}, {self.max:g}] {self.unit}".rstrip()
+        if self.kind == "switch":
+            return "allowed: true, false"
+        span = f"[{_fmt(self.min)}, {_fmt(self.max)}] {self.unit}".rstrip()
+        if self.kind == "vector":
+            return f"allowed: {self.length} numbers, each in {span}"
+        return f"allowed {span}"
+
+    @property
+    def title(self) -> str:
+        """The control's caption: the label (or the name) with its unit."""
+        text = self.label or self.name.replace("_", " ")
+        return f"{text} ({self.unit})" if self.unit else text
 
 
-def param(default: float, *, lo: float, hi: float, unit: str, doc: str) -> Any:
-    """Declare a dataclass field that carries its unit and allowed range."""
-    if not lo <= default <= hi:
-        raise ValueError(f"default {default} outside [{lo}, {hi}]")
-    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc}
+def _field(default: Any, meta: dict[str, Any]) -> Any:
+    if isinstance(default, list | tuple):
+        return dataclasses.field(default=tuple(default), metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
 
 
-def choice(default: str, options: tuple[str, ...], *, doc: str) -> Any:
-    """Declare a dataclass field that takes one of a few named values."""
+def param(default: float, *, lo: float, hi: float, unit: str, doc: str, label: str = "") -> Any:
+    """Declare a number in [lo, hi]."""
+    if not lo <= default <= hi:
+        raise ValueError(f"default {default} outside [{lo}, {hi}]")
+    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label}
+    return _field(default, meta)
+
+
+def integer(default: int, *, lo: int, hi: int, unit: str, doc: str, label: str = "") -> Any:
+    """Declare a whole number in [lo, hi]."""
+    if not lo <= default <= hi:
+        raise ValueError(f"default {default} outside [{lo}, {hi}]")
+    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "kind": "integer"}
+    return _field(default, meta)
+
+
+def switch(default: bool, *, doc: str, label: str = "") -> Any:
+    """Declare an on/off setting (a checkbox)."""
+    meta = {"unit": "", "min": 0.0, "max": 1.0, "doc": doc, "label": label, "kind": "switch"}
+    return _field(bool(default), meta)
+
+
+def choice(default: str, options: tuple[str, ...], *, doc: str, label: str = "") -> Any:
+    """Declare a field that takes one of a few named values."""
     if default not in options:
         raise ValueError(f"default {default!r} not in {options}")
-    meta = {"unit": "", "min": 0.0, "max": float(len(options) - 1), "doc": doc}
-    return dataclasses.field(default=default, metadata=meta | {"choices": options})
+    meta = {"unit": "", "min": 0.0, "max": float(len(options) - 1), "doc": doc, "label": label}
+    return _field(default, meta | {"choices": options, "kind": "choice"})
+
+
+def vector(
+    default: tuple[float, ...], *, lo: float, hi: float, unit: str, doc: str, label: str = ""
+) -> Any:
+    """Declare a fixed-length list of numbers, each in [lo, hi]."""
+    if not all(lo <= v <= hi for v in default):
+        raise ValueError(f"default {default} outside [{lo}, {hi}]")
+    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "kind": "vector"}
+    return _field(default, meta | {"length": len(default)})
 
 
 def param_infos(cls: type) -> tuple[ParamInfo, ...]:
@@ -59,39 +111,67 @@ def param_infos(cls: type) -> tuple[ParamInfo, ...]:
     for f in dataclasses.fields(cls):
         if "unit" not in f.metadata:
             continue
-        choices = tuple(f.metadata.get("choices", ()))
-        default = f.default if choices else float(f.default)  # type: ignore[arg-type]
+        md = f.metadata
+        kind = md.get("kind", "number")
+        default: Any = f.default
+        if kind == "number":
+            default = float(default)
         infos.append(
             ParamInfo(
                 name=f.name,
-                unit=f.metadata["unit"],
-                default=default,  # type: ignore[arg-type]
-                min=f.metadata["min"],
-                max=f.metadata["max"],
-                doc=f.metadata["doc"],
-                choices=choices,
+                unit=md["unit"],
+                default=default,
+                min=md["min"],
+                max=md["max"],
+                doc=md["doc"],
+                choices=tuple(md.get("choices", ())),
+                kind=kind,
+                label=md.get("label", ""),
+                length=md.get("length", 0),
             )
         )
     return tuple(infos)
 
 
+def _number(info: ParamInfo, label: str, value: object) -> float:
+    return check_range(label, value, info.min, info.max, info.unit)
+
+
 def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> ParamValue:
-    """Return value as a float (or a choice's name), or raise ParamError naming the field
-    and what it allows."""
+    """Return value in the parameter's own type, or raise ParamError naming the field and
+    what it allows."""
     label = f"{prefix}{info.name}"
     allowed = info.allowed
-    if info.choices:
+    if info.kind == "choice":
         if isinstance(value, str) and value in info.choices:
             return value
         raise ParamError(f"{label}: unknown {value!r}; {allowed}")
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ParamError(f"{label}: expected a number, got {value!r}; {allowed}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ParamError(f"{label}: {value!r} is not finite; {allowed}")
-    if not info.min <= x <= info.max:
-        raise ParamError(f"{label}: {x:g} is out of range; {allowed}")
-    return x
+    if info.kind == "switch":
+        if isinstance(value, bool):
+            return value
+        raise ParamError(f"{label}: expected true or false, got {value!r}; {allowed}")
+    if info.kind == "integer":
+        if not _integral(value):
+            raise ParamError(f"{label}: {value!r} is not an integer; {allowed}")
+        return int(_number(info, label, value))
+    if info.kind == "vector":
+        if not isinstance(value, list | tuple) or len(value) != info.length:
+            raise ParamError(f"{label}: {value!r} is not {info.length} numbers; {allowed}")
+        return tuple(_number(info, f"{label}[{i}]", v) for i, v in enumerate(value))
+    return _number(info, label, value)
+
+
+def _integral(v: object) -> bool:
+    """A whole number: an int, or a float without a fraction (JSON Schema counts 2.0 as an
+    integer)."""
+    if isinstance(v, bool):
+        return False
+    return isinstance(v, int) or (isinstance(v, float) and v.is_integer())
+
+
+def _fmt(x: float) -> str:
+    """A bound as people write it: whole numbers in full, others short."""
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else f"{x:g}"
 
 
 def check_range(
@@ -99,9 +179,9 @@ def check_range(
 ) -> float:
     """Return v as a float, or raise ParamError: not a (finite, integral) number, or outside
     [lo, hi]. The message starts with the name (none when empty) and gives the range."""
-    allowed = f"allowed [{lo:g}, {hi:g}] {unit}".rstrip()
+    allowed = f"allowed [{_fmt(lo)}, {_fmt(hi)}] {unit}".rstrip()
     prefix = f"{name}: " if name else ""
-    if integer and (isinstance(v, bool) or not isinstance(v, int)):
+    if integer and not _integral(v):
         raise ParamError(f"{prefix}{v!r} is not an integer; {allowed}")
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
         raise ParamError(f"{prefix}{v!r} is not a finite number; {allowed}")
@@ -116,7 +196,7 @@ def integral_deadband(default: float = 0.05, *, note: str = "") -> Any:
         "force errors under this do not feed the integral: one encoder count moves a "
         "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts" + note
     )
-    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc)
+    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc, label="integral dead band")
 
 
 def dead_zone(x: float, width: float) -> float:
@@ -147,19 +227,33 @@ def replace_params(params: P, overrides: Mapping[str, object], *, prefix: str = 
 
 
 def params_dict(params: object) -> dict[str, ParamValue]:
-    """The current values of a params dataclass, by name."""
-    return {
-        i.name: getattr(params, i.name) if i.choices else float(getattr(params, i.name))
-        for i in param_infos(type(params))
-    }
+    """The current values of a params dataclass, by name (plain JSON-ready values)."""
+    out: dict[str, ParamValue] = {}
+    for i in param_infos(type(params)):
+        v = getattr(params, i.name)
+        out[i.name] = float(v) if i.kind == "number" else v
+    return out
+
+
+_TRUE, _FALSE = ("true", "on", "yes", "1"), ("false", "off", "no", "0")
 
 
 def parse_value(info: ParamInfo, text: str, *, prefix: str = "") -> ParamValue:
     """A value typed on the command line (NAME=VALUE), checked like any other."""
-    if info.choices:
+    label = f"{prefix}{info.name}"
+    if info.kind == "choice":
         return check_value(info, text, prefix=prefix)
+    if info.kind == "switch":
+        low = text.lower()
+        if low not in _TRUE + _FALSE:
+            raise ParamError(f"{label}: {text!r} is not true or false; {info.allowed}")
+        return check_value(info, low in _TRUE, prefix=prefix)
     try:
+        if info.kind == "integer":
+            return check_value(info, int(text), prefix=prefix)
+        if info.kind == "vector":
+            return check_value(info, [float(p) for p in text.split(",")], prefix=prefix)
         x = float(text)
     except ValueError:
-        raise ParamError(f"{prefix}{info.name}: {text!r} is not a number; {info.allowed}") from None
+        raise ParamError(f"{label}: {text!r} is not a number; {info.allowed}") from None
     return check_value(info, x, prefix=prefix)

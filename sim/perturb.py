@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from grasplab.controllers.spec import ParamError, check_range
+from grasplab.controllers.spec import ParamError, choice, integer, param, replace_params, vector
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "down": (0.0, 0.0, -1.0),
@@ -97,39 +97,80 @@ Perturbation = ProbePush | WristShake | Impulse
 PERTURBATION_KINDS = ("push", "shake", "impulse")
 
 
+def _delay() -> Any:
+    return param(
+        0.0, lo=0.0, hi=10.0, unit="s", doc="start this long after the request", label="delay"
+    )
+
+
+@dataclass(frozen=True)
+class PushRequest:
+    """A request for probe pushes (seed 000): onsets counted from now."""
+
+    delay_s: float = _delay()
+    distance_m: float = param(
+        0.01, lo=0.0, hi=0.05, unit="m", doc="how far the probe moves the object", label="distance"
+    )
+    speed_mps: float = param(
+        0.04, lo=0.001, hi=0.2, unit="m/s", doc="probe speed (seed 000: 2 or 4 cm/s)", label="speed"
+    )
+    direction: str = choice(
+        "down", tuple(DIRECTIONS), doc="push direction in the world frame", label="direction"
+    )
+    count: int = integer(
+        1, lo=1, hi=10, unit="pushes", doc="how many pushes (seed 000: two)", label="pushes"
+    )
+    interval_s: float = param(
+        1.5, lo=0.2, hi=10.0, unit="s", doc="time between the pushes' starts", label="interval"
+    )
+
+
+@dataclass(frozen=True)
+class ShakeRequest:
+    """A request for a wrist shake (seed 001 sec. III-C: 0.5 s period, 5 deg, 1 s)."""
+
+    delay_s: float = _delay()
+    period_s: float = param(
+        0.5, lo=0.05, hi=5.0, unit="s", doc="period of the sine on the wrist", label="period"
+    )
+    amplitude_deg: float = param(
+        5.0, lo=0.0, hi=30.0, unit="deg", doc="amplitude of the sine", label="amplitude"
+    )
+    duration_s: float = param(
+        1.0, lo=0.05, hi=10.0, unit="s", doc="how long the shake lasts", label="duration"
+    )
+
+
+@dataclass(frozen=True)
+class ImpulseRequest:
+    """A request for a constant force on the object's centre of mass for a short time."""
+
+    delay_s: float = _delay()
+    force_n: tuple[float, ...] = vector(
+        (0.0, 0.0, -2.0), lo=-50.0, hi=50.0, unit="N", doc="force, world frame", label="force"
+    )
+    duration_s: float = param(
+        0.02, lo=0.001, hi=1.0, unit="s", doc="how long it pushes", label="duration"
+    )
+
+
+REQUESTS: dict[str, type] = {"push": PushRequest, "shake": ShakeRequest, "impulse": ImpulseRequest}
+
+
 def make_perturbations(kind: str, spec: dict[str, Any]) -> list[Perturbation]:
     """The perturbations of one request, onsets counted from now; raises ParamError naming a
-    bad field. A push may repeat (count, interval_s), as in seed 000's two-push trials."""
-
-    def num(name: str, default: float, lo: float, hi: float, unit: str) -> float:
-        return check_range(name, spec.get(name, default), lo, hi, unit)
-
-    delay = num("delay_s", 0.0, 0.0, 10.0, "s")
-    if kind == "push":
-        direction = spec.get("direction", "down")
-        if direction not in DIRECTIONS:
-            raise ParamError(f"direction: unknown {direction!r}; allowed: {', '.join(DIRECTIONS)}")
-        count = spec.get("count", 1)
-        check_range("count", count, 1, 10, "pushes", integer=True)
-        interval = num("interval_s", 1.5, 0.2, 10.0, "s")
-        distance = num("distance_m", 0.01, 0.0, 0.05, "m")
-        speed = num("speed_mps", 0.04, 0.001, 0.2, "m/s")
+    bad field (fields of another kind are unknown). A push may repeat (count, interval_s),
+    as in seed 000's two-push trials."""
+    if kind not in REQUESTS:
+        raise ParamError(f"kind: unknown {kind!r}; allowed: {', '.join(PERTURBATION_KINDS)}")
+    r = replace_params(REQUESTS[kind](), spec)
+    if isinstance(r, PushRequest):
         return [
-            ProbePush(delay + i * interval, distance, speed, str(direction)) for i in range(count)
+            ProbePush(r.delay_s + i * r.interval_s, r.distance_m, r.speed_mps, r.direction)
+            for i in range(r.count)
         ]
-    if kind == "shake":
-        return [
-            WristShake(
-                delay,
-                num("period_s", 0.5, 0.05, 5.0, "s"),
-                num("amplitude_deg", 5.0, 0.0, 30.0, "deg"),
-                num("duration_s", 1.0, 0.05, 10.0, "s"),
-            )
-        ]
-    if kind == "impulse":
-        force = spec.get("force_n", [0.0, 0.0, -2.0])
-        if not isinstance(force, list | tuple) or len(force) != 3:
-            raise ParamError(f"force_n: {force!r} is not three numbers; allowed [-50, 50] N each")
-        fx, fy, fz = (check_range("force_n", f, -50.0, 50.0, "N") for f in force)
-        return [Impulse(delay, (fx, fy, fz), num("duration_s", 0.02, 0.001, 1.0, "s"))]
-    raise ParamError(f"kind: unknown {kind!r}; allowed: {', '.join(PERTURBATION_KINDS)}")
+    if isinstance(r, ShakeRequest):
+        return [WristShake(r.delay_s, r.period_s, r.amplitude_deg, r.duration_s)]
+    assert isinstance(r, ImpulseRequest)
+    fx, fy, fz = r.force_n
+    return [Impulse(r.delay_s, (fx, fy, fz), r.duration_s)]

@@ -98,9 +98,9 @@ def test_put_replaces_every_gain_and_patch_changes_only_the_named_ones(api: http
 @pytest.mark.parametrize(
     ("body", "expected"),
     [
-        ('{"kp_n_per_m": 2e6}', "kp_n_per_m: 2e+06 is out of range; allowed range [0, 1e+06] N/m"),
-        ('{"kp_n_per_m": NaN}', "kp_n_per_m: nan is not finite; allowed range [0, 1e+06] N/m"),
-        ('{"kp_n_per_m": "stiff"}', "kp_n_per_m: expected a number, got 'stiff'"),
+        ('{"kp_n_per_m": 2e6}', "kp_n_per_m: 2e+06 is out of range; allowed [0, 1000000] N/m"),
+        ('{"kp_n_per_m": NaN}', "kp_n_per_m: nan is not a finite number; allowed [0, 1000000] N/m"),
+        ('{"kp_n_per_m": "stiff"}', "kp_n_per_m: 'stiff' is not a finite number"),
         ('{"kq": 1}', "kq: unknown parameter; allowed: kp_n_per_m, kd_ns_per_m"),
         ("{nope", "body: not valid JSON"),
     ],
@@ -112,7 +112,8 @@ def test_bad_gains_get_422_naming_the_field_and_range(
     r = api.patch(
         "/api/controller/params", content=body, headers={"content-type": "application/json"}
     )
-    assert r.status_code == 422
+    assert r.status_code == (400 if "JSON" in expected else 422)
+    assert r.headers["content-type"] == "application/problem+json"
     assert r.json()["detail"].startswith(expected)
     assert api.get("/api/controller/params").json() == before  # nothing half-applied
 
@@ -129,7 +130,7 @@ def test_bad_gains_get_422_naming_the_field_and_range(
             "post",
             "/api/perturbations",
             {"kind": "kick"},
-            "kind: unknown 'kick'; allowed: 'push', 'shake' or 'impulse'",
+            "kind: unknown 'kick'; allowed: push, shake, impulse",
         ),
         (
             "post",
@@ -139,14 +140,31 @@ def test_bad_gains_get_422_naming_the_field_and_range(
         ),
         ("post", "/api/run/steps", {"count": 0}, "count: 0 is out of range; allowed [1, 20000]"),
         ("patch", "/api/slip/params", {"threshold_n": -1}, "threshold_n: -1 is out of range"),
-        ("post", "/api/trials", {"object": "cup", "speed_mps": 9}, "speed: 9 is out of range"),
         (
             "post",
             "/api/trials",
-            {"controller_params": {"bogus": 1}},
-            "controller.bogus: unknown parameter; known: kp_n_per_m",
+            {"controller": "pd", "speed_mps": 9},
+            "speed_mps: 9 is out of range",
         ),
-        ("post", "/api/trials", {"seed": -1}, "seed: -1 is out of range; allowed [0, 4294967295]"),
+        ("post", "/api/trials", {"object": "cup"}, "controller: required"),
+        (
+            "post",
+            "/api/trials",
+            {"controller": "parallel", "controller_params": {"bogus": 1}},
+            "controller_params: bogus: unknown parameter; allowed: kp_n_per_m",
+        ),
+        (
+            "post",
+            "/api/trials",
+            {"controller": "pd", "preset": "seed000"},
+            "preset: unknown 'seed000'; allowed: 'seed000-pd'",
+        ),
+        (
+            "post",
+            "/api/trials",
+            {"controller": "parallel", "seed": -1},
+            "seed: -1 is out of range; allowed [0, 4294967295]",
+        ),
     ],
 )
 def test_bad_requests_get_422_and_the_engine_runs_on(
@@ -248,7 +266,9 @@ def test_push_moves_the_probe_and_is_listed(api: httpx.Client) -> None:
     listed = {p["id"]: p for p in api.get("/api/perturbations").json()}
     assert rec["id"] in listed
     api.post("/api/perturbations", json={"kind": "shake"}).raise_for_status()
-    api.post("/api/perturbations", json={"kind": "impulse", "force_n": [0, 0, -1]})
+    api.post(
+        "/api/perturbations", json={"kind": "impulse", "force_n": [0, 0, -1]}
+    ).raise_for_status()
     kinds = [p["kind"] for p in api.get("/api/perturbations").json()]
     assert {"push", "shake", "impulse"} <= set(kinds)
 
@@ -307,7 +327,14 @@ def test_websocket_streams_telemetry(server: Served) -> None:
 def test_posted_trial_runs_in_a_worker_and_reports_its_result(api: httpx.Client) -> None:
     r = api.post(
         "/api/trials",
-        json={"object": "cup", "grasp": "tri", "pushes": 0, "duration_s": 1.5, "seed": 3},
+        json={
+            "controller": "parallel",
+            "object": "cup",
+            "grasp": "tri",
+            "pushes": 0,
+            "duration_s": 1.5,
+            "seed": 3,
+        },
     )
     assert r.status_code == 202
     job = r.json()

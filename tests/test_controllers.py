@@ -243,9 +243,9 @@ def test_param_specs_carry_units_and_ranges_and_reject_bad_values() -> None:
     infos = {i.name: i for i in param_infos(ParallelParams)}
     assert infos["kp_n_per_m"].unit == "N/m"
     assert infos["kp_n_per_m"].default == 2.1e5
-    with pytest.raises(ParamError, match=r"kp_n_per_m: 2e\+06 is out of range; allowed range"):
+    with pytest.raises(ParamError, match=r"kp_n_per_m: 2e\+06 is out of range; allowed \["):
         replace_params(ParallelParams(), {"kp_n_per_m": 2e6})
-    with pytest.raises(ParamError, match="not finite"):
+    with pytest.raises(ParamError, match="not a finite number"):
         replace_params(ParallelParams(), {"kfp_m_per_n": float("nan")})
     with pytest.raises(ParamError, match="unknown parameter; known: kp_n_per_m"):
         replace_params(ParallelParams(), {"gain": 1.0})

@@ -34,6 +34,20 @@ from grasplab.sim.world import DivergenceError, World
 
 DEFAULT_CONTROLLER = "parallel"
 SLIP_PREFIX = "slip."
+# The numeric fields of a trial: (low, high, unit, integer), one declaration for the checks,
+# the HTTP schema and its errors. Tuples are checked element by element.
+TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
+    "speed_mps": (0.001, 0.2, "m/s", False),
+    "distance_m": (0.0, 0.05, "m", False),
+    "pushes": (0, 10, "", True),
+    "seed": (0, 2**32 - 1, "", True),
+    "push_onset_s": (RELEASE_S + 0.2, 30.0, "s", False),
+    "push_interval_s": (0.2, 10.0, "s", False),
+    "duration_s": (RELEASE_S + 0.1, 120.0, "s", False),
+    "force_ref_n": (0.0, 20.0, "N", False),
+    "safety_factor": (0.5, 20.0, "", False),
+    "offset_m": (-0.03, 0.03, "m", False),
+}
 
 
 @dataclass(frozen=True)
@@ -97,29 +111,16 @@ class TrialSpec:
                     f"controller: {self.controller!r}, but preset {self.preset!r} configures "
                     f"{law!r}; give one of them, or the same law"
                 )
-        check_range("speed", self.speed_mps, 0.001, 0.2, "m/s")
-        check_range("distance", self.distance_m, 0.0, 0.05, "m")
-        check_range("pushes", self.pushes, 0, 10, "")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
-            raise ParamError(f"seed: {self.seed!r} is not an integer; allowed [0, 4294967295]")
-        if not 0 <= self.seed <= 2**32 - 1:
-            raise ParamError(f"seed: {self.seed} is out of range; allowed [0, 4294967295]")
+        for name, (lo, hi, unit, integer) in TRIAL_RANGES.items():
+            value = getattr(self, name)
+            if value is None:
+                continue
+            values = value if isinstance(value, tuple) else (value,)
+            for i, v in enumerate(values):
+                label = f"{name}[{i}]" if isinstance(value, tuple) else name
+                check_range(label, v, lo, hi, unit, integer)
         self.law_params()
         self.detector_params()
-        check_range("push-onset", self.push_onset_s, RELEASE_S + 0.2, 30.0, "s")
-        check_range("push-interval", self.push_interval_s, 0.2, 10.0, "s")
-        check_range("safety-factor", self.safety_factor, 0.5, 20.0, "")
-        if self.duration_s is not None:
-            check_range("duration", self.duration_s, RELEASE_S + 0.1, 120.0, "s")
-        if self.force_ref_n is not None:
-            for name, f in zip(
-                ("force-ref thumb", "force-ref index", "force-ref middle"),
-                self.force_ref_n,
-                strict=True,
-            ):
-                check_range(name, f, 0.0, 20.0, "N")
-        for axis, v in zip("xyz", self.offset_m, strict=True):
-            check_range(f"offset {axis}", v, -0.03, 0.03, "m")
 
     def law_params(self) -> Any:
         """The law's parameters: defaults, the preset's, then controller_params."""

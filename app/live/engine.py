@@ -202,6 +202,8 @@ class Engine(EngineControls):
                 self._publish()
             next_wall += done * dt / self._speed
             now = time.perf_counter()
+            if self._paused:  # single steps run as fast as they go, unpaced
+                next_wall = now
             if self._rebase:
                 next_wall, self._rebase = now, False
             self._health.rate.append((now, self.lab.rig.world.time_s))

@@ -236,30 +236,35 @@ class Panel:
         return lambda: self.engine.act(name)
 
     def _param_input(self, info: ParamInfo, value: ParamValue) -> Handle:
-        """A slider for a number, a dropdown for a choice, from the parameter's spec."""
-        label = f"{info.name} [{info.unit}]" if info.unit else info.name
-        gui = self.client.gui
-        if info.choices:
-            return gui.add_dropdown(label, info.choices, initial_value=str(value), hint=info.doc)
-        return gui.add_slider(label, info.min, info.max, _step(info), float(value), hint=info.doc)
+        """The control a parameter's spec asks for: a slider for a number, a dropdown for a
+        choice, a checkbox for a switch; its caption is the human label with the unit."""
+        gui, label, hint = self.client.gui, info.title, info.doc
+        if info.kind == "choice":
+            return gui.add_dropdown(label, info.choices, initial_value=str(value), hint=hint)
+        if info.kind == "switch":
+            return gui.add_checkbox(label, bool(value), hint=hint)
+        if info.kind == "integer":
+            lo, hi = int(info.min), int(info.max)
+            return gui.add_slider(label, lo, hi, 1, int(value), hint=hint)  # type: ignore[arg-type]
+        if info.kind == "vector":
+            x, y, z = (float(v) for v in value)  # type: ignore[union-attr]
+            return gui.add_vector3(label, (x, y, z), min=(info.min,) * 3, max=(info.max,) * 3)
+        return gui.add_slider(label, info.min, info.max, _step(info), float(value), hint=hint)  # type: ignore[arg-type]
 
     def _gain_setter(self, info: ParamInfo) -> Callable[[Any], object]:
         name = info.name
-        if info.choices:
-            return lambda v: self.engine.set_params({name: str(v)})
-        return lambda v: self.engine.set_params({name: float(v)})
+        return lambda v: self.engine.set_params({name: _coerce(info, v)})
 
     def _add_slip(self, st: Settings) -> None:
         """Slip prevention's detector and e_s settings, from their spec."""
         self._slip_handles: dict[str, Handle] = {}
         for info in param_infos(SlipParams):
             handle = self._param_input(info, st.slip_params[info.name])
-            name, choices = info.name, bool(info.choices)
 
-            def setter(v: Any, name: str = name, choices: bool = choices) -> object:
-                return self.engine.set_slip_params({name: str(v) if choices else float(v)})
+            def setter(v: Any, info: ParamInfo = info) -> object:
+                return self.engine.set_slip_params({info.name: _coerce(info, v)})
 
-            self._slip_handles[name] = self._control(handle, setter)
+            self._slip_handles[info.name] = self._control(handle, setter)
 
     def _add_perturbations(self) -> None:
         gui, e = self.client.gui, self.engine
@@ -379,6 +384,19 @@ class Panel:
         self.grasp.value = st.grasp
         self.grip.value = min(max(st.force_ref_n[0], 0.0), 20.0)
         self.slip.value = st.slip_enabled
+
+
+def _coerce(info: ParamInfo, v: Any) -> ParamValue:
+    """A control's value in its parameter's own type."""
+    if info.kind == "choice":
+        return str(v)
+    if info.kind == "switch":
+        return bool(v)
+    if info.kind == "integer":
+        return int(v)
+    if info.kind == "vector":
+        return tuple(float(x) for x in v)
+    return float(v)
 
 
 def _quality_text(q: dict[str, object]) -> str:

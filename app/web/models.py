@@ -1,11 +1,17 @@
-"""HTTP request and response models, generated from the same parameter specs as the sliders."""
+"""HTTP request models, generated from the same specs as the dashboard's controls.
+
+Every range, allowed name and field of a request is in its JSON schema, so that what the
+schema allows the server accepts and what it does not the server rejects (422, naming the
+field): the laws' and slip prevention's parameters (controllers.spec), the perturbation
+requests (sim.perturb, a union tagged by kind), the trial (app.batch.trial, a union tagged
+by the law, each with that law's parameters and presets).
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import typing
 from collections.abc import Mapping
-from typing import Annotated, Any, Literal, TypeAlias
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import (
     AfterValidator,
@@ -20,15 +26,24 @@ from pydantic import (
 )
 from pydantic_core import core_schema
 
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
+from grasplab.app.live.commands import FORCE_REF_RANGE, SPEED_RANGE, STEP_RANGE
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamInfo, ParamValue, check_range, check_value, param_infos
+from grasplab.controllers.spec import (
+    ParamInfo,
+    ParamValue,
+    check_range,
+    check_value,
+    param_infos,
+)
 from grasplab.sim.objects import GRASPS, OBJECTS
-from grasplab.sim.perturb import DIRECTIONS
+from grasplab.sim.perturb import DIRECTIONS, REQUESTS
 from grasplab.sim.scene import STARTS
 from grasplab.sim.variability import LEVELS
+
+STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 def _checker(info: ParamInfo) -> Any:
@@ -51,32 +66,52 @@ def _forbid_unknown(allowed: tuple[str, ...]) -> Any:
     return model_validator(mode="before")(check)
 
 
-def params_model(cls: type, title: str, *, partial: bool) -> type[BaseModel]:
-    """A pydantic model of a params dataclass: every field a number in its [min, max] with
-    its unit; partial (PATCH) makes every field optional."""
+def _spec_type(info: ParamInfo) -> tuple[Any, dict[str, Any]]:
+    """The Python type and the extra JSON schema of one spec'd parameter."""
+    if info.kind == "choice":
+        return str, {"enum": list(info.choices)}
+    if info.kind == "switch":
+        return bool, {}
+    bounds = {"minimum": info.min, "maximum": info.max, "unit": info.unit}
+    if info.kind == "integer":
+        return int, bounds
+    if info.kind == "vector":
+        item = {"type": "number", "minimum": info.min, "maximum": info.max}
+        n = info.length
+        return tuple[float, ...], {"items": item, "minItems": n, "maxItems": n, "unit": info.unit}
+    return float, bounds
+
+
+def params_model(
+    cls: type, title: str, *, partial: bool, also: tuple[str, ...] = ()
+) -> type[BaseModel]:
+    """A pydantic model of a params dataclass: every field of its kind and range, with its
+    unit; partial (PATCH) makes every field optional; also: fields a subclass adds."""
     infos = param_infos(cls)
     fields: dict[str, Any] = {}
     for info in infos:
-        extra: dict[str, Any] = (
-            {"enum": list(info.choices)}
-            if info.choices
-            else {"minimum": info.min, "maximum": info.max, "unit": info.unit}
-        )
+        base, extra = _spec_type(info)
+        if partial and "enum" in extra:
+            extra = {"enum": [*extra["enum"], None]}  # a PATCH may leave it out as null
+        default: Any = info.default
+        if isinstance(default, tuple):
+            default = list(default)
         meta = Field(
-            default=None if partial else info.default,
-            description=f"{info.doc} [{info.unit}]" if info.unit else info.doc,
+            default=None if partial else default,
+            title=info.title,
+            description=info.doc,
             json_schema_extra=extra,
         )
-        base: Any = str if info.choices else float
         kind = base | None if partial else base
         fields[info.name] = (Annotated[kind, BeforeValidator(_checker(info))], meta)
-    names = tuple(i.name for i in infos)
-    return create_model(
+    names = tuple(i.name for i in infos) + also
+    model: type[BaseModel] = create_model(
         title,
-        __config__=ConfigDict(extra="forbid"),
+        __config__=STRICT,
         __validators__={"unknown": _forbid_unknown(names)},
         **fields,
     )
+    return model
 
 
 CONTROLLER_PARAMS = {
@@ -87,7 +122,6 @@ CONTROLLER_PATCH = {
     name: params_model(c.params_type, f"{name.capitalize()}ParamsPatch", partial=True)
     for name, c in CONTROLLERS.items()
 }
-SLIP_PARAMS = params_model(SlipParams, "SlipParams", partial=False)
 SLIP_PATCH = params_model(SlipParams, "SlipParamsPatch", partial=True)
 
 
@@ -100,32 +134,32 @@ def _one_of_names(what: str, allowed: tuple[str, ...]) -> Any:
     return AfterValidator(check)
 
 
-# Names from the catalogues, with the allowed values in the OpenAPI schema as an enum.
-ControllerName: TypeAlias = Annotated[
-    str,
-    Field(json_schema_extra={"enum": list(CONTROLLERS)}),
-    _one_of_names("controller", tuple(CONTROLLERS)),
-]
-ObjectName: TypeAlias = Annotated[
-    str, Field(json_schema_extra={"enum": list(OBJECTS)}), _one_of_names("object", tuple(OBJECTS))
-]
-GraspName: TypeAlias = Annotated[
-    str, Field(json_schema_extra={"enum": list(GRASPS)}), _one_of_names("grasp", GRASPS)
-]
-Direction: TypeAlias = Annotated[
-    str,
-    Field(json_schema_extra={"enum": list(DIRECTIONS)}),
-    _one_of_names("direction", tuple(DIRECTIONS)),
-]
-PresetName: TypeAlias = Annotated[
-    str, Field(json_schema_extra={"enum": list(PRESETS)}), _one_of_names("preset", tuple(PRESETS))
-]
-VariabilityLevel: TypeAlias = Annotated[
-    str, Field(json_schema_extra={"enum": list(LEVELS)}), _one_of_names("variability", LEVELS)
-]
-StartMode: TypeAlias = Annotated[
-    str, Field(json_schema_extra={"enum": list(STARTS)}), _one_of_names("start", STARTS)
-]
+def _names(what: str, allowed: tuple[str, ...]) -> Any:
+    """A name from a catalogue, the allowed values in the schema as an enum."""
+    return Annotated[
+        str, Field(json_schema_extra={"enum": list(allowed)}), _one_of_names(what, allowed)
+    ]
+
+
+ACTIONS = tuple(sorted({a for c in CONTROLLERS.values() for a in getattr(c, "actions", ())}))
+if TYPE_CHECKING:  # names built at import; the type checker sees strings
+    ControllerName = str
+    ObjectName = str
+    GraspName = str
+    Direction = str
+    PresetName = str
+    VariabilityLevel = str
+    StartMode = str
+    ActionName = str
+else:
+    ControllerName = _names("controller", tuple(CONTROLLERS))
+    ObjectName = _names("object", tuple(OBJECTS))
+    GraspName = _names("grasp", GRASPS)
+    Direction = _names("direction", tuple(DIRECTIONS))
+    PresetName = _names("preset", tuple(PRESETS))
+    VariabilityLevel = _names("variability", LEVELS)
+    StartMode = _names("start", STARTS)
+    ActionName = _names("action", ACTIONS)
 
 
 class Range:
@@ -137,7 +171,8 @@ class Range:
 
     def check(self, v: object) -> object:
         if v is not None:  # the field name is added by the API's error handler
-            check_range("", v, self.lo, self.hi, self.unit, self.integer)
+            x = check_range("", v, self.lo, self.hi, self.unit, self.integer)
+            return int(x) if self.integer else v
         return v
 
     def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> Any:
@@ -145,14 +180,17 @@ class Range:
 
     def __get_pydantic_json_schema__(self, schema: Any, handler: GetJsonSchemaHandler) -> Any:
         out = handler(schema)
-        out.update(minimum=self.lo, maximum=self.hi)
+        target = out
+        if "anyOf" in out:  # Optional: the bounds belong to the number branch
+            target = next(s for s in out["anyOf"] if s.get("type") in ("number", "integer"))
+        target.update(minimum=self.lo, maximum=self.hi)
         if self.unit:
-            out["unit"] = self.unit
+            target["unit"] = self.unit
         return out
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = STRICT
 
 
 class ControllerIn(_Strict):
@@ -164,19 +202,20 @@ class PresetIn(_Strict):
 
 
 class ActionIn(_Strict):
-    name: str = Field(description="an action of the active law (GET /api/controller: actions)")
+    name: ActionName = Field(description="an action of a law; 409 if the running law lacks it")
 
 
 class SlipIn(_Strict):
     enabled: bool = Field(description="slip prevention on (e_s of seed 000 eq. 10)")
 
 
-Force = Annotated[float | None, Range(0.0, 20.0, "N")]
+Force = Annotated[float | None, Range(*FORCE_REF_RANGE, "N")]
 
 
 class GripIn(_Strict):
     """Set the desired fingertip forces: a grip strength (the thumb's force, the opposing
-    fingers share it), per-finger values, or the object's default."""
+    fingers share it), some fingers' own values (the others kept), or the object's default.
+    An empty body changes nothing."""
 
     grip_n: Force = Field(None, description="the thumb's force; index and middle share it")
     thumb_n: Force = None
@@ -192,67 +231,98 @@ class SceneIn(_Strict):
 
 class RunPatch(_Strict):
     paused: bool | None = None
-    speed: Annotated[float | None, Range(0.1, 1.0, "x real time")] = None
+    speed: Annotated[float | None, Range(*SPEED_RANGE, "x real time")] = None
 
 
 class StepsIn(_Strict):
-    count: Annotated[int, Range(1, 20000, "ticks of 0.5 ms", integer=True)] = 1
+    count: Annotated[int, Range(*STEP_RANGE, "ticks of 0.5 ms", integer=True)] = 1
 
 
 class RecordingIn(_Strict):
     active: bool
 
 
-class PerturbationIn(_Strict):
-    """A probe push (seed 000), a wrist shake (seed 001 III-C) or a force impulse on the
-    object, starting delay_s from now. Fields of the other kinds are ignored."""
-
-    kind: Literal["push", "shake", "impulse"]
-    delay_s: Annotated[float, Range(0.0, 10.0, "s")] = 0.0
-    distance_m: Annotated[float, Range(0.0, 0.05, "m")] = 0.01
-    speed_mps: Annotated[float, Range(0.001, 0.2, "m/s")] = 0.04
-    direction: Direction = "down"
-    count: Annotated[int, Range(1, 10, "pushes", integer=True)] = 1
-    interval_s: Annotated[float, Range(0.2, 10.0, "s")] = 1.5
-    period_s: Annotated[float, Range(0.05, 5.0, "s")] = 0.5
-    amplitude_deg: Annotated[float, Range(0.0, 30.0, "deg")] = 5.0
-    duration_s: Annotated[float | None, Range(0.001, 10.0, "s")] = None
-    force_n: tuple[
-        Annotated[float, Range(-50.0, 50.0, "N")],
-        Annotated[float, Range(-50.0, 50.0, "N")],
-        Annotated[float, Range(-50.0, 50.0, "N")],
-    ] = (0.0, 0.0, -2.0)
-
-
-def _trial_model() -> type[BaseModel]:
-    """TrialIn mirrors app.batch.trial.TrialSpec field by field (its validate() checks ranges)."""
-    hints = typing.get_type_hints(TrialSpec)
-    fields: dict[str, Any] = {}
-    for f in dataclasses.fields(TrialSpec):
-        kind = hints[f.name]
-        if f.name == "pose_model":
-            continue  # a server-side file: not for remote clients to name
-        if f.name in ("controller_params", "slip_params"):
-            fields[f.name] = (dict[str, float | str], Field(default_factory=dict))
-        elif f.name == "object":
-            fields[f.name] = (ObjectName, f.default)
-        elif f.name == "grasp":
-            fields[f.name] = (GraspName, f.default)
-        elif f.name == "controller":
-            fields[f.name] = (ControllerName | None, f.default)
-        elif f.name == "preset":
-            fields[f.name] = (PresetName | None, f.default)
-        elif f.name == "direction":
-            fields[f.name] = (Direction, f.default)
-        elif f.name == "variability":
-            fields[f.name] = (VariabilityLevel, f.default)
-        elif f.name == "start":
-            fields[f.name] = (StartMode, f.default)
-        else:
-            fields[f.name] = (kind, f.default)
-    return create_model(
-        "TrialIn", __config__=ConfigDict(extra="forbid", allow_inf_nan=False), **fields
+def _request_model(kind: str, cls: type) -> type[BaseModel]:
+    """One perturbation request: its kind as the tag, then its own fields (no others)."""
+    base = params_model(cls, f"{kind.capitalize()}Request", partial=False, also=("kind",))
+    tag: Any = Literal[kind]
+    model: type[BaseModel] = create_model(
+        f"{kind.capitalize()}In",
+        __base__=base,
+        kind=(tag, Field(description="the perturbation's kind")),
     )
+    return model
 
 
-TrialIn = _trial_model()
+PERTURBATION_MODELS = {k: _request_model(k, cls) for k, cls in REQUESTS.items()}
+
+
+def _ranged(name: str, optional: bool = False) -> Any:
+    lo, hi, unit, integer = TRIAL_RANGES[name]
+    kind: Any = int if integer else float
+    if optional:
+        kind = kind | None
+    return Annotated[kind, Range(lo, hi, unit, integer)]
+
+
+def _trial_model(law: str) -> type[BaseModel]:
+    """The trial request of one law: TrialSpec's fields, `controller` the tag, its own
+    presets and parameters only."""
+    defaults = {f.name: f.default for f in dataclasses.fields(TrialSpec)}
+    presets = tuple(n for n, p in PRESETS.items() if p.law == law)
+    three = Field(min_length=3, max_length=3)  # JSON arrays, one value per finger or axis
+    triple: Any = Annotated[list.__class_getitem__(_ranged("force_ref_n")), three]
+    offset: Any = Annotated[list.__class_getitem__(_ranged("offset_m")), three]
+    tag: Any = Literal[law]
+    names: Any = Literal.__getitem__(presets) if presets else None
+    preset_type: Any = names | None if presets else None
+    fields: dict[str, Any] = {
+        "controller": (tag, Field(description="the law (the union's tag)")),
+        "preset": (preset_type, Field(None, description="one of this law's presets")),
+        "object": (ObjectName, defaults["object"]),
+        "grasp": (GraspName, defaults["grasp"]),
+        "direction": (Direction, defaults["direction"]),
+        "variability": (VariabilityLevel, defaults["variability"]),
+        "start": (StartMode, defaults["start"]),
+        "slip": (bool, defaults["slip"]),
+        "shake": (bool, defaults["shake"]),
+        "force_ref_n": (triple | None, None),
+        "offset_m": (offset, [*TrialSpec.offset_m]),
+        "controller_params": (CONTROLLER_PATCH[law], Field(default_factory=CONTROLLER_PATCH[law])),
+        "slip_params": (SLIP_PATCH, Field(default_factory=SLIP_PATCH)),
+    }
+    for name in TRIAL_RANGES:
+        if name not in fields:
+            fields[name] = (_ranged(name, defaults[name] is None), defaults[name])
+    model: type[BaseModel] = create_model(f"{law.capitalize()}TrialIn", __config__=STRICT, **fields)
+    return model
+
+
+TRIAL_MODELS = {law: _trial_model(law) for law in CONTROLLERS}
+
+
+def _tagged(models: dict[str, type[BaseModel]], tag: str) -> Any:
+    """A union of the models, told apart by the field tag."""
+    return Annotated[Union.__getitem__(tuple(models.values())), Field(discriminator=tag)]
+
+
+if TYPE_CHECKING:  # unions built at import; the type checker sees a model
+    PerturbationIn = BaseModel
+    TrialIn = BaseModel
+else:
+    PerturbationIn = _tagged(PERTURBATION_MODELS, "kind")
+    TrialIn = _tagged(TRIAL_MODELS, "controller")
+
+
+def trial_spec(body: BaseModel) -> TrialSpec:
+    """The TrialSpec of a validated trial request."""
+    values = body.model_dump()
+    for key in ("controller_params", "slip_params"):
+        values[key] = {k: v for k, v in values[key].items() if v is not None}
+        for k, v in values[key].items():
+            if isinstance(v, list):
+                values[key][k] = tuple(v)
+    for key in ("force_ref_n", "offset_m"):
+        if values.get(key) is not None:
+            values[key] = tuple(values[key])
+    return TrialSpec(**values)

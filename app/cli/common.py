@@ -1,0 +1,64 @@
+"""What every subcommand shares: one-line errors with exit code 2, and option types that check
+their values against the same declarations the HTTP schema and the dashboard use."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+
+from grasplab.controllers.spec import ParamError, check_range
+
+EXIT_BAD_INPUT = 2
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports bad input as one line and exit code 2, without usage noise."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        fail(message)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def fail(message: str) -> int:
+    """Print one error line on stderr; the exit code for bad input."""
+    print(f"grasplab: error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def ranged(
+    lo: float, hi: float, unit: str = "", integer: bool = False
+) -> Callable[[str], float | int]:
+    """An option type: the number in [lo, hi], or argparse's one-line error naming the option
+    with the allowed range (the message check_range gives every other surface)."""
+
+    def parse(text: str) -> float | int:
+        try:
+            v: float | int = int(text) if integer else float(text)
+        except ValueError:
+            v = text  # type: ignore[assignment]  # check_range names what it is not
+        try:
+            check_range("", v, lo, hi, unit, integer)
+        except ParamError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+        return v
+
+    return parse
+
+
+def vector3(unit: str, names: str = "x,y,z") -> Callable[[str], tuple[float, float, float]]:
+    """An option type: three comma-separated numbers."""
+
+    def parse(text: str) -> tuple[float, float, float]:
+        parts = text.split(",")
+        try:
+            if len(parts) != 3:
+                raise ValueError
+            a, b, c = (float(p) for p in parts)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not three numbers {names} ({unit})"
+            ) from None
+        return (a, b, c)
+
+    return parse

@@ -1,0 +1,60 @@
+"""Subcommands for the live lab and its cost: `serve` (engine, viser dashboard, HTTP API)
+and `bench` (microseconds per step, or the live lab under load)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from grasplab.app.cli.common import ranged
+
+
+def add_commands(sub: Any) -> None:
+    s = sub.add_parser("serve", help="the live lab: engine, viser dashboard and HTTP API")
+    s.set_defaults(run=run_serve)
+    port = ranged(1, 65535, integer=True)
+    s.add_argument("--host", default="127.0.0.1", help="interface for both servers (loopback)")
+    s.add_argument("--port", type=port, default=8000, help="HTTP API and dashboard page")
+    s.add_argument("--viser-port", type=port, default=8080, help="viser 3D viewer")
+    s.add_argument("--token", default=None, help="needed to change state (or GRASPLAB_TOKEN)")
+    s.add_argument(
+        "--workers", type=ranged(1, 16, integer=True), default=1, help="processes for trials"
+    )
+    s.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
+
+    b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
+    b.set_defaults(run=run_bench)
+    b.add_argument("--steps", type=ranged(100, 1_000_000, integer=True), default=4000)
+    b.add_argument(
+        "--live",
+        action="store_true",
+        help="the live lab under load: 2 viewer clients, 50 API requests/s, on loopback",
+    )
+    b.add_argument(
+        "--duration", type=ranged(1.0, 3600.0, "s"), default=10.0, help="--live: measured s"
+    )
+    b.add_argument("--json", action="store_true")
+
+
+def run_serve(args: argparse.Namespace) -> int:
+    from grasplab.app.web.server import serve
+
+    return serve(args.host, args.port, args.viser_port, args.token, args.workers, args.pose_model)
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    if args.live:
+        from grasplab.app.batch.bench_live import bench_live
+
+        result: dict[str, Any] = bench_live(args.duration)
+    else:
+        from grasplab.app.batch.bench import bench
+
+        result = dict(bench(args.steps))
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    for k, v in result.items():
+        print(f"{k:22s} {v:.3f}" if isinstance(v, float) else f"{k:22s} {v}")
+    return 0

@@ -1,0 +1,62 @@
+"""What the routers share: the engine and the trial pool, body parsing, the error docs."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Any
+
+from fastapi import Request, Response
+from fastapi.exceptions import RequestValidationError
+from pydantic import BaseModel, ValidationError
+
+from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.live.engine import Engine
+from grasplab.app.web.errors import error_responses
+
+# The statuses every route may answer with a Problem: a state-changing one also 400 (bad
+# JSON), 401 (the token) and 503 (the engine did not answer).
+READ = error_responses(503)
+WRITE = error_responses(400, 401, 422, 503)
+
+
+@dataclass(frozen=True)
+class Lab:
+    """What a router serves."""
+
+    engine: Engine
+    jobs: TrialJobs | None
+
+
+def json_response(data: Any) -> Response:
+    """Plain data serialised directly: FastAPI's generic encoder walk costs more than the
+    rest of the request."""
+    return Response(json.dumps(data), media_type="application/json")
+
+
+async def read_json(request: Request) -> Any:
+    try:
+        return await request.json()
+    except ValueError:
+        raise RequestValidationError(
+            [{"loc": ("body",), "msg": "body: not valid JSON", "type": "json_invalid"}]
+        ) from None
+
+
+def validate(model: type[BaseModel], body: Any) -> dict[str, Any]:
+    """Validate a body against a generated model; raises RequestValidationError (422)."""
+    try:
+        return model.model_validate(body).model_dump(exclude_unset=True)
+    except ValidationError as e:
+        raise RequestValidationError(e.errors()) from None
+
+
+def body_of(models: dict[str, type[BaseModel]]) -> dict[str, Any]:
+    """OpenAPI request body for routes whose model depends on the running law."""
+    schemas = [m.model_json_schema() for m in models.values()]
+    return {
+        "requestBody": {
+            "required": True,
+            "content": {"application/json": {"schema": {"anyOf": schemas}}},
+        }
+    }

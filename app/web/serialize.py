@@ -1,0 +1,96 @@
+"""The live state as plain JSON-ready data (dicts, lists, floats): serialised directly, since
+FastAPI's generic encoder walk costs more than the rest of a request."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from grasplab.app.live.records import Snapshot
+from grasplab.app.rig import DRIVES, SENSED
+from grasplab.controllers.spec import param_infos
+
+
+def fingertips(s: Snapshot) -> list[dict[str, Any]]:
+    return [
+        {
+            "name": name,
+            "force_n": s.force_n[k],
+            "force_ref_n": s.force_ref_n[k],
+            "true_normal_n": s.tip_normal_n[k],
+            "true_tangential_n": s.tip_tangential_n[k],
+            "contact": s.tip_contact[k],
+            "slipping": s.tip_slipping[k],
+            "slip_signal": s.slip_signal[k],
+        }
+        for k, name in enumerate(SENSED)
+    ]
+
+
+def state_dict(s: Snapshot) -> dict[str, Any]:
+    st = s.settings
+    return {
+        "time_s": s.time_s,
+        "episode": s.episode,
+        "run": {"paused": s.paused, "speed": s.speed},
+        "health": {
+            "rtf": s.rtf,
+            "tick_lag_p99_ms": s.tick_lag_p99_ms,
+            "tick_lag_max_ms": s.tick_lag_max_ms,
+            "dropped_ticks": s.dropped_ticks,
+            "ticks": s.ticks,
+        },
+        "grasp": {
+            "outcome": s.outcome,
+            "failure_reason": s.failure_reason,
+            "released": s.released,
+            "slip_events": s.slip_events,
+            "object_slip_m": s.object_slip_m,
+            "slip_integral_m": s.slip_integral_m,
+            "quality": s.quality,
+        },
+        "fingertips": fingertips(s),
+        "drives": [
+            {"name": n, "pos": s.drive_pos[i], "target": s.drive_target[i]}
+            for i, n in enumerate(DRIVES)
+        ],
+        "probe_travel_m": s.probe_travel_m,
+        "object_pos_m": list(s.object_pos_m),
+        "settings": {
+            "version": st.version,
+            "controller": st.controller,
+            "preset": st.preset,
+            "params": st.params,
+            "slip_enabled": st.slip_enabled,
+            "slip_params": st.slip_params,
+            "object": st.object,
+            "grasp": st.grasp,
+            "force_ref_n": list(st.force_ref_n),
+        },
+        "events": [
+            {"time_s": e.time_s, "wall_time": e.wall_time, "kind": e.kind, "message": e.message}
+            for e in s.events
+        ],
+        "recording": {"active": s.recording, "rows": s.recorded_rows},
+    }
+
+
+def spec_list(cls: type) -> list[dict[str, Any]]:
+    """Each parameter's spec: a number with unit and range, or its named choices."""
+    out: list[dict[str, Any]] = []
+    for i in param_infos(cls):
+        d: dict[str, Any] = {"name": i.name, "unit": i.unit, "default": i.default, "doc": i.doc}
+        d |= {"choices": list(i.choices)} if i.choices else {"min": i.min, "max": i.max}
+        out.append(d)
+    return out
+
+
+def pert_dict(rec: Any, status: str) -> dict[str, Any]:
+    return {
+        "id": rec.id,
+        "kind": rec.kind,
+        "onset_s": rec.onset_s,
+        "end_s": rec.end_s,
+        "episode": rec.episode,
+        "status": status,
+        "spec": rec.spec,
+    }
