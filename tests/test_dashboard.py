@@ -54,15 +54,33 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         before_refs = api.get("/api/grip").json()
         pushes_before = len(api.get("/api/perturbations").json())
 
-        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        page = browser.new_page(viewport={"width": 1600, "height": 1000})
         page.goto(server.url + "/")
         viewer = page.frame_locator("#viewer")
         viewer.locator("canvas").first.wait_for(state="visible", timeout=60_000)
         label = viewer.locator("label", has_text="Grip strength (N)")
         label.wait_for(timeout=60_000)
-        assert viewer.locator(".uplot").count() >= 3  # force, position and slip charts
+        # The force, position and slip charts: in the first viewport beside the 3D view,
+        # without scrolling, each at least 400 px wide.
+        for title in ("Fingertip force", "Slider position", "Slip signal"):
+            chart = viewer.locator(".uplot", has_text=title)
+            chart.wait_for(timeout=30_000)
+            box = chart.bounding_box()
+            assert box is not None, title
+            assert box["width"] >= 400, (title, box)
+            assert box["x"] >= 0 and box["x"] + box["width"] <= 1600, (title, box)
+            assert box["y"] >= 0 and box["y"] + box["height"] <= 1000, (title, box)
+            legend = chart.locator(".u-legend")  # uPlot draws the axes' captions on canvas
+            assert "t (s)" in legend.inner_text(), title
+        canvas = viewer.locator("canvas").first.bounding_box()
+        assert canvas is not None and canvas["width"] >= 600  # the 3D view beside them
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.wait_for_timeout(1500)
+        page.screenshot(path=str(ARTIFACTS / "dashboard-1600x1000.png"))
         # ... and a chart of the active law's internal state (the parallel law's x_fs).
+        viewer.get_by_role("tab", name="Law state").click()
         viewer.get_by_text("law state: x_fs_m").wait_for(timeout=30_000)
+        viewer.get_by_role("tab", name="Live charts").click()
 
         _wait(lambda: api.get("/api/state").json()["grasp"]["released"], timeout=30.0)
         # Move the grip slider: click at 15 % of its track (range 0-20 N).
@@ -76,7 +94,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         assert 2.0 < refs["thumb_n"] < 4.0  # about 3 N, where the click landed
         assert refs["index_n"] == pytest.approx(refs["thumb_n"] / 2)  # tri: fingers share it
 
-        viewer.get_by_role("button", name="Push", exact=True).click()
+        viewer.get_by_role("button", name="Trigger push", exact=True).click()
         _wait(lambda: len(api.get("/api/perturbations").json()) > pushes_before)
         push = api.get("/api/perturbations").json()[-1]
         assert push["kind"] == "push"
@@ -90,7 +108,8 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
 
         # A gain set over HTTP moves its slider in the browser.
         api.patch("/api/controller/params", json={"kd_ns_per_m": 1500.0}).raise_for_status()
-        kd = viewer.locator("label", has_text="kd_ns_per_m")
+        spec = {i["name"]: i for i in api.get("/api/controller").json()["spec"]}
+        kd = viewer.locator("label", has_text=spec["kd_ns_per_m"]["title"])
         thumb = viewer.locator(f'[id="{kd.get_attribute("for")}"] [role=slider]')
         _wait(lambda: thumb.get_attribute("aria-valuenow") == "1500")
         api.put("/api/controller/params", json={}).raise_for_status()
@@ -108,9 +127,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         spec = api.get("/api/slip").json()["spec"]
         api.patch("/api/slip/params", json={i["name"]: i["default"] for i in spec})
 
-        viewer.locator(".uplot").first.scroll_into_view_if_needed()
         page.wait_for_timeout(1500)  # let the charts show the push
-        ARTIFACTS.mkdir(exist_ok=True)
         shot = ARTIFACTS / "dashboard.png"
         page.screenshot(path=str(shot))
         assert shot.stat().st_size > 10_000
@@ -122,7 +139,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
 def test_viewer_controls_stay_locked_without_the_token(browser: Browser) -> None:
     s = start_server(token="s3cret")
     try:
-        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        page = browser.new_page(viewport={"width": 1600, "height": 1000})
         page.goto(s.viser_url)
         label = page.locator("label", has_text="Grip strength (N)")
         label.wait_for(timeout=60_000)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import viser
@@ -13,9 +13,6 @@ import viser
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.rig import COL
 from grasplab.controllers.interface import numeric_state
-
-if TYPE_CHECKING:
-    from grasplab.app.viewer.panels import Panel
 
 PLOT_POINTS = 400  # per series and update: about the pixel width of a chart
 DEFAULT_WINDOW_S = 10.0
@@ -62,7 +59,7 @@ CHARTS = (
             ("probe_travel_m", "probe (mm)", 1e3, True),
             ("object_slip_m", "object slip (mm)", 1e3, False),
         ),
-        "",
+        "mm; slip signal 0/1",
     ),
 )
 _SLIP_COLORS = ("#9467bd", "#ff7f0e", "#7f7f7f", "#8c564b")
@@ -80,11 +77,15 @@ def _series(chart: Chart, index: int) -> list[dict[str, Any]]:
     return out
 
 
+CHART_ASPECT = 2.1  # width / height: the three stacked charts fit a 1000 px high page
+PANEL_WIDTH_PX = 470  # each chart at least 400 px wide, beside the 3D view
+
+
 def add_charts(
     client: viser.ClientHandle, orders: list[float] | None = None
 ) -> list[viser.GuiUplotHandle]:
-    """The three charts in a client's panel, empty until the first update (at the given
-    places in the panel, when they replace earlier ones)."""
+    """The three charts, empty until the first update (at the given places, when they
+    replace earlier ones)."""
     handles = []
     for k, chart in enumerate(CHARTS):
         empty = tuple(np.zeros(2, dtype=np.float32) for _ in range(len(chart.columns) + 1))
@@ -95,12 +96,18 @@ def add_charts(
                 title=chart.title,
                 # uPlot takes x for a Unix time unless told otherwise (DESIGN.md).
                 scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
+                axes=_axes(chart),  # type: ignore[arg-type]
                 legend={"show": True},
-                aspect=1.6,
+                aspect=CHART_ASPECT,
                 order=orders[k] if orders else None,
             )
         )
     return handles
+
+
+def _axes(chart: Chart) -> tuple[dict[str, Any], ...]:
+    """Axis captions with their units."""
+    return ({"label": "time (s)"}, {"label": chart.unit or "value"})
 
 
 def numeric_keys(state: dict[str, object]) -> list[str]:
@@ -121,9 +128,76 @@ def add_law_chart(client: viser.ClientHandle, key: str, dims: int) -> viser.GuiU
         series=tuple(series),  # type: ignore[arg-type]
         title=f"law state: {key}",
         scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
+        axes=({"label": "time (s)"}, {"label": key}),
         legend={"show": True},
-        aspect=1.6,
+        aspect=CHART_ASPECT,
     )
+
+
+class ChartPanel:
+    """One browser's charts, in a panel docked at the left of the 3D view rather than in
+    the control panel: the live charts in the first tab (with the time window), one entry of
+    the law's state in the second."""
+
+    def __init__(self, client: viser.ClientHandle, snap: Snapshot) -> None:
+        self.client = client
+        gui = client.gui
+        self.panel = gui.add_panel()
+        self.live_tab = self.panel.add_tab("Live charts", viser.Icon.CHART_LINE)
+        self.law_tab = self.panel.add_tab("Law state", viser.Icon.CHART_DOTS)
+        self.window_s = DEFAULT_WINDOW_S
+        self.plotted_time = -1.0
+        with self.live_tab:
+            self.charts = add_charts(client)
+            self.window = gui.add_slider(
+                "window (s)", min=1.0, max=30.0, step=1.0, initial_value=DEFAULT_WINDOW_S
+            )
+        self.window.on_update(lambda _: setattr(self, "window_s", float(self.window.value)))
+        self.charts_episode = snap.episode
+        keys = numeric_keys(snap.controller_state) or ["(none)"]
+        with self.law_tab:
+            self.law_signal: Any = gui.add_dropdown(
+                "law signal", tuple(keys), initial_value=keys[0], hint="an entry of the law's state"
+            )
+        self.law_key = keys[0] if keys[0] != "(none)" else ""
+        self.law_signal.on_update(lambda _: self._pick_law_key(str(self.law_signal.value)))
+        self.law_chart: viser.GuiUplotHandle | None = None
+        self.law_chart_for: tuple[str, int] = ("", 0)
+        self.panel.dock_left()
+        self.panel.set_width(PANEL_WIDTH_PX)
+
+    def _pick_law_key(self, key: str) -> None:
+        self.law_key = "" if key == "(none)" else key
+
+    def reset(self, episode: int) -> None:
+        """New charts for a new episode: simulated time starts again at zero, and the
+        browser's charts would keep the old episode's time range."""
+        orders = [h.order for h in self.charts]
+        for h in self.charts:
+            h.remove()
+        with self.live_tab:
+            self.charts = add_charts(self.client, orders)
+        if self.law_chart is not None:
+            self.law_chart.remove()
+            self.law_chart, self.law_chart_for = None, ("", 0)
+        self.charts_episode = episode
+
+    def replace_law_chart(self, key: str, dims: int) -> None:
+        """A new chart for another entry (or another law): series follow its elements."""
+        if self.law_chart is not None:
+            self.law_chart.remove()
+        with self.law_tab:
+            self.law_chart = add_law_chart(self.client, key, dims)
+        self.law_chart_for = (key, dims)
+
+    def sync(self, snap: Snapshot) -> None:
+        """Offer the active law's plottable entries."""
+        keys = tuple(numeric_keys(snap.controller_state)) or ("(none)",)
+        if tuple(self.law_signal.options) != keys:
+            self.law_signal.options = keys
+            if self.law_key not in keys:
+                self.law_signal.value = keys[0]
+                self._pick_law_key(keys[0])
 
 
 class PlotSet:
@@ -150,14 +224,14 @@ class PlotSet:
             for ch in CHARTS
         ]
 
-    def update(self, panels: Sequence[Panel], snap: Snapshot) -> None:
+    def update(self, panels: Sequence[ChartPanel], snap: Snapshot) -> None:
         cache: dict[float, list[tuple[np.ndarray, ...]]] = {}
         self._law_cache = {}
         for panel in panels:
-            if not panel.plots_visible or (snap.paused and panel.plotted_time == snap.time_s):
+            if snap.paused and panel.plotted_time == snap.time_s:
                 continue
             if panel.charts_episode != snap.episode:
-                panel.reset_charts(snap.episode)
+                panel.reset(snap.episode)
             w = panel.window_s
             if w not in cache:
                 cache[w] = self.data(w)
@@ -167,7 +241,7 @@ class PlotSet:
             panel.plotted_time = snap.time_s
         self.updates += 1
 
-    def _law_chart(self, panel: Panel, window_s: float) -> None:
+    def _law_chart(self, panel: ChartPanel, window_s: float) -> None:
         key = panel.law_key
         if not key:
             return

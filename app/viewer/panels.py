@@ -16,28 +16,18 @@ from grasplab.app.live.engine import ConflictError, Engine, EngineError, Snapsho
 from grasplab.app.live.records import Settings
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS, grip_refs
-from grasplab.app.viewer.charts import (
-    DEFAULT_WINDOW_S,
-    PlotSet,
-    add_charts,
-    add_law_chart,
-    numeric_keys,
-)
+from grasplab.app.viewer.charts import ChartPanel, PlotSet
+from grasplab.app.viewer.inputs import Handle, coerce, param_input
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, ParamInfo, ParamValue, param_infos
+from grasplab.controllers.spec import ParamError, ParamInfo, param_infos, params_dict
 from grasplab.sim.objects import GRASPS, OBJECTS
-from grasplab.sim.perturb import DIRECTIONS
+from grasplab.sim.perturb import REQUESTS
 
 log = logging.getLogger("grasplab.panels")
 
-Handle = Any  # a viser GUI input handle
 CUSTOM = "(custom)"  # the preset menu's entry once settings differ from every preset
-
-
-def _step(info: ParamInfo) -> float:
-    return (info.max - info.min) / 1000.0
 
 
 class Panel:
@@ -57,9 +47,6 @@ class Panel:
         self.engine = engine
         self.token = token
         self.authorized = token is None
-        self.window_s = DEFAULT_WINDOW_S
-        self.plots_visible = True
-        self.plotted_time = -1.0
         self._controls: list[Handle] = []
         self._gain_handles: dict[str, Handle] = {}
         self._gains_for = ""
@@ -82,26 +69,7 @@ class Panel:
             self._add_perturbations()
         with gui.add_folder("Record"):
             self._add_record()
-        self.plots_folder = gui.add_folder("Plots")
-        with self.plots_folder:
-            self.window = gui.add_slider(
-                "window (s)", min=1.0, max=30.0, step=1.0, initial_value=DEFAULT_WINDOW_S
-            )
-            self.window.on_update(lambda _: setattr(self, "window_s", float(self.window.value)))
-            self.charts = add_charts(client)
-            self.charts_episode = snap.episode
-            keys = numeric_keys(snap.controller_state) or ["(none)"]
-            self.law_signal: Handle = gui.add_dropdown(
-                "Law signal",
-                tuple(keys),
-                initial_value=keys[0],
-                hint="plot an entry of the law's state",
-            )
-            self.law_key = keys[0] if keys[0] != "(none)" else ""
-            self.law_signal.on_update(lambda _: self._pick_law_key(str(self.law_signal.value)))
-            self.law_chart: viser.GuiUplotHandle | None = None
-            self.law_chart_for: tuple[str, int] = ("", 0)
-            self._plots_folder = gui.add_folder("Law state chart")
+        self.plots = ChartPanel(client, snap)
         self._set_enabled(self.authorized)
         self.sync(snap)
 
@@ -219,7 +187,7 @@ class Panel:
         self._gain_handles = {}
         with self.gains:
             for info in param_infos(CONTROLLERS[st.controller].params_type):
-                handle = self._param_input(info, st.params[info.name])
+                handle = param_input(self.client.gui, info, st.params[info.name])
                 self._gain_handles[info.name] = self._control(handle, self._gain_setter(info))
         for h in self._action_handles:
             self._controls.remove(h)
@@ -235,65 +203,48 @@ class Panel:
     def _action(self, name: str) -> Callable[[], object]:
         return lambda: self.engine.act(name)
 
-    def _param_input(self, info: ParamInfo, value: ParamValue) -> Handle:
-        """The control a parameter's spec asks for: a slider for a number, a dropdown for a
-        choice, a checkbox for a switch; its caption is the human label with the unit."""
-        gui, label, hint = self.client.gui, info.title, info.doc
-        if info.kind == "choice":
-            return gui.add_dropdown(label, info.choices, initial_value=str(value), hint=hint)
-        if info.kind == "switch":
-            return gui.add_checkbox(label, bool(value), hint=hint)
-        if info.kind == "integer":
-            lo, hi = int(info.min), int(info.max)
-            return gui.add_slider(label, lo, hi, 1, int(value), hint=hint)  # type: ignore[arg-type]
-        if info.kind == "vector":
-            x, y, z = (float(v) for v in value)  # type: ignore[union-attr]
-            return gui.add_vector3(label, (x, y, z), min=(info.min,) * 3, max=(info.max,) * 3)
-        return gui.add_slider(label, info.min, info.max, _step(info), float(value), hint=hint)  # type: ignore[arg-type]
-
     def _gain_setter(self, info: ParamInfo) -> Callable[[Any], object]:
         name = info.name
-        return lambda v: self.engine.set_params({name: _coerce(info, v)})
+        return lambda v: self.engine.set_params({name: coerce(info, v)})
 
     def _add_slip(self, st: Settings) -> None:
         """Slip prevention's detector and e_s settings, from their spec."""
         self._slip_handles: dict[str, Handle] = {}
         for info in param_infos(SlipParams):
-            handle = self._param_input(info, st.slip_params[info.name])
+            handle = param_input(self.client.gui, info, st.slip_params[info.name])
 
             def setter(v: Any, info: ParamInfo = info) -> object:
-                return self.engine.set_slip_params({info.name: _coerce(info, v)})
+                return self.engine.set_slip_params({info.name: coerce(info, v)})
 
             self._slip_handles[info.name] = self._control(handle, setter)
 
     def _add_perturbations(self) -> None:
-        gui, e = self.client.gui, self.engine
-        self.push_distance = gui.add_slider("Push distance (mm)", 0.0, 50.0, 0.5, 10.0)
-        self.push_speed = gui.add_slider("Push speed (mm/s)", 1.0, 200.0, 1.0, 40.0)
-        self.push_direction = gui.add_dropdown(
-            "Push direction", tuple(DIRECTIONS), initial_value="down"
-        )
-        self.push_count = gui.add_slider("Pushes", 1, 10, 1, 1)
-        self._controls += [self.push_distance, self.push_speed, self.push_direction]
-        self._controls.append(self.push_count)
-        self._button(
-            "Push",
-            lambda: e.perturb(
-                "push",
-                distance_m=self.push_distance.value / 1000.0,
-                speed_mps=self.push_speed.value / 1000.0,
-                direction=self.push_direction.value,
-                count=int(self.push_count.value),
-            ),
-            color="blue",
-        )
-        self._button("Wrist shake (0.5 s, 5 deg, 1 s)", lambda: e.perturb("shake"))
-        self.impulse = gui.add_slider("Impulse force down (N)", 0.0, 20.0, 0.5, 2.0)
-        self._controls.append(self.impulse)
-        self._button(
-            "Impulse (20 ms)",
-            lambda: e.perturb("impulse", force_n=[0.0, 0.0, -float(self.impulse.value)]),
-        )
+        """One group per kind of perturbation, its inputs from the request's spec (the same
+        declaration the HTTP schema uses), and a button that triggers it with them."""
+        gui = self.client.gui
+        for kind, request in REQUESTS.items():
+            with gui.add_folder(kind.capitalize(), expand_by_default=kind == "push"):
+                handles: dict[str, tuple[ParamInfo, Handle]] = {}
+                for info in param_infos(request):
+                    handle = param_input(gui, info, params_dict(request())[info.name])
+                    self._controls.append(handle)
+                    handles[info.name] = (info, handle)
+                self._button(
+                    f"Trigger {kind}",
+                    self._trigger(kind, handles),
+                    color="blue",
+                    hint=request.__doc__,
+                )
+
+    def _trigger(
+        self, kind: str, handles: dict[str, tuple[ParamInfo, Handle]]
+    ) -> Callable[[], object]:
+        def trigger() -> object:
+            values = {name: coerce(info, h.value) for name, (info, h) in handles.items()}
+            vec = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+            return self.engine.perturb(kind, **vec)
+
+        return trigger
 
     def _add_record(self) -> None:
         gui = self.client.gui
@@ -309,30 +260,6 @@ class Panel:
         if len(rows) == 0:  # nothing recorded: the telemetry ring (this episode, 60 s)
             rows, name = self.engine.telemetry.rows(), "grasplab-last-60s.csv"
         self.client.send_file_download(name, to_csv(SERIES_COLUMNS, rows).encode())
-
-    def reset_charts(self, episode: int) -> None:
-        """New charts for a new episode: simulated time starts again at zero, and the
-        browser's charts would keep the old episode's time range."""
-        orders = [h.order for h in self.charts]
-        for h in self.charts:
-            h.remove()
-        with self.plots_folder:
-            self.charts = add_charts(self.client, orders)
-        if self.law_chart is not None:
-            self.law_chart.remove()
-            self.law_chart, self.law_chart_for = None, ("", 0)
-        self.charts_episode = episode
-
-    def _pick_law_key(self, key: str) -> None:
-        self.law_key = "" if key == "(none)" else key
-
-    def replace_law_chart(self, key: str, dims: int) -> None:
-        """A new chart for another entry (or another law): series follow its elements."""
-        if self.law_chart is not None:
-            self.law_chart.remove()
-        with self._plots_folder:
-            self.law_chart = add_law_chart(self.client, key, dims)
-        self.law_chart_for = (key, dims)
 
     # --- sync ------------------------------------------------------------------------------
 
@@ -359,12 +286,7 @@ class Panel:
         """Show the engine's state in this client's controls."""
         self.status.content = self._status_text(snap)
         self.law_state.content = _law_state_text(snap.controller_state)
-        keys = tuple(numeric_keys(snap.controller_state)) or ("(none)",)
-        if tuple(self.law_signal.options) != keys:
-            self.law_signal.options = keys
-            if self.law_key not in keys:
-                self.law_signal.value = keys[0]
-                self._pick_law_key(keys[0])
+        self.plots.sync(snap)
         self.paused.value = snap.paused
         self.speed.value = snap.speed
         self.recording.value = snap.recording
@@ -384,19 +306,6 @@ class Panel:
         self.grasp.value = st.grasp
         self.grip.value = min(max(st.force_ref_n[0], 0.0), 20.0)
         self.slip.value = st.slip_enabled
-
-
-def _coerce(info: ParamInfo, v: Any) -> ParamValue:
-    """A control's value in its parameter's own type."""
-    if info.kind == "choice":
-        return str(v)
-    if info.kind == "switch":
-        return bool(v)
-    if info.kind == "integer":
-        return int(v)
-    if info.kind == "vector":
-        return tuple(float(x) for x in v)
-    return float(v)
 
 
 def _quality_text(q: dict[str, object]) -> str:

@@ -238,7 +238,7 @@ class Viewer:
                 self._publish_poses(snap)
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
-                    self.plots.update(self.panels(), snap)
+                    self.plots.update([p.plots for p in self.panels()], snap)
                 if now >= next_gui:
                     next_gui = now + 1.0 / GUI_HZ
                     for panel in self.panels():

@@ -75,10 +75,12 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
 
 
 def spec_list(cls: type) -> list[dict[str, Any]]:
-    """Each parameter's spec: a number with unit and range, or its named choices."""
+    """Each parameter's spec: its kind, its caption (human label, paper symbol, unit), a
+    number's unit and range, or a choice's names."""
     out: list[dict[str, Any]] = []
     for i in param_infos(cls):
-        d: dict[str, Any] = {"name": i.name, "unit": i.unit, "default": i.default, "doc": i.doc}
+        d: dict[str, Any] = {"name": i.name, "kind": i.kind, "title": i.title, "unit": i.unit}
+        d |= {"default": i.default, "doc": i.doc}
         d |= {"choices": list(i.choices)} if i.choices else {"min": i.min, "max": i.max}
         out.append(d)
     return out
