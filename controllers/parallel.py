@@ -18,6 +18,7 @@ class ParallelParams(SliderPdParams):
         unit="m/N",
         doc="k_fp, outer PI force loop proportional gain (seed 000: 50,000, read as 5e-4 m/N; "
         "see the seed000 preset)",
+        label="force proportional gain k_fp",
     )
     kfi_m_per_ns: float = param(
         0.02,
@@ -26,9 +27,15 @@ class ParallelParams(SliderPdParams):
         unit="m/(N s)",
         doc="k_fi, outer PI force loop integral gain (seed 000: 1,000, read as 1e-5 m/(N s): "
         "k_fi / k_fp = 0.02 1/s)",
+        label="force integral gain k_fi",
     )
     xfs_max_m: float = param(
-        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of the force loop's correction x_fs"
+        0.008,
+        lo=0.0,
+        hi=0.025,
+        unit="m",
+        doc="limit of the force loop's correction x_fs",
+        label="limit of force correction x_fs",
     )
     closure_offset_m: float = param(
         0.0,
@@ -39,6 +46,7 @@ class ParallelParams(SliderPdParams):
         "that grasp the object, as the pd law's predetermined positions (seed 000 Table 3: "
         "the learned and the predetermined cup positions agree to 0.5 mm); 0: the touch "
         "positions, and the force loop closes the rest",
+        label="closure offset of x_ds",
     )
     grip_squeeze: float = param(
         0.0,
@@ -47,6 +55,7 @@ class ParallelParams(SliderPdParams):
         unit="",
         doc="x_ds past the touch point by this share of what the force references cost in "
         "slider travel (the tendon's stretch and the stiction band, as the pd law's)",
+        label="grip squeeze share of x_ds",
     )
     integral_common: float = param(
         0.0,
@@ -57,6 +66,7 @@ class ParallelParams(SliderPdParams):
         "finger's own (seed 000: 0, per finger; 1 only tightens or loosens the whole grip, "
         "which stops opposing integrals from pushing the object to one side when sensor "
         "offsets disagree by more than the dead band)",
+        label="integral share of mean error",
     )
     integral_deadband_n: float = integral_deadband(note=" (seed 000: none)")
     integral_on_slip: str = choice(
@@ -65,6 +75,7 @@ class ParallelParams(SliderPdParams):
         doc="the force integral once slip prevention has tightened the grip (e_s > 0): run "
         "on (seed 000: the loop keeps regulating, Fig. 10) or hold, so that a fast integral "
         "does not take back the tightening (this project's extension)",
+        label="force integral once e_s > 0",
     )
 
 

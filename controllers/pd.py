@@ -16,14 +16,26 @@ class SliderPdParams:
     seed 000 eq. 10 and the thumb A/A hinge PD. Each law's params inherit these four."""
 
     kp_n_per_m: float = param(
-        2.1e5, lo=0.0, hi=1e6, unit="N/m", doc="k_p, slider position gain (seed 000: 210,000)"
+        2.1e5,
+        lo=0.0,
+        hi=1e6,
+        unit="N/m",
+        doc="k_p, slider position gain (seed 000: 210,000)",
+        label="position gain k_p",
     )
     kd_ns_per_m: float = param(
-        1000.0, lo=0.0, hi=1e4, unit="N s/m", doc="k_d, slider velocity gain (seed 000: 1000)"
+        1000.0,
+        lo=0.0,
+        hi=1e4,
+        unit="N s/m",
+        doc="k_d, slider velocity gain (seed 000: 1000)",
+        label="velocity gain k_d",
     )
-    aa_kp_nm_per_rad: float = param(4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain")
+    aa_kp_nm_per_rad: float = param(
+        4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain", label="thumb A/A position gain"
+    )
     aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping"
+        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping", label="thumb A/A damping"
     )
 
     def drive_forces(self, obs: Observation, target: list[float]) -> list[float]:
@@ -47,6 +59,7 @@ class PdParams(SliderPdParams):
         unit="m",
         doc="fixed squeeze past the planned touch point: half the placement tolerance (sim."
         "variability), so that the fingers reach an object that sits off the plan",
+        label="closure offset past touch",
     )
     grip_squeeze: float = param(
         1.0,
@@ -57,6 +70,7 @@ class PdParams(SliderPdParams):
         "stretch and the drive's stiction band, from the hand's model) added to the planned "
         "positions (seed 000: positions 'planned thanks to a priori knowledge of the "
         "object'); 0: the touch positions and the offset alone",
+        label="grip squeeze share",
     )
 
 

@@ -12,7 +12,12 @@ from grasplab.controllers.spec import param
 @dataclass(frozen=True)
 class ThresholdParams(SliderPdParams):
     speed_mps: float = param(
-        0.02, lo=0.001, hi=0.1, unit="m/s", doc="constant closing speed of each slider target"
+        0.02,
+        lo=0.001,
+        hi=0.1,
+        unit="m/s",
+        doc="constant closing speed of each slider target",
+        label="closing speed",
     )
     grip_n: float = param(
         0.0,
@@ -20,6 +25,7 @@ class ThresholdParams(SliderPdParams):
         hi=20.0,
         unit="N",
         doc="x: stop the thumb at x, index and middle at x/2; 0: at the grasp's force references",
+        label="grip strength x",
     )
 
 

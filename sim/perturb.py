@@ -118,7 +118,7 @@ class PushRequest:
         "down", tuple(DIRECTIONS), doc="push direction in the world frame", label="direction"
     )
     count: int = integer(
-        1, lo=1, hi=10, unit="pushes", doc="how many pushes (seed 000: two)", label="pushes"
+        1, lo=1, hi=10, unit="pushes", doc="how many pushes (seed 000: two)", label="count"
     )
     interval_s: float = param(
         1.5, lo=0.2, hi=10.0, unit="s", doc="time between the pushes' starts", label="interval"

@@ -32,6 +32,7 @@ class Variability:
         unit="mm",
         doc="where the object sits in the hand, per axis: an object handed into an open "
         "prosthetic hand lands within a few millimetres of where the grasp was planned",
+        label="object placement spread",
     )
     yaw_deg: float = param(
         10.0,
@@ -40,6 +41,7 @@ class Variability:
         unit="deg",
         doc="turn of the object about the vertical (no effect on the round catalogue objects, "
         "kept for those that are not)",
+        label="object yaw spread",
     )
     tilt_deg: float = param(
         3.0,
@@ -47,6 +49,7 @@ class Variability:
         hi=30.0,
         unit="deg",
         doc="tilt of the object's axis away from the vertical as it is put into the hand",
+        label="object tilt spread",
     )
     friction_rel: float = param(
         0.15,
@@ -55,6 +58,7 @@ class Variability:
         unit="",
         doc="relative spread of the friction coefficient: silicone on plastic or shell "
         "changes with cleanliness and humidity by 10-20 % between trials",
+        label="relative friction spread",
     )
     mass_rel: float = param(
         0.05,
@@ -62,6 +66,7 @@ class Variability:
         hi=0.5,
         unit="",
         doc="relative spread of the mass: seed 000 gives masses as 'around' 60, 50 and 10 g",
+        label="relative mass spread",
     )
     probe_offset_mm: float = param(
         3.0,
@@ -70,6 +75,7 @@ class Variability:
         unit="mm",
         doc="where the probe lands on the object's face, across the push, per axis: the arm "
         "was positioned by hand against an object held by a compliant grasp",
+        label="probe landing spread",
     )
     probe_angle_deg: float = param(
         5.0,
@@ -77,6 +83,7 @@ class Variability:
         hi=45.0,
         unit="deg",
         doc="deviation of the push direction from the nominal one, per cross axis",
+        label="probe direction spread",
     )
     fsr_offset_v: float = param(
         0.01,
@@ -85,6 +92,7 @@ class Variability:
         unit="V",
         doc="offset of each FSR bridge (cap preload, bridge balance) that the calibration does "
         "not know; 0.01 V is about 0.03 N at the sensors' 0.3 V/N",
+        label="FSR offset spread",
     )
     fsr_drift_v_per_s: float = param(
         0.0005,
@@ -92,6 +100,7 @@ class Variability:
         hi=0.05,
         unit="V/s",
         doc="drift of each FSR offset during the trial (FSR creep under load, temperature)",
+        label="FSR drift spread",
     )
     onset_s: float = param(
         0.3,
@@ -100,6 +109,7 @@ class Variability:
         unit="s",
         doc="delay of each push after its nominal time, drawn in [0, x]: the arm was started "
         "by hand 'as soon as the forces reached a steady state'",
+        label="push onset delay",
     )
 
 

@@ -1,42 +1,45 @@
-"""The HTTP API against a real `grasplab serve` on free loopback ports."""
+"""The HTTP API against a real `grasplab serve` on free loopback ports, driven through the
+Python client (grasplab.client.Lab) a user scripts trials with."""
 
 from __future__ import annotations
 
 import json
 import time
 from collections.abc import Iterator
+from importlib.metadata import version
 from pathlib import Path
 
 import httpx
+import numpy as np
 import pytest
 from websockets.sync.client import connect
 
+from grasplab.client import Lab, LabError
 from tests.conftest import Served, start_server, stop_server
 
 DT = 0.0005
 
 
 @pytest.fixture
-def api(server: Served) -> Iterator[httpx.Client]:
+def lab(server: Served) -> Iterator[Lab]:
     """A client on the shared server, with the lab back at its defaults before each test."""
-    with server.client() as c:
-        c.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
-        c.put("/api/controller", json={"name": "parallel"}).raise_for_status()
-        c.put("/api/controller/params", json={}).raise_for_status()
-        c.put("/api/slip", json={"enabled": True}).raise_for_status()
-        spec = c.get("/api/slip").json()["spec"]
-        c.patch("/api/slip/params", json={i["name"]: i["default"] for i in spec}).raise_for_status()
-        c.put("/api/grip", json={"default": True}).raise_for_status()
-        scene = c.get("/api/scene").json()
+    with Lab(server.url) as c:
+        c.set_run(paused=False, speed=1.0)
+        c.set_controller("parallel")
+        c.replace_params()
+        c.set_slip(True)
+        c.set_slip_params(**{i["name"]: i["default"] for i in c.slip()["spec"]})
+        c.set_grip(default=True)
+        scene = c.scene()
         if (scene["object"], scene["grasp"]) != ("cup", "tri"):
-            c.put("/api/scene", json={"object": "cup", "grasp": "tri"}).raise_for_status()
+            c.set_scene("cup", "tri")
         yield c
 
 
-def wait_for(c: httpx.Client, pred: object, timeout: float = 10.0) -> dict:
+def wait_for(c: Lab, pred: object, timeout: float = 10.0) -> dict:
     deadline = time.monotonic() + timeout
     while True:
-        s = c.get("/api/state").json()
+        s = c.state()
         if pred(s):  # type: ignore[operator]
             return s
         if time.monotonic() > deadline:
@@ -44,19 +47,19 @@ def wait_for(c: httpx.Client, pred: object, timeout: float = 10.0) -> dict:
         time.sleep(0.05)
 
 
-def test_state_reports_simulated_time_that_advances(api: httpx.Client) -> None:
-    a = api.get("/api/state").json()
+def test_state_reports_simulated_time_that_advances(lab: Lab) -> None:
+    a = lab.state()
     time.sleep(0.3)
-    b = api.get("/api/state").json()
+    b = lab.state()
     assert b["time_s"] > a["time_s"]
     assert {"rtf", "tick_lag_p99_ms", "dropped_ticks"} <= set(b["health"])
     assert [f["name"] for f in b["fingertips"]] == ["thumb", "index", "middle"]
     assert b["settings"]["object"] == "cup" and b["settings"]["controller"] == "parallel"
 
 
-def test_grasp_quality_of_the_live_grasp_is_reported(api: httpx.Client) -> None:
+def test_grasp_quality_of_the_live_grasp_is_reported(lab: Lab) -> None:
     s = wait_for(
-        api,
+        lab,
         lambda s: (
             s["grasp"]["released"]
             and s["grasp"]["quality"]["time_s"] is not None
@@ -67,32 +70,32 @@ def test_grasp_quality_of_the_live_grasp_is_reported(api: httpx.Client) -> None:
     assert q["force_closure"] is True and q["epsilon"] > 0 and q["n_contacts"] >= 3
 
 
-def test_gain_patch_reaches_the_controller_within_one_tick(api: httpx.Client) -> None:
-    wait_for(api, lambda s: s["grasp"]["released"] and s["time_s"] > 1.5)
-    api.patch("/api/run", json={"paused": True}).raise_for_status()
-    before = api.get("/api/controller").json()
-    t0 = api.get("/api/state").json()["time_s"]
+def test_gain_patch_reaches_the_controller_within_one_tick(lab: Lab) -> None:
+    wait_for(lab, lambda s: s["grasp"]["released"] and s["time_s"] > 1.5)
+    lab.set_run(paused=True)
+    before = lab.controller()
+    t0 = lab.state()["time_s"]
     assert any(abs(x) > 0 for x in before["state"]["x_fs_m"])  # the force loop is working
-    r = api.patch("/api/controller/params", json={"xfs_max_m": 0.0})
-    assert r.status_code == 200 and r.json()["xfs_max_m"] == 0.0
-    after = api.post("/api/run/steps", json={"count": 1}).json()
+    assert lab.set_params(xfs_max_m=0.0)["xfs_max_m"] == 0.0
+    after = lab.step(1)
     assert after["time_s"] == pytest.approx(t0 + DT)
-    ctrl = api.get("/api/controller").json()
+    ctrl = lab.controller()
     assert ctrl["params"]["xfs_max_m"] == 0.0
     # One tick with the new limit: the force loop's correction x_fs is clamped to zero.
     assert ctrl["state"]["x_fs_m"] == [0.0, 0.0, 0.0]
 
 
-def test_put_replaces_every_gain_and_patch_changes_only_the_named_ones(api: httpx.Client) -> None:
-    defaults = api.get("/api/controller/params").json()
-    api.patch("/api/controller/params", json={"kp_n_per_m": 1.5e5, "kd_ns_per_m": 800.0})
-    p = api.get("/api/controller/params").json()
+def test_put_replaces_every_gain_and_patch_changes_only_the_named_ones(lab: Lab) -> None:
+    defaults = lab.params()
+    lab.set_params(kp_n_per_m=1.5e5, kd_ns_per_m=800.0)
+    p = lab.params()
     assert p["kp_n_per_m"] == 1.5e5 and p["kd_ns_per_m"] == 800.0
     assert p["kfi_m_per_ns"] == defaults["kfi_m_per_ns"]
-    p = api.put("/api/controller/params", json={"kd_ns_per_m": 900.0}).json()
+    p = lab.replace_params(kd_ns_per_m=900.0)
     assert p["kd_ns_per_m"] == 900.0 and p["kp_n_per_m"] == defaults["kp_n_per_m"]
-    spec = {s["name"]: s for s in api.get("/api/controller").json()["spec"]}
+    spec = {s["name"]: s for s in lab.controller()["spec"]}
     assert spec["kp_n_per_m"]["unit"] == "N/m" and spec["kp_n_per_m"]["max"] == 1e6
+    assert spec["kp_n_per_m"]["kind"] == "number" and "k_p" in spec["kp_n_per_m"]["title"]
 
 
 @pytest.mark.parametrize(
@@ -105,17 +108,26 @@ def test_put_replaces_every_gain_and_patch_changes_only_the_named_ones(api: http
         ("{nope", "body: not valid JSON"),
     ],
 )
-def test_bad_gains_get_422_naming_the_field_and_range(
-    api: httpx.Client, body: str, expected: str
-) -> None:
-    before = api.get("/api/controller/params").json()
-    r = api.patch(
-        "/api/controller/params", content=body, headers={"content-type": "application/json"}
-    )
-    assert r.status_code == (400 if "JSON" in expected else 422)
-    assert r.headers["content-type"] == "application/problem+json"
-    assert r.json()["detail"].startswith(expected)
-    assert api.get("/api/controller/params").json() == before  # nothing half-applied
+def test_bad_gains_get_422_naming_the_field_and_range(lab: Lab, body: str, expected: str) -> None:
+    before = lab.params()
+    with pytest.raises(LabError) as e:
+        lab.request(
+            "PATCH",
+            "/api/controller/params",
+            content=body,
+            headers={"content-type": "application/json"},
+        )
+    assert e.value.status == (400 if "JSON" in expected else 422)
+    assert e.value.problem["status"] == e.value.status and e.value.problem["title"]
+    assert e.value.detail.startswith(expected)
+    assert lab.params() == before  # nothing half-applied
+
+
+def test_errors_are_problem_details(server: Served) -> None:
+    r = httpx.put(f"{server.url}/api/scene", json={"object": "melon", "grasp": "tri"})
+    assert r.status_code == 422 and r.headers["content-type"] == "application/problem+json"
+    problem = r.json()
+    assert problem["status"] == 422 and problem["detail"].startswith("object: unknown 'melon'")
 
 
 @pytest.mark.parametrize(
@@ -123,7 +135,7 @@ def test_bad_gains_get_422_naming_the_field_and_range(
     [
         ("put", "/api/scene", {"object": "melon", "grasp": "tri"}, "object: unknown 'melon'"),
         ("put", "/api/scene", {"object": "cup", "grasp": "fist"}, "grasp: unknown 'fist'"),
-        ("put", "/api/controller", {"name": "magic"}, "name: controller: unknown 'magic'"),
+        ("put", "/api/controller", {"name": "magic"}, "name: unknown 'magic'; allowed: parallel"),
         ("patch", "/api/run", {"speed": 5}, "speed: 5 is out of range; allowed [0.1, 1]"),
         ("put", "/api/grip", {"grip_n": -1}, "grip_n: -1 is out of range; allowed [0, 20] N"),
         (
@@ -137,6 +149,12 @@ def test_bad_gains_get_422_naming_the_field_and_range(
             "/api/perturbations",
             {"kind": "push", "speed_mps": 0.5},
             "speed_mps: 0.5 is out of range; allowed [0.001, 0.2] m/s",
+        ),
+        (
+            "post",
+            "/api/perturbations",
+            {"kind": "impulse", "duration_s": 5.0},
+            "duration_s: 5 is out of range; allowed [0.001, 1] s",
         ),
         ("post", "/api/run/steps", {"count": 0}, "count: 0 is out of range; allowed [1, 20000]"),
         ("patch", "/api/slip/params", {"threshold_n": -1}, "threshold_n: -1 is out of range"),
@@ -168,147 +186,140 @@ def test_bad_gains_get_422_naming_the_field_and_range(
     ],
 )
 def test_bad_requests_get_422_and_the_engine_runs_on(
-    api: httpx.Client, method: str, path: str, body: dict, expected: str
+    lab: Lab, method: str, path: str, body: dict, expected: str
 ) -> None:
-    r = api.request(method, path, json=body)
-    assert r.status_code == 422, r.text
-    assert r.json()["detail"].startswith(expected), r.json()["detail"]
-    t = api.get("/api/state").json()["time_s"]
-    wait_for(api, lambda s: s["time_s"] > t)
+    with pytest.raises(LabError) as e:
+        lab.request(method, path, json=body)
+    assert e.value.status == 422, e.value.problem
+    assert e.value.detail.startswith(expected), e.value.detail
+    t = lab.state()["time_s"]
+    wait_for(lab, lambda s: s["time_s"] > t)
 
 
-def test_allowed_names_are_listed_for_unknown_scene_names(api: httpx.Client) -> None:
-    r = api.put("/api/scene", json={"object": "melon", "grasp": "tri"})
-    assert "allowed: cup, highlighter, egg, cylinder80" in r.json()["detail"]
+def test_allowed_names_are_listed_for_unknown_scene_names(lab: Lab) -> None:
+    with pytest.raises(LabError, match="allowed: cup, highlighter, egg, cylinder80"):
+        lab.set_scene("melon", "tri")
 
 
-def test_grip_strength_sets_the_fingertip_references(api: httpx.Client) -> None:
-    default = api.get("/api/grip").json()
+def test_grip_strength_sets_the_fingertip_references(lab: Lab) -> None:
+    default = lab.grip()
     assert default["custom"] is False
-    g = api.put("/api/grip", json={"grip_n": 1.2}).json()
+    g = lab.set_grip(1.2)
     assert (g["thumb_n"], g["index_n"], g["middle_n"], g["custom"]) == (1.2, 0.6, 0.6, True)
-    s = wait_for(api, lambda s: s["fingertips"][0]["force_ref_n"] == 1.2)
+    s = wait_for(lab, lambda s: s["fingertips"][0]["force_ref_n"] == 1.2)
     assert s["settings"]["force_ref_n"] == [1.2, 0.6, 0.6]
-    g = api.put("/api/grip", json={"index_n": 0.9}).json()
+    g = lab.set_grip(index_n=0.9)
     assert (g["thumb_n"], g["index_n"]) == (1.2, 0.9)
-    g = api.put("/api/grip", json={"default": True}).json()
-    assert g == default
+    assert lab.set_grip(default=True) == default
 
 
-def test_slip_prevention_toggle_and_detector_params(api: httpx.Client) -> None:
-    assert api.put("/api/slip", json={"enabled": False}).json()["enabled"] is False
-    assert api.get("/api/state").json()["settings"]["slip_enabled"] is False
-    p = api.patch("/api/slip/params", json={"threshold_n": 0.08}).json()
-    assert p["threshold_n"] == 0.08
-    assert api.get("/api/slip").json()["params"]["threshold_n"] == 0.08
-    api.patch("/api/slip/params", json={"threshold_n": 0.04})
+def test_slip_prevention_toggle_and_detector_params(lab: Lab) -> None:
+    assert lab.set_slip(False)["enabled"] is False
+    assert lab.state()["settings"]["slip_enabled"] is False
+    assert lab.set_slip_params(threshold_n=0.08)["threshold_n"] == 0.08
+    assert lab.slip()["params"]["threshold_n"] == 0.08
 
 
-def test_a_preset_loads_its_law_gains_and_slip_settings_live(api: httpx.Client) -> None:
-    presets = {p["name"]: p for p in api.get("/api/presets").json()}
+def test_a_preset_loads_its_law_gains_and_slip_settings_live(lab: Lab) -> None:
+    presets = {p["name"]: p for p in lab.presets()}
     assert presets["seed000"]["law"] == "parallel"
-    r = api.put("/api/controller/preset", json={"name": "seed001-baseline"})
-    assert r.status_code == 200, r.text
-    c = r.json()
+    c = lab.apply_preset("seed001-baseline")
     assert c["name"] == "threshold" and c["preset"] == "seed001-baseline"
     assert c["switch"] == "handed over" and c["slip_input"] == "position"
-    c = api.put("/api/controller/preset", json={"name": "seed000"}).json()
+    c = lab.apply_preset("seed000")
     assert c["name"] == "parallel" and c["preset"] == "seed000"
     assert c["params"]["kfp_m_per_n"] == pytest.approx(5e-4)
     assert c["params"]["integral_on_slip"] == "run"
-    slip = api.get("/api/slip").json()["params"]
+    slip = lab.slip()["params"]
     assert slip["watch"] == "index" and slip["drives"] == "index"
     # Slip prevention's e_s is in the law's state, whatever law runs.
     assert "e_s_m" in c["state"]
     # A hand-made change means the settings are no preset's any more.
-    api.patch("/api/controller/params", json={"kd_ns_per_m": 900.0}).raise_for_status()
-    assert api.get("/api/controller").json()["preset"] is None
-    bad = api.put("/api/controller/preset", json={"name": "seed999"})
-    assert bad.status_code == 422
-    assert "preset: unknown 'seed999'; allowed: seed000" in bad.json()["detail"]
-    choice = api.patch("/api/controller/params", json={"integral_on_slip": "sometimes"})
-    assert choice.status_code == 422
-    assert "allowed: hold, run" in choice.json()["detail"]
+    lab.set_params(kd_ns_per_m=900.0)
+    assert lab.controller()["preset"] is None
+    with pytest.raises(LabError, match="name: unknown 'seed999'; allowed: seed000") as e:
+        lab.apply_preset("seed999")
+    assert e.value.status == 422
+    with pytest.raises(LabError, match="allowed: hold, run"):
+        lab.set_params(integral_on_slip="sometimes")
 
 
-def test_the_slip_toggle_reaches_a_law_that_regulates_force(api: httpx.Client) -> None:
-    c = api.put("/api/controller", json={"name": "hierarchical"}).json()
+def test_the_slip_toggle_reaches_a_law_that_regulates_force(lab: Lab) -> None:
+    c = lab.set_controller("hierarchical")
     assert c["slip_input"] == "force" and "e_s_m" in c["state"]
-    t = wait_for(api, lambda s: s["grasp"]["released"], timeout=30.0)["time_s"]
-    wait_for(api, lambda s: s["time_s"] > t + 1.0)  # the detector arms on a settled grasp
-    api.post("/api/perturbations", json={"kind": "push", "distance_m": 0.01}).raise_for_status()
+    t = wait_for(lab, lambda s: s["grasp"]["released"], timeout=30.0)["time_s"]
+    wait_for(lab, lambda s: s["time_s"] > t + 1.0)  # the detector arms on a settled grasp
+    lab.perturb("push", distance_m=0.01)
     deadline = time.monotonic() + 15.0
-    while api.get("/api/controller").json()["state"]["e_s_m"] == 0.0:
-        assert time.monotonic() < deadline, api.get("/api/state").json()["grasp"]
+    while lab.controller()["state"]["e_s_m"] == 0.0:
+        assert time.monotonic() < deadline, lab.state()["grasp"]
         time.sleep(0.1)
-    assert api.get("/api/state").json()["grasp"]["slip_integral_m"] > 0.0
-    api.put("/api/slip", json={"enabled": False}).raise_for_status()
+    assert lab.state()["grasp"]["slip_integral_m"] > 0.0
+    lab.set_slip(False)
     time.sleep(0.1)
-    assert api.get("/api/controller").json()["state"]["e_s_m"] == 0.0
+    assert lab.controller()["state"]["e_s_m"] == 0.0
 
 
-def test_scene_change_starts_a_new_episode_with_the_new_object(api: httpx.Client) -> None:
-    ep = api.get("/api/state").json()["episode"]
-    r = api.put("/api/scene", json={"object": "egg", "grasp": "tri"})
-    assert r.json()["object"] == "egg"
-    s = api.get("/api/state").json()
+def test_scene_change_starts_a_new_episode_with_the_new_object(lab: Lab) -> None:
+    ep = lab.state()["episode"]
+    assert lab.set_scene("egg", "tri")["object"] == "egg"
+    s = lab.state()
     assert s["settings"]["object"] == "egg" and s["episode"] == ep + 1
     assert s["time_s"] < 1.0
 
 
-def test_push_moves_the_probe_and_is_listed(api: httpx.Client) -> None:
-    wait_for(api, lambda s: s["grasp"]["released"])
-    r = api.post("/api/perturbations", json={"kind": "push", "distance_m": 0.01})
-    assert r.status_code == 201
-    rec = r.json()
+def test_push_moves_the_probe_and_is_listed(lab: Lab) -> None:
+    wait_for(lab, lambda s: s["grasp"]["released"])
+    rec = lab.perturb("push", distance_m=0.01)
     assert rec["kind"] == "push" and rec["status"] in ("pending", "active")
-    wait_for(api, lambda s: s["probe_travel_m"] > 0.005)
-    listed = {p["id"]: p for p in api.get("/api/perturbations").json()}
+    wait_for(lab, lambda s: s["probe_travel_m"] > 0.005)
+    listed = {p["id"]: p for p in lab.perturbations()}
     assert rec["id"] in listed
-    api.post("/api/perturbations", json={"kind": "shake"}).raise_for_status()
-    api.post(
-        "/api/perturbations", json={"kind": "impulse", "force_n": [0, 0, -1]}
-    ).raise_for_status()
-    kinds = [p["kind"] for p in api.get("/api/perturbations").json()]
+    lab.perturb("shake")
+    lab.perturb("impulse", force_n=[0, 0, -1])
+    kinds = [p["kind"] for p in lab.perturbations()]
     assert {"push", "shake", "impulse"} <= set(kinds)
 
 
-def test_run_state_pause_step_speed_reset(api: httpx.Client) -> None:
-    assert api.post("/api/run/steps", json={"count": 1}).status_code == 409  # running
-    api.patch("/api/run", json={"paused": True, "speed": 0.5})
-    run = api.get("/api/run").json()
+def test_run_state_pause_step_speed_reset(lab: Lab) -> None:
+    with pytest.raises(LabError) as e:
+        lab.step(1)  # running
+    assert e.value.status == 409
+    lab.set_run(paused=True, speed=0.5)
+    run = lab.run()
     assert run["paused"] is True and run["speed"] == 0.5
     t0 = run["time_s"]
     time.sleep(0.2)
-    assert api.get("/api/state").json()["time_s"] == t0  # paused means paused
-    t1 = api.post("/api/run/steps", json={"count": 40}).json()["time_s"]
+    assert lab.state()["time_s"] == t0  # paused means paused
+    t1 = lab.step(40)["time_s"]
     assert t1 == pytest.approx(t0 + 40 * DT)
-    ep = api.get("/api/state").json()["episode"]
-    r = api.post("/api/run/resets")
-    assert r.status_code == 201 and r.json()["episode"] == ep + 1
-    assert r.json()["time_s"] == 0.0
+    ep = lab.state()["episode"]
+    r = lab.reset()
+    assert r["episode"] == ep + 1 and r["time_s"] == 0.0
 
 
-def test_telemetry_since_a_time_as_json_and_csv(api: httpx.Client) -> None:
-    wait_for(api, lambda s: s["time_s"] > 0.5)
-    tel = api.get("/api/telemetry", params={"since": 0.2, "every": 10}).json()
-    cols = tel["columns"]
-    assert cols[0] == "time_s" and "force_thumb_n" in cols and "probe_travel_m" in cols
-    times = [r[0] for r in tel["rows"]]
-    assert times[0] > 0.2 and times == sorted(times)
-    assert times[1] - times[0] == pytest.approx(10 * DT)
-    csv = api.get("/api/telemetry", params={"since": 0.2, "format": "csv"})
-    assert csv.headers["content-type"].startswith("text/csv")
-    header, first = csv.text.splitlines()[:2]
-    assert header.split(",") == cols and float(first.split(",")[0]) > 0.2
+def test_telemetry_since_a_time_as_arrays_and_csv(lab: Lab) -> None:
+    wait_for(lab, lambda s: s["time_s"] > 0.5)
+    tel = lab.telemetry(since=0.2, every=10)
+    assert tel.columns[0] == "time_s" and "probe_travel_m" in tel.columns
+    assert tel.rows.shape == (len(tel), len(tel.columns))
+    t = tel.time_s
+    assert t[0] > 0.2 and bool(np.all(np.diff(t) > 0))
+    assert t[1] - t[0] == pytest.approx(10 * DT)
+    assert tel["force_thumb_n"].dtype == np.float64
+    with pytest.raises(KeyError, match="columns: time_s"):
+        tel["no_such_column"]
+    csv = lab.request("GET", "/api/telemetry", params={"since": 0.2, "format": "csv"})
+    header, first = csv.splitlines()[:2]
+    assert tuple(header.split(",")) == tel.columns and float(first.split(",")[0]) > 0.2
 
 
-def test_recording_downloads_as_csv(api: httpx.Client) -> None:
-    api.put("/api/recording", json={"active": True})
+def test_recording_downloads_as_csv(lab: Lab) -> None:
+    lab.set_recording(True)
     time.sleep(0.3)
-    rec = api.put("/api/recording", json={"active": False}).json()
+    rec = lab.set_recording(False)
     assert rec["rows"] > 100 and rec["active"] is False
-    text = api.get("/api/recording.csv").text.splitlines()
+    text = lab.recording_csv().splitlines()
     assert text[0].startswith("time_s,") and len(text) == rec["rows"] + 1
 
 
@@ -324,38 +335,26 @@ def test_websocket_streams_telemetry(server: Served) -> None:
     assert times == sorted(times) and times[-1] > times[0]
 
 
-def test_posted_trial_runs_in_a_worker_and_reports_its_result(api: httpx.Client) -> None:
-    r = api.post(
-        "/api/trials",
-        json={
-            "controller": "parallel",
-            "object": "cup",
-            "grasp": "tri",
-            "pushes": 0,
-            "duration_s": 1.5,
-            "seed": 3,
-        },
+def test_posted_trial_runs_in_a_worker_and_reports_its_result(lab: Lab) -> None:
+    job = lab.submit_trial(
+        controller="parallel", object="cup", grasp="tri", pushes=0, duration_s=1.5, seed=3
     )
-    assert r.status_code == 202
-    job = r.json()
     assert job["status"] in ("queued", "running")
-    deadline = time.monotonic() + 120.0
-    while job["status"] in ("queued", "running"):
-        assert time.monotonic() < deadline, job
-        time.sleep(0.5)
-        job = api.get(f"/api/trials/{job['id']}").json()
+    job = lab.wait_trial(job["id"], timeout=120.0)
     assert job["status"] == "done", job
     assert job["outcome"] == "held" and job["result"]["spec"]["seed"] == 3
     assert job["spec"]["controller"] == "parallel"  # the default law, named
     assert job["result"]["force_closure"] is True and job["result"]["epsilon"] > 0
+    assert job["result"]["slip_distance_m"] < 0.002  # held, with nothing pushing it
     assert len(job["result"]["law_state"]["x_fs_m"]) == 3  # the law's state at the end
-    assert any(t["id"] == job["id"] for t in api.get("/api/trials").json())
-    missing = api.get("/api/trials/9999")
-    assert missing.status_code == 404 and "known ids" in missing.json()["detail"]
+    assert any(t["id"] == job["id"] for t in lab.trials())
+    with pytest.raises(LabError, match="known ids") as e:
+        lab.trial(9999)
+    assert e.value.status == 404
 
 
-def test_openapi_lists_the_resources(api: httpx.Client) -> None:
-    paths = api.get("/openapi.json").json()["paths"]
+def test_openapi_lists_the_resources(lab: Lab) -> None:
+    paths = lab.request("GET", "/openapi.json")["paths"]
     for p in (
         "/api/state",
         "/api/controller",
@@ -368,21 +367,34 @@ def test_openapi_lists_the_resources(api: httpx.Client) -> None:
         "/api/telemetry",
         "/api/trials",
         "/api/trials/{trial_id}",
+        "/api/session",
     ):
         assert p in paths
-    assert api.get("/").text.count("/api/trials") >= 1
+    assert lab.request("GET", "/").count("/api/trials") >= 1
+    assert lab.info()["version"] == version("grasplab")
+
+
+def test_docs_page_needs_no_network(lab: Lab) -> None:
+    page = lab.request("GET", "/docs")
+    assert "swagger-ui" in page and "cdn.jsdelivr.net" not in page and "unpkg.com" not in page
+    for src in (part.split('"')[0] for part in page.split('src="')[1:]):
+        assert src.startswith("/"), src  # the assets come from the lab itself
+        assert len(lab.request("GET", src)) > 1000
 
 
 def test_token_guards_every_state_change_and_ctrl_c_frees_the_ports() -> None:
     s = start_server(token="s3cret")
     try:
-        with s.client() as anon, s.client("s3cret") as owner:
-            assert anon.get("/api/state").status_code == 200
-            r = anon.patch("/api/run", json={"speed": 0.5})
-            assert r.status_code == 401 and "token" in r.json()["detail"]
-            assert anon.post("/api/perturbations", json={"kind": "push"}).status_code == 401
-            assert owner.patch("/api/run", json={"speed": 0.5}).status_code == 200
-            assert anon.get("/api/run").json()["speed"] == 0.5
+        with Lab(s.url) as anon, Lab(s.url, token="s3cret") as owner:
+            assert anon.state()["time_s"] >= 0
+            with pytest.raises(LabError, match="token") as e:
+                anon.set_run(speed=0.5)
+            assert e.value.status == 401
+            with pytest.raises(LabError) as e:
+                anon.perturb("push")
+            assert e.value.status == 401
+            assert owner.set_run(speed=0.5)["speed"] == 0.5
+            assert anon.run()["speed"] == 0.5
     finally:
         out = stop_server(s)
     assert s.proc.returncode == 0 and "grasplab: stopped" in out
@@ -392,31 +404,24 @@ def test_token_guards_every_state_change_and_ctrl_c_frees_the_ports() -> None:
 
 
 @pytest.mark.slow
-def test_a_recorded_session_replays_headless_bit_for_bit(api: httpx.Client, tmp_path: Path) -> None:
+def test_a_recorded_session_replays_headless_bit_for_bit(lab: Lab, tmp_path: Path) -> None:
     import subprocess
     import sys
 
-    import numpy as np
-
     from grasplab.app.live.session import Session, replay
 
-    api.post("/api/run/resets").raise_for_status()
-    api.put("/api/recording", json={"active": True}).raise_for_status()
-    wait_for(api, lambda s: s["grasp"]["released"], timeout=30.0)
-    api.put("/api/grip", json={"grip_n": 2.0}).raise_for_status()  # grip change
-    api.patch("/api/controller/params", json={"kd_ns_per_m": 1200.0}).raise_for_status()
-    api.post("/api/perturbations", json={"kind": "push", "distance_m": 0.008}).raise_for_status()
+    lab.reset()
+    lab.set_recording(True)
+    wait_for(lab, lambda s: s["grasp"]["released"], timeout=30.0)
+    lab.set_grip(2.0)  # grip change
+    lab.set_params(kd_ns_per_m=1200.0)
+    lab.perturb("push", distance_m=0.008)
     time.sleep(0.6)
-    assert api.put("/api/controller", json={"name": "hierarchical"}).json()["switch"] == (
-        "handed over"
-    )
+    assert lab.set_controller("hierarchical")["switch"] == "handed over"
     time.sleep(0.5)
-    api.put("/api/recording", json={"active": False}).raise_for_status()
-    tel = api.get("/api/telemetry", params={"every": 1, "max_rows": 120_000}).json()
-    live = np.array(tel["rows"])  # full precision: this episode, from its first tick
-    r = api.get("/api/session")
-    assert r.status_code == 200 and r.headers["content-type"].startswith("application/json")
-    session = Session.from_dict(r.json())
+    lab.set_recording(False)
+    live = lab.telemetry(every=1, max_rows=120_000).rows  # this episode, from its first tick
+    session = Session.from_dict(lab.session())
     kinds = [c.kind for _, c in session.commands]
     for k in ("reset", "set_force_refs", "set_params", "perturb", "set_controller"):
         assert k in kinds
@@ -428,8 +433,7 @@ def test_a_recorded_session_replays_headless_bit_for_bit(api: httpx.Client, tmp_
     assert len(live) > 4000 and np.array_equal(replayed, live)
     assert result.lab.controller_name == "hierarchical"
     # The command line replays the file as well.
-    path = tmp_path / "session.json"
-    path.write_text(r.text)
+    path = lab.save_session(tmp_path / "session.json")
     p = subprocess.run(
         [sys.executable, "-m", "grasplab.app.cli", "replay", str(path), "--json"],
         capture_output=True,

@@ -125,10 +125,12 @@ CONTROLLER_PATCH = {
 SLIP_PATCH = params_model(SlipParams, "SlipParamsPatch", partial=True)
 
 
-def _one_of_names(what: str, allowed: tuple[str, ...]) -> Any:
+def _one_of_names(allowed: tuple[str, ...]) -> Any:
+    """The error names the field it is in (the error formatter puts the field first)."""
+
     def check(v: str) -> str:
         if v not in allowed:
-            raise ValueError(f"{what}: unknown {v!r}; allowed: {', '.join(allowed)}")
+            raise ValueError(f"unknown {v!r}; allowed: {', '.join(allowed)}")
         return v
 
     return AfterValidator(check)
@@ -136,9 +138,7 @@ def _one_of_names(what: str, allowed: tuple[str, ...]) -> Any:
 
 def _names(what: str, allowed: tuple[str, ...]) -> Any:
     """A name from a catalogue, the allowed values in the schema as an enum."""
-    return Annotated[
-        str, Field(json_schema_extra={"enum": list(allowed)}), _one_of_names(what, allowed)
-    ]
+    return Annotated[str, Field(json_schema_extra={"enum": list(allowed)}), _one_of_names(allowed)]
 
 
 ACTIONS = tuple(sorted({a for c in CONTROLLERS.values() for a in getattr(c, "actions", ())}))

@@ -337,7 +337,7 @@ class HierarchicalController:
         p = self.params
         self._model_goal = None
         if (
-            p.use_pose_model < 0.5
+            not p.use_pose_model
             or self.engaged_s is None
             or obs.time_s - self.engaged_s < p.adapt_after_s
             or self.query_sigma > p.trust_sigma

@@ -6,22 +6,42 @@ import math
 from dataclasses import dataclass
 
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.spec import integral_deadband, param
+from grasplab.controllers.spec import integral_deadband, param, switch
 
 
 @dataclass(frozen=True)
 class HierarchicalParams(SliderPdParams):
     kfp_m_per_n: float = param(
-        4e-4, lo=0.0, hi=0.02, unit="m/N", doc="finger force PID, proportional (Fig. 3)"
+        4e-4,
+        lo=0.0,
+        hi=0.02,
+        unit="m/N",
+        doc="finger force PID, proportional (Fig. 3)",
+        label="finger force PID, P gain",
     )
     kfi_m_per_ns: float = param(
-        0.02, lo=0.0, hi=0.5, unit="m/(N s)", doc="finger force PID, integral (Fig. 3)"
+        0.02,
+        lo=0.0,
+        hi=0.5,
+        unit="m/(N s)",
+        doc="finger force PID, integral (Fig. 3)",
+        label="finger force PID, I gain",
     )
     kfd_ms_per_n: float = param(
-        0.0, lo=0.0, hi=1e-3, unit="m s/N", doc="finger force PID, derivative on the reading"
+        0.0,
+        lo=0.0,
+        hi=1e-3,
+        unit="m s/N",
+        doc="finger force PID, derivative on the reading",
+        label="finger force PID, D gain",
     )
     force_filter_s: float = param(
-        0.01, lo=0.0, hi=0.2, unit="s", doc="time constant of the force derivative's filter"
+        0.01,
+        lo=0.0,
+        hi=0.2,
+        unit="s",
+        doc="time constant of the force derivative's filter",
+        label="force derivative filter",
     )
     integral_common: float = param(
         0.0,
@@ -31,22 +51,48 @@ class HierarchicalParams(SliderPdParams):
         doc="share of each force integral fed by the grip error g* - g instead of the "
         "finger's own error once the high-level loop runs (0: seed 001's per-finger "
         "PIDs; before, always 1)",
+        label="integral share of g* - g",
     )
     integral_deadband_n: float = integral_deadband()
     xf_max_m: float = param(
-        0.008, lo=0.0, hi=0.025, unit="m", doc="limit of each force PID's slider correction"
+        0.008,
+        lo=0.0,
+        hi=0.025,
+        unit="m",
+        doc="limit of each force PID's slider correction",
+        label="limit of force PID correction",
     )
     kap_n_per_rad: float = param(
-        20.0, lo=0.0, hi=500.0, unit="N/rad", doc="object-position PID on u (eq. 6), proportional"
+        20.0,
+        lo=0.0,
+        hi=500.0,
+        unit="N/rad",
+        doc="object-position PID on u (eq. 6), proportional",
+        label="object-position PID, P gain",
     )
     kai_n_per_rad_s: float = param(
-        40.0, lo=0.0, hi=2000.0, unit="N/(rad s)", doc="object-position PID, integral"
+        40.0,
+        lo=0.0,
+        hi=2000.0,
+        unit="N/(rad s)",
+        doc="object-position PID, integral",
+        label="object-position PID, I gain",
     )
     kad_ns_per_rad: float = param(
-        0.0, lo=0.0, hi=50.0, unit="N s/rad", doc="object-position PID, derivative on alpha_o"
+        0.0,
+        lo=0.0,
+        hi=50.0,
+        unit="N s/rad",
+        doc="object-position PID, derivative on alpha_o",
+        label="object-position PID, D gain",
     )
     alpha_filter_s: float = param(
-        0.02, lo=0.0, hi=0.5, unit="s", doc="time constant of alpha_o's derivative filter"
+        0.02,
+        lo=0.0,
+        hi=0.5,
+        unit="s",
+        doc="time constant of alpha_o's derivative filter",
+        label="alpha_o derivative filter",
     )
     grip_n: float = param(
         0.0,
@@ -54,6 +100,7 @@ class HierarchicalParams(SliderPdParams):
         hi=20.0,
         unit="N",
         doc="g*, requested grip strength; 0: eq. 4 of the grasp's force references",
+        label="grip strength g*",
     )
     alpha_ref_rad: float = param(
         0.0,
@@ -62,15 +109,31 @@ class HierarchicalParams(SliderPdParams):
         unit="rad",
         doc="alpha_o^r, object position reference; 0: where the object is when the "
         "high-level loop starts",
+        label="object position reference alpha_o^r",
     )
     alpha_shift_rad: float = param(
-        0.0, lo=-0.5, hi=0.5, unit="rad", doc="added to alpha_o^r (start poses of experiments)"
+        0.0,
+        lo=-0.5,
+        hi=0.5,
+        unit="rad",
+        doc="added to alpha_o^r (start poses of experiments)",
+        label="shift of alpha_o^r",
     )
     sine_amp_rad: float = param(
-        0.0, lo=0.0, hi=0.5, unit="rad", doc="sine on alpha_o^r, amplitude (Fig. 9: 10 deg)"
+        0.0,
+        lo=0.0,
+        hi=0.5,
+        unit="rad",
+        doc="sine on alpha_o^r, amplitude (Fig. 9: 10 deg)",
+        label="sine amplitude on alpha_o^r",
     )
     sine_period_s: float = param(
-        4.0, lo=0.2, hi=60.0, unit="s", doc="sine on alpha_o^r, period (Fig. 9: 4 s)"
+        4.0,
+        lo=0.2,
+        hi=60.0,
+        unit="s",
+        doc="sine on alpha_o^r, period (Fig. 9: 4 s)",
+        label="sine period on alpha_o^r",
     )
     hl_start_s: float = param(
         1.0,
@@ -78,12 +141,20 @@ class HierarchicalParams(SliderPdParams):
         hi=30.0,
         unit="s",
         doc="when the high-level loop starts (the lab's scene holds the object until 1 s)",
+        label="high-level loop start",
     )
     f_min_n: float = param(
-        0.3, lo=0.0, hi=5.0, unit="N", doc="least fingertip reference (FSR floor: 0.2 N)"
+        0.3,
+        lo=0.0,
+        hi=5.0,
+        unit="N",
+        doc="least fingertip reference (FSR floor: 0.2 N)",
+        label="least fingertip reference f^r",
     )
-    use_pose_model: float = param(
-        1.0, lo=0.0, hi=1.0, unit="", doc="1: steer alpha_o and thumb A/A to the pose GMM's R*"
+    use_pose_model: bool = switch(
+        True,
+        doc="steer alpha_o and thumb A/A to the pose GMM's R*",
+        label="steer to the pose GMM's R*",
     )
     trust_sigma: float = param(
         3.0,
@@ -92,6 +163,7 @@ class HierarchicalParams(SliderPdParams):
         unit="",
         doc="steer to R* only while L lies within this many standard deviations of the "
         "demonstrations",
+        label="GMM trust radius on L, in sigmas",
     )
     ref_rate_rad_s: float = param(
         0.1,
@@ -100,6 +172,7 @@ class HierarchicalParams(SliderPdParams):
         unit="rad/s",
         doc="rate at which alpha_o^r (before the sine) and the thumb A/A target move to a new "
         "goal: a changed reference or shift, or the GMM's R*; 0: at once",
+        label="reference rate of alpha_o^r",
     )
     adapt_after_s: float = param(
         0.0,
@@ -108,4 +181,5 @@ class HierarchicalParams(SliderPdParams):
         unit="s",
         doc="time from the high-level loop's start before the GMM's R* takes over the "
         "references (the start pose holds until then)",
+        label="delay before R* takes over",
     )

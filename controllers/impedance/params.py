@@ -23,33 +23,84 @@ ACC_TAU_S = 0.005  # low-pass of the reference acceleration of u_c (eq. 30's r''
 @dataclass(frozen=True)
 class ImpedanceParams(SliderPdParams):
     # Impedance layer, eqs. 2-16, in slider form: fingertip force (N) against slider metres.
-    kt_n_per_m: float = param(3000.0, lo=100.0, hi=1e5, unit="N/m", doc="k_t, stiffness (eq. 2)")
-    bt_ns_per_m: float = param(150.0, lo=1.0, hi=1e4, unit="N s/m", doc="b_t, damping (eq. 2)")
-    eta_w: float = param(0.01, lo=0.0, hi=1.0, unit="", doc="eta, gain of w(t) (eq. 16)")
+    kt_n_per_m: float = param(
+        3000.0, lo=100.0, hi=1e5, unit="N/m", doc="k_t, stiffness (eq. 2)", label="stiffness k_t"
+    )
+    bt_ns_per_m: float = param(
+        150.0, lo=1.0, hi=1e4, unit="N s/m", doc="b_t, damping (eq. 2)", label="damping b_t"
+    )
+    eta_w: float = param(
+        0.01,
+        lo=0.0,
+        hi=1.0,
+        unit="",
+        doc="eta, gain of w(t) (eq. 16)",
+        label="adaptation gain eta of w(t)",
+    )
     w_common: float = param(
         1.0,
         lo=0.0,
         hi=1.0,
         unit="",
         doc="share of the grasp's mean force error in w(t) (0: each finger's own, as seed 003)",
+        label="mean-error share of w(t)",
     )
     approach_m: float = param(
-        0.001, lo=0.0, hi=0.005, unit="m", doc="free-space reference past the touch point"
+        0.001,
+        lo=0.0,
+        hi=0.005,
+        unit="m",
+        doc="free-space reference past the touch point",
+        label="free-space reach past touch",
     )
     ke0_n_per_m: float = param(
-        1500.0, lo=100.0, hi=1e5, unit="N/m", doc="prior environment stiffness k_e (eq. 8)"
+        1500.0,
+        lo=100.0,
+        hi=1e5,
+        unit="N/m",
+        doc="prior environment stiffness k_e (eq. 8)",
+        label="prior environment stiffness k_e",
     )
     ke_tau_s: float = param(
-        0.05, lo=0.001, hi=5.0, unit="s", doc="memory of the k_e fit while loading (eq. 8)"
+        0.05,
+        lo=0.001,
+        hi=5.0,
+        unit="s",
+        doc="memory of the k_e fit while loading (eq. 8)",
+        label="memory of the k_e fit",
     )
     # Fuzzy mode observer: force relative to its reference, slider speed.
-    rho_light: float = param(0.3, lo=0.01, hi=1.0, unit="", doc="f/f_r that is fully 'light'")
-    rho_firm: float = param(0.7, lo=0.02, hi=2.0, unit="", doc="f/f_r from which it is 'firm'")
+    rho_light: float = param(
+        0.3,
+        lo=0.01,
+        hi=1.0,
+        unit="",
+        doc="f/f_r that is fully 'light'",
+        label="force ratio fully 'light'",
+    )
+    rho_firm: float = param(
+        0.7,
+        lo=0.02,
+        hi=2.0,
+        unit="",
+        doc="f/f_r from which it is 'firm'",
+        label="force ratio fully 'firm'",
+    )
     v_still_mps: float = param(
-        0.005, lo=0.0, hi=0.1, unit="m/s", doc="slider speed under which the drive is 'still'"
+        0.005,
+        lo=0.0,
+        hi=0.1,
+        unit="m/s",
+        doc="slider speed under which the drive is 'still'",
+        label="speed under which 'still'",
     )
     v_moving_mps: float = param(
-        0.02, lo=0.001, hi=0.2, unit="m/s", doc="slider speed over which it is 'moving'"
+        0.02,
+        lo=0.001,
+        hi=0.2,
+        unit="m/s",
+        doc="slider speed over which it is 'moving'",
+        label="speed over which 'moving'",
     )
     # Adaptive terminal sliding mode position loop, eqs. 21-34, tuned for 0.5 ms ticks and an
     # 8-bit encoder (one count, 0.098 mm, moves s = c e^(3/5) by about 0.03 m/s):
@@ -61,31 +112,101 @@ class ImpedanceParams(SliderPdParams):
     #   7500 N s/m on, the slider chatters against the 40 Hz velocity filter (measured), and
     #   b-hat's projection (at most 2 b_0) keeps it under 3000.
     c_tsm: float = param(
-        8.0, lo=0.01, hi=1000.0, unit="m^(1-q/p)/s", doc="c, sliding surface gain (eq. 21)"
+        8.0,
+        lo=0.01,
+        hi=1000.0,
+        unit="m^(1-q/p)/s",
+        doc="c, sliding surface gain (eq. 21)",
+        label="sliding surface gain c",
     )
-    p_tsm: float = param(5.0, lo=1.0, hi=15.0, unit="", doc="p, odd, q < p (eq. 21)")
-    q_tsm: float = param(3.0, lo=1.0, hi=15.0, unit="", doc="q, odd, q < p (eq. 21)")
-    beta_per_s: float = param(1500.0, lo=0.0, hi=1e5, unit="1/s", doc="beta of u_c (eq. 30)")
+    p_tsm: float = param(
+        5.0, lo=1.0, hi=15.0, unit="", doc="p, odd, q < p (eq. 21)", label="surface exponent p"
+    )
+    q_tsm: float = param(
+        3.0, lo=1.0, hi=15.0, unit="", doc="q, odd, q < p (eq. 21)", label="surface exponent q"
+    )
+    beta_per_s: float = param(
+        1500.0, lo=0.0, hi=1e5, unit="1/s", doc="beta of u_c (eq. 30)", label="reaching gain beta"
+    )
     delta_mps: float = param(
-        0.03, lo=1e-4, hi=1.0, unit="m/s", doc="delta, boundary layer of s (eq. 25)"
+        0.03,
+        lo=1e-4,
+        hi=1.0,
+        unit="m/s",
+        doc="delta, boundary layer of s (eq. 25)",
+        label="boundary layer delta",
     )
     v_eps_mps: float = param(
-        0.005, lo=1e-5, hi=0.1, unit="m/s", doc="speed that saturates sgn(x') (eqs. 24, 33)"
+        0.005,
+        lo=1e-5,
+        hi=0.1,
+        unit="m/s",
+        doc="speed that saturates sgn(x') (eqs. 24, 33)",
+        label="speed that saturates sgn",
     )
     a0_ns_per_m: float = param(
-        -2000.0, lo=-1e4, hi=0.0, unit="N s/m", doc="initial a-hat, drive damping (eq. 20)"
+        -2000.0,
+        lo=-1e4,
+        hi=0.0,
+        unit="N s/m",
+        doc="initial a-hat, drive damping (eq. 20)",
+        label="initial a-hat",
     )
-    b0_kg: float = param(1.0, lo=0.01, hi=20.0, unit="kg", doc="initial b-hat, drive mass")
-    tc0_n: float = param(0.0, lo=0.0, hi=200.0, unit="N", doc="initial T_c-hat (eq. 19)")
+    b0_kg: float = param(
+        1.0, lo=0.01, hi=20.0, unit="kg", doc="initial b-hat, drive mass", label="initial b-hat"
+    )
+    tc0_n: float = param(
+        0.0, lo=0.0, hi=200.0, unit="N", doc="initial T_c-hat (eq. 19)", label="initial T_c-hat"
+    )
     tfm0_n: float = param(
-        20.0, lo=0.0, hi=200.0, unit="N", doc="initial T_fm-hat: eq. 23's bound T_s - T_c"
+        20.0,
+        lo=0.0,
+        hi=200.0,
+        unit="N",
+        doc="initial T_fm-hat: eq. 23's bound T_s - T_c",
+        label="initial T_fm-hat",
     )
-    eta1: float = param(1e6, lo=0.0, hi=1e9, unit="N s^2/m^3", doc="eta_1 of a-hat (eq. 31)")
-    eta2: float = param(1.0, lo=0.0, hi=1e4, unit="kg s^2/m^2", doc="eta_2 of b-hat (eq. 32)")
-    eta3: float = param(5e4, lo=0.0, hi=1e6, unit="N/m", doc="eta_3 of T_c-hat (eq. 33)")
-    eta4: float = param(200.0, lo=0.0, hi=1e6, unit="N/m", doc="eta_4 of T_fm-hat (eq. 34)")
+    eta1: float = param(
+        1e6,
+        lo=0.0,
+        hi=1e9,
+        unit="N s^2/m^3",
+        doc="eta_1 of a-hat (eq. 31)",
+        label="adaptation gain eta_1 of a-hat",
+    )
+    eta2: float = param(
+        1.0,
+        lo=0.0,
+        hi=1e4,
+        unit="kg s^2/m^2",
+        doc="eta_2 of b-hat (eq. 32)",
+        label="adaptation gain eta_2 of b-hat",
+    )
+    eta3: float = param(
+        5e4,
+        lo=0.0,
+        hi=1e6,
+        unit="N/m",
+        doc="eta_3 of T_c-hat (eq. 33)",
+        label="adaptation gain eta_3 of T_c-hat",
+    )
+    eta4: float = param(
+        200.0,
+        lo=0.0,
+        hi=1e6,
+        unit="N/m",
+        doc="eta_4 of T_fm-hat (eq. 34)",
+        label="adaptation gain eta_4 of T_fm-hat",
+    )
     t_max_n: float = param(
-        60.0, lo=1.0, hi=250.0, unit="N", doc="projection bound of T_c-hat and T_fm-hat"
+        60.0,
+        lo=1.0,
+        hi=250.0,
+        unit="N",
+        doc="projection bound of T_c-hat and T_fm-hat",
+        label="bound of T_c-hat and T_fm-hat",
     )
-    u_max_n: float = param(250.0, lo=1.0, hi=250.0, unit="N", doc="motor force limit")
+    u_max_n: float = param(
+        250.0, lo=1.0, hi=250.0, unit="N", doc="motor force limit", label="motor force limit"
+    )
     # Plain PD for the drives without a fingertip sensor (ring/little, thumb A/A).

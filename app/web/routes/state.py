@@ -6,6 +6,7 @@ from typing import Any
 
 from fastapi import APIRouter, Response
 
+from grasplab import __version__
 from grasplab.app.web.routes.common import READ, Lab, json_response
 from grasplab.app.web.serialize import state_dict
 from grasplab.controllers import CONTROLLERS
@@ -21,6 +22,7 @@ def router(lab: Lab, *, token: str | None, viser_port: int | None) -> APIRouter:
     def info() -> dict[str, Any]:
         """Where the viewer is, and what this server accepts."""
         return {
+            "version": __version__,
             "viser_port": viser_port,
             "docs": "/docs",
             "token_required": bool(token),

@@ -1,0 +1,266 @@
+"""A Python client for a running lab (`grasplab serve`): one method per resource of the HTTP
+API, errors raised as LabError with the server's problem details, telemetry as numpy arrays.
+
+    from grasplab.client import Lab
+
+    with Lab("http://127.0.0.1:8000") as lab:
+        lab.set_grip(grip_n=4.0)
+        lab.perturb("push", distance_m=0.01, speed_mps=0.04)
+        tel = lab.telemetry(since=lab.state()["time_s"] - 2.0)
+        print(tel["force_thumb_n"].max())
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import httpx
+import numpy as np
+
+__all__ = ["Lab", "LabError", "Telemetry"]
+
+Json = dict[str, Any]
+
+
+class LabError(Exception):
+    """A request the lab refused or could not serve: the HTTP status and the RFC 9457
+    problem details (title, detail, and for a bad field its name and allowed values)."""
+
+    def __init__(self, status: int, problem: Json) -> None:
+        self.status = status
+        self.problem = problem
+        self.detail = str(problem.get("detail") or problem.get("title") or "")
+        super().__init__(f"HTTP {status}: {self.detail}")
+
+
+@dataclass(frozen=True)
+class Telemetry:
+    """Rows of the telemetry ring: time in the first column, one row per kept 2 kHz tick."""
+
+    episode: int
+    columns: tuple[str, ...]
+    rows: np.ndarray  # shape (n, len(columns))
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        """One column over time, by name (see `columns`)."""
+        try:
+            return self.rows[:, self.columns.index(column)]
+        except ValueError:
+            raise KeyError(f"{column!r}; columns: {', '.join(self.columns)}") from None
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return self["time_s"]
+
+
+class Lab:
+    """A connection to one lab.
+
+    Args:
+        base_url: where `grasplab serve` answers (its --port).
+        token: the access token, if the lab was started with one (needed to change state).
+        timeout: seconds per request.
+    """
+
+    def __init__(
+        self, base_url: str = "http://127.0.0.1:8000", token: str | None = None, timeout: float = 30
+    ) -> None:
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        self._http = httpx.Client(base_url=base_url, headers=headers, timeout=timeout)
+
+    def close(self) -> None:
+        self._http.close()
+
+    def __enter__(self) -> Lab:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, e: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def request(self, method: str, path: str, **kw: Any) -> Any:
+        """Any request (httpx keywords: json, params, content, headers): the decoded JSON
+        answer, or the text of another content type; LabError for a 4xx or 5xx."""
+        r = self._http.request(method, path, **kw)
+        if r.status_code >= 400:
+            try:
+                problem = r.json()
+            except ValueError:
+                problem = {"title": r.reason_phrase, "detail": r.text}
+            raise LabError(r.status_code, problem)
+        if r.headers.get("content-type", "").startswith("application/json"):
+            return r.json()
+        return r.text
+
+    # --- state ----------------------------------------------------------------------------
+
+    def info(self) -> Json:
+        """Version, ports, and what the lab offers."""
+        return dict(self.request("GET", "/api/info"))
+
+    def state(self) -> Json:
+        """Time, settings, grasp outcome and quality, health (RTF, tick lag), last events."""
+        return dict(self.request("GET", "/api/state"))
+
+    # --- the law --------------------------------------------------------------------------
+
+    def controller(self) -> Json:
+        """The running law: name, preset, parameters with their spec, internal state."""
+        return dict(self.request("GET", "/api/controller"))
+
+    def set_controller(self, name: str) -> Json:
+        """Switch the law; `switch` in the answer says whether it took over the grasp."""
+        return dict(self.request("PUT", "/api/controller", json={"name": name}))
+
+    def presets(self) -> list[Json]:
+        return list(self.request("GET", "/api/presets"))
+
+    def apply_preset(self, name: str) -> Json:
+        return dict(self.request("PUT", "/api/controller/preset", json={"name": name}))
+
+    def act(self, name: str) -> Json:
+        """Trigger an action of the running law (the hybrid law's "release")."""
+        return dict(self.request("POST", "/api/controller/actions", json={"name": name}))
+
+    def params(self) -> Json:
+        return dict(self.request("GET", "/api/controller/params"))
+
+    def set_params(self, **values: Any) -> Json:
+        """Change some of the running law's parameters, the others kept."""
+        return dict(self.request("PATCH", "/api/controller/params", json=values))
+
+    def replace_params(self, **values: Any) -> Json:
+        """Set the running law's parameters: the ones given, the rest their defaults."""
+        return dict(self.request("PUT", "/api/controller/params", json=values))
+
+    # --- grip, slip prevention, scene -----------------------------------------------------
+
+    def grip(self) -> Json:
+        """The desired fingertip forces (thumb_n, index_n, middle_n) and whether custom."""
+        return dict(self.request("GET", "/api/grip"))
+
+    def set_grip(
+        self,
+        grip_n: float | None = None,
+        *,
+        thumb_n: float | None = None,
+        index_n: float | None = None,
+        middle_n: float | None = None,
+        default: bool = False,
+    ) -> Json:
+        """A grip strength (the thumb's force; the opposing fingers share it), some fingers'
+        own forces, or back to the object's default."""
+        body: Json = {"default": default} if default else {}
+        for k, v in (("grip_n", grip_n), ("thumb_n", thumb_n), ("index_n", index_n)):
+            if v is not None:
+                body[k] = v
+        if middle_n is not None:
+            body["middle_n"] = middle_n
+        return dict(self.request("PUT", "/api/grip", json=body))
+
+    def slip(self) -> Json:
+        return dict(self.request("GET", "/api/slip"))
+
+    def set_slip(self, enabled: bool) -> Json:
+        return dict(self.request("PUT", "/api/slip", json={"enabled": enabled}))
+
+    def set_slip_params(self, **values: Any) -> Json:
+        return dict(self.request("PATCH", "/api/slip/params", json=values))
+
+    def scene(self) -> Json:
+        return dict(self.request("GET", "/api/scene"))
+
+    def set_scene(self, object: str, grasp: str) -> Json:
+        """Another object or grasp: a new episode with the hand open."""
+        return dict(self.request("PUT", "/api/scene", json={"object": object, "grasp": grasp}))
+
+    # --- perturbations and the run --------------------------------------------------------
+
+    def perturb(self, kind: str, **spec: Any) -> Json:
+        """A push, shake or impulse from now (or after delay_s); fields as in GET
+        /openapi.json (PushIn, ShakeIn, ImpulseIn)."""
+        return dict(self.request("POST", "/api/perturbations", json={"kind": kind, **spec}))
+
+    def perturbations(self) -> list[Json]:
+        return list(self.request("GET", "/api/perturbations"))
+
+    def run(self) -> Json:
+        return dict(self.request("GET", "/api/run"))
+
+    def set_run(self, *, paused: bool | None = None, speed: float | None = None) -> Json:
+        body = {k: v for k, v in (("paused", paused), ("speed", speed)) if v is not None}
+        return dict(self.request("PATCH", "/api/run", json=body))
+
+    def step(self, count: int = 1) -> Json:
+        """Advance count ticks of 0.5 ms while paused."""
+        return dict(self.request("POST", "/api/run/steps", json={"count": count}))
+
+    def reset(self) -> Json:
+        """Back to the open hand, settings kept: a new episode."""
+        return dict(self.request("POST", "/api/run/resets"))
+
+    # --- data -----------------------------------------------------------------------------
+
+    def telemetry(self, since: float = -1.0, every: int = 1, max_rows: int = 20000) -> Telemetry:
+        """The telemetry ring (this episode's last 60 s) after a simulated time."""
+        params = {"since": since, "every": every, "max_rows": max_rows}
+        d = self.request("GET", "/api/telemetry", params=params)
+        columns = tuple(d["columns"])
+        rows = np.asarray(d["rows"], dtype=float).reshape(-1, len(columns))
+        return Telemetry(int(d["episode"]), columns, rows)
+
+    def recording(self) -> Json:
+        return dict(self.request("GET", "/api/recording"))
+
+    def set_recording(self, active: bool) -> Json:
+        return dict(self.request("PUT", "/api/recording", json={"active": active}))
+
+    def recording_csv(self) -> str:
+        return str(self.request("GET", "/api/recording.csv"))
+
+    def session(self) -> Json:
+        """The session so far (seed, start settings, every applied command with its tick):
+        `grasplab replay FILE` re-runs it."""
+        return dict(self.request("GET", "/api/session"))
+
+    def save_session(self, path: str | Path) -> Path:
+        import json
+
+        p = Path(path)
+        p.write_text(json.dumps(self.session()))
+        return p
+
+    # --- headless trials in the lab's workers ---------------------------------------------
+
+    def trials(self) -> list[Json]:
+        return list(self.request("GET", "/api/trials"))
+
+    def submit_trial(self, **spec: Any) -> Json:
+        """Queue one headless trial (fields as TrialIn in /openapi.json); 429 when full."""
+        return dict(self.request("POST", "/api/trials", json=spec))
+
+    def trial(self, trial_id: int) -> Json:
+        return dict(self.request("GET", f"/api/trials/{int(trial_id)}"))
+
+    def wait_trial(self, trial_id: int, timeout: float = 300.0, poll_s: float = 0.25) -> Json:
+        """The trial once it is done or failed; TimeoutError if it takes longer."""
+        deadline = time.monotonic() + timeout
+        while True:
+            t = self.trial(trial_id)
+            if t["status"] in ("done", "failed"):
+                return t
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"trial {trial_id} still {t['status']} after {timeout:g} s")
+            time.sleep(poll_s)
+
+    def run_trial(self, timeout: float = 300.0, **spec: Any) -> Json:
+        """Submit a trial and wait for it."""
+        return self.wait_trial(int(self.submit_trial(**spec)["id"]), timeout)
