@@ -118,6 +118,18 @@ def _api_load(
                 errors.append(f"{r.request.method} {r.request.url.path}: {r.status_code}")
 
 
+def rss_mb(pid: int) -> float:
+    """A process's resident memory (VmRSS), MB; nan where /proc is not there."""
+    try:
+        with open(f"/proc/{pid}/status") as fh:
+            for line in fh:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
 def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2) -> dict[str, Any]:
     port, viser_port = _free_port(), _free_port()
     cmd = [sys.executable, "-m", "grasplab.app.cli", "serve", "--port", str(port)]
@@ -144,6 +156,8 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
             v.start()
         time.sleep(WARMUP_S)  # the grasp forms, the viewers get the scene and their panels
         s0 = httpx.get(f"{url}/api/state").json()
+        rss0 = rss_mb(proc.pid)
+        rss_per_min: list[float] = []
         w0 = time.perf_counter()
         frames0 = [len(v.frames) for v in clients]
         latencies: list[float] = []
@@ -156,8 +170,11 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         while load.is_alive():
             load.join(1.0)
             lags.append(httpx.get(f"{url}/api/state").json()["health"]["tick_lag_p99_ms"])
+            if time.perf_counter() - w0 >= 60.0 * (len(rss_per_min) + 1):
+                rss_per_min.append(round(rss_mb(proc.pid), 1))
         w1 = time.perf_counter()
         s1 = httpx.get(f"{url}/api/state").json()
+        rss1 = rss_mb(proc.pid)
         frames1 = [len(v.frames) for v in clients]
         stop.set()
         for v in clients:
@@ -172,7 +189,12 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         "duration_s": round(w1 - w0, 2),
         "engine_rtf": (s1["time_s"] - s0["time_s"]) / (w1 - w0),
         "tick_lag_p99_ms": max(lags) if lags else float("nan"),
-        "tick_lag_p99_ms_per_s": [round(x, 1) for x in lags],
+        # Per second for a short run; the worst of each minute for a soak.
+        "tick_lag_p99_ms_per_s" if len(lags) <= 120 else "tick_lag_p99_ms_per_min": (
+            [round(x, 1) for x in lags]
+            if len(lags) <= 120
+            else [round(max(lags[i : i + 60]), 1) for i in range(0, len(lags), 60)]
+        ),
         "dropped_ticks": s1["health"]["dropped_ticks"] - s0["health"]["dropped_ticks"],
         "api_requests": len(latencies),
         "api_rate_hz": len(latencies) / (w1 - w0),
@@ -183,4 +205,8 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         "pose_fps_per_viewer": fps,
         "viewer_kbps": [v.bytes / 1024 / (w1 - w0 + WARMUP_S) for v in clients],
         "viewer_errors": [v.error for v in clients if v.error],
+        "server_rss_start_mb": round(rss0, 1),
+        "server_rss_end_mb": round(rss1, 1),
+        "server_rss_growth_pct": round(100.0 * (rss1 - rss0) / rss0, 2),
+        "server_rss_per_min_mb": rss_per_min,
     }
