@@ -152,3 +152,67 @@ def test_viewer_controls_stay_locked_without_the_token(browser: Browser) -> None
         page.close()
     finally:
         stop_server(s)
+
+
+@pytest.mark.slow
+def test_a_session_recorded_in_the_dashboard_replays_headless_bit_for_bit(
+    browser: Browser,
+) -> None:
+    """Grip change, gain change, a push and a law switch, all made in the browser; the
+    session downloaded over HTTP re-runs headless to the same trajectory, to the last bit."""
+    import re
+
+    import numpy as np
+
+    from grasplab.app.live.session import Session, replay
+    from grasplab.client import Lab
+
+    s = start_server()
+    try:
+        with Lab(s.url) as lab:
+            page = browser.new_page(viewport={"width": 1600, "height": 1000})
+            page.goto(s.viser_url)
+
+            def slider(title: str) -> object:
+                label = page.locator("label", has_text=title)
+                label.wait_for(timeout=60_000)
+                return page.locator(f'[id="{label.get_attribute("for")}"]')
+
+            def click_at(loc: object, frac: float) -> None:
+                box = loc.bounding_box()  # type: ignore[attr-defined]
+                assert box is not None
+                page.mouse.click(box["x"] + frac * box["width"], box["y"] + box["height"] / 2)
+
+            grip = slider("Grip strength (N)")
+            _wait(lambda: lab.state()["grasp"]["released"], timeout=30.0)
+            click_at(grip, 0.15)  # grip change: about 3 N
+            _wait(lambda: lab.grip()["custom"])
+            spec = {i["name"]: i for i in lab.controller()["spec"]}
+            kd_before = lab.params()["kd_ns_per_m"]
+            click_at(slider(spec["kd_ns_per_m"]["title"]), 0.12)  # gain change
+            _wait(lambda: lab.params()["kd_ns_per_m"] != kd_before)
+            page.get_by_role("button", name="Trigger push", exact=True).click()  # a push
+            _wait(lambda: len(lab.perturbations()) == 1)
+            page.wait_for_timeout(800)
+            law = page.locator("label").filter(has_text=re.compile(r"^Law$"))
+            page.locator(f'[id="{law.get_attribute("for")}"]').click()  # a law switch
+            page.get_by_role("option", name="hierarchical", exact=True).click()
+            _wait(lambda: lab.controller()["name"] == "hierarchical")
+            page.wait_for_timeout(500)
+            lab.set_run(paused=True)
+            live = lab.telemetry(every=1, max_rows=120_000).rows
+            session = Session.from_dict(lab.session())
+            page.close()
+    finally:
+        stop_server(s)
+    kinds = [c.kind for _, c in session.commands]
+    for k in ("set_force_refs", "set_params", "perturb", "set_controller"):
+        assert k in kinds, kinds
+    result = replay(session)
+    assert result.errors == []
+    assert result.lab.controller_name == "hierarchical"
+    # The ring holds this episode's last minute: the replay's rows from its first time on.
+    t = result.rows[:, 0]
+    first = int(np.flatnonzero(t == live[0, 0])[0])
+    assert len(live) > 10_000
+    assert np.array_equal(result.rows[first : first + len(live)], live)
