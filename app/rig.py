@@ -175,7 +175,7 @@ class Rig:
             if hi - lo > STEADY_BAND_N + STEADY_BAND_REL * 0.5 * (hi + lo):
                 return False
         # A law may say its grasp is still forming (the hybrid law's reference ramp).
-        return bool(getattr(self.controller, "grasp_formed", True))
+        return self.controller.grasp_formed
 
     def _release(self, t: float) -> None:
         self.world.release()

@@ -2,27 +2,25 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from grasplab.controllers.hierarchical import HierarchicalController
 from grasplab.controllers.hybrid import HybridController
 from grasplab.controllers.impedance import ImpedanceController
-from grasplab.controllers.interface import Controller
+from grasplab.controllers.interface import Controller, Law
 from grasplab.controllers.parallel import ParallelController
 from grasplab.controllers.pd import PdController
 from grasplab.controllers.threshold import ThresholdController
 
-# Each law's class: its params_type, name, slip_input (how it takes slip prevention's e_s),
-# and an optional handover() (takes over a live grasp without a jump) and actions/act()
-# (e.g. the hybrid law's release).
-CONTROLLERS: dict[str, Any] = {
-    "parallel": ParallelController,
-    "pd": PdController,
-    "hierarchical": HierarchicalController,
-    "threshold": ThresholdController,
-    "hybrid": HybridController,
-    "impedance": ImpedanceController,
-}
+# The laws by name. Each class declares what it offers (interface.Law): params_type,
+# slip_input, actions, hands_over, uses_pose_model.
+LAWS: tuple[type[Law], ...] = (
+    ParallelController,
+    PdController,
+    HierarchicalController,
+    ThresholdController,
+    HybridController,
+    ImpedanceController,
+)
+CONTROLLERS: dict[str, type[Law]] = {law.name: law for law in LAWS}
 
 
 def make_controller(name: str, params: object | None = None) -> Controller:

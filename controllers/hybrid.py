@@ -17,6 +17,7 @@ from grasplab.controllers.interface import (
     THUMB_AA,
     THUMB_FE,
     Command,
+    Law,
     Observation,
 )
 from grasplab.controllers.pd import SliderPdParams
@@ -202,7 +203,7 @@ class HybridParams(SliderPdParams):
     )
 
 
-class HybridController:
+class HybridController(Law):
     """Seed 002's state machine: closing, hybrid force/position, retraction.
 
     Closing (position control until contact): each active sensed finger's slider tracks the
@@ -235,11 +236,8 @@ class HybridController:
     params_type = HybridParams
     actions = ACTIONS
     slip_input = "force"
-
-    def __init__(self, params: HybridParams | None = None) -> None:
-        self.params = params or HybridParams()
-        self._cmd = Command()
-        self.reset()
+    hands_over = True
+    params: HybridParams
 
     def reset(self) -> None:
         self.mode = "closing"
@@ -269,7 +267,7 @@ class HybridController:
     def act(self, name: str) -> None:
         """A user action: "release" opens the hand (retraction) from any state."""
         if name not in ACTIONS:
-            raise ValueError(f"action: unknown {name!r}; allowed: {', '.join(ACTIONS)}")
+            super().act(name)
         self._release_pending = True
 
     def handover(self, obs: Observation, last: Command) -> None:
@@ -285,17 +283,18 @@ class HybridController:
     def state(self) -> dict[str, object]:
         """State-machine state, contacts, x, x_ref and e in the transformed space. While
         closing, x is T q* of the closing setpoints (ratio as it stands) and x_ref = x."""
-        if self.mode == "closing":
+        ratio, x, x_ref = self.ratio, self.x, self.x_ref
+        if self.mode == "closing":  # computed for the readout, nothing kept
             q = self._q(self.setpoint)
-            self.ratio = self._closing_ratio(q, *self._fingers)
-            self.x = transformed(transform(self.ratio, *self._fingers), q, self._f_last)
-            self.x_ref = list(self.x)
+            ratio = self._closing_ratio(q, *self._fingers)
+            x = transformed(transform(ratio, *self._fingers), q, self._f_last)
+            x_ref = x
         return {
             "state": self.mode,
             "contact": list(self.contact),
-            "closure_ratio": self.ratio,
-            "x": list(self.x),
-            "x_ref": list(self.x_ref),
+            "closure_ratio": ratio,
+            "x": list(x),
+            "x_ref": list(x_ref),
             "e": list(self.e),
             "ramp": self.ramp,
             "hybrid_since_s": self.hybrid_since_s,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -101,30 +101,97 @@ class Command:
     drive_target: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
 
 
-class Controller(Protocol):
-    """A grasp control law: pure computation from Observation to Command.
+SLIP_INPUTS = ("position", "force")
 
-    params is a frozen params dataclass (controllers.spec), params_type its class;
-    slip_input says how the law takes slip prevention's e_s (controllers.slip.SlipLayer):
-    "position" (obs.slip_pos_m) or "force" (obs.slip_force_n). A law may also have a
-    grasp_formed property (False while its grasp is still forming: the scene waits for it
-    before it lets go of the object).
+
+class Law:
+    """Base of the grasp control laws: pure computation from Observation to Command.
+
+    A law declares what it offers on its class, and the lab asks these, never the instance:
+        name: its registry name; params_type: its frozen params dataclass (controllers.spec).
+        slip_input: how it takes slip prevention's e_s (controllers.slip.SlipLayer):
+            "position" (obs.slip_pos_m) or "force" (obs.slip_force_n).
+        actions: user actions act() accepts (the hybrid law's "release").
+        hands_over: handover() takes over a live grasp from another law without a jump.
+        uses_pose_model: set_pose_model() takes seed 001's stable-pose model.
+    state() reports the internal state without changing it; grasp_formed is False while the
+    law's grasp is still forming (the scene waits for it before it lets go of the object).
     """
 
-    name: str
-    params: Any
-    slip_input: str
+    name: ClassVar[str]
+    params_type: ClassVar[type]
+    slip_input: ClassVar[str]
+    actions: ClassVar[tuple[str, ...]] = ()
+    hands_over: ClassVar[bool] = False
+    uses_pose_model: ClassVar[bool] = False
+
+    def __init__(self, params: Any = None) -> None:
+        self.params: Any = params if params is not None else self.params_type()
+        self._cmd = Command()
+        self.reset()
+
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        if "name" in cls.__dict__ and cls.__dict__.get("slip_input") not in SLIP_INPUTS:
+            raise TypeError(f"{cls.__name__}: slip_input must be one of {SLIP_INPUTS}")
+        if "handover" in cls.__dict__ and not cls.hands_over:
+            raise TypeError(f"{cls.__name__}: a law with handover() declares hands_over")
+
+    def reset(self) -> None:
+        """Back to the state before the first tick."""
+        self._cmd = Command()
 
     @property
-    def params_type(self) -> type: ...
-
-    def reset(self) -> None: ...
+    def grasp_formed(self) -> bool:
+        return True
 
     def state(self) -> dict[str, object]:
-        """Internal state worth showing (integrators, switching variables), as plain data."""
-        ...
+        """Internal state worth showing (integrators, switching variables), as plain data;
+        no side effects."""
+        return {}
 
-    def step(self, obs: Observation, dt: float) -> Command: ...
+    def step(self, obs: Observation, dt: float) -> Command:
+        raise NotImplementedError
+
+    def handover(self, obs: Observation, last: Command) -> None:
+        raise NotImplementedError(f"{self.name} cannot take over a live grasp")
+
+    def act(self, name: str) -> None:
+        allowed = ", ".join(self.actions) or "none"
+        raise ValueError(f"action: {name!r} is not an action of {self.name}; allowed: {allowed}")
+
+    def set_pose_model(self, model: Any) -> None:
+        raise ValueError(f"pose-model: {self.name} uses no pose model")
+
+
+Controller = Law  # the name the rest of the code types a running law with
+
+
+def clamp(x: float, lim: float) -> float:
+    return lim if x > lim else -lim if x < -lim else x
+
+
+def force_correction(
+    integral: float, rest: float, e_int: float, kfi: float, lim: float, dt: float
+) -> tuple[float, float]:
+    """One tick of a force loop's slider correction x = rest + k_fi int e dt, clamped to
+    +-lim (seed 000 eq. 8's x_fs with k_fp e as rest; seed 001 Fig. 3's x_f with the P and D
+    terms), with conditional integration: the integral takes e_int dt only while the result
+    stays inside the limit (anti-windup). Returns the new integral and x."""
+    trial = integral + e_int * dt
+    if abs(rest + kfi * trial) < lim:
+        integral = trial
+    return integral, clamp(rest + kfi * integral, lim)
+
+
+def add_tip_loads(
+    forces: list[float], obs: Observation, tip_force: list[float], active: list[bool]
+) -> None:
+    """Add J^T f_a to each sensed finger's drive force: the slider force that balances the
+    fingertip force (seed 000 eq. 10's last term, mapped onto the slider)."""
+    for k in range(N_SENSED):
+        if active[k]:
+            forces[SENSED_DOA[k]] += obs.tip_to_drive[k] * tip_force[k]
 
 
 def numeric_state(state: dict[str, object]) -> dict[str, object]:

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.interface import (
+    N_SENSED,
+    SENSED_DOA,
+    Command,
+    Law,
+    Observation,
+    add_tip_loads,
+    force_correction,
+)
 from grasplab.controllers.pd import SliderPdParams, grasp_positions
 from grasplab.controllers.spec import choice, dead_zone, integral_deadband, param
 
@@ -79,7 +87,7 @@ class ParallelParams(SliderPdParams):
     )
 
 
-class ParallelController:
+class ParallelController(Law):
     """Seed 000 eq. 10, per flexion slider:
 
         F = T_g + T_e - k_d dx_s + k_p (x_fs + x_ds - x_s + e_s) + (J^T f_a) on the slider
@@ -96,11 +104,8 @@ class ParallelController:
     name = "parallel"
     params_type = ParallelParams
     slip_input = "position"
-
-    def __init__(self, params: ParallelParams | None = None) -> None:
-        self.params = params or ParallelParams()
-        self._cmd = Command()
-        self.reset()
+    hands_over = True
+    params: ParallelParams
 
     def reset(self) -> None:
         self.force_integral = [0.0] * N_SENSED  # int (f_d - f) dt, N s
@@ -156,16 +161,12 @@ class ParallelController:
             e_int = dead_zone(e_int, p.integral_deadband_n)
             # Eq. 8 with conditional integration: the integral stops while x_fs is saturated
             # (and, with integral_on_slip "hold", once a slip has been answered).
-            if integrate and abs(kfp * err + kfi * (integral[k] + e_int * dt)) < lim:
-                integral[k] += e_int * dt
-            x = kfp * err + kfi * integral[k]
-            x_fs[k] = lim if x > lim else -lim if x < -lim else x
+            integral[k], x_fs[k] = force_correction(
+                integral[k], kfp * err, e_int if integrate else 0.0, kfi, lim, dt
+            )
             target[SENSED_DOA[k]] += x_fs[k]
         f = p.drive_forces(obs, target)
-        for k in range(N_SENSED):
-            if active[k]:
-                # J^T f_a: the slider force that balances the measured fingertip force.
-                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * force[k]
+        add_tip_loads(f, obs, force, active)
         self._cmd.drive_force[:] = f
         self._cmd.drive_target[:] = target
         return self._cmd

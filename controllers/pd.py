@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import SENSED_DOA, THUMB_AA, Command, Observation
+from grasplab.controllers.interface import SENSED_DOA, THUMB_AA, Command, Law, Observation
 from grasplab.controllers.spec import param
 
 ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
@@ -145,7 +145,7 @@ def grasp_positions(obs: Observation, offset_m: float, squeeze: float, kp: float
     return out
 
 
-class PdController:
+class PdController(Law):
     """Closes each drive to its planned position plus an a-priori squeeze (a fixed offset and
     the travel the grasp's forces cost through the hand's compliance); no force feedback.
     Slip prevention's e_s adds to the position references (seed 000 eq. 10's e_s)."""
@@ -153,16 +153,7 @@ class PdController:
     name = "pd"
     params_type = PdParams
     slip_input = "position"
-
-    def __init__(self, params: PdParams | None = None) -> None:
-        self.params = params or PdParams()
-        self._cmd = Command()
-
-    def reset(self) -> None:
-        self._cmd = Command()
-
-    def state(self) -> dict[str, object]:
-        return {}
+    params: PdParams
 
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params

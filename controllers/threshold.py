@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
 from grasplab.controllers.pd import SliderPdParams
 from grasplab.controllers.spec import param
 
@@ -35,7 +35,7 @@ def thresholds(grip_n: float, n_fingers: int) -> tuple[float, float]:
     return grip_n, grip_n / max(n_fingers, 1)
 
 
-class ThresholdController:
+class ThresholdController(Law):
     """Per sensed finger, the slider target moves from open at speed_mps until that
     fingertip's force reading reaches its threshold; then the ramp stops and the slider
     holds that target for good. Thumb A/A, ring and little, and drives outside the grasp
@@ -52,11 +52,8 @@ class ThresholdController:
     name = "threshold"
     params_type = ThresholdParams
     slip_input = "position"
-
-    def __init__(self, params: ThresholdParams | None = None) -> None:
-        self.params = params or ThresholdParams()
-        self._cmd = Command()
-        self.reset()
+    hands_over = True
+    params: ThresholdParams
 
     def reset(self) -> None:
         self._cmd = Command()

@@ -249,3 +249,47 @@ def test_param_specs_carry_units_and_ranges_and_reject_bad_values() -> None:
         replace_params(ParallelParams(), {"kfp_m_per_n": float("nan")})
     with pytest.raises(ParamError, match="unknown parameter; known: kp_n_per_m"):
         replace_params(ParallelParams(), {"gain": 1.0})
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_state_has_no_side_effects_on_the_grasp(name: str) -> None:
+    """A law's readout, asked every tick (the dashboard does), changes nothing it does."""
+    import pickle
+
+    from grasplab.app.rig import Rig, build_controller
+    from grasplab.sim.scene import SceneConfig
+    from grasplab.sim.world import World
+
+    runs = []
+    for ask in (False, True):
+        rig = Rig(World(SceneConfig("cup", "tri")), build_controller(name))
+        forces = []
+        for _ in range(1600):  # 0.8 s: closing, and the grasp forming
+            rig.tick()
+            if ask:
+                before = pickle.dumps(vars(rig.controller))
+                rig.controller.state()
+                assert pickle.dumps(vars(rig.controller)) == before, "state() changed the law"
+            forces.append(rig.cmd.drive_force.copy())
+        runs.append(np.array(forces))
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_laws_declare_what_they_offer_on_their_class() -> None:
+    from grasplab.controllers.interface import Law
+
+    for name, law in CONTROLLERS.items():
+        assert issubclass(law, Law) and law.name == name
+        assert law.slip_input in ("position", "force")
+        # A law hands over exactly when it has its own handover().
+        assert law.hands_over == ("handover" in vars(law)), name
+        ctrl = law()
+        for action in law.actions:
+            ctrl.act(action)  # accepted
+        with pytest.raises(ValueError, match=f"not an action of {name}"):
+            ctrl.act("no-such-action")
+        if not law.uses_pose_model:
+            with pytest.raises(ValueError, match="uses no pose model"):
+                ctrl.set_pose_model(None)
+    assert CONTROLLERS["hybrid"].actions == ("release",)
+    assert CONTROLLERS["pd"].hands_over is False and CONTROLLERS["parallel"].hands_over

@@ -189,7 +189,9 @@ def test_hybrid_step_moves_setpoints_by_T_transpose_D_e() -> None:
 def test_release_action_retracts_and_unknown_actions_are_refused() -> None:
     c, obs = _to_hybrid(HybridParams(retract_speed_mps=0.05))
     assert HybridController.actions == ("release",)
-    with pytest.raises(ValueError, match=r"action: unknown 'grip'; allowed: release$"):
+    with pytest.raises(
+        ValueError, match=r"action: 'grip' is not an action of hybrid; allowed: release$"
+    ):
         c.act("grip")
     before = list(c.setpoint)
     c.act("release")

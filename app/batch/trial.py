@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.rig import RELEASE_S, SERIES_COLUMNS, Rig
-from grasplab.controllers import CONTROLLERS, make_controller
+from grasplab.controllers import CONTROLLERS, Controller, make_controller
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import (
@@ -203,7 +203,7 @@ class TrialResult:
         return d
 
 
-def attach_pose_model(controller: object, path: str) -> None:
+def attach_pose_model(controller: Controller, path: str) -> None:
     """Give a law that uses seed 001's stable-pose model (hierarchical) the model in path.
 
     Raises:
@@ -211,11 +211,10 @@ def attach_pose_model(controller: object, path: str) -> None:
     """
     from grasplab.controllers.posegmm import PoseModel
 
-    setter = getattr(controller, "set_pose_model", None)
-    if setter is None:
-        raise ParamError(f"pose-model: {getattr(controller, 'name', '?')} uses no pose model")
+    if not controller.uses_pose_model:
+        raise ParamError(f"pose-model: {controller.name} uses no pose model")
     try:
-        setter(PoseModel.load(path))
+        controller.set_pose_model(PoseModel.load(path))
     except (OSError, ValueError, KeyError) as e:
         raise ParamError(f"pose-model: cannot load {path!r}: {e}") from None
 

@@ -174,13 +174,12 @@ class LiveLab:
 
     def _act(self, cmd: Act, _: World | None) -> str:
         ctrl = self.rig.controller
-        allowed = tuple(getattr(ctrl, "actions", ()))
-        if cmd.action not in allowed:
-            names = ", ".join(allowed) or "none"
+        if cmd.action not in ctrl.actions:
+            names = ", ".join(ctrl.actions) or "none"
             raise ParamError(
                 f"action: unknown {cmd.action!r} for {self.controller_name}; allowed: {names}"
             )
-        ctrl.act(cmd.action)  # type: ignore[attr-defined]
+        ctrl.act(cmd.action)
         self.event("action", f"{self.controller_name}: {cmd.action}")
         return cmd.action
 
@@ -246,11 +245,10 @@ class LiveLab:
         old = self.controller_name
         self.controller_name = name
         ctrl = self._law(name)
-        handover = getattr(ctrl, "handover", None)
         rig = self.rig
         rig.set_controller(ctrl)
-        if handover is not None:
-            handover(rig.obs, rig.cmd)
+        if ctrl.hands_over:
+            ctrl.handover(rig.obs, rig.cmd)
             self.event("controller", f"{old} -> {name}: handed over without a jump")
             return "handed over"
         rig.reset()
@@ -261,7 +259,7 @@ class LiveLab:
 
     def _law(self, name: str) -> Controller:
         ctrl = build_controller(name, self.params[name])
-        if self.pose_model and hasattr(ctrl, "set_pose_model"):
+        if self.pose_model and ctrl.uses_pose_model:
             attach_pose_model(ctrl, self.pose_model)
         return ctrl
 

@@ -194,7 +194,7 @@ class Panel:
             h.remove()
         self._action_handles = []
         with self.actions_folder:
-            for action in getattr(CONTROLLERS[st.controller], "actions", ()):
+            for action in CONTROLLERS[st.controller].actions:
                 self._action_handles.append(self._button(action.capitalize(), self._action(action)))
         self.actions_folder.visible = bool(self._action_handles)
         self._gains_for = st.controller

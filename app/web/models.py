@@ -141,7 +141,7 @@ def _names(what: str, allowed: tuple[str, ...]) -> Any:
     return Annotated[str, Field(json_schema_extra={"enum": list(allowed)}), _one_of_names(allowed)]
 
 
-ACTIONS = tuple(sorted({a for c in CONTROLLERS.values() for a in getattr(c, "actions", ())}))
+ACTIONS = tuple(sorted({a for c in CONTROLLERS.values() for a in c.actions}))
 if TYPE_CHECKING:  # names built at import; the type checker sees strings
     ControllerName = str
     ObjectName = str

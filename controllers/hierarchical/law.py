@@ -30,7 +30,10 @@ from grasplab.controllers.interface import (
     SENSED_DOA,
     THUMB_AA,
     Command,
+    Law,
     Observation,
+    add_tip_loads,
+    force_correction,
 )
 from grasplab.controllers.posegmm import PoseModel
 from grasplab.controllers.spec import dead_zone
@@ -38,7 +41,7 @@ from grasplab.controllers.spec import dead_zone
 POSE_EVERY = 10  # ticks between pose-layer updates: the kinematic terms change every 5 ms
 
 
-class HierarchicalController:
+class HierarchicalController(Law):
     """Seed 001 Fig. 6 on the slider hand.
 
     Low level (Fig. 3): one PID per sensed finger on its fingertip force; the paper's PID
@@ -68,14 +71,15 @@ class HierarchicalController:
     name = "hierarchical"
     params_type = HierarchicalParams
     slip_input = "force"
+    hands_over = True
+    uses_pose_model = True
+    params: HierarchicalParams
 
     def __init__(
         self, params: HierarchicalParams | None = None, pose_model: PoseModel | None = None
     ) -> None:
-        self.params = params or HierarchicalParams()
         self.pose_model = pose_model
-        self._cmd = Command()
-        self.reset()
+        super().__init__(params)
 
     def set_pose_model(self, model: PoseModel | None) -> None:
         self.pose_model = model
@@ -191,10 +195,7 @@ class HierarchicalController:
         self._force_loops(refs, force, active, obs.drive_pos.tolist(), target, dt)
         target[THUMB_AA] += self._aa_offset
         f = p.drive_forces(obs, target)
-        for k in range(N_SENSED):
-            if active[k]:
-                # J^T f_a: the slider force that balances the measured fingertip force.
-                f[SENSED_DOA[k]] += obs.tip_to_drive[k] * force[k]
+        add_tip_loads(f, obs, force, active)
         self._cmd.drive_force[:] = f
         self._cmd.drive_target[:] = target
         return self._cmd
@@ -254,11 +255,9 @@ class HierarchicalController:
             # at u = 0: the thumb carries g, each finger g/n).
             share = 1.0 if k == 0 else 1.0 / n
             e_int = dead_zone((1.0 - w) * err + w * share * grip_err, p.integral_deadband_n)
-            trial = self.force_integral[k] + e_int * dt
-            if abs(rest + p.kfi_m_per_ns * trial) < lim:
-                self.force_integral[k] = trial
-            x = rest + p.kfi_m_per_ns * self.force_integral[k]
-            self.x_f[k] = lim if x > lim else -lim if x < -lim else x
+            self.force_integral[k], self.x_f[k] = force_correction(
+                self.force_integral[k], rest, e_int, p.kfi_m_per_ns, lim, dt
+            )
             target[SENSED_DOA[k]] += self.x_f[k]
 
     def _high_level(self, t: float, contact: bool, dt: float, n: int) -> None:

@@ -22,7 +22,7 @@ from grasplab.controllers.impedance.params import (
     ImpedanceParams,
 )
 from grasplab.controllers.impedance.smc import SmcEstimates, smc_adapt, smc_force
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Observation
+from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
 
 
 class _Finger:
@@ -47,7 +47,7 @@ class _Finger:
         self.s = 0.0  # sliding variable of eq. 21, m/s
 
 
-class ImpedanceController:
+class ImpedanceController(Law):
     """Seed 003's grasping force control, one sensed finger per flexion slider:
 
     1. A fuzzy observer rates contact mu in [0, 1] from the finger's force and motion.
@@ -65,13 +65,8 @@ class ImpedanceController:
 
     name = "impedance"
     params_type = ImpedanceParams
-
     slip_input = "force"
-
-    def __init__(self, params: ImpedanceParams | None = None) -> None:
-        self.params = params or ImpedanceParams()
-        self._cmd = Command()
-        self.reset()
+    params: ImpedanceParams
 
     def reset(self) -> None:
         self.fingers = [_Finger(self.params) for _ in range(N_SENSED)]

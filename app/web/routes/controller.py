@@ -51,7 +51,8 @@ def router(lab: Lab) -> APIRouter:
             "name": st.controller,
             "preset": st.preset,
             "slip_input": cls.slip_input,
-            "actions": list(getattr(cls, "actions", ())),
+            "actions": list(cls.actions),
+            "hands_over": cls.hands_over,
             "state": snap.controller_state,
             "available": list(CONTROLLERS),
             "params": st.params,
@@ -86,7 +87,7 @@ def router(lab: Lab) -> APIRouter:
     def post_action(body: models.ActionIn) -> dict[str, Any]:
         """Trigger an action of the running law (the hybrid law's "release"); 409 if the
         running law has no such action."""
-        actions = getattr(CONTROLLERS[engine.snapshot().settings.controller], "actions", ())
+        actions = CONTROLLERS[engine.snapshot().settings.controller].actions
         if body.name not in actions:
             name = engine.snapshot().settings.controller
             raise ConflictError(f"action: {body.name!r} is not an action of {name}")
