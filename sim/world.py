@@ -12,7 +12,8 @@ from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometr
 from grasplab.sim.drive import ENCODER_COUNTS, assist_force
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
-from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, plan_grasp, scene_xml
+from grasplab.sim.planner import plan_grasp
+from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, scene_xml
 from grasplab.sim.sensors import FsrParams
 
 # Layout of sensordata, as written by sim.scene._sensors_xml.

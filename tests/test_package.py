@@ -53,3 +53,18 @@ def test_the_built_wheel_installs_and_serves_the_dashboard(tmp_path: Path) -> No
         proc.terminate()
         proc.wait(timeout=30)
         log.close()
+
+
+def test_every_package_folder_is_listed_for_the_build() -> None:
+    """A sub-package missing from pyproject's list is missing from the wheel (the checkout
+    used in place would never notice)."""
+    root = ROOT
+    listed = set(
+        tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {"grasplab"}
+    for top in ("app", "sim", "controllers", "static"):
+        for init in (root / top).rglob("__init__.py"):
+            rel = init.parent.relative_to(root).parts
+            found.add(".".join(("grasplab", *rel)))
+    assert found == listed, {"missing": found - listed, "extra": listed - found}

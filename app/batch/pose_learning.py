@@ -125,7 +125,7 @@ def collect(
     jobs = [(o, s, a, safety_factor) for o in objects for s in seeds for a in shifts]
     if workers <= 1:
         return [_demonstrate(j) for j in jobs]
-    # One chunk per object: each worker plans (sim.scene.plan_grasp, cached per process,
+    # One chunk per object: each worker plans (sim.planner.plan_grasp, cached per process,
     # seconds per object) only the objects it runs.
     per_object = max(len(seeds) * len(shifts), 1)
     with ProcessPoolExecutor(max_workers=workers) as pool:

@@ -1,13 +1,24 @@
-"""Hybrid force/position control in a transformed space x = T q, seed 002 eqs. 1-2."""
+"""Seed 002's hybrid force/position law: the closing, hybrid and retraction states."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
 
-import numpy as np
-
+from grasplab.controllers.hybrid.params import HybridParams
+from grasplab.controllers.hybrid.transform import (
+    ACTIONS,
+    DIFF_ROW,
+    FORCE_ROW,
+    PAPER_RATIO,
+    Q_DRIVES,
+    Q_SENSED,
+    RATIO_LIMITS,
+    _dot,
+    errors,
+    joint_command,
+    transform,
+    transformed,
+)
 from grasplab.controllers.interface import (
     INDEX,
     MIDDLE,
@@ -20,187 +31,7 @@ from grasplab.controllers.interface import (
     Law,
     Observation,
 )
-from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.spec import dead_zone, param
-
-# q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
-# fingers opposing the thumb (the paper's "index" and "ring finger"; here index and middle,
-# the sensed ones), q4 the thumb's tendon. The position part of q is the inner loop's slider
-# setpoints (see HybridController), the force part the FSR readings of the same fingers.
-Q_DRIVES = (THUMB_AA, INDEX, MIDDLE, THUMB_FE)
-# Sensed fingertip (controllers.interface.SENSED_NAMES order) of each q entry; the thumb base
-# has no force sensor.
-Q_SENSED = (None, 1, 2, 0)
-# Rows of T. Only FORCE_ROW is force controlled (S_f of eq. 2: "one force controller and
-# three position controllers"); S_x = I - S_f.
-AA_ROW, FORCE_ROW, RATIO_ROW, DIFF_ROW = range(4)
-PAPER_RATIO = 1.5  # seed 002 eq. 1: "the two opposing fingers' average position = 3/2 thumb"
-RATIO_LIMITS = (0.1, 50.0)  # keeps T well conditioned when a hand-over ratio is extreme
-
-STATES = ("closing", "hybrid", "retraction")
-# The law's functions take arrays or plain lists (scalar Python in the 2 kHz loop: numpy's
-# per-call cost on 4-element arrays was most of the step) and return lists.
-Vector = Sequence[float] | np.ndarray
-Matrix = Sequence[Sequence[float]] | np.ndarray
-ACTIONS = ("release",)
-
-
-def transform(ratio: float, index_active: bool = True, middle_active: bool = True) -> np.ndarray:
-    """T of seed 002 eq. 1 for this hand, q = (thumb A/A, index, middle, thumb F/E).
-
-    Rows: thumb rotation position; the sum of the active fingertip forces; the opposing
-    fingers' mean closure over ratio minus the thumb's ("the fingers close ratio times the
-    thumb"; ratio 3/2 gives the paper's row (0, 1/3, 1/3, -1)); index minus middle. A
-    bi-digital grasp has one opposing finger: the mean is that finger alone and the last row
-    holds the unused finger's position instead of the difference, so that T stays invertible.
-
-    Raises:
-        ValueError: ratio not positive, or no opposing finger active.
-    """
-    if not ratio > 0.0:
-        raise ValueError(f"ratio: {ratio!r} must be > 0")
-    n = int(index_active) + int(middle_active)
-    if n == 0:
-        raise ValueError("transform: needs the index or the middle finger active")
-    w_i, w_m = float(index_active) / n, float(middle_active) / n
-    if index_active and middle_active:
-        diff = (0.0, 1.0, -1.0, 0.0)
-    elif index_active:
-        diff = (0.0, 0.0, 1.0, 0.0)
-    else:
-        diff = (0.0, 1.0, 0.0, 0.0)
-    return np.array(
-        [
-            (1.0, 0.0, 0.0, 0.0),
-            (0.0, float(index_active), float(middle_active), 1.0),
-            (0.0, w_i / ratio, w_m / ratio, -1.0),
-            diff,
-        ]
-    )
-
-
-def transformed(t_mat: Matrix, q: Vector, f: Vector) -> list[float]:
-    """x = T q (eq. 1) on the position rows and T f on the force row (eq. 2's T f_act)."""
-    return [_dot(row, f if i == FORCE_ROW else q) for i, row in enumerate(t_mat)]
-
-
-def errors(t_mat: Matrix, x_ref: Vector, q: Vector, f: Vector) -> list[float]:
-    """Eq. 2: e = S_x (x_des - T q_act) + S_f (f_des - T f_act)."""
-    return [r - x for r, x in zip(x_ref, transformed(t_mat, q, f), strict=True)]
-
-
-def joint_command(t_mat: Matrix, gains: Vector, e: Vector) -> list[float]:
-    """u_q = T^T D e (seed 002 Sec. V-B), D = diag(gains): the proportional law u_x = D e
-    mapped back to q space by the transpose."""
-    u0, u1, u2, u3 = (gains[i] * e[i] for i in range(4))
-    r0, r1, r2, r3 = t_mat
-    return [float(r0[j] * u0 + r1[j] * u1 + r2[j] * u2 + r3[j] * u3) for j in range(4)]
-
-
-def _dot(a: Vector, b: Vector) -> float:
-    """Four-element dot product, unrolled (it runs several times a tick)."""
-    return float(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3])
-
-
-@dataclass(frozen=True)
-class HybridParams(SliderPdParams):
-    d_aa_per_s: float = param(
-        10.0,
-        lo=0.0,
-        hi=200.0,
-        unit="1/s",
-        doc="D_1 of u_x = D e: thumb rotation row",
-        label="thumb rotation gain D_1",
-    )
-    d_force_m_per_ns: float = param(
-        3e-3,
-        lo=0.0,
-        hi=0.05,
-        unit="m/(N s)",
-        doc="D_2 of u_x = D e: sum-of-forces row, slider speed per newton of error",
-        label="force sum gain D_2",
-    )
-    d_ratio_per_s: float = param(
-        10.0,
-        lo=0.0,
-        hi=200.0,
-        unit="1/s",
-        doc="D_3 of u_x = D e: finger to thumb closure row",
-        label="closure ratio row gain D_3",
-    )
-    d_diff_per_s: float = param(
-        10.0,
-        lo=0.0,
-        hi=200.0,
-        unit="1/s",
-        doc="D_4 of u_x = D e: finger difference row",
-        label="finger difference gain D_4",
-    )
-    force_deadband_n: float = param(
-        0.05,
-        lo=0.0,
-        hi=2.0,
-        unit="N",
-        doc="errors of the force row under this are not integrated into the setpoints: one "
-        "encoder count moves a fingertip by about 0.3 N, so smaller ones make the drive hunt",
-        label="force row dead band",
-    )
-    closure_ratio: float = param(
-        0.0,
-        lo=0.0,
-        hi=10.0,
-        unit="",
-        doc="finger to thumb closure ratio of row 3 (seed 002: 1.5); 0: the ratio at hand-over",
-        label="finger to thumb closure ratio",
-    )
-    ramp_s: float = param(
-        2.0,
-        lo=0.0,
-        hi=10.0,
-        unit="s",
-        doc="hybrid references ramp (seed 002 Fig. 6: 2 s)",
-        label="reference ramp time",
-    )
-    contact_force_n: float = param(
-        0.3,
-        lo=0.2,
-        hi=5.0,
-        unit="N",
-        doc="fingertip force that counts as contact",
-        label="contact force",
-    )
-    closing_speed_mps: float = param(
-        0.01,
-        lo=0.0,
-        hi=0.1,
-        unit="m/s",
-        doc="closing past the planned touch point, per finger",
-        label="closing speed",
-    )
-    closing_overshoot_max_m: float = param(
-        0.006,
-        lo=0.0,
-        hi=0.025,
-        unit="m",
-        doc="furthest a closing finger goes past the plan",
-        label="closing overshoot limit",
-    )
-    squeeze_max_m: float = param(
-        0.008,
-        lo=0.0,
-        hi=0.025,
-        unit="m",
-        doc="limit of the hybrid law's slider correction",
-        label="slider correction limit",
-    )
-    retract_speed_mps: float = param(
-        0.05,
-        lo=0.001,
-        hi=0.2,
-        unit="m/s",
-        doc="opening speed of the sliders in retraction",
-        label="retraction speed",
-    )
+from grasplab.controllers.spec import dead_zone
 
 
 class HybridController(Law):
