@@ -52,5 +52,14 @@ def encoder_counts(pos_m: float, travel_m: float) -> int:
     return min(max(c, 0), ENCODER_COUNTS)
 
 
+def encoder_reading(x: float, lo: float, span: float) -> float:
+    """What the drive's encoder reports for position x: x on the 8-bit grid of [lo, lo +
+    span], clamped to its ends (sliders: lo 0 and span their travel, m; thumb A/A: its
+    joint range, rad)."""
+    c = round((x - lo) / span * ENCODER_COUNTS)
+    c = 0 if c < 0 else ENCODER_COUNTS if c > ENCODER_COUNTS else c
+    return lo + c * span / ENCODER_COUNTS
+
+
 def counts_to_m(counts: int, travel_m: float) -> float:
     return counts * travel_m / ENCODER_COUNTS

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
-from grasplab.sim.drive import ENCODER_COUNTS, assist_force
+from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.planner import plan_grasp
@@ -170,9 +170,8 @@ class World:
         vals = self._sd[: _TIPS + 3 * _TIP_STRIDE].tolist()
         travel, aa_lo, aa_span = self._travel, self._aa_lo, self._aa_span
         # Encoders: 0..255 over each drive's range (seed 000: "between 0 and 255").
-        enc = [round(x / travel * ENCODER_COUNTS) * travel / ENCODER_COUNTS for x in vals[:5]]
-        c = round((vals[3] - aa_lo) / aa_span * ENCODER_COUNTS)
-        enc[3] = aa_lo + c * aa_span / ENCODER_COUNTS
+        enc = [encoder_reading(x, 0.0, travel) for x in vals[:5]]
+        enc[3] = encoder_reading(vals[3], aa_lo, aa_span)
         # Velocity: differenced encoder through a 40 Hz first-order low-pass (firmware side).
         beta = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms)
         inv_dt = 1.0 / self.dt

@@ -1,4 +1,7 @@
-"""The live engine in-process: commands, pause and step, divergence recovery, telemetry ring."""
+"""The live engine in-process: commands, pause and step, divergence recovery, telemetry ring.
+
+Each test has an engine of its own, paused, and advances it by exact steps (unpaced while
+paused): what it checks happens at a known simulated time, not after a sleep."""
 
 from __future__ import annotations
 
@@ -16,13 +19,22 @@ from grasplab.app.rig import Rig
 from grasplab.controllers.parallel import ParallelParams
 from grasplab.controllers.spec import ParamError
 
+DT = 0.0005
+CHECK_TICKS = 20  # the world checks for divergence every 10 ms
 
-@pytest.fixture(scope="module")
+
+@pytest.fixture
 def engine() -> Iterator[Engine]:
     e = Engine()
     e.start()
+    e.set_run(paused=True)
     yield e
     e.stop()
+
+
+def _advance(engine: Engine, seconds: float) -> float:
+    """Step the paused engine by a simulated time; the time afterwards."""
+    return engine.step(round(seconds / DT))
 
 
 def _wait(pred: object, timeout: float = 5.0) -> None:
@@ -37,27 +49,28 @@ def _nan_velocity(rig: Rig) -> None:
 
 
 def test_divergence_resets_to_the_initial_scene_and_is_reported(engine: Engine) -> None:
-    _wait(lambda: engine.snapshot().time_s > 1.2)
+    _advance(engine, 1.2)
     ep = engine.snapshot().episode
     engine.inject(_nan_velocity)
-    _wait(lambda: engine.snapshot().episode == ep + 1)
+    engine.step(CHECK_TICKS)
     snap = engine.snapshot()
-    assert snap.events[-1].kind == "diverged"
+    assert snap.episode == ep + 1 and snap.events[-1].kind == "diverged"
     assert "bad velocity" in snap.events[-1].message
-    assert snap.time_s < 1.0 and not snap.released  # back at the start, hand closing again
-    t = snap.time_s
-    _wait(lambda: engine.snapshot().time_s > t + 0.05)  # and running on
+    assert snap.time_s < 0.01 and not snap.released  # back at the start, hand closing again
+    assert _advance(engine, 0.05) == pytest.approx(snap.time_s + 0.05)  # and running on
 
 
 def test_diverging_again_at_once_restores_default_gains(engine: Engine) -> None:
     engine.set_params({"kp_n_per_m": 5e5})
-    _wait(lambda: engine.snapshot().time_s > 1.2)
+    _advance(engine, 1.2)
     ep = engine.snapshot().episode
     engine.inject(_nan_velocity)
-    _wait(lambda: engine.snapshot().episode == ep + 1)
+    engine.step(CHECK_TICKS)
+    assert engine.snapshot().episode == ep + 1
     assert engine.snapshot().settings.params["kp_n_per_m"] == 5e5  # first time: gains kept
     engine.inject(_nan_velocity)
-    _wait(lambda: engine.snapshot().episode == ep + 2)
+    engine.step(CHECK_TICKS)
+    assert engine.snapshot().episode == ep + 2
     snap = engine.snapshot()
     assert snap.settings.params["kp_n_per_m"] == ParallelParams().kp_n_per_m
     assert "gains back to default" in snap.events[-1].message
@@ -72,11 +85,12 @@ def test_a_failing_command_fails_alone(engine: Engine) -> None:
     with pytest.raises(ParamError, match=r"kd_ns_per_m: -1 is out of range"):
         engine.set_params({"kd_ns_per_m": -1})
     t = engine.snapshot().time_s
-    _wait(lambda: engine.snapshot().time_s > t)
+    assert engine.step(1) == pytest.approx(t + DT)  # the engine goes on
+    engine.set_run(paused=False)
+    _wait(lambda: engine.snapshot().time_s > t + 0.01)  # and runs on its own
 
 
 def test_paused_engine_applies_commands_and_steps_exactly(engine: Engine) -> None:
-    engine.set_run(paused=True)
     t0 = engine.snapshot().time_s
     engine.set_force_refs((1.0, 0.5, 0.5))
     assert engine.snapshot().force_ref_n == (1.0, 0.5, 0.5)  # applied while paused
@@ -85,7 +99,14 @@ def test_paused_engine_applies_commands_and_steps_exactly(engine: Engine) -> Non
     engine.set_run(paused=False)
     with pytest.raises(ConflictError):
         engine.step(1)
-    engine.set_force_refs(None)
+
+
+def test_a_long_pause_keeps_the_law_state_history(engine: Engine) -> None:
+    _advance(engine, 1.5)
+    t_before, _ = engine.law_trace("x_fs_m", 60.0)
+    time.sleep(0.5)  # paused: snapshots go on at 100 Hz, at the same simulated instant
+    t_after, _ = engine.law_trace("x_fs_m", 60.0)
+    assert len(t_after) == len(t_before) and bool(np.all(np.diff(t_after) > 0))
 
 
 def test_telemetry_ring_keeps_the_newest_rows_in_order() -> None:
@@ -105,14 +126,12 @@ def test_telemetry_ring_keeps_the_newest_rows_in_order() -> None:
 def test_switching_laws_hands_over_without_a_jump_or_resets_and_says_which(
     engine: Engine,
 ) -> None:
-    engine.reset()
-    _wait(lambda: engine.snapshot().time_s > 1.5)
+    _advance(engine, 1.5)
     ep = engine.snapshot().episode
     assert engine.set_controller("pd") == "reset"  # PD cannot take over a live grasp
     snap = engine.snapshot()
     assert snap.episode == ep + 1 and "grasp reset" in snap.events[-1].message
-    _wait(lambda: engine.snapshot().time_s > 1.5)
-    engine.set_run(paused=True)
+    _advance(engine, 1.5)
     before = np.array(engine.snapshot().drive_target)
     assert engine.set_controller("parallel") == "handed over"
     engine.step(1)
@@ -121,7 +140,6 @@ def test_switching_laws_hands_over_without_a_jump_or_resets_and_says_which(
     assert snap.episode == ep + 1 and "without a jump" in snap.events[-1].message
     # No jump: the slider targets move by less than one encoder count (25 mm / 255).
     assert np.abs(after - before).max() < 0.025 / 255
-    engine.set_run(paused=False)
 
 
 def test_concurrent_gain_changes_both_land(engine: Engine) -> None:
@@ -134,26 +152,25 @@ def test_concurrent_gain_changes_both_land(engine: Engine) -> None:
     t2.join()
     params = engine.snapshot().settings.params
     assert (params["kp_n_per_m"], params["kd_ns_per_m"]) == (5e5, 5e3)
-    engine.set_params({}, replace=True)
 
 
 def test_resuming_cancels_owed_steps_and_the_stepper_returns(engine: Engine) -> None:
-    engine.set_run(paused=True)
+    t0 = engine.snapshot().time_s
     stepper = threading.Thread(target=engine.step, args=(20000,))
     stepper.start()
-    time.sleep(0.1)
+    _wait(lambda: engine.snapshot().time_s > t0)  # the steps are under way
     engine.set_run(paused=False)
     stepper.join(timeout=COMMAND_TIMEOUT_S / 2)
     assert not stepper.is_alive()  # released, not left waiting for 20000 ticks
 
 
 def test_telemetry_after_a_reset_holds_only_the_new_episode(engine: Engine) -> None:
-    for _ in range(5):
-        time.sleep(0.03)
+    for k in range(5):
+        _advance(engine, 0.02 * (k + 1))
         engine.reset()
-    time.sleep(0.2)
+    _advance(engine, 0.2)
     t = engine.telemetry.rows()[:, 0]
-    assert len(t) > 0 and t[0] <= 0.001 and bool(np.all(np.diff(t) > 0))
+    assert len(t) == 400 and t[0] == DT and bool(np.all(np.diff(t) > 0))
 
 
 def _tightened(rig: Rig) -> None:
@@ -161,10 +178,11 @@ def _tightened(rig: Rig) -> None:
 
 
 def test_a_preset_loaded_after_a_slip_takes_over_without_a_jump(engine: Engine) -> None:
-    engine.reset()
-    _wait(lambda: engine.snapshot().released and engine.snapshot().time_s > 1.5, timeout=10.0)
+    _advance(engine, 1.5)
+    while not engine.snapshot().released:
+        assert _advance(engine, 0.1) < 6.0, "the grasp never formed"
     engine.inject(_tightened)
-    time.sleep(0.3)
+    _advance(engine, 0.3)
     before = np.array(engine.snapshot().drive_target)
     assert engine.snapshot().slip_integral_m == 0.003
     for name in ("seed001-baseline", "seed000"):
@@ -174,4 +192,3 @@ def test_a_preset_loaded_after_a_slip_takes_over_without_a_jump(engine: Engine) 
         assert snap.slip_integral_m == 0.0 and snap.settings.preset == name
         assert np.abs(np.array(snap.drive_target) - before)[[0, 1, 2]].max() < 2e-4
     assert engine.snapshot().outcome == "held"
-    engine.apply_preset("lab-parallel")

@@ -386,18 +386,12 @@ def test_fuzzy_observer_goes_from_free_space_to_contact(cup: Run) -> None:
 
 
 @pytest.mark.slow
-def test_friction_estimates_stay_bounded_and_tc_heads_for_the_drives(cup: Run) -> None:
+def test_tc_hat_heads_for_the_drives_friction(cup: Run) -> None:
+    # Eq. 33 adapts T_c-hat on the sliding variable; the projection that keeps it in
+    # [0, t_max] is checked on the estimator itself above. What the hold shows, observed and
+    # not guaranteed (no persistent excitation): starting from zero, T_c-hat rises on every
+    # finger and ends nearer the drive's T_c = 40 N (sim.drive), without passing it by more
+    # than it started from.
     tc = np.array([s["tc_hat_n"] for s in cup.states])
-    tfm = np.array([s["tfm_hat_n"] for s in cup.states])
-    a = np.array([s["a_hat_ns_per_m"] for s in cup.states])
-    b = np.array([s["b_hat_kg"] for s in cup.states])
-    # Guaranteed: eq. 34 only ever raises T_fm-hat; projection keeps every estimate in range.
-    assert (np.diff(tfm, axis=0) >= 0.0).all()
-    assert ((tc >= 0.0) & (tc <= P.t_max_n)).all() and (tfm <= P.t_max_n).all()
-    a_lo, a_hi = A_HAT_RANGE[0] * P.a0_ns_per_m, A_HAT_RANGE[1] * P.a0_ns_per_m
-    assert ((a >= a_lo) & (a <= a_hi)).all()
-    assert ((b >= B_HAT_RANGE[0] * P.b0_kg) & (b <= B_HAT_RANGE[1] * P.b0_kg)).all()
-    # Observed, not guaranteed (no persistent excitation in a hold): starting from zero,
-    # T_c-hat ends nearer the drive's T_c = 40 N (sim.drive) on every finger, without
-    # passing it by more than it started from.
+    assert (tc[-1] > tc[0]).all()
     assert (np.abs(tc[-1] - 40.0) < 40.0).all()

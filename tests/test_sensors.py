@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
-from grasplab.sim.drive import assist_force, encoder_counts, friction_force
+from grasplab.sim.drive import assist_force, encoder_counts, encoder_reading, friction_force
 from grasplab.sim.sensors import TABLE1, FsrParams
 
 
@@ -21,10 +22,29 @@ def test_fsr_eq11_by_hand_and_table1_sensitivity() -> None:
     thumb = TABLE1[0]
     # V = 4955 / (1500 + 10^(1.028 log10 1 + 2.766)) + 0.652 = 4955 / 2083.2 + 0.652.
     assert thumb.voltage(1.0) == pytest.approx(4955 / (1500 + 10**2.766) + 0.652)
-    # Mean slope over the calibration range 0.2-8 N against Table 1's S_m.
-    sens = [(c.voltage(0.2) - c.voltage(8.0)) / 7.8 for c in TABLE1]
-    for s, table in zip(sens, (0.31, 0.35, 0.27), strict=True):
-        assert s == pytest.approx(table, abs=0.035)
+
+
+def _sensitivities() -> list[float]:
+    """Mean slope over the calibration range 0.2-8 N, V/N (Table 1's S_m)."""
+    return [(c.voltage(0.2) - c.voltage(8.0)) / 7.8 for c in TABLE1]
+
+
+def test_fsr_sensitivities_rank_as_in_table1() -> None:
+    # Table 1: index 0.35 > thumb 0.31 > middle 0.27 V/N; eq. 11's constants carry that.
+    thumb, index, middle = _sensitivities()
+    assert index > thumb > middle
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="known miss: eq. 11 with Table 1's constants gives 0.30, 0.32, 0.26 V/N against "
+    "0.31, 0.35, 0.27; R_w (1.5 kOhm here) and the range S_m was averaged over are not "
+    "printed, and no single R_w meets all three",
+)
+def test_fsr_sensitivities_match_table1_to_its_printed_digits() -> None:
+    for s, table in zip(_sensitivities(), (0.31, 0.35, 0.27), strict=True):
+        assert abs(s - table) <= 0.005
 
 
 def test_fsr_threshold_and_range() -> None:
@@ -42,8 +62,29 @@ def test_drive_friction_is_seed003_eq19() -> None:
     assert ts - assist_force(ts, tc, a, 0.05) == pytest.approx(friction_force(ts, tc, a, 0.05))
 
 
-def test_encoder_counts_span_0_to_255() -> None:
+def test_encoder_counts_span_0_to_255_and_clamp() -> None:
     assert encoder_counts(0.0, 0.025) == 0
     assert encoder_counts(0.025, 0.025) == 255
     assert encoder_counts(0.0125, 0.025) == 128
     assert encoder_counts(0.03, 0.025) == 255
+    assert encoder_counts(-0.001, 0.025) == 0
+    assert encoder_reading(0.0125, 0.0, 0.025) == pytest.approx(128 * 0.025 / 255)
+    assert encoder_reading(0.03, 0.0, 0.025) == 0.025  # past the end: the end
+    assert encoder_reading(-0.5, -0.2, 1.0) == -0.2
+
+
+def test_the_world_reads_its_drives_through_the_encoder() -> None:
+    """Every reading the laws see lies on the 8-bit grid of its drive's range."""
+    from grasplab.controllers.interface import Observation
+    from grasplab.sim.scene import SceneConfig
+    from grasplab.sim.world import World
+
+    w = World(SceneConfig("cup", "tri"))
+    obs = Observation()
+    for _ in range(40):
+        w.step()
+    w.sense(obs)
+    lo, hi = obs.drive_min, obs.drive_max
+    counts = (obs.drive_pos - lo) / (hi - lo) * 255
+    assert np.allclose(counts, np.round(counts), atol=1e-9)
+    assert bool(np.all(counts >= 0)) and bool(np.all(counts <= 255))

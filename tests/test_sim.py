@@ -143,7 +143,7 @@ def test_bad_input_is_one_line_exit_2_no_traceback(args: list[str], needle: str)
     assert len(p.stderr.strip().splitlines()) == 1
 
 
-def test_trial_json_has_the_documented_keys() -> None:
+def test_trial_json_reports_an_unperturbed_hold() -> None:
     p = subprocess.run(
         [
             sys.executable,
@@ -166,17 +166,19 @@ def test_trial_json_has_the_documented_keys() -> None:
     )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    for k in (
-        "outcome",
-        "failure_reason",
-        "slip_distance_m",
-        "mean_force_error_n",
-        "mean_position_error_m",
-        "slip_detected_s",
-        "true_slip_onset_s",
-    ):
-        assert k in d
-    assert d["outcome"] in ("held", "unstable", "dropped", "crushed", "diverged")
+    # No push: the highlighter stays held, nothing slips, no slip is detected.
+    assert d["outcome"] == "held" and d["failure_reason"] == ""
+    assert 0.0 <= d["slip_distance_m"] < 0.001
+    assert d["slip_detected_s"] is None and d["true_slip_onset_s"] is None
+    assert d["slip_events"] == 0
+    # The bidigital grasp: the middle finger carries no reference; the force loop tracks.
+    assert d["force_ref_n"][2] == 0.0 and d["force_ref_n"][0] > 0.0
+    assert 0.0 <= d["mean_force_error_n"] < 0.5 * d["force_ref_n"][0]
+    assert d["peak_force_n"] > d["force_ref_n"][0]
+    assert d["spec"]["object"] == "highlighter" and d["spec"]["grasp"] == "bi"
+    assert d["spec"]["pushes"] == 0 and d["spec"]["controller"] == "parallel"
+    assert d["law_state"]["x_fs_m"][2] == 0.0  # the middle finger is out of the grasp
+    assert d["release_s"] == pytest.approx(1.0)
 
 
 def test_spec_validation_names_the_field() -> None:
