@@ -161,6 +161,14 @@ def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> ParamVal
     return _number(info, label, value)
 
 
+def check_field(cls: type, name: str, value: object) -> ParamValue:
+    """Check one field of a spec'd dataclass by name (see check_value)."""
+    for info in param_infos(cls):
+        if info.name == name:
+            return check_value(info, value)
+    raise KeyError(f"{cls.__name__} has no field {name!r}")
+
+
 def _integral(v: object) -> bool:
     """A whole number: an int, or a float without a fraction (JSON Schema counts 2.0 as an
     integer)."""

@@ -112,6 +112,7 @@ class TrialJobs:
         self._jobs: dict[int, Job] = {}
         self._next = 1
         self.pools_replaced = 0
+        self._closing = False
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(
@@ -155,6 +156,10 @@ class TrialJobs:
             return
         with self._lock:
             if fut is not job.future:
+                return
+            if self._closing:  # the workers were stopped with the server
+                job.error = "worker: the server stopped before this trial finished"
+                job.finished = time.time()
                 return
             self._drain()
             if getattr(self._pool, "_broken", False):  # the first of its trials to hear
@@ -204,6 +209,7 @@ class TrialJobs:
         """Cancel queued trials and stop the workers, also one that is mid-trial (the
         executor has no public way to interrupt a running task)."""
         with self._lock:
+            self._closing = True
             procs = list(getattr(self._pool, "_processes", {}).values())
             self._pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:

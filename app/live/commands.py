@@ -9,20 +9,15 @@ logged too; they do not change the trajectory.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from grasplab.app.live.settings import GripControls, RunControls, SceneControls, StepControls
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, check_range, replace_params
-from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.controllers.spec import ParamError, check_field, replace_params
 from grasplab.sim.perturb import make_perturbations
-
-SPEED_RANGE = (0.1, 1.0)
-STEP_RANGE = (1, 20000)
-FORCE_REF_RANGE = (0.0, 20.0)
 
 
 @dataclass(frozen=True)
@@ -100,10 +95,8 @@ class SetForceRefs(Command):
     def check(self) -> None:
         if self.refs is None:
             return
-        lo, hi = FORCE_REF_RANGE
-        for name, f in zip(("thumb", "index", "middle"), self.refs, strict=True):
-            if not isinstance(f, int | float) or not math.isfinite(f) or not lo <= f <= hi:
-                raise ParamError(f"force_ref.{name}: {f!r} is out of range; allowed [0, 20] N")
+        for name, f in zip(("thumb_n", "index_n", "middle_n"), self.refs, strict=True):
+            check_field(GripControls, name, f)
 
 
 @dataclass(frozen=True)
@@ -113,10 +106,8 @@ class SetScene(Command):
     grasp: str = "tri"
 
     def check(self) -> None:
-        if self.object not in OBJECTS:
-            raise ParamError(f"object: unknown {self.object!r}; allowed: {', '.join(OBJECTS)}")
-        if self.grasp not in GRASPS:
-            raise ParamError(f"grasp: unknown {self.grasp!r}; allowed: {', '.join(GRASPS)}")
+        check_field(SceneControls, "object", self.object)
+        check_field(SceneControls, "grasp", self.grasp)
 
 
 @dataclass(frozen=True)
@@ -145,8 +136,10 @@ class SetRun(Command):
     speed: float | None = None
 
     def check(self) -> None:
+        if self.paused is not None:
+            check_field(RunControls, "paused", self.paused)
         if self.speed is not None:
-            check_range("speed", self.speed, *SPEED_RANGE, "x real time")
+            check_field(RunControls, "speed", self.speed)
 
 
 @dataclass(frozen=True)
@@ -155,7 +148,7 @@ class Step(Command):
     count: int = 1
 
     def check(self) -> None:
-        check_range("count", self.count, *STEP_RANGE, "ticks", integer=True)
+        check_field(StepControls, "count", self.count)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from typing import Any
 
 import viser
 
-from grasplab.controllers.spec import ParamInfo, ParamValue
+from grasplab.controllers.spec import ParamInfo, ParamValue, param_infos
 
 Handle = Any  # a viser GUI input handle
 
@@ -30,6 +30,12 @@ def param_input(gui: viser.GuiApi, info: ParamInfo, value: ParamValue) -> Handle
         return gui.add_vector3(label, (x, y, z), min=lo3, max=hi3, hint=hint)
     step = (info.max - info.min) / 1000.0
     return gui.add_slider(label, info.min, info.max, step, float(value), hint=hint)  # type: ignore[arg-type]
+
+
+def spec_input(gui: viser.GuiApi, cls: type, name: str, value: ParamValue) -> Handle:
+    """The control of one field of a spec'd dataclass, by name."""
+    info = next(i for i in param_infos(cls) if i.name == name)
+    return param_input(gui, info, value)
 
 
 def coerce(info: ParamInfo, v: Any) -> ParamValue:

@@ -197,7 +197,7 @@ class Viewer:
     # --- clients ---------------------------------------------------------------------------
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        panel = Panel(client, self.engine, self.plots, token=self.token)
+        panel = Panel(client, self.engine, token=self.token)
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
             # disconnect callbacks run as separate tasks): keep panels of live clients only.

@@ -27,7 +27,7 @@ from pydantic import (
 from pydantic_core import core_schema
 
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
-from grasplab.app.live.commands import FORCE_REF_RANGE, SPEED_RANGE, STEP_RANGE
+from grasplab.app.live.settings import GripControls, RunControls, SceneControls, StepControls
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
@@ -83,10 +83,11 @@ def _spec_type(info: ParamInfo) -> tuple[Any, dict[str, Any]]:
 
 
 def params_model(
-    cls: type, title: str, *, partial: bool, also: tuple[str, ...] = ()
+    cls: type, title: str, *, partial: bool, also: tuple[str, ...] = (), required: bool = False
 ) -> type[BaseModel]:
     """A pydantic model of a params dataclass: every field of its kind and range, with its
-    unit; partial (PATCH) makes every field optional; also: fields a subclass adds."""
+    unit; partial (PATCH) makes every field optional, required makes every field needed;
+    also: fields a subclass adds."""
     infos = param_infos(cls)
     fields: dict[str, Any] = {}
     for info in infos:
@@ -97,7 +98,7 @@ def params_model(
         if isinstance(default, tuple):
             default = list(default)
         meta = Field(
-            default=None if partial else default,
+            default=... if required else None if partial else default,
             title=info.title,
             description=info.doc,
             json_schema_extra=extra,
@@ -209,33 +210,12 @@ class SlipIn(_Strict):
     enabled: bool = Field(description="slip prevention on (e_s of seed 000 eq. 10)")
 
 
-Force = Annotated[float | None, Range(*FORCE_REF_RANGE, "N")]
-
-
-class GripIn(_Strict):
-    """Set the desired fingertip forces: a grip strength (the thumb's force, the opposing
-    fingers share it), some fingers' own values (the others kept), or the object's default.
-    An empty body changes nothing."""
-
-    grip_n: Force = Field(None, description="the thumb's force; index and middle share it")
-    thumb_n: Force = None
-    index_n: Force = None
-    middle_n: Force = None
-    default: bool = Field(False, description="back to the object's precarious default")
-
-
-class SceneIn(_Strict):
-    object: ObjectName
-    grasp: GraspName
-
-
-class RunPatch(_Strict):
-    paused: bool | None = None
-    speed: Annotated[float | None, Range(*SPEED_RANGE, "x real time")] = None
-
-
-class StepsIn(_Strict):
-    count: Annotated[int, Range(*STEP_RANGE, "ticks of 0.5 ms", integer=True)] = 1
+# The live lab's own inputs (app.live.settings). A grip body may set a strength, some
+# fingers, or default; an empty one changes nothing.
+GRIP_IN = params_model(GripControls, "GripIn", partial=True)
+SCENE_IN = params_model(SceneControls, "SceneIn", partial=False, required=True)
+RUN_PATCH = params_model(RunControls, "RunPatch", partial=True)
+STEPS_IN = params_model(StepControls, "StepsIn", partial=False)
 
 
 class RecordingIn(_Strict):

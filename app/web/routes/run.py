@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
-from grasplab.app.web.routes.common import READ, WRITE, Lab
+from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
 
 
 def router(lab: Lab) -> APIRouter:
@@ -23,16 +24,23 @@ def router(lab: Lab) -> APIRouter:
     def get_run() -> dict[str, Any]:
         return run_dict()
 
-    @r.patch("/api/run", responses=WRITE)
-    def patch_run(body: models.RunPatch) -> dict[str, Any]:
+    @r.patch("/api/run", responses=WRITE, openapi_extra=body_of({"run": models.RUN_PATCH}))
+    async def patch_run(request: Request) -> dict[str, Any]:
         """Pause, resume, or set the speed factor (0.1x to 1x real time)."""
-        engine.set_run(paused=body.paused, speed=body.speed)
+        body = validate(models.RUN_PATCH, await read_json(request))
+        await asyncio.to_thread(engine.set_run, paused=body.get("paused"), speed=body.get("speed"))
         return run_dict()
 
-    @r.post("/api/run/steps", status_code=201, responses=WRITE | error_responses(409))
-    def post_steps(body: models.StepsIn) -> dict[str, Any]:
+    @r.post(
+        "/api/run/steps",
+        status_code=201,
+        responses=WRITE | error_responses(409),
+        openapi_extra=body_of({"steps": models.STEPS_IN}),
+    )
+    async def post_steps(request: Request) -> dict[str, Any]:
         """Advance a number of ticks while paused (409 while running)."""
-        engine.step(body.count)
+        body = validate(models.STEPS_IN, await read_json(request))
+        await asyncio.to_thread(engine.step, int(body.get("count", 1)))
         return run_dict()
 
     @r.post("/api/run/resets", status_code=201, responses=error_responses(401, 503))

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from grasplab.app.web import models
-from grasplab.app.web.routes.common import READ, WRITE, Lab
+from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
 from grasplab.sim.objects import GRASPS, OBJECTS
 
 
@@ -25,10 +26,11 @@ def router(lab: Lab) -> APIRouter:
             "grasps": list(GRASPS),
         }
 
-    @r.put("/api/scene", responses=WRITE)
-    def put_scene(body: models.SceneIn) -> dict[str, Any]:
+    @r.put("/api/scene", responses=WRITE, openapi_extra=body_of({"scene": models.SCENE_IN}))
+    async def put_scene(request: Request) -> dict[str, Any]:
         """Change object and grasp: a new episode starts with the hand open."""
-        engine.set_scene(body.object, body.grasp)
+        body = validate(models.SCENE_IN, await read_json(request))
+        await asyncio.to_thread(engine.set_scene, body["object"], body["grasp"])
         return get_scene()
 
     return r

@@ -1,0 +1,1 @@
+"""The sections of the control panel, one module each."""
