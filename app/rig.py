@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
 from grasplab.controllers import make_controller
+from grasplab.controllers.cpg import CpgParams, drive_references
 from grasplab.controllers.interface import (
-    N_DOA,
     N_SENSED,
     THUMB_AA,
     Command,
@@ -21,10 +22,11 @@ from grasplab.controllers.interface import (
     Observation,
 )
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams
+from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.perturb import Perturbation
-from grasplab.sim.scene import slider_refs_m
+from grasplab.sim.scene import GraspPlan, slider_refs_m
 from grasplab.sim.world import Truth, World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
@@ -55,6 +57,23 @@ SERIES_COLUMNS = (
     + [f"true_normal_{f}_n" for f in SENSED]
 )
 COL = {c: i for i, c in enumerate(SERIES_COLUMNS)}
+
+
+@dataclass(frozen=True)
+class References:
+    """Where a grasp's slider references x_ds come from.
+
+    Attributes:
+        cpg: seed 000's CPG parameters: x_ds(t) from its oscillators (controllers.cpg).
+        fixed_x_ds: fixed drive references (the planned positions of another object), in
+            the drives' order; ramped in like the planner's.
+        source: a name for reports ("planner", "cpg:cup-tri", "cup's positions").
+    With neither, the planner's touch positions for this object.
+    """
+
+    cpg: CpgParams | None = None
+    fixed_x_ds: tuple[float, ...] | None = None
+    source: str = "planner"
 
 
 def default_force_refs(object_name: str, grasp: str, safety: float) -> tuple[float, float, float]:
@@ -94,6 +113,7 @@ class Rig:
         slip_params: SlipParams | None = None,
         force_ref_n: tuple[float, float, float] | None = None,
         safety_factor: float = DEFAULT_SAFETY,
+        references: References | None = None,
     ) -> None:
         self.world = world
         self.controller = controller
@@ -104,6 +124,7 @@ class Rig:
         self.safety_factor = safety_factor
         self.obs = Observation()
         self.x_ds = self._plan_inputs()
+        self.set_references(references)
         self.set_force_refs(force_ref_n)
         self.reset()
 
@@ -131,6 +152,16 @@ class Rig:
             maxlen=round(STEADY_WINDOW_S / (_STEADY_EVERY * self.world.dt)) + 1
         )
         self._protocol: list[Perturbation] = []
+
+    def set_references(self, references: References | None) -> None:
+        """Where x_ds comes from: the planner (None), seed 000's CPG, or another object's
+        planned slider positions (seed 000 Table 3's "predetermined slider positions")."""
+        self.references = references or References()
+        if self.references.fixed_x_ds is not None:
+            self.x_ds = np.array(self.references.fixed_x_ds, dtype=float)
+        else:
+            self.x_ds = self._plan_inputs()
+        self._drive_lo, self._drive_hi = self.world.drive_range()
 
     def set_controller(self, controller: Controller) -> None:
         self.controller = controller
@@ -204,14 +235,8 @@ class Rig:
         """Fill the plan part of obs (active drives and fingertips); returns the final drive
         references x_ds."""
         plan = self.world.plan
-        hand = self.world.cfg.hand
         fingers = plan.fingers
-        index, middle, thumb, ring = slider_refs_m(plan, hand)
-        ref = np.zeros(N_DOA)
-        ref[0], ref[1], ref[2] = index, middle, thumb
-        ref[4] = ring + RING_SQUEEZE_M if "ring" in fingers else 0.0
-        np.minimum(ref, hand.slider_travel_m, out=ref)
-        ref[THUMB_AA] = plan.thumb_aa_rad
+        ref = np.array(planned_x_ds(plan, self.world.cfg.hand))
         drive_fingers = ("index", "middle", "thumb", "thumb", "ring")
         self.obs.drive_active[:] = [f in fingers for f in drive_fingers]
         self.obs.sensed_active[:] = [f in fingers for f in SENSED]
@@ -225,9 +250,13 @@ class Rig:
         """
         world, obs = self.world, self.obs
         t = world.time_s
-        ramp = min(t / CLOSE_RAMP_S, 1.0)
-        np.multiply(self.x_ds, ramp, out=obs.drive_ref)
-        obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
+        cpg = self.references.cpg
+        if cpg is not None:  # seed 000's high level: x_ds(t) from the oscillators
+            drive_references(cpg, t, self._drive_lo, self._drive_hi, obs.drive_ref)
+        else:
+            ramp = min(t / CLOSE_RAMP_S, 1.0)
+            np.multiply(self.x_ds, ramp, out=obs.drive_ref)
+            obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
         world.sense(obs)
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)
@@ -254,6 +283,26 @@ class Rig:
         row[19] = self.world.probe_travel_m
         row[20] = self.recorder.m.slip_distance_m
         row[21:24] = self.truth.normal_n
+
+
+def planned_x_ds(plan: GraspPlan, hand: HandParams) -> tuple[float, ...]:
+    """The planner's drive references for a plan: the touch positions (seed 000 eq. 9), the
+    ring and little a little past theirs in a power grasp, the plan's thumb rotation."""
+    index, middle, thumb, ring = slider_refs_m(plan, hand)
+    travel = hand.slider_travel_m
+    ring_ref = ring + RING_SQUEEZE_M if "ring" in plan.fingers else 0.0
+    refs = [min(x, travel) for x in (index, middle, thumb, 0.0, ring_ref)]
+    refs[THUMB_AA] = plan.thumb_aa_rad
+    return tuple(refs)
+
+
+def references_from(object_name: str, grasp: str, hand: HandParams) -> References:
+    """Another object's planned slider positions, used as fixed references (seed 000 Table
+    3: the PD control with the plastic cup's predetermined positions on other objects)."""
+    from grasplab.sim.planner import plan_grasp
+
+    plan = plan_grasp(object_name, grasp, hand)
+    return References(fixed_x_ds=planned_x_ds(plan, hand), source=f"{object_name}'s positions")
 
 
 def build_controller(name: str, params: object | None = None) -> Controller:

@@ -41,6 +41,65 @@ class TrialMetrics:
     epsilon: float | None = None
 
 
+class ContactCounters:
+    """Seed 000's contact counters (eqs. 5-6), one per fingertip of the grasp.
+
+    Each tick a counter goes up by dt while its fingertip touches the object and down by dt
+    while it does not ("increasing the counter if the correct possible contact point is in
+    contact with the object and decrease the counter in the opposite case"). Wrong contacts
+    cost too, against the counter of the finger that makes them: a finger outside the grasp
+    that touches, a finger of the grasp that touches with a phalanx but not its tip; and the
+    palm, outside a power grasp, against the thumb's. J_max = n_max tc_max (eq. 5) with n_max
+    the grasp's fingertips and tc_max the time counted; J = the counters' sum (eq. 6); the
+    cost J_d = J_max - J (eq. 2), in finger-seconds: 0 when every fingertip of the grasp
+    touched all along and nothing else did.
+
+    Args:
+        grasp_fingers: the fingers whose tips should touch (sim.hand.FINGER_NAMES).
+    """
+
+    def __init__(self, grasp_fingers: tuple[str, ...]) -> None:
+        self.expected = [f in grasp_fingers for f in FINGER_NAMES]
+        self.palm_allowed = len(grasp_fingers) == len(FINGER_NAMES)  # a power grasp
+        self.counters = [0.0] * len(FINGER_NAMES)  # tc_finger, s
+        self.elapsed_s = 0.0
+
+    def update(
+        self,
+        tip_contact: tuple[bool, ...] | list[bool],
+        finger_contact: tuple[bool, ...] | list[bool],
+        palm_contact: bool,
+        dt: float,
+    ) -> None:
+        """tip_contact: thumb, index, middle fingertips; finger_contact: any part of each of
+        FINGER_NAMES."""
+        self.elapsed_s += dt
+        c = self.counters
+        for i, want in enumerate(self.expected):
+            touch = finger_contact[i]
+            tip = tip_contact[i] if i < len(tip_contact) else touch
+            if want:
+                c[i] += dt if tip else -dt
+                if touch and not tip:
+                    c[i] -= dt  # the finger of the grasp touches, but not with its tip
+            elif touch:
+                c[i] -= dt
+        if palm_contact and not self.palm_allowed:
+            c[0] -= dt
+
+    @property
+    def j(self) -> float:
+        return sum(self.counters)
+
+    @property
+    def j_max(self) -> float:
+        return sum(self.expected) * self.elapsed_s
+
+    @property
+    def cost(self) -> float:
+        return self.j_max - self.j
+
+
 class MetricsRecorder:
     """Accumulates one trial's metrics tick by tick.
 
@@ -53,8 +112,7 @@ class MetricsRecorder:
     def __init__(self, grasp_fingers: tuple[str, ...], crush_force_n: float | None, dt: float):
         self.dt = dt
         self.crush = crush_force_n
-        self._expected = [f in grasp_fingers for f in FINGER_NAMES]
-        self.counters = [0.0] * len(FINGER_NAMES)  # tc_finger of eq. 6, in s
+        self.contacts = ContactCounters(grasp_fingers)
         self._force_err_sum = 0.0
         self._pos_err_sum = 0.0
         self._aa_err_sum = 0.0
@@ -72,12 +130,7 @@ class MetricsRecorder:
         Scalar Python: it runs every 0.5 ms tick, where numpy's per-call cost dominated."""
         dt = self.dt
         self.elapsed_s += dt
-        # Eq. 6 counters: +dt while an expected finger touches, -dt while it does not, and
-        # -dt while a finger that should stay off touches.
-        c = self.counters
-        for i, (want, touch) in enumerate(zip(self._expected, truth.finger_contact, strict=True)):
-            if want or touch:
-                c[i] += dt if want == touch else -dt
+        self.contacts.update(truth.tip_contact, truth.finger_contact, truth.palm_contact, dt)
         m = self.m
         peak = max(truth.normal_n)
         if peak > m.peak_force_n:
@@ -152,10 +205,9 @@ class MetricsRecorder:
         self.m.mean_tracking_error_m = self._track_err_sum / n
         # Eq. 5: J_max = n_max * tc_max; eq. 6: J = sum of the counters; cost J_d = J_max - J
         # (eq. 2).
-        n_max = sum(self._expected)
-        self.m.contact_j_max = n_max * self.elapsed_s
-        self.m.contact_j = sum(self.counters)
-        self.m.contact_cost = self.m.contact_j_max - self.m.contact_j
+        self.m.contact_j_max = self.contacts.j_max
+        self.m.contact_j = self.contacts.j
+        self.m.contact_cost = self.contacts.cost
         for k in (
             "slip_distance_m",
             "max_slip_distance_m",

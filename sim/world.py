@@ -152,6 +152,14 @@ class World:
         self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
         self.released = True
 
+    def drive_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each drive's range in the drives' order: sliders 0 (open) to their travel, m;
+        thumb A/A its joint range, rad."""
+        lo = np.zeros(5)
+        hi = np.full(5, self._travel)
+        lo[3], hi[3] = self._aa_lo, self._aa_lo + self._aa_span
+        return lo, hi
+
     @property
     def tick_count(self) -> int:
         """Ticks since the last reset."""

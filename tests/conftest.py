@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import httpx
 import pytest
 
+from grasplab.client import Lab
+
 
 def free_port() -> int:
     with socket.socket() as s:
@@ -89,3 +91,30 @@ def server() -> Iterator[Served]:
     finally:
         if s.proc.poll() is None:
             stop_server(s)
+
+
+@pytest.fixture
+def lab(server: Served) -> Iterator[Lab]:
+    """A client on the shared server, with the lab back at its defaults before each test."""
+    with Lab(server.url) as c:
+        c.set_run(paused=False, speed=1.0)
+        c.set_controller("parallel")
+        c.replace_params()
+        c.set_slip(True)
+        c.set_slip_params(**{i["name"]: i["default"] for i in c.slip()["spec"]})
+        c.set_grip(default=True)
+        scene = c.scene()
+        if (scene["object"], scene["grasp"]) != ("cup", "tri"):
+            c.set_scene("cup", "tri")
+        yield c
+
+
+def wait_for(c: Lab, pred: object, timeout: float = 10.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while True:
+        s = c.state()
+        if pred(s):  # type: ignore[operator]
+            return s
+        if time.monotonic() > deadline:
+            raise AssertionError(f"state never matched; last: {s}")
+        time.sleep(0.05)

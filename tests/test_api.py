@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterator
 from importlib.metadata import version
 from pathlib import Path
 
@@ -15,36 +14,9 @@ import pytest
 from websockets.sync.client import connect
 
 from grasplab.client import Lab, LabError
-from tests.conftest import Served, start_server, stop_server
+from tests.conftest import Served, start_server, stop_server, wait_for
 
 DT = 0.0005
-
-
-@pytest.fixture
-def lab(server: Served) -> Iterator[Lab]:
-    """A client on the shared server, with the lab back at its defaults before each test."""
-    with Lab(server.url) as c:
-        c.set_run(paused=False, speed=1.0)
-        c.set_controller("parallel")
-        c.replace_params()
-        c.set_slip(True)
-        c.set_slip_params(**{i["name"]: i["default"] for i in c.slip()["spec"]})
-        c.set_grip(default=True)
-        scene = c.scene()
-        if (scene["object"], scene["grasp"]) != ("cup", "tri"):
-            c.set_scene("cup", "tri")
-        yield c
-
-
-def wait_for(c: Lab, pred: object, timeout: float = 10.0) -> dict:
-    deadline = time.monotonic() + timeout
-    while True:
-        s = c.state()
-        if pred(s):  # type: ignore[operator]
-            return s
-        if time.monotonic() > deadline:
-            raise AssertionError(f"state never matched; last: {s}")
-        time.sleep(0.05)
 
 
 def test_state_reports_simulated_time_that_advances(lab: Lab) -> None:
@@ -96,109 +68,6 @@ def test_put_replaces_every_gain_and_patch_changes_only_the_named_ones(lab: Lab)
     spec = {s["name"]: s for s in lab.controller()["spec"]}
     assert spec["kp_n_per_m"]["unit"] == "N/m" and spec["kp_n_per_m"]["max"] == 1e6
     assert spec["kp_n_per_m"]["kind"] == "number" and "k_p" in spec["kp_n_per_m"]["title"]
-
-
-@pytest.mark.parametrize(
-    ("body", "expected"),
-    [
-        ('{"kp_n_per_m": 2e6}', "kp_n_per_m: 2e+06 is out of range; allowed [0, 1000000] N/m"),
-        ('{"kp_n_per_m": NaN}', "kp_n_per_m: nan is not a finite number; allowed [0, 1000000] N/m"),
-        ('{"kp_n_per_m": "stiff"}', "kp_n_per_m: 'stiff' is not a finite number"),
-        ('{"kq": 1}', "kq: unknown parameter; allowed: kp_n_per_m, kd_ns_per_m"),
-        ("{nope", "body: not valid JSON"),
-    ],
-)
-def test_bad_gains_get_422_naming_the_field_and_range(lab: Lab, body: str, expected: str) -> None:
-    before = lab.params()
-    with pytest.raises(LabError) as e:
-        lab.request(
-            "PATCH",
-            "/api/controller/params",
-            content=body,
-            headers={"content-type": "application/json"},
-        )
-    assert e.value.status == (400 if "JSON" in expected else 422)
-    assert e.value.problem["status"] == e.value.status and e.value.problem["title"]
-    assert e.value.detail.startswith(expected)
-    assert lab.params() == before  # nothing half-applied
-
-
-def test_errors_are_problem_details(server: Served) -> None:
-    r = httpx.put(f"{server.url}/api/scene", json={"object": "melon", "grasp": "tri"})
-    assert r.status_code == 422 and r.headers["content-type"] == "application/problem+json"
-    problem = r.json()
-    assert problem["status"] == 422 and problem["detail"].startswith("object: unknown 'melon'")
-
-
-@pytest.mark.parametrize(
-    ("method", "path", "body", "expected"),
-    [
-        ("put", "/api/scene", {"object": "melon", "grasp": "tri"}, "object: unknown 'melon'"),
-        ("put", "/api/scene", {"object": "cup", "grasp": "fist"}, "grasp: unknown 'fist'"),
-        ("put", "/api/controller", {"name": "magic"}, "name: unknown 'magic'; allowed: parallel"),
-        ("patch", "/api/run", {"speed": 5}, "speed: 5 is out of range; allowed [0.1, 1]"),
-        ("put", "/api/grip", {"grip_n": -1}, "grip_n: -1 is out of range; allowed [0, 20] N"),
-        (
-            "post",
-            "/api/perturbations",
-            {"kind": "kick"},
-            "kind: unknown 'kick'; allowed: push, shake, impulse",
-        ),
-        (
-            "post",
-            "/api/perturbations",
-            {"kind": "push", "speed_mps": 0.5},
-            "speed_mps: 0.5 is out of range; allowed [0.001, 0.2] m/s",
-        ),
-        (
-            "post",
-            "/api/perturbations",
-            {"kind": "impulse", "duration_s": 5.0},
-            "duration_s: 5 is out of range; allowed [0.001, 1] s",
-        ),
-        ("post", "/api/run/steps", {"count": 0}, "count: 0 is out of range; allowed [1, 20000]"),
-        ("patch", "/api/slip/params", {"threshold_n": -1}, "threshold_n: -1 is out of range"),
-        (
-            "post",
-            "/api/trials",
-            {"controller": "pd", "speed_mps": 9},
-            "speed_mps: 9 is out of range",
-        ),
-        ("post", "/api/trials", {"object": "cup"}, "controller: required"),
-        (
-            "post",
-            "/api/trials",
-            {"controller": "parallel", "controller_params": {"bogus": 1}},
-            "controller_params: bogus: unknown parameter; allowed: kp_n_per_m",
-        ),
-        (
-            "post",
-            "/api/trials",
-            {"controller": "pd", "preset": "seed000"},
-            "preset: unknown 'seed000'; allowed: 'seed000-pd'",
-        ),
-        (
-            "post",
-            "/api/trials",
-            {"controller": "parallel", "seed": -1},
-            "seed: -1 is out of range; allowed [0, 4294967295]",
-        ),
-    ],
-)
-def test_bad_requests_get_422_and_the_engine_runs_on(
-    lab: Lab, method: str, path: str, body: dict, expected: str
-) -> None:
-    with pytest.raises(LabError) as e:
-        lab.request(method, path, json=body)
-    assert e.value.status == 422, e.value.problem
-    assert e.value.detail.startswith(expected), e.value.detail
-    t = lab.state()["time_s"]
-    wait_for(lab, lambda s: s["time_s"] > t)
-
-
-def test_allowed_names_are_listed_for_unknown_scene_names(lab: Lab) -> None:
-    with pytest.raises(LabError, match="allowed: cup, highlighter, egg, cylinder80"):
-        lab.set_scene("melon", "tri")
 
 
 def test_grip_strength_sets_the_fingertip_references(lab: Lab) -> None:

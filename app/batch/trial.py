@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.rig import RELEASE_S, SERIES_COLUMNS, Rig
+from grasplab.app.rig import RELEASE_S, SERIES_COLUMNS, References, Rig, references_from
 from grasplab.controllers import CONTROLLERS, Controller, make_controller
+from grasplab.controllers.cpg import load_cpg
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import (
@@ -23,6 +24,7 @@ from grasplab.controllers.spec import (
     parse_value,
     replace_params,
 )
+from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
@@ -80,6 +82,8 @@ class TrialSpec:
     controller_params: Mapping[str, ParamValue] = field(default_factory=dict)
     slip_params: Mapping[str, ParamValue] = field(default_factory=dict)
     pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
+    cpg: str | None = None  # x_ds from seed 000's CPG: a preset (Table 5) or a learned file
+    references_from: str | None = None  # x_ds: another object's planned slider positions
 
     @property
     def law(self) -> str:
@@ -121,6 +125,22 @@ class TrialSpec:
                 check_range(label, v, lo, hi, unit, integer)
         self.law_params()
         self.detector_params()
+        self.references()
+
+    def references(self) -> References | None:
+        """Where x_ds comes from (None: the planner); raises ParamError for a bad source."""
+        if self.cpg is not None and self.references_from is not None:
+            raise ParamError("cpg: give either cpg or references_from, not both")
+        if self.cpg is not None:
+            return References(cpg=load_cpg(self.cpg), source=f"cpg:{self.cpg}")
+        if self.references_from is not None:
+            if self.references_from not in OBJECTS:
+                allowed = ", ".join(OBJECTS)
+                raise ParamError(
+                    f"references_from: unknown {self.references_from!r}; allowed: {allowed}"
+                )
+            return references_from(self.references_from, self.grasp, HandParams())
+        return None
 
     def law_params(self) -> Any:
         """The law's parameters: defaults, the preset's, then controller_params."""
@@ -248,7 +268,14 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         world = World(cfg, fsr, seed=spec.seed)
     except SceneError as e:
         raise ParamError(str(e)) from None
-    rig = Rig(world, controller, spec.detector_params(), spec.force_ref_n, spec.safety_factor)
+    rig = Rig(
+        world,
+        controller,
+        spec.detector_params(),
+        spec.force_ref_n,
+        spec.safety_factor,
+        references=spec.references(),
+    )
     rig.slip_enabled = spec.slip
     pert: list[Perturbation] = list(spec.pushes_list(rng))
     if spec.shake:

@@ -9,7 +9,9 @@ import json
 from typing import Any
 
 from grasplab.app.cli.common import fail, ranged
+from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
+from grasplab.sim.objects import GRASPS, OBJECTS
 
 
 def _targets(text: str) -> tuple[float, ...]:
@@ -49,6 +51,29 @@ def add_commands(sub: Any) -> None:
     )
     e.add_argument("--json", action="store_true")
 
+    lr = sub.add_parser("learn", help="learn a high-level policy in the sim")
+    lsub = lr.add_subparsers(dest="what", required=True, parser_class=type(lr))
+    lc = lsub.add_parser(
+        "cpg", help="seed 000's CPG trajectories by PIBB (eqs. 1-6): K rollouts per period"
+    )
+    lc.set_defaults(run=run_learn_cpg)
+    lc.add_argument("--object", required=True, choices=list(OBJECTS))
+    lc.add_argument("--grasp", required=True, choices=list(GRASPS))
+    lc.add_argument(
+        "--init",
+        default="zero",
+        metavar="zero|FILE|PRESET",
+        help="the initial mean: zero, a learned file, or a Table 5 preset "
+        f"({', '.join(CPG_PRESETS)})",
+    )
+    lc.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="M")
+    lc.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="K")
+    lc.add_argument("--seed", type=ranged(0, 2**32 - 1, integer=True), default=0)
+    lc.add_argument("--workers", type=ranged(1, 64, integer=True), default=1)
+    lc.add_argument("--out", required=True, help="the run's file (JSON), written each period")
+    lc.add_argument("--resume", action="store_true", help="go on from --out's last period")
+    lc.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
     lp = sub.add_parser(
         "learn-poses", help="seed 001's stable-pose GMM from sim grasps that survive a shake"
     )
@@ -78,6 +103,59 @@ def run_experiment(args: argparse.Namespace) -> int:
     else:
         print(f"seed 000 Tables 6 and 7, preset {args.preset}, {args.seeds} seeds per cell")
         print(format_table6(cells))
+    return 0
+
+
+def run_learn_cpg(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from grasplab.app.batch.learning import initial_mean, learn
+    from grasplab.controllers.spec import ParamError
+
+    try:
+        initial_mean(args.init)
+    except ParamError as e:
+        return fail(f"--init: {e}")
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        return fail(f"--out: no folder {str(out.parent)!r}")
+    done = 0
+    if args.resume and out.exists():
+        try:
+            done = len(json.loads(out.read_text()).get("costs", []))
+        except ValueError as e:
+            return fail(f"--resume: {out}: {e}")
+    bar = tqdm(total=args.periods, initial=min(done, args.periods), unit="period", leave=False)
+
+    def on_period(period: int, cost: float) -> None:
+        bar.set_postfix(cost=f"{cost:.2f}")
+        bar.update(1)
+
+    try:
+        run = learn(
+            args.object,
+            args.grasp,
+            init=args.init,
+            periods=args.periods,
+            rollouts=args.rollouts,
+            seed=args.seed,
+            workers=args.workers,
+            out=out,
+            resume=args.resume,
+            on_period=on_period,
+        )
+    except ParamError as e:
+        return fail(str(e))
+    finally:
+        bar.close()
+    d = run.to_dict()
+    if args.json:
+        print(json.dumps(d))
+    else:
+        print(f"{args.object} {args.grasp}: cost {d['costs'][0]:.2f} -> {d['costs'][-1]:.2f}")
+        print(f"best rollout cost {d['best_cost']:.2f}; parameters in {out}")
     return 0
 
 

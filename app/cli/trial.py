@@ -10,6 +10,7 @@ from typing import Any
 from grasplab.app.batch.trial import TRIAL_RANGES
 from grasplab.app.cli.common import fail, ranged, vector3
 from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.spec import ParamError
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS
@@ -77,6 +78,18 @@ def add_commands(sub: Any) -> None:
         help="where the object sits from where the planner expects it, m (world axes)",
     )
     t.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
+    refs = t.add_mutually_exclusive_group()
+    refs.add_argument(
+        "--cpg",
+        metavar="FILE|PRESET",
+        help="x_ds from seed 000's CPG: a `grasplab learn cpg` file or a Table 5 preset "
+        f"({', '.join(CPG_PRESETS)})",
+    )
+    refs.add_argument(
+        "--references-from",
+        choices=list(OBJECTS),
+        help="x_ds: the planned slider positions of another object (seed 000 Table 3)",
+    )
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
 
@@ -118,6 +131,8 @@ def run_trial_command(args: argparse.Namespace) -> int:
             controller_params=law_params,
             slip_params=slip_params,
             pose_model=args.pose_model,
+            cpg=args.cpg,
+            references_from=args.references_from,
         )
         result = run_trial(spec, record=args.csv is not None)
     except ParamError as e:

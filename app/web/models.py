@@ -29,6 +29,7 @@ from pydantic_core import core_schema
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
 from grasplab.app.live.settings import GripControls, RunControls, SceneControls, StepControls
 from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import (
@@ -152,6 +153,7 @@ if TYPE_CHECKING:  # names built at import; the type checker sees strings
     VariabilityLevel = str
     StartMode = str
     ActionName = str
+    CpgPresetName = str
 else:
     ControllerName = _names("controller", tuple(CONTROLLERS))
     ObjectName = _names("object", tuple(OBJECTS))
@@ -161,6 +163,7 @@ else:
     VariabilityLevel = _names("variability", LEVELS)
     StartMode = _names("start", STARTS)
     ActionName = _names("action", ACTIONS)
+    CpgPresetName = _names("cpg", tuple(CPG_PRESETS))
 
 
 class Range:
@@ -267,6 +270,11 @@ def _trial_model(law: str) -> type[BaseModel]:
         "slip": (bool, defaults["slip"]),
         "shake": (bool, defaults["shake"]),
         "force_ref_n": (triple | None, None),
+        "cpg": (CpgPresetName | None, Field(None, description="x_ds from a CPG preset")),
+        "references_from": (
+            ObjectName | None,
+            Field(None, description="x_ds: another object's planned slider positions"),
+        ),
         "offset_m": (offset, [*TrialSpec.offset_m]),
         "controller_params": (CONTROLLER_PATCH[law], Field(default_factory=CONTROLLER_PATCH[law])),
         "slip_params": (SLIP_PATCH, Field(default_factory=SLIP_PATCH)),

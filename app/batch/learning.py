@@ -1,0 +1,183 @@
+"""Seed 000's high level learned: PIBB (app.batch.pibb, eqs. 1-4) over the CPG's 15
+parameters (controllers.cpg), each rollout a grasp in the sim scored by the fingertip
+contact counters (eqs. 2, 5, 6; sim.metrics).
+
+A rollout: the object rests on its support where the planner expects it, the hand closes on
+the CPG's references under seed 000's parallel law, and the counters run for ROLLOUT_S. The
+law is the published one (preset seed000) with x_ds taken as the CPG gives it: the planner's
+a-priori squeeze (closure_offset_m, grip_squeeze) is the knowledge the CPG replaces, so both
+are zero. No variability: a rollout is a deterministic function of its parameters, so the
+same seed gives the same learning run whatever the number of workers (each period's samples
+come from a generator seeded by (seed, period)).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import tempfile
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasplab.app.batch import pibb
+from grasplab.app.rig import References, Rig
+from grasplab.controllers import CONTROLLERS, make_controller
+from grasplab.controllers.cpg import NAMES, CpgParams, bounds, load_cpg
+from grasplab.controllers.presets import get_preset
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, replace_params
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.world import DivergenceError, World
+
+ROLLOUT_S = 3.0
+LAW_PRESET = "seed000"
+FORMAT = "grasplab-cpg-learning-1"
+
+
+def rollout_law() -> tuple[Any, SlipParams]:
+    """Seed 000's parallel law as published, x_ds as the CPG gives it."""
+    preset = get_preset(LAW_PRESET)
+    law = CONTROLLERS[preset.law]
+    params = replace_params(
+        preset.law_params(law.params_type), {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
+    )
+    return make_controller(preset.law, params), preset.slip_params()
+
+
+def rollout_cost(
+    object_name: str, grasp: str, vector: tuple[float, ...], duration_s: float = ROLLOUT_S
+) -> float:
+    """J_d = J_max - J (eq. 2) of one grasp with these CPG parameters, finger-seconds. A
+    simulation that diverges costs the worst the counters allow, 2 J_max."""
+    law, slip = rollout_law()
+    world = World(SceneConfig(object_name, grasp, start="support"))
+    rig = Rig(world, law, slip, references=References(cpg=CpgParams.from_vector(vector)))
+    try:
+        while world.time_s < duration_s:
+            rig.tick()
+    except DivergenceError:
+        return 2.0 * len(world.plan.fingers) * duration_s
+    return float(rig.recorder.finish().contact_cost)
+
+
+def _rollout(job: tuple[str, str, tuple[float, ...]]) -> float:
+    return rollout_cost(*job)
+
+
+@dataclass
+class LearningRun:
+    """The state of a learning run, as its output file holds it (resumable)."""
+
+    object: str
+    grasp: str
+    seed: int
+    rollouts: int
+    init: str
+    mu: list[float]
+    costs: list[float] = field(default_factory=list)  # mean cost of each period
+    best_cost: float = float("inf")
+    best_params: list[float] = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "object": self.object,
+            "grasp": self.grasp,
+            "seed": self.seed,
+            "rollouts": self.rollouts,
+            "init": self.init,
+            "periods_done": len(self.costs),
+            "costs": self.costs,
+            "best_cost": self.best_cost,
+            "params": dict(zip(NAMES, self.mu, strict=True)),
+            "best_params": dict(zip(NAMES, self.best_params, strict=True)),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> LearningRun:
+        if d.get("format") != FORMAT:
+            raise ParamError(f"resume: not a learning file (format {d.get('format')!r})")
+        return cls(
+            d["object"],
+            d["grasp"],
+            int(d["seed"]),
+            int(d["rollouts"]),
+            str(d["init"]),
+            [float(d["params"][n]) for n in NAMES],
+            [float(c) for c in d["costs"]],
+            float(d["best_cost"]),
+            [float(d["best_params"][n]) for n in NAMES] if d.get("best_params") else [],
+        )
+
+    def save(self, path: Path) -> None:
+        """Write atomically: an interrupted run leaves the last whole period."""
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            json.dump(self.to_dict(), fh, indent=1)
+        os.replace(tmp, path)
+
+
+def initial_mean(init: str) -> np.ndarray:
+    """zero: every parameter 0 (the hand stays open; seed 000's "learning from zero"), or a
+    CPG preset or learned file (its "learning from the plastic cup")."""
+    if init == "zero":
+        return np.zeros(len(NAMES))
+    return load_cpg(init).vector()
+
+
+def learn(
+    object_name: str,
+    grasp: str,
+    *,
+    init: str = "zero",
+    periods: int = 50,
+    rollouts: int = 8,
+    seed: int = 0,
+    workers: int = 1,
+    out: Path | None = None,
+    resume: bool = False,
+    on_period: Callable[[int, float], None] | None = None,
+) -> LearningRun:
+    """M periods of K rollouts (seed 000: M = 50, K = 8, sigma 0.1, lambda 10)."""
+    lo, hi = bounds()
+    if resume and out is not None and out.exists():
+        run = LearningRun.from_dict(json.loads(out.read_text()))
+        mine = (object_name, grasp, seed, rollouts)
+        if (run.object, run.grasp, run.seed, run.rollouts) != mine:
+            raise ParamError(
+                f"resume: {out} is a run of {run.object} {run.grasp} seed {run.seed} with "
+                f"{run.rollouts} rollouts, not {object_name} {grasp} seed {seed} with {rollouts}"
+            )
+    else:
+        mu0 = np.clip(initial_mean(init), lo, hi)
+        run = LearningRun(object_name, grasp, seed, rollouts, init, mu0.tolist())
+    pool = (
+        ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        if workers > 1
+        else None
+    )
+    try:
+        for period in range(len(run.costs), periods):
+            rng = np.random.default_rng([seed, period])
+            samples = pibb.sample(np.array(run.mu), rollouts, rng, lo, hi)
+            jobs = [(object_name, grasp, tuple(float(x) for x in s)) for s in samples]
+            costs = list(pool.map(_rollout, jobs) if pool else map(_rollout, jobs))
+            run.mu = np.clip(pibb.update(samples, costs), lo, hi).tolist()
+            run.costs.append(float(np.mean(costs)))
+            k = int(np.argmin(costs))
+            if costs[k] < run.best_cost:
+                run.best_cost, run.best_params = float(costs[k]), samples[k].tolist()
+            if out is not None:
+                run.save(out)
+            if on_period is not None:
+                on_period(period, run.costs[-1])
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    return run

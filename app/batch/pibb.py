@@ -1,0 +1,41 @@
+"""PIBB, seed 000 eqs. 1-4: sample K parameter sets around the mean, test them, and move the
+mean to their soft-max weighted average."""
+
+from __future__ import annotations
+
+import numpy as np
+
+EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
+TEMPERATURE = 10.0  # eq. 3's lambda
+
+
+def sample(
+    mu: np.ndarray,
+    k: int,
+    rng: np.random.Generator,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    variance: float = EXPLORATION_VARIANCE,
+) -> np.ndarray:
+    """Eq. 1: K sets mu_k ~ N(mu, sigma) with sigma = variance I, kept inside the search box
+    (a sample beyond a bound is clipped to it). Shape (k, n)."""
+    draws = rng.normal(mu, np.sqrt(variance), size=(k, len(mu)))
+    clipped: np.ndarray = np.clip(draws, lo, hi)
+    return clipped
+
+
+def weights(costs: np.ndarray | list[float], temperature: float = TEMPERATURE) -> np.ndarray:
+    """Eq. 3: p_k = exp(-J_k / lambda) / sum_k exp(-J_k / lambda). (Shifting every cost by
+    the least one leaves the ratios unchanged and keeps the exponentials finite.)"""
+    c = np.asarray(costs, dtype=float)
+    e = np.exp(-(c - c.min()) / temperature)
+    p: np.ndarray = e / e.sum()
+    return p
+
+
+def update(
+    samples: np.ndarray, costs: np.ndarray | list[float], temperature: float = TEMPERATURE
+) -> np.ndarray:
+    """Eq. 4: the new mean, sum_k p_k mu_k."""
+    new: np.ndarray = weights(costs, temperature) @ samples
+    return new

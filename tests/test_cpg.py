@@ -1,0 +1,127 @@
+"""Seed 000's high level: the CPG (Figs. 2, 5), PIBB (eqs. 1-4), the contact counters and
+cost (eqs. 2, 5, 6), against hand-worked numbers; and learning that lowers the cost."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from grasplab.app.batch import pibb
+from grasplab.controllers.cpg import (
+    CPG_PRESETS,
+    NAMES,
+    CpgParams,
+    bounds,
+    drive_references,
+    load_cpg,
+)
+from grasplab.controllers.spec import ParamError
+from grasplab.sim.metrics import ContactCounters
+
+
+def test_pibb_softmax_weights_and_new_mean_by_hand() -> None:
+    # Eq. 3 with lambda = 10 and costs 0, 10, 20: weights prop. to 1, e^-1, e^-2
+    # = 1, 0.36788, 0.13534; their sum 1.50321 gives 0.66524, 0.24473, 0.09003.
+    p = pibb.weights([0.0, 10.0, 20.0], 10.0)
+    assert p == pytest.approx([0.66524, 0.24473, 0.09003], abs=1e-5)
+    # Eq. 4: samples 0, 1, 2 -> 0.24473 + 2 * 0.09003 = 0.42479.
+    mu = pibb.update(np.array([[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]]), [0.0, 10.0, 20.0], 10.0)
+    assert mu == pytest.approx([0.42479, 1.0], abs=1e-5)
+    # The same costs shifted: the same weights (only differences matter).
+    assert pibb.weights([100.0, 110.0, 120.0], 10.0) == pytest.approx(p)
+
+
+def test_pibb_samples_around_the_mean_inside_the_box() -> None:
+    lo, hi = bounds()
+    mu = np.full(len(NAMES), 0.5)
+    a = pibb.sample(mu, 8, np.random.default_rng([3, 0]), lo, hi)
+    b = pibb.sample(mu, 8, np.random.default_rng([3, 0]), lo, hi)
+    assert a.shape == (8, 15) and np.array_equal(a, b)  # seeded: reproducible
+    assert bool(np.all(a >= lo)) and bool(np.all(a <= hi))
+    many = pibb.sample(mu, 4000, np.random.default_rng(1), lo - 10, hi + 10)
+    # Eq. 1's sigma: a diagonal covariance of 0.1, i.e. a standard deviation of 0.316.
+    assert many.std(axis=0) == pytest.approx(np.full(15, math.sqrt(0.1)), rel=0.05)
+
+
+def test_cpg_output_for_table5_cup_by_hand() -> None:
+    cup = CPG_PRESETS["cup-tri"].params
+    assert (cup.f_hz, cup.phi13, cup.r3, cup.c3) == (0.01, 3.14, 0.3, 1.0)
+    # At t = 10 s the centre and amplitude have settled (1 - 101 e^-100 = 1):
+    # theta_1 = C1 + R1 cos(2 pi 0.01 10) = 2 + 0.18 cos(0.62832) = 2 + 0.18 * 0.80902
+    # theta_3 = C3 + R3 cos(0.62832 + 3.14) = 1 - 0.3 * 0.80995.
+    th = cup.theta(10.0)
+    assert th[0] == pytest.approx(2.145623, abs=1e-5)
+    assert th[2] == pytest.approx(0.757015, abs=1e-5)
+    # From rest: at t = 0.1 s the response is 1 - (1 + 1) e^-1 = 0.26424 of the way.
+    assert cup.theta(0.1)[0] == pytest.approx(
+        0.26424 * (2 + 0.18 * math.cos(2 * math.pi * 0.001)), abs=1e-5
+    )
+    assert cup.theta(0.0) == [0.0] * 5  # the hand starts open
+    # Mapped onto the drives: theta / 2 of each range, clipped: the index (2.15) closes fully,
+    # the thumb goes 0.757 / 2 of its 25 mm travel.
+    lo, hi = np.zeros(5), np.array([0.025, 0.025, 0.025, 1.0, 0.025])
+    out = np.zeros(5)
+    drive_references(cup, 10.0, lo, hi, out)
+    assert out[0] == 0.025 and out[2] == pytest.approx(0.025 * 0.757015 / 2, abs=1e-8)
+
+
+def test_cpg_files_and_presets_load_with_their_ranges_checked(tmp_path: object) -> None:
+    from pathlib import Path
+
+    d = Path(str(tmp_path))
+    good = d / "run.json"
+    good.write_text('{"params": {"f_hz": 0.05, "c1": 1.5}}')
+    p = load_cpg(str(good))
+    assert (p.f_hz, p.c1, p.r1) == (0.05, 1.5, 0.0)
+    bad = d / "bad.json"
+    bad.write_text('{"params": {"c1": 7}}')
+    with pytest.raises(ParamError, match=r"cpg.c1: 7 is out of range; allowed \[0, 2\]"):
+        load_cpg(str(bad))
+    with pytest.raises(ParamError, match="neither a preset"):
+        load_cpg("no-such-thing")
+    assert CpgParams.from_vector(p.vector()) == p
+
+
+def test_counters_and_cost_for_a_scripted_contact_sequence() -> None:
+    # A bi-digital grasp (thumb, index), 10 ticks of 0.1 s:
+    # 4 ticks nothing touches; 4 ticks both tips touch; 2 ticks the tips touch and the middle
+    # finger (outside the grasp) touches too.
+    c = ContactCounters(("thumb", "index"))
+    none, both = (False,) * 3, (True, True, False)
+    for _ in range(4):
+        c.update(none, (False,) * 5, False, 0.1)
+    for _ in range(4):
+        c.update(both, (True, True, False, False, False), False, 0.1)
+    for _ in range(2):
+        c.update(both, (True, True, True, False, False), False, 0.1)
+    # thumb, index: -0.4 + 0.6 = 0.2 each; middle: -0.2. J = 0.2; J_max = 2 * 1.0 = 2.
+    assert c.counters[:3] == pytest.approx([0.2, 0.2, -0.2])
+    assert (c.j, c.j_max, c.cost) == pytest.approx((0.2, 2.0, 1.8))
+    # A finger of the grasp on the object with a phalanx but not its tip, and the palm, cost.
+    d = ContactCounters(("thumb", "index"))
+    d.update((True, False, False), (True, True, False, False, False), True, 0.1)
+    # thumb +0.1 (tip) - 0.1 (palm); index -0.1 (no tip) - 0.1 (a phalanx instead).
+    assert d.counters[:2] == pytest.approx([0.0, -0.2]) and d.cost == pytest.approx(0.4)
+    # The ideal: both tips all along, nothing else: cost 0.
+    e = ContactCounters(("thumb", "index"))
+    for _ in range(5):
+        e.update(both, (True, True, False, False, False), False, 0.1)
+    assert e.cost == pytest.approx(0.0)
+
+
+@pytest.mark.slow
+def test_learning_lowers_the_cost_on_the_8cm_cylinder_within_10_periods(tmp_path: object) -> None:
+    from pathlib import Path
+
+    from grasplab.app.batch.learning import learn
+
+    out = Path(str(tmp_path)) / "cyl.json"
+    run = learn("cylinder80", "tri", periods=10, rollouts=8, seed=1, out=out)
+    assert len(run.costs) == 10
+    assert min(run.costs[-3:]) < run.costs[0]  # the cost went down
+    assert run.best_cost < run.costs[0]
+    # Resumable: the file holds the run; going on to 11 periods adds one.
+    more = learn("cylinder80", "tri", periods=11, rollouts=8, seed=1, out=out, resume=True)
+    assert more.costs[:10] == run.costs and len(more.costs) == 11
