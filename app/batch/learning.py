@@ -18,7 +18,7 @@ import multiprocessing
 import os
 import tempfile
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -143,8 +143,13 @@ def learn(
     out: Path | None = None,
     resume: bool = False,
     on_period: Callable[[int, float], None] | None = None,
+    executor: Executor | None = None,
+    stop: Callable[[], bool] = lambda: False,
 ) -> LearningRun:
-    """M periods of K rollouts (seed 000: M = 50, K = 8, sigma 0.1, lambda 10)."""
+    """M periods of K rollouts (seed 000: M = 50, K = 8, sigma 0.1, lambda 10).
+
+    executor: where the rollouts run (the lab's learning workers); else a process pool of
+    `workers` (none for one: in this process). stop: asked before each period."""
     lo, hi = bounds()
     if resume and out is not None and out.exists():
         run = LearningRun.from_dict(json.loads(out.read_text()))
@@ -157,13 +162,14 @@ def learn(
     else:
         mu0 = np.clip(initial_mean(init), lo, hi)
         run = LearningRun(object_name, grasp, seed, rollouts, init, mu0.tolist())
-    pool = (
-        ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        if workers > 1
-        else None
-    )
+    own = executor is None and workers > 1
+    pool: Executor | None = executor
+    if own:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
     try:
         for period in range(len(run.costs), periods):
+            if stop():
+                break
             rng = np.random.default_rng([seed, period])
             samples = pibb.sample(np.array(run.mu), rollouts, rng, lo, hi)
             jobs = [(object_name, grasp, tuple(float(x) for x in s)) for s in samples]
@@ -178,6 +184,6 @@ def learn(
             if on_period is not None:
                 on_period(period, run.costs[-1])
     finally:
-        if pool is not None:
+        if own and pool is not None:
             pool.shutdown(cancel_futures=True)
     return run

@@ -208,9 +208,15 @@ class TrialResult:
     law_state: dict[str, object] = field(default_factory=dict)
     variation: dict[str, object] = field(default_factory=dict)
     release_s: float | None = None
+    # Encoder readings at the end, the drives' order (index, middle, thumb F/E, thumb A/A,
+    # ring/little): seed 000 Table 3's "slider positions actually achieved".
+    drive_pos_m: tuple[float, ...] = ()
+    references: str = "planner"
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self.metrics)
+        d["drive_pos_m"] = list(self.drive_pos_m)
+        d["references"] = self.references
         d["force_ref_n"] = list(self.force_ref_n)
         d["law_state"] = self.law_state
         d["variation"] = self.variation
@@ -316,7 +322,15 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     if series is not None:
         data = {c: series[:n, j] for j, c in enumerate(SERIES_COLUMNS)}
     return TrialResult(
-        spec, metrics, rig.force_ref_n, data, rig.law_state(), var.to_dict(), rig.release_s
+        spec,
+        metrics,
+        rig.force_ref_n,
+        data,
+        rig.law_state(),
+        var.to_dict(),
+        rig.release_s,
+        tuple(rig.obs.drive_pos.tolist()),
+        rig.references.source,
     )
 
 

@@ -29,9 +29,21 @@ def add_commands(sub: Any) -> None:
     e.set_defaults(run=run_experiment)
     e.add_argument(
         "name",
-        choices=["table6", "grip"],
+        choices=["table6", "grip", "table2", "table3", "table4"],
         help="table6: seed 000's slip experiment; grip: seed 001's grip-strength tracking "
-        "(hierarchical against the threshold baseline, sec. III-B)",
+        "(hierarchical against the threshold baseline, sec. III-B); table2, table3, table4: "
+        "seed 000's CPG learning (from zero against from the cup; PD with the cup's positions "
+        "against the learned CPG; cost at the start and end of learning)",
+    )
+    e.add_argument(
+        "--runs",
+        default="grasplab-cpg-runs",
+        help="table2-4: the folder of learning runs (made when missing, resumed when short)",
+    )
+    e.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="table2-4: M")
+    e.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="table2-4: K")
+    e.add_argument(
+        "--trials", type=ranged(1, 100, integer=True), default=10, help="table3: per cell"
     )
     e.add_argument(
         "--seeds", type=ranged(1, 100, integer=True), default=6, help="table6: repetitions"
@@ -86,6 +98,8 @@ def add_commands(sub: Any) -> None:
 
 
 def run_experiment(args: argparse.Namespace) -> int:
+    if args.name in ("table2", "table3", "table4"):
+        return _cpg_table(args)
     if args.name == "grip":
         from grasplab.app.experiments.grip import format_grip, grip_experiment
 
@@ -103,6 +117,28 @@ def run_experiment(args: argparse.Namespace) -> int:
     else:
         print(f"seed 000 Tables 6 and 7, preset {args.preset}, {args.seeds} seeds per cell")
         print(format_table6(cells))
+    return 0
+
+
+def _cpg_table(args: argparse.Namespace) -> int:
+    import sys
+    from pathlib import Path
+
+    from grasplab.app.experiments import cpg_tables as t
+
+    def note(msg: str) -> None:
+        print(f"grasplab: {msg}", file=sys.stderr)
+
+    runs = t.Runs(Path(args.runs), args.periods, args.rollouts, args.workers, progress=note)
+    if args.name == "table2":
+        rows2 = t.table2(runs)
+        print(json.dumps({"rows": rows2}) if args.json else t.format_table2(rows2))
+    elif args.name == "table3":
+        d = t.table3(runs, args.trials)
+        print(json.dumps(d) if args.json else t.format_table3(d))
+    else:
+        rows4 = t.table4(runs)
+        print(json.dumps({"rows": rows4}) if args.json else t.format_table4(rows4))
     return 0
 
 

@@ -12,8 +12,15 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from grasplab.app.live.settings import GripControls, RunControls, SceneControls, StepControls
+from grasplab.app.live.settings import (
+    REFERENCE_SOURCES,
+    GripControls,
+    RunControls,
+    SceneControls,
+    StepControls,
+)
 from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import ParamError, check_field, replace_params
@@ -111,6 +118,28 @@ class SetScene(Command):
 
 
 @dataclass(frozen=True)
+class SetReferences(Command):
+    """Where x_ds comes from: the planner, seed 000's CPG (its 15 parameters, so that a
+    session replays without the file they came from), or another object's planned slider
+    positions. label names the source for readouts (a preset, a learning job)."""
+
+    kind: ClassVar[str] = "set_references"
+    source: str = "planner"
+    cpg: dict[str, float] = field(default_factory=dict)
+    object: str = ""
+    label: str = ""
+
+    def check(self) -> None:
+        if self.source not in REFERENCE_SOURCES:
+            allowed = ", ".join(REFERENCE_SOURCES)
+            raise ParamError(f"source: unknown {self.source!r}; allowed: {allowed}")
+        if self.source == "cpg":
+            replace_params(CpgParams(), self.cpg, prefix="cpg.")
+        if self.source == "object":
+            check_field(SceneControls, "object", self.object)
+
+
+@dataclass(frozen=True)
 class Reset(Command):
     """Back to the open hand and the object held by the scene, settings kept."""
 
@@ -168,6 +197,7 @@ COMMANDS: dict[str, type[Command]] = {
         SetSlipParams,
         SetForceRefs,
         SetScene,
+        SetReferences,
         Reset,
         Perturb,
         SetRun,

@@ -104,6 +104,17 @@ class EngineControls:
         obj, grasp_name = self.submit(cmd, world)
         return str(obj), str(grasp_name)
 
+    def set_references(
+        self,
+        source: str,
+        cpg: dict[str, float] | None = None,
+        object_name: str = "",
+        label: str = "",
+    ) -> str:
+        """Where x_ds comes from (planner, cpg, object); the grasp starts again."""
+        cmd = c.SetReferences(source=source, cpg=dict(cpg or {}), object=object_name, label=label)
+        return str(self.submit(cmd))
+
     def set_run(self, paused: bool | None = None, speed: float | None = None) -> None:
         self.submit(c.SetRun(paused=paused, speed=speed))
 

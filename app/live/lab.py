@@ -25,13 +25,15 @@ from grasplab.app.live.commands import (
     SetController,
     SetForceRefs,
     SetParams,
+    SetReferences,
     SetScene,
     SetSlip,
     SetSlipParams,
 )
 from grasplab.app.live.records import EngineEvent, PerturbationRecord, Settings
-from grasplab.app.rig import Rig, build_controller
+from grasplab.app.rig import References, Rig, build_controller, references_from
 from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.interface import Controller
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
@@ -101,6 +103,7 @@ class LiveLab:
         self.slip_enabled = slip
         self.controller_name = controller
         self.preset: str | None = None
+        self.references_cmd = SetReferences()
         world = world or build_world(object_name, grasp, seed)
         self.rig = Rig(world, self._law(controller), self.slip_params, None, LIVE_SAFETY)
         self.rig.slip_enabled = slip
@@ -206,10 +209,29 @@ class LiveLab:
         self.rig = Rig(
             world, self._law(self.controller_name), self.slip_params, custom, LIVE_SAFETY
         )
+        self.rig.set_references(self._references())
         self.rig.slip_enabled = self.slip_enabled
         self.scene_version += 1
         self.new_episode("scene", f"scene changed to {cmd.object} ({cmd.grasp})")
         return cmd.object, cmd.grasp
+
+    def _set_references(self, cmd: SetReferences, _: World | None) -> str:
+        self.references_cmd = cmd
+        self.rig.set_references(self._references())
+        self.rig.reset()
+        self.changed()
+        label = self.rig.references.source
+        self.new_episode("references", f"references from {label}; grasp reset")
+        return label
+
+    def _references(self) -> References | None:
+        cmd = self.references_cmd
+        if cmd.source == "cpg":
+            params = replace_params(CpgParams(), cmd.cpg, prefix="cpg.")
+            return References(cpg=params, source=f"cpg {cmd.label}".strip())
+        if cmd.source == "object":
+            return references_from(cmd.object, self.rig.grasp, self.rig.world.cfg.hand)
+        return None
 
     def _reset(self, cmd: Reset, _: World | None) -> None:
         self.rig.reset()
@@ -312,6 +334,7 @@ class LiveLab:
             force_ref_n=rig.force_ref_n,
             custom_force_ref=rig.custom_force_ref,
             scene_version=self.scene_version,
+            references=rig.references.source,
         )
 
 
@@ -324,6 +347,7 @@ _HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
     SetSlipParams: LiveLab._set_slip_params,
     SetForceRefs: LiveLab._set_force_refs,
     SetScene: LiveLab._set_scene,
+    SetReferences: LiveLab._set_references,
     Reset: LiveLab._reset,
     Perturb: LiveLab._perturb,
 }

@@ -45,6 +45,7 @@ class Settings:
     force_ref_n: tuple[float, float, float]
     custom_force_ref: bool
     scene_version: int
+    references: str = "planner"  # where x_ds comes from
 
 
 @dataclass(frozen=True)

@@ -145,6 +145,21 @@ class ChartPanel:
         self.panel = gui.add_panel()
         self.live_tab = self.panel.add_tab("Live charts", viser.Icon.CHART_LINE)
         self.law_tab = self.panel.add_tab("Law state", viser.Icon.CHART_DOTS)
+        self.learn_tab = self.panel.add_tab("Learning", viser.Icon.SCHOOL)
+        with self.learn_tab:
+            self.learn_chart = client.gui.add_uplot(
+                data=(np.zeros(2, dtype=np.float32), np.zeros(2, dtype=np.float32)),
+                series=(
+                    {"label": "period"},
+                    {"label": "mean cost J_d", "stroke": "#1f77b4", "width": 1.5},
+                ),
+                title="Learning: mean cost per period (finger-seconds)",
+                scales={"x": {"time": False, "auto": True}, "y": {"auto": True}},
+                axes=({"label": "period"}, {"label": "J_d (finger s)"}),
+                legend={"show": True},
+                aspect=CHART_ASPECT,
+            )
+        self._learn_len = -1
         self.window_s = DEFAULT_WINDOW_S
         self.plotted_time = -1.0
         with self.live_tab:
@@ -189,6 +204,15 @@ class ChartPanel:
         with self.law_tab:
             self.law_chart = add_law_chart(self.client, key, dims)
         self.law_chart_for = (key, dims)
+
+    def show_learning(self, costs: np.ndarray | None) -> None:
+        """The cost curve of the learning run this client follows (when it grows)."""
+        if costs is None or len(costs) == self._learn_len:
+            return
+        self._learn_len = len(costs)
+        if len(costs) >= 2:
+            x = np.arange(1, len(costs) + 1, dtype=np.float32)
+            self.learn_chart.data = (x, costs.astype(np.float32))  # type: ignore[assignment]
 
     def sync(self, snap: Snapshot) -> None:
         """Offer the active law's plottable entries."""

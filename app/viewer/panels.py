@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import viser
 
+from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import ChartPanel
 from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.sections.controller import ControllerSection
 from grasplab.app.viewer.sections.grasp import GraspSection
+from grasplab.app.viewer.sections.learning import LearningSection
 from grasplab.app.viewer.sections.perturb import PerturbSection
 from grasplab.app.viewer.sections.record import RecordSection
 from grasplab.app.viewer.sections.run import RunSection
@@ -27,7 +29,13 @@ class Panel:
         token: if set, controls stay disabled until this client enters it.
     """
 
-    def __init__(self, client: viser.ClientHandle, engine: Engine, token: str | None) -> None:
+    def __init__(
+        self,
+        client: viser.ClientHandle,
+        engine: Engine,
+        token: str | None,
+        learning: LearningJobs | None = None,
+    ) -> None:
         self.client = client
         self.ctx = ctx = PanelContext(client, engine, token)
         self._version = -1
@@ -44,6 +52,8 @@ class Panel:
             self.controller = ControllerSection(ctx, st)
         with gui.add_folder("Slip prevention", expand_by_default=False):
             self.slip = SlipSection(ctx, st)
+        with gui.add_folder("References and learning (seed 000)", expand_by_default=False):
+            self.learning = LearningSection(ctx, st, learning)
         with gui.add_folder("Perturbations"):
             self.perturb = PerturbSection(ctx)
         with gui.add_folder("Record"):
@@ -59,6 +69,7 @@ class Panel:
         self.plots.sync(snap)
         self.run.sync(snap)
         self.record.sync(snap)
+        self.plots.show_learning(self.learning.sync())
         st = snap.settings
         if st.version == self._version:
             return
@@ -66,3 +77,4 @@ class Panel:
         self.controller.sync_settings(st)
         self.slip.sync_settings(st)
         self.grasp.sync_settings(st)
+        self.learning.sync_settings(st)

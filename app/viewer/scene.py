@@ -16,6 +16,7 @@ import numpy as np
 import trimesh
 import viser
 
+from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import PlotSet
 from grasplab.app.viewer.panels import Panel
@@ -73,9 +74,15 @@ class Viewer:
     """
 
     def __init__(
-        self, engine: Engine, host: str = "127.0.0.1", port: int = 8080, token: str | None = None
+        self,
+        engine: Engine,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        token: str | None = None,
+        learning: LearningJobs | None = None,
     ) -> None:
         self.engine = engine
+        self.learning = learning
         self.token = token
         self.server = viser.ViserServer(host=host, port=port, label="grasplab", verbose=False)
         self.port = self.server.get_port()
@@ -197,7 +204,7 @@ class Viewer:
     # --- clients ---------------------------------------------------------------------------
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        panel = Panel(client, self.engine, token=self.token)
+        panel = Panel(client, self.engine, token=self.token, learning=self.learning)
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
             # disconnect callbacks run as separate tasks): keep panels of live clients only.

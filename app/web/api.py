@@ -14,6 +14,7 @@ from fastapi_offline import FastAPIOffline
 
 from grasplab import __version__
 from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.web import errors
 from grasplab.app.web.auth import token_guard
@@ -22,6 +23,7 @@ from grasplab.app.web.routes import (
     grip,
     perturbations,
     recording,
+    references,
     run,
     scene,
     session,
@@ -30,6 +32,7 @@ from grasplab.app.web.routes import (
     telemetry,
     trials,
 )
+from grasplab.app.web.routes import learning as learning_routes
 from grasplab.app.web.routes.common import Lab
 from grasplab.app.web.serialize import state_dict
 
@@ -40,6 +43,7 @@ __all__ = ["create_app", "state_dict"]
 def create_app(
     engine: Engine,
     jobs: TrialJobs | None = None,
+    learning: LearningJobs | None = None,
     *,
     token: str | None = None,
     viser_port: int | None = None,
@@ -53,7 +57,7 @@ def create_app(
         dependencies=[Depends(token_guard(token))],
     )
     errors.install(app)
-    lab = Lab(engine, jobs)
+    lab = Lab(engine, jobs, learning)
 
     @app.get("/", include_in_schema=False)
     def index() -> HTMLResponse:
@@ -71,6 +75,8 @@ def create_app(
         recording,
         trials,
         session,
+        references,
+        learning_routes,
     ):
         app.include_router(module.router(lab))
     return app

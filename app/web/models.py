@@ -26,8 +26,15 @@ from pydantic import (
 )
 from pydantic_core import core_schema
 
+from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
-from grasplab.app.live.settings import GripControls, RunControls, SceneControls, StepControls
+from grasplab.app.live.settings import (
+    GripControls,
+    ReferenceControls,
+    RunControls,
+    SceneControls,
+    StepControls,
+)
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
@@ -219,6 +226,8 @@ GRIP_IN = params_model(GripControls, "GripIn", partial=True)
 SCENE_IN = params_model(SceneControls, "SceneIn", partial=False, required=True)
 RUN_PATCH = params_model(RunControls, "RunPatch", partial=True)
 STEPS_IN = params_model(StepControls, "StepsIn", partial=False)
+REFERENCES_IN = params_model(ReferenceControls, "ReferencesIn", partial=True)
+LEARNING_IN = params_model(LearningSpec, "LearningIn", partial=False)
 
 
 class RecordingIn(_Strict):

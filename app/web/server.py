@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import uvicorn
 
 from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.viewer.scene import Viewer
 from grasplab.app.web.api import create_app
@@ -43,11 +44,13 @@ class Lab:
     viewer: Viewer
     jobs: TrialJobs
     server: uvicorn.Server
+    learning: LearningJobs
 
     def stop(self) -> None:
         self.viewer.stop()
         self.engine.stop()
         self.jobs.shutdown()
+        self.learning.shutdown()
 
 
 def build_lab(
@@ -63,12 +66,13 @@ def build_lab(
     """Start the engine and the viewer; the API server is configured, not yet running."""
     engine = Engine(object_name, grasp, pose_model=pose_model)
     engine.start()
-    viewer = Viewer(engine, host=host, port=viser_port, token=token)
-    viewer.start()
     jobs = TrialJobs(workers)
-    app = create_app(engine, jobs, token=token, viser_port=viewer.port)
+    learning = LearningJobs(workers)
+    viewer = Viewer(engine, host=host, port=viser_port, token=token, learning=learning)
+    viewer.start()
+    app = create_app(engine, jobs, learning, token=token, viser_port=viewer.port)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
-    return Lab(engine, viewer, jobs, uvicorn.Server(config))
+    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning)
 
 
 def serve(

@@ -11,6 +11,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
 from grasplab.app.batch.jobs import TrialJobs
+from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.web.errors import error_responses
 
@@ -26,6 +27,7 @@ class Lab:
 
     engine: Engine
     jobs: TrialJobs | None
+    learning: LearningJobs | None = None
 
 
 def json_response(data: Any) -> Response:
