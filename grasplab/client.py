@@ -182,6 +182,33 @@ class Lab:
         """Another object or grasp: a new episode with the hand open."""
         return dict(self.request("PUT", "/api/scene", json={"object": object, "grasp": grasp}))
 
+    def references(self) -> Json:
+        """Where x_ds comes from (planner, cpg, object) and what can be chosen."""
+        return dict(self.request("GET", "/api/references"))
+
+    def set_references(self, source: str, **choice: Any) -> Json:
+        """set_references("planner"), ("cpg", preset="cup-tri"), ("cpg", job=3) or
+        ("object", object="cup"): the grasp starts again."""
+        return dict(self.request("PUT", "/api/references", json={"source": source, **choice}))
+
+    def start_learning(self, **spec: Any) -> Json:
+        """Learn seed 000's CPG for an object and grasp (object, grasp, init, periods,
+        rollouts, seed) in the lab's workers."""
+        return dict(self.request("POST", "/api/learning", json=spec))
+
+    def learning(self, job_id: int) -> Json:
+        return dict(self.request("GET", f"/api/learning/{int(job_id)}"))
+
+    def wait_learning(self, job_id: int, timeout: float = 600.0, poll_s: float = 0.5) -> Json:
+        deadline = time.monotonic() + timeout
+        while True:
+            job = self.learning(job_id)
+            if job["status"] not in ("queued", "running"):
+                return job
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"learning job {job_id} still {job['status']}")
+            time.sleep(poll_s)
+
     # --- perturbations and the run --------------------------------------------------------
 
     def perturb(self, kind: str, **spec: Any) -> Json:

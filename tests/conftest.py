@@ -103,6 +103,8 @@ def lab(server: Served) -> Iterator[Lab]:
         c.set_slip(True)
         c.set_slip_params(**{i["name"]: i["default"] for i in c.slip()["spec"]})
         c.set_grip(default=True)
+        if c.references()["source"] != "planner":
+            c.set_references("planner")
         scene = c.scene()
         if (scene["object"], scene["grasp"]) != ("cup", "tri"):
             c.set_scene("cup", "tri")

@@ -125,3 +125,46 @@ def test_learning_lowers_the_cost_on_the_8cm_cylinder_within_10_periods(tmp_path
     # Resumable: the file holds the run; going on to 11 periods adds one.
     more = learn("cylinder80", "tri", periods=11, rollouts=8, seed=1, out=out, resume=True)
     assert more.costs[:10] == run.costs and len(more.costs) == 11
+
+
+def test_a_rollout_is_a_function_of_its_parameters_alone() -> None:
+    """Workers keep their world between rollouts; what ran before must not matter (the same
+    seed gives the same learning run whatever the worker count)."""
+    from grasplab.app.batch.learning import rollout_cost
+
+    cup = tuple(CPG_PRESETS["cup-tri"].params.vector())
+    other = tuple(CPG_PRESETS["egg-tri"].params.vector())
+    first = rollout_cost("cup", "tri", cup, duration_s=0.6)
+    rollout_cost("cup", "tri", other, duration_s=0.6)
+    assert rollout_cost("cup", "tri", cup, duration_s=0.6) == first
+    # Nothing touches with the hand left open: every expected fingertip counts down all along.
+    zero = rollout_cost("cup", "tri", (0.0,) * 15, duration_s=0.6)
+    assert zero == pytest.approx(2 * 3 * 0.6, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_learn_cpg_command_same_result_whatever_the_workers(tmp_path: object) -> None:
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    d = Path(str(tmp_path))
+    outs = []
+    for workers in ("1", "2"):
+        p = subprocess.run(
+            [
+                sys.executable, "-m", "grasplab.app.cli", "learn", "cpg",
+                "--object", "cylinder80", "--grasp", "tri", "--periods", "2",
+                "--rollouts", "3", "--seed", "5", "--workers", workers,
+                "--out", str(d / f"w{workers}.json"), "--json",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        outs.append(json.loads(p.stdout))
+    assert outs[0]["costs"] == outs[1]["costs"] and outs[0]["params"] == outs[1]["params"]
+    assert len(outs[0]["costs"]) == 2 and set(outs[0]["params"]) == set(NAMES)
+    assert outs[0]["best_cost"] <= max(outs[0]["costs"])

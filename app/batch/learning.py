@@ -56,7 +56,7 @@ def rollout_cost(
     """J_d = J_max - J (eq. 2) of one grasp with these CPG parameters, finger-seconds. A
     simulation that diverges costs the worst the counters allow, 2 J_max."""
     law, slip = rollout_law()
-    world = World(SceneConfig(object_name, grasp, start="support"))
+    world = _world(object_name, grasp)  # Rig() resets it: a rollout starts from scratch
     rig = Rig(world, law, slip, references=References(cpg=CpgParams.from_vector(vector)))
     try:
         while world.time_s < duration_s:
@@ -64,6 +64,20 @@ def rollout_cost(
     except DivergenceError:
         return 2.0 * len(world.plan.fingers) * duration_s
     return float(rig.recorder.finish().contact_cost)
+
+
+_WORLDS: dict[tuple[str, str], World] = {}
+
+
+def _world(object_name: str, grasp: str) -> World:
+    """This process's world for the scene, built once (the MJCF compile is a good part of a
+    short rollout) and reset by every Rig made on it: reset restores the data, the sensor
+    noise's generator and every counter, so a rollout does not depend on the ones before it
+    in this process."""
+    key = (object_name, grasp)
+    if key not in _WORLDS:
+        _WORLDS[key] = World(SceneConfig(object_name, grasp, start="support"))
+    return _WORLDS[key]
 
 
 def _rollout(job: tuple[str, str, tuple[float, ...]]) -> float:

@@ -1,0 +1,85 @@
+"""Where x_ds comes from, in trials and in the live lab, and learning jobs over HTTP."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.client import Lab, LabError
+from grasplab.controllers.spec import ParamError
+from tests.conftest import wait_for
+
+
+def test_a_trial_takes_its_references_from_a_cpg_or_another_object() -> None:
+    base = dict(object="cylinder34", grasp="tri", pushes=0, duration_s=1.5, variability="none")
+    planner = run_trial(TrialSpec(**base))  # type: ignore[arg-type]
+    cup = run_trial(TrialSpec(references_from="cup", **base))  # type: ignore[arg-type]
+    assert planner.references == "planner" and cup.references == "cup's positions"
+    # The cup's positions are the larger object's: the fingers stop further open than the
+    # planner's touch positions for the 3.4 cm cylinder.
+    assert cup.drive_pos_m[0] < planner.drive_pos_m[0]
+    cpg = run_trial(TrialSpec(cpg="cup-tri", **base))  # type: ignore[arg-type]
+    assert cpg.references == "cpg:cup-tri"
+    with pytest.raises(ParamError, match="either cpg or references_from"):
+        TrialSpec(cpg="cup-tri", references_from="cup").validate()
+    with pytest.raises(ParamError, match="references_from: unknown 'melon'"):
+        TrialSpec(references_from="melon").validate()
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--cpg", "nosuch"], "cpg: 'nosuch' is neither a preset (cup-tri"),
+        (["--cpg", "cup-tri", "--references-from", "cup"], "not allowed with argument"),
+        (["--references-from", "melon"], "--references-from: invalid choice: 'melon'"),
+    ],
+)
+def test_bad_references_on_the_command_line(args: list[str], needle: str) -> None:
+    p = subprocess.run(
+        [sys.executable, "-m", "grasplab.app.cli", "trial", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode == 2 and needle in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_live_references_switch_and_start_the_grasp_again(lab: Lab) -> None:
+    ep = lab.state()["episode"]
+    r = lab.set_references("cpg", preset="cup-tri")
+    assert r["source"] == "cpg" and r["label"] == "cpg cup-tri"
+    s = lab.state()
+    assert s["episode"] == ep + 1 and s["settings"]["references"] == "cpg cup-tri"
+    assert lab.set_references("object", object="egg")["label"] == "egg's positions"
+    with pytest.raises(LabError, match="preset: give a preset or a learning job") as e:
+        lab.set_references("cpg")
+    assert e.value.status == 422
+    with pytest.raises(LabError, match="source: unknown 'oracle'"):
+        lab.set_references("oracle")
+    with pytest.raises(LabError, match="learning job 999: not found") as e:
+        lab.set_references("cpg", job=999)
+    assert e.value.status == 404
+    assert lab.set_references("planner")["label"] == "planner"
+    t = lab.state()["time_s"]
+    wait_for(lab, lambda s: s["time_s"] > t)  # the engine runs on
+
+
+@pytest.mark.slow
+def test_a_learning_job_runs_off_the_engine_and_its_cpg_goes_on_the_hand(lab: Lab) -> None:
+    job = lab.start_learning(object="cylinder80", grasp="tri", periods=2, rollouts=2, seed=4)
+    assert job["status"] in ("queued", "running")
+    t0 = lab.state()["time_s"]
+    done = lab.wait_learning(job["id"], timeout=300.0)
+    assert done["status"] == "done", done
+    assert len(done["costs"]) == 2 and done["progress"] == 1.0
+    assert set(done["params"]) >= {"f_hz", "r1", "c1", "phi12"}
+    assert lab.state()["time_s"] > t0 + 1.0  # the engine kept running meanwhile
+    r = lab.set_references("cpg", job=job["id"])
+    assert r["label"] == f"cpg job {job['id']}"
+    with pytest.raises(LabError, match="periods: 0 is out of range"):
+        lab.start_learning(object="cup", grasp="tri", periods=0)
+    lab.set_references("planner")
