@@ -192,3 +192,15 @@ def test_a_preset_loaded_after_a_slip_takes_over_without_a_jump(engine: Engine) 
         assert snap.slip_integral_m == 0.0 and snap.settings.preset == name
         assert np.abs(np.array(snap.drive_target) - before)[[0, 1, 2]].max() < 2e-4
     assert engine.snapshot().outcome == "held"
+
+
+def test_a_command_that_changes_nothing_is_not_logged(engine: Engine) -> None:
+    """The session log grows with what changed, not with how often a client sends a value
+    back (a 30-minute soak with a gain rewritten 5 times a second grew it by 0.17 MB/min)."""
+    kd = engine.snapshot().settings.params["kd_ns_per_m"]
+    n = len(engine.lab.log)
+    engine.set_params({"kd_ns_per_m": kd})
+    engine.set_slip_params({})
+    assert len(engine.lab.log) == n
+    engine.set_params({"kd_ns_per_m": float(kd) + 1.0})  # type: ignore[arg-type]
+    assert len(engine.lab.log) == n + 1 and engine.lab.log[-1][1].kind == "set_params"

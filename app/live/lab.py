@@ -117,6 +117,7 @@ class LiveLab:
         self.version = 0
         self.scene_version = 0
         self.log: list[tuple[int, Command]] = []
+        self._noop = False
         self.on_new_episode: Callable[[], None] = lambda: None
         self.settings = self._make_settings()
 
@@ -125,9 +126,13 @@ class LiveLab:
     def apply(self, cmd: Command, prepared: World | None = None) -> Any:
         """Apply one command now (before the next tick) and log it; a bad one raises
         ParamError and changes nothing. prepared: the world a SetScene was built into."""
+        self._noop = False
         handler = _HANDLERS.get(type(cmd))
         result = handler(self, cmd, prepared) if handler else None
-        self.log.append((self.ticks, cmd))
+        # A command that changed nothing (a slider sent back its value) is not logged: the
+        # session's log grows with what the user changed, not with how often a client asks.
+        if not self._noop:
+            self.log.append((self.ticks, cmd))
         return result
 
     def note(self, cmd: Command) -> None:
@@ -147,6 +152,9 @@ class LiveLab:
         name = self.controller_name
         cls = CONTROLLERS[name].params_type
         new = replace_params(cls() if cmd.replace else self.params[name], cmd.overrides)
+        if new == self.params[name]:
+            self._noop = True
+            return params_dict(new)
         self.params[name] = new
         self.rig.controller.params = new
         self.preset = None
@@ -192,7 +200,11 @@ class LiveLab:
         return cmd.enabled
 
     def _set_slip_params(self, cmd: SetSlipParams, _: World | None) -> dict[str, ParamValue]:
-        self.slip_params = replace_params(self.slip_params, cmd.overrides, prefix="slip.")
+        new = replace_params(self.slip_params, cmd.overrides, prefix="slip.")
+        if new == self.slip_params:
+            self._noop = True
+            return params_dict(new)
+        self.slip_params = new
         self.rig.set_slip_params(self.slip_params)
         self.preset = None
         self.changed()
