@@ -187,8 +187,8 @@ class Lab:
         return dict(self.request("GET", "/api/references"))
 
     def set_references(self, source: str, **choice: Any) -> Json:
-        """set_references("planner"), ("cpg", preset="cup-tri"), ("cpg", job=3) or
-        ("object", object="cup"): the grasp starts again."""
+        """set_references("planner"), ("cpg", preset="cup-tri"), ("job", job=3) (a finished
+        learning job's CPG) or ("object", object="cup"): the grasp starts again."""
         return dict(self.request("PUT", "/api/references", json={"source": source, **choice}))
 
     def start_learning(self, **spec: Any) -> Json:

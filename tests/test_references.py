@@ -55,13 +55,15 @@ def test_live_references_switch_and_start_the_grasp_again(lab: Lab) -> None:
     s = lab.state()
     assert s["episode"] == ep + 1 and s["settings"]["references"] == "cpg cup-tri"
     assert lab.set_references("object", object="egg")["label"] == "egg's positions"
-    with pytest.raises(LabError, match="preset: give a preset or a learning job") as e:
+    with pytest.raises(LabError, match="preset: required") as e:
         lab.set_references("cpg")
     assert e.value.status == 422
-    with pytest.raises(LabError, match="source: unknown 'oracle'"):
+    with pytest.raises(LabError, match="source: unknown 'oracle'; allowed: planner, cpg, job"):
         lab.set_references("oracle")
+    with pytest.raises(LabError, match="preset: unknown 'nosuch'; allowed: cup-tri"):
+        lab.set_references("cpg", preset="nosuch")
     with pytest.raises(LabError, match="learning job 999: not found") as e:
-        lab.set_references("cpg", job=999)
+        lab.set_references("job", job=999)
     assert e.value.status == 404
     assert lab.set_references("planner")["label"] == "planner"
     t = lab.state()["time_s"]
@@ -78,7 +80,7 @@ def test_a_learning_job_runs_off_the_engine_and_its_cpg_goes_on_the_hand(lab: La
     assert len(done["costs"]) == 2 and done["progress"] == 1.0
     assert set(done["params"]) >= {"f_hz", "r1", "c1", "phi12"}
     assert lab.state()["time_s"] > t0 + 1.0  # the engine kept running meanwhile
-    r = lab.set_references("cpg", job=job["id"])
+    r = lab.set_references("job", job=job["id"])
     assert r["label"] == f"cpg job {job['id']}"
     with pytest.raises(LabError, match="periods: 0 is out of range"):
         lab.start_learning(object="cup", grasp="tri", periods=0)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.spec import choice, integer, param, switch
 from grasplab.sim.objects import GRASPS, OBJECTS
 
@@ -52,18 +51,6 @@ class GripControls:
     index_n: float = _force("index force f_d", "the index's desired force")
     middle_n: float = _force("middle force f_d", "the middle finger's desired force")
     default: bool = switch(False, doc="back to the object's precarious default")
-
-
-@dataclass(frozen=True)
-class ReferenceControls:
-    """Where x_ds comes from (PUT /api/references, the dashboard's References menu)."""
-
-    source: str = choice(
-        "planner", REFERENCE_SOURCES, doc="planner, a CPG, or another object's positions"
-    )
-    preset: str = choice("cup-tri", tuple(CPG_PRESETS), doc="a seed 000 Table 5 CPG preset")
-    job: int = integer(1, lo=1, hi=2**31 - 1, unit="", doc="a finished learning job's id")
-    object: str = choice("cup", tuple(OBJECTS), doc="the object whose planned positions")
 
 
 @dataclass(frozen=True)

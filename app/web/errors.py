@@ -25,6 +25,8 @@ PROBLEM_TYPE = "application/problem+json"
 # The tags of the request unions (perturbation kinds, law names), which pydantic puts first
 # in an error's location.
 UNION_TAGS = frozenset(CONTROLLERS) | frozenset(PERTURBATION_KINDS)
+# The tags of the references union (PUT /api/references; a trial's `references`).
+REFERENCE_TAGS = frozenset(("planner", "cpg", "job", "object"))
 
 
 class FieldError(BaseModel):
@@ -84,6 +86,11 @@ def format_errors(errors: list[Any]) -> list[dict[str, Any]]:
         # A tagged union puts the chosen variant's tag into the location: drop it.
         if len(loc) > 1 and loc[0] in UNION_TAGS:
             loc = loc[1:]
+        if len(loc) > 1 and loc[0] in REFERENCE_TAGS:
+            loc = loc[1:]
+        if "references" in loc[:-1] and loc[loc.index("references") + 1] in REFERENCE_TAGS:
+            i = loc.index("references") + 1
+            loc = loc[:i] + loc[i + 1 :]
         field = ".".join(loc) or "body"
         msg = str(e.get("msg", "invalid")).removeprefix("Value error, ")
         ctx = e.get("ctx") or {}
@@ -94,6 +101,8 @@ def format_errors(errors: list[Any]) -> list[dict[str, Any]]:
             msg = f"unknown {e.get('input')!r}; allowed: {ctx.get('expected', '')}"
         elif kind == "extra_forbidden":
             msg = "unknown field"
+        elif kind == "missing":
+            msg = "required"
         elif kind == "json_invalid":
             msg = "body: not valid JSON"
         elif kind == "union_tag_invalid":

@@ -30,7 +30,6 @@ from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
 from grasplab.app.live.settings import (
     GripControls,
-    ReferenceControls,
     RunControls,
     SceneControls,
     StepControls,
@@ -226,7 +225,6 @@ GRIP_IN = params_model(GripControls, "GripIn", partial=True)
 SCENE_IN = params_model(SceneControls, "SceneIn", partial=False, required=True)
 RUN_PATCH = params_model(RunControls, "RunPatch", partial=True)
 STEPS_IN = params_model(StepControls, "StepsIn", partial=False)
-REFERENCES_IN = params_model(ReferenceControls, "ReferencesIn", partial=True)
 LEARNING_IN = params_model(LearningSpec, "LearningIn", partial=False)
 
 
@@ -247,6 +245,35 @@ def _request_model(kind: str, cls: type) -> type[BaseModel]:
 
 
 PERTURBATION_MODELS = {k: _request_model(k, cls) for k, cls in REQUESTS.items()}
+
+
+def _references_model(source: str, field: tuple[str, Any, str] | None) -> type[BaseModel]:
+    tag: Any = Literal[source]
+    fields: dict[str, Any] = {"source": (tag, Field(description="where x_ds comes from"))}
+    if field is not None:
+        name, kind, doc = field
+        fields[name] = (kind, Field(description=doc))
+    model: type[BaseModel] = create_model(
+        f"{source.capitalize()}References", __config__=STRICT, **fields
+    )
+    return model
+
+
+# Where x_ds comes from, a union told apart by `source`; each variant names what it needs.
+REFERENCE_MODELS = {
+    "planner": _references_model("planner", None),
+    "cpg": _references_model("cpg", ("preset", CpgPresetName, "a seed 000 Table 5 preset")),
+    "job": _references_model(
+        "job", ("job", Annotated[int, Range(1, 2**31 - 1, integer=True)], "a learning job")
+    ),
+    "object": _references_model(
+        "object", ("object", ObjectName, "the object whose planned slider positions")
+    ),
+}
+REFERENCE_SOURCES = tuple(REFERENCE_MODELS)
+# A trial runs in a worker, away from the lab's learning jobs: planner, preset or object.
+_TRIAL_REFS = tuple(REFERENCE_MODELS[k] for k in ("planner", "cpg", "object"))
+TrialReferences: Any = Annotated[Union.__getitem__(_TRIAL_REFS), Field(discriminator="source")]
 
 
 def _ranged(name: str, optional: bool = False) -> Any:
@@ -279,10 +306,9 @@ def _trial_model(law: str) -> type[BaseModel]:
         "slip": (bool, defaults["slip"]),
         "shake": (bool, defaults["shake"]),
         "force_ref_n": (triple | None, None),
-        "cpg": (CpgPresetName | None, Field(None, description="x_ds from a CPG preset")),
-        "references_from": (
-            ObjectName | None,
-            Field(None, description="x_ds: another object's planned slider positions"),
+        "references": (
+            TrialReferences | None,
+            Field(None, description="where x_ds comes from (default: the planner)"),
         ),
         "offset_m": (offset, [*TrialSpec.offset_m]),
         "controller_params": (CONTROLLER_PATCH[law], Field(default_factory=CONTROLLER_PATCH[law])),
@@ -306,9 +332,11 @@ def _tagged(models: dict[str, type[BaseModel]], tag: str) -> Any:
 if TYPE_CHECKING:  # unions built at import; the type checker sees a model
     PerturbationIn = BaseModel
     TrialIn = BaseModel
+    ReferencesIn = BaseModel
 else:
     PerturbationIn = _tagged(PERTURBATION_MODELS, "kind")
     TrialIn = _tagged(TRIAL_MODELS, "controller")
+    ReferencesIn = _tagged(REFERENCE_MODELS, "source")
 
 
 def trial_spec(body: BaseModel) -> TrialSpec:
@@ -322,4 +350,7 @@ def trial_spec(body: BaseModel) -> TrialSpec:
     for key in ("force_ref_n", "offset_m"):
         if values.get(key) is not None:
             values[key] = tuple(values[key])
+    refs = values.pop("references", None) or {"source": "planner"}
+    values["cpg"] = refs.get("preset") if refs["source"] == "cpg" else None
+    values["references_from"] = refs.get("object") if refs["source"] == "object" else None
     return TrialSpec(**values)

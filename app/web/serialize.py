@@ -65,6 +65,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
             "object": st.object,
             "grasp": st.grasp,
             "force_ref_n": list(st.force_ref_n),
+            "references": st.references,
         },
         "events": [
             {"time_s": e.time_s, "wall_time": e.wall_time, "kind": e.kind, "message": e.message}
