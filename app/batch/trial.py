@@ -125,20 +125,27 @@ class TrialSpec:
                 check_range(label, v, lo, hi, unit, integer)
         self.law_params()
         self.detector_params()
-        self.references()
+        self._check_references()
 
-    def references(self) -> References | None:
-        """Where x_ds comes from (None: the planner); raises ParamError for a bad source."""
+    def _check_references(self) -> None:
+        """The references' names (cheap: the other object's grasp is planned by the worker
+        that runs the trial, not by whoever submits it)."""
         if self.cpg is not None and self.references_from is not None:
             raise ParamError("cpg: give either cpg or references_from, not both")
         if self.cpg is not None:
+            load_cpg(self.cpg)
+        if self.references_from is not None and self.references_from not in OBJECTS:
+            allowed = ", ".join(OBJECTS)
+            raise ParamError(
+                f"references_from: unknown {self.references_from!r}; allowed: {allowed}"
+            )
+
+    def references(self) -> References | None:
+        """Where x_ds comes from (None: the planner); raises ParamError for a bad source."""
+        self._check_references()
+        if self.cpg is not None:
             return References(cpg=load_cpg(self.cpg), source=f"cpg:{self.cpg}")
         if self.references_from is not None:
-            if self.references_from not in OBJECTS:
-                allowed = ", ".join(OBJECTS)
-                raise ParamError(
-                    f"references_from: unknown {self.references_from!r}; allowed: {allowed}"
-                )
             return references_from(self.references_from, self.grasp, HandParams())
         return None
 
@@ -272,6 +279,7 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         )
         fsr = FsrParams(offset_v=var.fsr_offset_v, drift_v_per_s=var.fsr_drift_v_per_s)
         world = World(cfg, fsr, seed=spec.seed)
+        references = spec.references()
     except SceneError as e:
         raise ParamError(str(e)) from None
     rig = Rig(
@@ -280,7 +288,7 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         spec.detector_params(),
         spec.force_ref_n,
         spec.safety_factor,
-        references=spec.references(),
+        references=references,
     )
     rig.slip_enabled = spec.slip
     pert: list[Perturbation] = list(spec.pushes_list(rng))
