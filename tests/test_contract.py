@@ -39,6 +39,12 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
                 "2",
                 "--request-timeout",
                 "30",
+                # A scene change plans the new grasp in the request (sim.planner: a multi-start
+                # optimisation, up to about 10 s for the bottle on this 2-core machine, more
+                # under load): the response-time check's default 10 s would flag the planner,
+                # not the contract. Issue 13 (throughput) owns that latency.
+                "--max-response-time",
+                "30",
                 "--no-color",
             ],
             capture_output=True,
