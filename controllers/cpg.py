@@ -103,6 +103,10 @@ class CpgParams:
     c4: float = _centre(4)
     c5: float = _centre(5)
 
+    def as_dict(self) -> dict[str, float]:
+        """The 15 parameters by name (a SetReferences command's form)."""
+        return {f.name: float(getattr(self, f.name)) for f in fields(self)}
+
     def vector(self) -> np.ndarray:
         return np.array([getattr(self, f.name) for f in fields(self)], dtype=float)
 

@@ -81,6 +81,18 @@ class Job:
         return d
 
 
+def stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel a pool's queued work and stop its workers, also one mid-task (the executor has
+    no public way to interrupt a running task)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(2.0)
+
+
 def _exit_reason(code: int | None) -> str:
     if code is None:
         return "exit code unknown"
@@ -206,15 +218,9 @@ class TrialJobs:
             return list(self._jobs.values())
 
     def shutdown(self) -> None:
-        """Cancel queued trials and stop the workers, also one that is mid-trial (the
-        executor has no public way to interrupt a running task)."""
+        """Cancel queued trials and stop the workers, also one that is mid-trial."""
         with self._lock:
             self._closing = True
-            procs = list(getattr(self._pool, "_processes", {}).values())
-            self._pool.shutdown(wait=False, cancel_futures=True)
-        for p in procs:
-            if p.is_alive():
-                p.terminate()
-        for p in procs:
-            p.join(2.0)
+            pool = self._pool
+        stop_pool(pool)
         self._started.close()

@@ -10,6 +10,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
+from grasplab.app.batch.jobs import stop_pool
 from grasplab.app.batch.learning import LearningRun, learn
 from grasplab.controllers.cpg import CPG_PRESETS, NAMES
 from grasplab.controllers.spec import choice, integer, params_dict, replace_params
@@ -142,8 +143,4 @@ class LearningJobs:
                 job.cancel.set()
             pool = self._pool
         if pool is not None:
-            procs = list(getattr(pool, "_processes", {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for p in procs:
-                if p.is_alive():
-                    p.terminate()
+            stop_pool(pool)

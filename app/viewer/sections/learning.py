@@ -12,7 +12,6 @@ from grasplab.app.batch.learning_jobs import LearningJob, LearningJobs, Learning
 from grasplab.app.live.records import Settings
 from grasplab.app.viewer.context import PanelContext
 from grasplab.controllers.cpg import CPG_PRESETS
-from grasplab.controllers.spec import params_dict
 from grasplab.sim.objects import OBJECTS
 
 PLANNER = "planner"
@@ -59,7 +58,7 @@ class LearningSection:
             return e.set_references("planner")
         if choice.startswith("cpg "):
             name = choice[4:]
-            params = {k: float(v) for k, v in params_dict(CPG_PRESETS[name].params).items()}  # type: ignore[arg-type]
+            params = CPG_PRESETS[name].params.as_dict()
             return e.set_references("cpg", cpg=params, label=name)
         if choice.startswith("learned: job ") and self.learning is not None:
             job = self.learning.get(int(choice.split()[2]))

@@ -13,7 +13,6 @@ from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import READ, WRITE, Lab
 from grasplab.controllers.cpg import CPG_PRESETS
-from grasplab.controllers.spec import params_dict
 from grasplab.sim.objects import OBJECTS
 
 
@@ -42,7 +41,7 @@ def router(lab: Lab) -> APIRouter:
         source = getattr(body, "source", "planner")
         if source == "cpg":
             preset = body.preset  # type: ignore[attr-defined]
-            cpg = {k: float(v) for k, v in params_dict(CPG_PRESETS[preset].params).items()}  # type: ignore[arg-type]
+            cpg = CPG_PRESETS[preset].params.as_dict()
             await asyncio.to_thread(engine.set_references, "cpg", cpg=cpg, label=preset)
         elif source == "job":
             cpg, label = _job_cpg(lab, int(body.job))  # type: ignore[attr-defined]
