@@ -216,3 +216,57 @@ def test_a_session_recorded_in_the_dashboard_replays_headless_bit_for_bit(
     first = int(np.flatnonzero(t == live[0, 0])[0])
     assert len(live) > 10_000
     assert np.array_equal(result.rows[first : first + len(live)], live)
+
+
+def _pick(page: object, label_text: str, option: str) -> None:
+    """Choose an option of a viser dropdown found by its label."""
+    label = page.locator("label", has_text=label_text)  # type: ignore[attr-defined]
+    page.locator(f'[id="{label.get_attribute("for")}"]').click()  # type: ignore[attr-defined]
+    page.get_by_role("option", name=option, exact=True).click()  # type: ignore[attr-defined]
+
+
+@pytest.mark.slow
+def test_references_menu_and_a_learning_run_from_the_dashboard(
+    server: Served, browser: Browser
+) -> None:
+    with server.client() as api:
+        page = browser.new_page(viewport={"width": 1600, "height": 1000})
+        page.goto(server.viser_url)
+        folder = page.get_by_text("References and learning (seed 000)")
+        folder.wait_for(timeout=60_000)
+        folder.click()  # the folder starts closed
+        page.locator("label", has_text="References").wait_for(timeout=15_000)
+
+        # A Table 5 preset picked in the menu drives the live hand.
+        _pick(page, "References", "cpg cup-tri")
+        _wait(lambda: api.get("/api/references").json()["label"] == "cpg cup-tri")
+        assert api.get("/api/references").json()["source"] == "cpg"
+
+        # One learning period started by the button: its job runs off the engine thread, the
+        # progress bar fills, the status names it, and its cost shows in the Learning tab.
+        periods = page.locator("label", has_text="periods M")
+        page.locator(f'[id="{periods.get_attribute("for")}"] [role=slider]').press("Home")
+        page.get_by_role("button", name="Learn the CPG for this scene").click()
+        _wait(lambda: len(api.get("/api/learning").json()) == 1)
+        job = api.get("/api/learning").json()[0]
+        assert (job["spec"]["object"], job["spec"]["periods"]) == ("cup", 1)
+        _wait(lambda: api.get(f"/api/learning/{job['id']}").json()["status"] == "done", 120.0)
+        done = api.get(f"/api/learning/{job['id']}").json()
+        page.get_by_text(f"job {job['id']}").first.wait_for(timeout=15_000)
+        page.get_by_text("done, 1/1 periods").wait_for(timeout=15_000)
+        bar = page.locator("[role=progressbar]").first
+        _wait(lambda: float(bar.get_attribute("aria-valuenow") or 0) == 100.0)
+        page.get_by_role("tab", name="Learning").click()
+        chart = page.locator(".uplot", has_text="Learning: mean cost per period")
+        chart.wait_for(timeout=15_000)
+        assert chart.bounding_box()["width"] >= 400  # type: ignore[index]
+
+        # The finished job is in the menu, and picking it puts its mean on the hand.
+        _pick(page, "References", f"learned: job {job['id']} (cup tri)")
+        _wait(lambda: api.get("/api/references").json()["label"] == f"cpg job {job['id']}")
+        assert set(done["params"]) == {"f_hz", "phi12", "phi13", "phi14", "phi15"} | {
+            f"{p}{i}" for p in "rc" for i in range(1, 6)
+        }
+        _pick(page, "References", "planner")
+        _wait(lambda: api.get("/api/references").json()["source"] == "planner")
+        page.close()

@@ -36,8 +36,9 @@ from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import DivergenceError, World
 
 ROLLOUT_S = 3.0
+COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000"
-FORMAT = "grasplab-cpg-learning-1"
+FORMAT = "grasplab-cpg-learning-2"  # 2: eq. 3 on counter steps
 
 
 def rollout_law() -> tuple[Any, SlipParams]:
@@ -97,6 +98,7 @@ class LearningRun:
     costs: list[float] = field(default_factory=list)  # mean cost of each period
     best_cost: float = float("inf")
     best_params: list[float] = field(default_factory=list)
+    mean_cost: float | None = None  # the cost of the final mean's own rollout, once done
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -111,6 +113,7 @@ class LearningRun:
             "best_cost": self.best_cost,
             "params": dict(zip(NAMES, self.mu, strict=True)),
             "best_params": dict(zip(NAMES, self.best_params, strict=True)),
+            "mean_cost": self.mean_cost,
         }
 
     @classmethod
@@ -127,6 +130,7 @@ class LearningRun:
             [float(c) for c in d["costs"]],
             float(d["best_cost"]),
             [float(d["best_params"][n]) for n in NAMES] if d.get("best_params") else [],
+            None if d.get("mean_cost") is None else float(d["mean_cost"]),
         )
 
     def save(self, path: Path) -> None:
@@ -188,8 +192,11 @@ def learn(
             samples = pibb.sample(np.array(run.mu), rollouts, rng, lo, hi)
             jobs = [(object_name, grasp, tuple(float(x) for x in s)) for s in samples]
             costs = list(pool.map(_rollout, jobs) if pool else map(_rollout, jobs))
-            run.mu = np.clip(pibb.update(samples, costs), lo, hi).tolist()
+            # Eq. 3 on the counters' steps (pibb.TEMPERATURE): finger-seconds / tick.
+            steps = np.asarray(costs) / COUNTER_STEP_S
+            run.mu = np.clip(pibb.update(samples, steps), lo, hi).tolist()
             run.costs.append(float(np.mean(costs)))
+            run.mean_cost = None
             k = int(np.argmin(costs))
             if costs[k] < run.best_cost:
                 run.best_cost, run.best_params = float(costs[k]), samples[k].tolist()
@@ -197,6 +204,12 @@ def learn(
                 run.save(out)
             if on_period is not None:
                 on_period(period, run.costs[-1])
+        if len(run.costs) >= periods and run.mean_cost is None:
+            # The learned mean's own cost (the per-period costs are its samples').
+            job = (object_name, grasp, tuple(run.mu))
+            run.mean_cost = next(iter(pool.map(_rollout, [job]) if pool else map(_rollout, [job])))
+            if out is not None:
+                run.save(out)
     finally:
         if own and pool is not None:
             pool.shutdown(cancel_futures=True)

@@ -61,6 +61,7 @@ class LearningJob:
         }
         if self.run is not None:
             d["best_cost"] = self.run.best_cost
+            d["mean_cost"] = self.run.mean_cost
             d["params"] = dict(zip(NAMES, self.run.mu, strict=True))
         if self.error:
             d["error"] = self.error

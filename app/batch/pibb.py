@@ -6,7 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
-TEMPERATURE = 10.0  # eq. 3's lambda
+# Eq. 3's lambda, in the cost's own unit: seed 000's counters "updated their values at each
+# step", so its J counts steps and lambda = 10 is ten steps of one counter. The lab's costs
+# are in finger-seconds; app.batch.learning divides them by the control tick before eq. 3.
+TEMPERATURE = 10.0
 
 
 def sample(

@@ -191,6 +191,8 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
         print(json.dumps(d))
     else:
         print(f"{args.object} {args.grasp}: cost {d['costs'][0]:.2f} -> {d['costs'][-1]:.2f}")
+        if d["mean_cost"] is not None:
+            print(f"the learned mean's cost {d['mean_cost']:.2f}")
         print(f"best rollout cost {d['best_cost']:.2f}; parameters in {out}")
     return 0
 

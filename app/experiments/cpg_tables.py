@@ -82,7 +82,7 @@ class Runs:
         path = self.folder / f"{object_name}-{grasp}-{tag}.json"
         if path.exists():
             run = LearningRun.from_dict(json.loads(path.read_text()))
-            if len(run.costs) >= self.periods:
+            if len(run.costs) >= self.periods and run.mean_cost is not None:
                 return run
         self.progress(f"learning {object_name} {grasp} from {tag}")
         return learn(
