@@ -11,6 +11,7 @@ import math
 import mujoco
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from grasplab.sim.hand import FINGER_NAMES, HandParams
 from grasplab.sim.objects import OBJECTS
@@ -201,15 +202,18 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     clear = -hand.palm_half_m[2] - 0.002
     bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, PAD_REACH), (0.15, PAD_REACH)]
     # Starts on the pads' faces and on their tip caps (the objective has a kink between).
+    # One BLAS thread: SLSQP's linear algebra sums in a thread-count-dependent order, and the
+    # plan (so every trial) must be the same in this process, a worker or a Ray task.
     for a0, b0, u0 in itertools.product((0.3, 0.7, 1.1, 1.5), (0.3, 0.7, 1.1, 1.5), (0.6, 1.3)):
-        sol = minimize(
-            opposition,
-            x0=[a0, b0, 0.1, u0, u0],
-            method="SLSQP",
-            bounds=bounds,
-            constraints=[{"type": "eq", "fun": placement}],
-            options={"maxiter": 200, "ftol": 1e-9},
-        )
+        with threadpool_limits(limits=1):
+            sol = minimize(
+                opposition,
+                x0=[a0, b0, 0.1, u0, u0],
+                method="SLSQP",
+                bounds=bounds,
+                constraints=[{"type": "eq", "fun": placement}],
+                options={"maxiter": 200, "ftol": 1e-9},
+            )
         if np.max(np.abs(placement(sol.x))) > 1e-4:
             continue
         centre = centres(sol.x).mean(axis=0)

@@ -4,64 +4,50 @@ grip-strength tracking) and `learn-poses` (seed 001's stable-pose model)."""
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from typing import Any
 
 from grasplab.app.cli.common import fail, ranged
+from grasplab.app.experiments import ALIASES, BACKENDS
 from grasplab.controllers.cpg import CPG_PRESETS
-from grasplab.controllers.presets import PRESETS
 from grasplab.sim.objects import GRASPS, OBJECTS
 
 
-def _targets(text: str) -> tuple[float, ...]:
-    try:
-        values = tuple(float(p) for p in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not numbers like 3,6 (N)") from None
-    if not values or any(not 0.3 <= v <= 20.0 for v in values):
-        raise argparse.ArgumentTypeError(f"{text!r}: each target in [0.3, 20] N")
-    return values
-
-
 def add_commands(sub: Any) -> None:
-    e = sub.add_parser("experiment", help="run a paper's experiment over seeded trials")
-    e.set_defaults(run=run_experiment)
-    e.add_argument(
-        "name",
-        choices=["table6", "grip", "table2", "table3", "table4"],
-        help="table6: seed 000's slip experiment; grip: seed 001's grip-strength tracking "
-        "(hierarchical against the threshold baseline, sec. III-B); table2, table3, table4: "
-        "seed 000's CPG learning (from zero against from the cup; PD with the cup's positions "
-        "against the learned CPG; cost at the start and end of learning)",
+    e = sub.add_parser(
+        "experiment", help="the papers' experiments: declared, cached, reported (list, run)"
     )
-    e.add_argument(
-        "--runs",
-        default="grasplab-cpg-runs",
-        help="table2-4: the folder of learning runs (made when missing, resumed when short)",
-    )
-    e.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="table2-4: M")
-    e.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="table2-4: K")
-    e.add_argument(
-        "--trials", type=ranged(1, 100, integer=True), default=10, help="table3: per cell"
-    )
-    e.add_argument(
-        "--seeds", type=ranged(1, 100, integer=True), default=6, help="table6: repetitions"
-    )
-    e.add_argument(
-        "--preset",
-        default="seed000",
-        choices=list(PRESETS),
-        help="table6: the law's configuration (grasplab presets)",
-    )
-    e.add_argument(
-        "--poses", type=ranged(1, 50, integer=True), default=5, help="grip: start poses per cell"
-    )
-    e.add_argument("--targets", type=_targets, default=(3.0, 6.0), help="grip: g* in N, a,b")
-    e.add_argument(
-        "--workers", type=ranged(1, 64, integer=True), default=2, help="worker processes"
-    )
-    e.add_argument("--json", action="store_true")
+    esub = e.add_subparsers(dest="experiment", required=True, parser_class=type(e))
+    ls = esub.add_parser("list", help="the shipped experiments: name, paper, what, trials")
+    ls.set_defaults(run=run_list)
+    ls.add_argument("--json", action="store_true")
+    r = esub.add_parser("run", help="run one experiment (or all) into an output folder")
+    r.set_defaults(run=run_experiment)
+    r.add_argument("name", metavar="NAME|FILE|all", help="a shipped name, a TOML file, or all")
+    _run_options(r)
+    for alias, target in ALIASES.items():
+        a = esub.add_parser(alias, help=f"the same as: run {target}")
+        a.set_defaults(run=run_experiment, name=target)
+        _run_options(a)
+    for name, what in (
+        ("table2", "seed 000 Table 2: learning from zero against from the cup's parameters"),
+        ("table3", "seed 000 Table 3: PD with the cup's positions against the learned CPG"),
+        ("table4", "seed 000 Table 4: cost at the start and end of learning"),
+    ):
+        t = esub.add_parser(name, help=what)
+        t.set_defaults(run=_cpg_table, name=name)
+        t.add_argument(
+            "--runs",
+            default="grasplab-cpg-runs",
+            help="the folder of learning runs (made when missing, resumed when short)",
+        )
+        t.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="M")
+        t.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="K")
+        t.add_argument(
+            "--trials", type=ranged(1, 100, integer=True), default=10, help="table3: per cell"
+        )
+        t.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
+        t.add_argument("--json", action="store_true")
 
     lr = sub.add_parser("learn", help="learn a high-level policy in the sim")
     lsub = lr.add_subparsers(dest="what", required=True, parser_class=type(lr))
@@ -97,26 +83,105 @@ def add_commands(sub: Any) -> None:
     lp.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
 
 
-def run_experiment(args: argparse.Namespace) -> int:
-    if args.name in ("table2", "table3", "table4"):
-        return _cpg_table(args)
-    if args.name == "grip":
-        from grasplab.app.experiments.grip import format_grip, grip_experiment
+def _run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default=None, help="output folder (default grasplab-results/NAME)")
+    p.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
+    p.add_argument("--backend", choices=list(BACKENDS), default="local")
+    p.add_argument(
+        "--ray-address", default=None, help="join this Ray cluster (default: a local Ray)"
+    )
+    p.add_argument("--resume", action="store_true", help="reuse the folder's finished trials")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="change one setting of the experiment, e.g. trial.preset=lab-parallel, seeds=3, "
+        "rows[0].trial.object=cylinder80 (repeatable)",
+    )
+    p.add_argument("--json", action="store_true", help="print results.json on stdout")
 
-        rows = grip_experiment(args.targets, args.poses, args.workers)
-        if args.json:
-            print(json.dumps([dataclasses.asdict(r) for r in rows]))
-        else:
-            print(format_grip(rows))
-        return 0
-    from grasplab.app.experiments.table6 import format_table6, table6
 
-    cells = table6(args.seeds, args.workers, args.preset)
+def run_list(args: argparse.Namespace) -> int:
+    from grasplab.app.experiments.spec import catalogue, load
+
+    rows = []
+    for name in catalogue():
+        exp = load(name)
+        rows.append(
+            {
+                "name": name,
+                "paper": exp.paper,
+                "figure": exp.figure,
+                "measures": exp.measures,
+                "trials": exp.trial_count,
+            }
+        )
     if args.json:
-        print(json.dumps({"preset": args.preset, "cells": [c.to_dict() for c in cells]}))
-    else:
-        print(f"seed 000 Tables 6 and 7, preset {args.preset}, {args.seeds} seeds per cell")
-        print(format_table6(cells))
+        print(json.dumps(rows))
+        return 0
+    for r in rows:
+        print(f"{r['name']:18s} {r['trials']:5d} trials  {r['paper']}: {r['figure']}")
+        print(f"{'':18s} {r['measures']}")
+    return 0
+
+
+def run_experiment(args: argparse.Namespace) -> int:
+    import sys
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from grasplab.app.experiments import runner
+    from grasplab.app.experiments.report import write_index
+    from grasplab.app.experiments.spec import catalogue, load_with
+    from grasplab.controllers.spec import ParamError
+
+    names = list(catalogue()) if args.name == "all" else [args.name]
+    try:
+        exps = [load_with(n, args.set) for n in names]
+    except ParamError as e:
+        return fail(str(e))
+    base = Path(args.out) if args.out else Path("grasplab-results")
+    if args.name != "all" and args.out is None:
+        base = base / exps[0].name
+    index = []
+    all_results = {}
+    for exp in exps:
+        out = base / exp.name if args.name == "all" else base
+        bar = tqdm(total=exp.trial_count, unit="trial", desc=exp.name, file=sys.stderr)
+
+        def on_trial(p: runner.Progress, bar: Any = bar) -> None:
+            bar.total = p.total
+            bar.n = p.done
+            bar.set_postfix(cached=p.cached, failed=p.failed, refresh=False)
+            bar.refresh()
+
+        try:
+            results = runner.run(
+                exp,
+                out,
+                workers=args.workers,
+                backend=args.backend,
+                address=args.ray_address,
+                resume=args.resume,
+                on_trial=on_trial,
+            )
+        except ParamError as e:
+            return fail(str(e))
+        finally:
+            bar.close()
+        all_results[exp.name] = results
+        index.append((exp.name, f"{exp.paper}: {exp.figure}", f"{exp.name}/report.html"))
+        if not args.json:
+            print(runner.format_results(exp, results))
+            print(f"report: {out / 'report.html'}\n")
+    if args.name == "all":
+        write_index(base / "index.html", index)
+        if not args.json:
+            print(f"index: {base / 'index.html'}")
+    if args.json:
+        print(json.dumps(all_results if args.name == "all" else all_results[exps[0].name]))
     return 0
 
 

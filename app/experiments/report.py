@@ -1,0 +1,177 @@
+"""An experiment's report: one self-contained HTML page (no network: styles inline, plots as
+inline SVG drawn by matplotlib) with each metric's table, sim beside paper, its bar chart with
+error bars, and the traces the experiment asks for. Also the index page of `run all`."""
+
+from __future__ import annotations
+
+import html
+import io
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display; before pyplot is imported
+import matplotlib.pyplot as plt
+import numpy as np
+
+from grasplab.app.experiments.spec import Experiment, Plot
+
+if TYPE_CHECKING:
+    from grasplab.app.experiments.runner import Cache
+
+plt.rcParams["svg.fonttype"] = "path"  # glyphs as paths: the page needs no font
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }
+th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }
+th { background: #f3f3f3; } td.label, th.label { text-align: left; }
+.paper { color: #666; } .meta { color: #555; font-size: 0.9em; }
+figure { margin: 0 0 2em; } figcaption { color: #555; font-size: 0.9em; }
+"""
+
+
+def _svg(fig: Any) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight")
+    plt.close(fig)
+    text = buf.getvalue()
+    return text[text.index("<svg") :]
+
+
+def _fmt(stats: dict[str, Any] | None) -> str:
+    if stats is None or stats.get("mean") is None:
+        return "&ndash;"
+    s = f"{stats['mean']:.3g}"
+    if stats.get("sd") is not None:
+        s += f" &plusmn; {stats['sd']:.2g}"
+    return s
+
+
+def metric_table(exp: Experiment, results: dict[str, Any], name: str) -> str:
+    """Rows x columns, each cell "sim (n) / paper"."""
+    cells = {(c["row"], c["column"]): c for c in results["cells"]}
+    head = "".join(f"<th>{html.escape(c.label)}</th>" for c in exp.columns)
+    body = []
+    for i, row in enumerate(exp.rows):
+        tds = []
+        for j in range(len(exp.columns)):
+            s = cells[i, j]["metrics"][name]
+            sim = f"{_fmt(s)} <small>(n={s['n']})</small>"
+            tds.append(f"<td>{sim}<br><span class='paper'>paper {_fmt(s['paper'])}</span></td>")
+        body.append(f"<tr><td class='label'>{html.escape(row.label)}</td>{''.join(tds)}</tr>")
+    return f"<table><tr><th class='label'></th>{head}</tr>{''.join(body)}</table>"
+
+
+def bars(exp: Experiment, results: dict[str, Any], name: str, title: str = "") -> str:
+    """Grouped bars: per row, a bar per column (sim, SD as error bar) and the paper's value
+    beside it as a hatched bar."""
+    metric = next(m for m in exp.metrics if m.name == name)
+    cells = {(c["row"], c["column"]): c["metrics"][name] for c in results["cells"]}
+    nr, nc = len(exp.rows), len(exp.columns)
+    width = 0.8 / (2 * nc)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * nr * nc / 2 + 3), 3.6))
+    x = np.arange(nr)
+    colours = plt.get_cmap("tab10")
+    for j, col in enumerate(exp.columns):
+        sim = [cells[i, j]["mean"] for i in range(nr)]
+        sd = [cells[i, j]["sd"] or 0.0 for i in range(nr)]
+        paper = [(cells[i, j]["paper"] or {}).get("mean") for i in range(nr)]
+        psd = [(cells[i, j]["paper"] or {}).get("sd") or 0.0 for i in range(nr)]
+        pos = x - 0.4 + (2 * j + 0.5) * width
+        ax.bar(
+            pos,
+            [np.nan if v is None else v for v in sim],
+            width,
+            yerr=sd,
+            capsize=2,
+            color=colours(j),
+            label=f"sim: {col.label}",
+        )
+        if any(p is not None for p in paper):
+            ax.bar(
+                pos + width,
+                [np.nan if v is None else v for v in paper],
+                width,
+                yerr=psd,
+                capsize=2,
+                color="white",
+                edgecolor=colours(j),
+                hatch="///",
+                label=f"paper: {col.label}",
+            )
+    ax.set_xticks(x, [r.label for r in exp.rows], fontsize=8)
+    ax.set_ylabel(metric.title)
+    ax.set_title(title or metric.title, fontsize=10)
+    ax.legend(fontsize=7, ncols=2)
+    ax.grid(axis="y", alpha=0.3)
+    return _svg(fig)
+
+
+def traces(exp: Experiment, plot: Plot, cache: Cache) -> str:
+    """A traced trial's series against time."""
+    job = next(
+        j
+        for j in exp.jobs()
+        if (j.row, j.column, j.repetition) == (plot.row, plot.column, plot.seed or 0)
+    )
+    from grasplab.app.experiments.runner import trial_key
+
+    series = cache.trace(trial_key(job.spec))
+    if series is None:
+        return "<p>(no trace: the trial did not record one)</p>"
+    fig, ax = plt.subplots(figsize=(9.0, 3.4))
+    t = series["time_s"]
+    for c in plot.columns()[1:]:
+        ax.plot(t, series[c], lw=1.0, label=c)
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=7, ncols=3)
+    ax.grid(alpha=0.3)
+    label = f"{exp.rows[plot.row].label}, {exp.columns[plot.column].label}, seed {job.spec.seed}"
+    ax.set_title(plot.title or label, fontsize=10)
+    return _svg(fig)
+
+
+def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
+    parts = [
+        f"<h1>{html.escape(exp.name)}</h1>",
+        f"<p>{html.escape(exp.paper)}: {html.escape(exp.figure)}. {html.escape(exp.measures)}</p>",
+        f"<p class='meta'>grasplab {html.escape(results['version'])}; {results['trials']} "
+        f"trials, seeds {exp.seeds[0]}-{exp.seeds[-1]} per cell; backend "
+        f"{html.escape(str(results.get('run', {}).get('backend', '')))}.</p>",
+    ]
+    for m in exp.metrics:
+        parts.append(f"<h2>{html.escape(m.title)}</h2>")
+        parts.append(metric_table(exp, results, m.name))
+        for p in exp.plots:
+            if p.kind == "bars" and p.metric == m.name:
+                parts.append(f"<figure>{bars(exp, results, m.name, p.title)}</figure>")
+    for p in exp.plots:
+        if p.kind == "traces":
+            parts.append(f"<figure>{traces(exp, p, cache)}</figure>")
+    body = "\n".join(parts)
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'>"
+        f"<title>{html.escape(exp.name)}</title><style>{STYLE}</style></head>"
+        f"<body>{body}</body></html>"
+    )
+
+
+def write_report(path: Path, exp: Experiment, results: dict[str, Any], cache: Cache) -> None:
+    path.write_text(render(exp, results, cache))
+
+
+def write_index(path: Path, runs: list[tuple[str, str, str]]) -> None:
+    """The `run all` page: (name, paper and figure, report path relative to the index)."""
+    rows = "".join(
+        f"<tr><td class='label'><a href='{html.escape(href)}'>{html.escape(name)}</a></td>"
+        f"<td class='label'>{html.escape(what)}</td></tr>"
+        for name, what, href in runs
+    )
+    path.write_text(
+        "<!doctype html><html><head><meta charset='utf-8'><title>grasplab experiments</title>"
+        f"<style>{STYLE}</style></head><body><h1>grasplab experiments</h1>"
+        f"<table><tr><th class='label'>experiment</th><th class='label'>paper</th></tr>{rows}"
+        "</table></body></html>"
+    )

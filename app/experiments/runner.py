@@ -1,0 +1,425 @@
+"""Run a declared experiment (app.experiments.spec): its trials in worker processes or as Ray
+tasks, each finished trial cached in the output folder by a hash of its spec, then the
+aggregates, `results.json`, `trials.csv` and `report.html` (app.experiments.report).
+
+The cache key is the trial's full spec and the lab's version: an interrupted run resumes
+where it stopped (`resume`), a re-run with one changed setting runs only the trials it
+changes, and a new version of the lab runs everything again. The same seeds give the same
+results whatever the backend or the number of workers (a trial is a deterministic function
+of its spec); only the wall-clock figures differ.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+import multiprocessing
+import os
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.experiments import BACKENDS
+from grasplab.app.experiments.spec import Experiment, Metric, TrialJob
+from grasplab.app.experiments.values import FAILURES, series_values, trial_values
+from grasplab.controllers.spec import ParamError
+
+FORMAT = "grasplab-experiment-1"
+TRIALS_DIR = "trials"
+TRACES_DIR = "traces"
+
+
+def version() -> str:
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as pkg_version
+
+    try:
+        return pkg_version("grasplab")
+    except PackageNotFoundError:  # a checkout used in place without an install
+        return "0+unknown"
+
+
+def spec_dict(spec: TrialSpec) -> dict[str, Any]:
+    """The spec as JSON-ready data (tuples as lists), the same for the same spec."""
+    d = dataclasses.asdict(spec)
+    d["controller_params"] = dict(spec.controller_params)
+    d["slip_params"] = dict(spec.slip_params)
+    out: dict[str, Any] = json.loads(json.dumps(d))
+    return out
+
+
+def trial_key(spec: TrialSpec) -> str:
+    """The cache key: a hash of the spec and the lab's version."""
+    text = json.dumps({"spec": spec_dict(spec), "version": version()}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one trial."""
+
+    key: str
+    spec: TrialSpec
+    series_values: tuple[str, ...]
+    trace: bool
+
+
+def execute(task: Task) -> dict[str, Any]:
+    """Run one trial (in a worker process or a Ray task). A trial that raises is an entry
+    with outcome "error" and its reason, not an exception: one bad trial does not stop the
+    experiment."""
+    t0 = time.perf_counter()
+    trace = None
+    try:
+        r = run_trial(task.spec, record=bool(task.series_values) or task.trace)
+        result = r.to_dict()
+        values = series_values(list(task.series_values), r.series, result)
+        if task.trace and r.series is not None:
+            trace = {k: np.asarray(v, dtype=np.float32) for k, v in r.series.items()}
+    except Exception as e:  # reported as a failed trial with its reason
+        last = traceback.format_exception_only(type(e), e)[-1].strip()
+        result = {"outcome": "error", "failure_reason": f"error: {last}"}
+        values = {n: math.nan for n in task.series_values}
+    return {
+        "key": task.key,
+        "spec": spec_dict(task.spec),
+        "result": result,
+        "series_values": values,
+        "wall_s": time.perf_counter() - t0,
+        "trace": trace,
+    }
+
+
+class Cache:
+    """The output folder's finished trials: trials/<key>.json, traces/<key>.npz."""
+
+    def __init__(self, out: Path) -> None:
+        self.trials = out / TRIALS_DIR
+        self.traces = out / TRACES_DIR
+
+    def get(self, task: Task) -> dict[str, Any] | None:
+        path = self.trials / f"{task.key}.json"
+        if not path.is_file():
+            return None
+        try:
+            entry: dict[str, Any] = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None  # a torn file: run the trial again
+        if any(n not in entry.get("series_values", {}) for n in task.series_values):
+            return None
+        traced = (self.traces / f"{task.key}.npz").is_file()
+        if task.trace and not traced and entry["result"].get("outcome") != "error":
+            return None
+        return entry
+
+    def put(self, entry: dict[str, Any]) -> None:
+        self.trials.mkdir(parents=True, exist_ok=True)
+        trace = entry.pop("trace", None)
+        if trace is not None:
+            self.traces.mkdir(parents=True, exist_ok=True)
+            np.savez_compressed(self.traces / f"{entry['key']}.npz", **trace)
+        _write_atomic(self.trials / f"{entry['key']}.json", json.dumps(entry))
+
+    def trace(self, key: str) -> dict[str, np.ndarray] | None:
+        path = self.traces / f"{key}.npz"
+        if not path.is_file():
+            return None
+        with np.load(path) as z:
+            return {k: z[k] for k in z.files}
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def _local(tasks: list[Task], workers: int) -> Iterator[dict[str, Any]]:
+    if workers <= 1 or len(tasks) <= 1:
+        yield from map(execute, tasks)
+        return
+    ctx = multiprocessing.get_context("spawn")  # safe beside the live engine's threads
+    with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        futures = [pool.submit(execute, t) for t in tasks]
+        try:
+            for f in as_completed(futures):
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
+def _ray(tasks: list[Task], workers: int, address: str | None) -> Iterator[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError:
+        raise ParamError(
+            "backend: ray is not installed; pip install 'grasplab[ray]' (or use --backend local)"
+        ) from None
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    started = not ray.is_initialized()
+    if started:
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:  # a local Ray on this machine's cores, on loopback
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                log_to_driver=False,
+                _node_ip_address="127.0.0.1",
+            )
+    try:
+        remote = ray.remote(num_cpus=1)(execute)
+        pending = [remote.remote(t) for t in tasks]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def run_tasks(
+    tasks: list[Task], backend: str, workers: int, address: str | None
+) -> Iterator[dict[str, Any]]:
+    if backend == "local":
+        return _local(tasks, workers)
+    if backend == "ray":
+        return _ray(tasks, workers, address)
+    raise ParamError(f"backend: unknown {backend!r}; allowed: {', '.join(BACKENDS)}")
+
+
+@dataclass
+class Progress:
+    """What the runner reports after each trial (failed: trials whose outcome is a failure,
+    values.FAILURES, those that could not run included)."""
+
+    done: int
+    total: int
+    cached: int
+    failed: int
+
+
+def run(
+    exp: Experiment,
+    out: Path,
+    *,
+    workers: int = 2,
+    backend: str = "local",
+    address: str | None = None,
+    resume: bool = False,
+    on_trial: Callable[[Progress], None] | None = None,
+    stop: Callable[[], bool] = lambda: False,
+) -> dict[str, Any]:
+    """Run the experiment into `out` and write its results, trials table and report.
+
+    Raises:
+        ParamError: a bad backend, or an output folder holding another run's trials
+            without `resume`.
+    """
+    if backend not in BACKENDS:
+        raise ParamError(f"backend: unknown {backend!r}; allowed: {', '.join(BACKENDS)}")
+    cache = Cache(out)
+    if not resume and cache.trials.is_dir() and any(cache.trials.iterdir()):
+        raise ParamError(
+            f"out: {str(out)!r} already holds an experiment's trials; pass --resume to reuse "
+            "them, or choose another folder"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = exp.jobs()
+    traced = exp.traced()
+    needs = tuple(exp.series_values())
+    tasks = [
+        Task(trial_key(j.spec), j.spec, needs, (j.row, j.column, j.repetition) in traced)
+        for j in jobs
+    ]
+    entries: dict[str, dict[str, Any]] = {}
+    todo: list[Task] = []
+    for t in tasks:
+        if t.key in entries:
+            continue
+        hit = cache.get(t)
+        if hit is None:
+            if all(t.key != u.key for u in todo):
+                todo.append(t)
+        else:
+            entries[t.key] = hit
+    unique = len({t.key for t in tasks})
+    failed = sum(e["result"]["outcome"] in FAILURES for e in entries.values())
+    progress = Progress(len(entries), unique, len(entries), failed)
+    if on_trial is not None:
+        on_trial(progress)
+    t0 = time.perf_counter()
+    stream = run_tasks(todo, backend, workers, address)
+    try:
+        for entry in stream:
+            cache.put(entry)
+            entries[entry["key"]] = entry
+            progress.done += 1
+            progress.failed += entry["result"]["outcome"] in FAILURES
+            if on_trial is not None:
+                on_trial(progress)
+            if stop():
+                break
+    finally:
+        close = getattr(stream, "close", None)
+        if close is not None:
+            close()
+    wall = time.perf_counter() - t0
+    if len(entries) < unique:
+        raise ParamError(f"stopped: {len(entries)} of {unique} trials done; resume to finish")
+    results = aggregate(exp, jobs, tasks, entries)
+    results["run"] = {
+        "backend": backend,
+        "workers": workers,
+        "wall_s": wall,
+        "trials_run": len(todo),
+        "trials_cached": unique - len(todo),
+    }
+    _write_atomic(out / "results.json", json.dumps(results, indent=1))
+    write_trials_csv(out / "trials.csv", exp, jobs, tasks, entries)
+    from grasplab.app.experiments.report import write_report
+
+    write_report(out / "report.html", exp, results, cache)
+    return results
+
+
+def _stats(metric: Metric, xs: list[float]) -> dict[str, Any]:
+    finite = [x * metric.scale for x in xs if math.isfinite(x)]
+    n = len(finite)
+    mean = float(np.mean(finite)) if n else math.nan
+    if metric.stat == "percent":
+        mean *= 100.0
+    sd = None
+    if n > 1:
+        sd = float(np.std(finite, ddof=1)) * (100.0 if metric.stat == "percent" else 1.0)
+    return {
+        "mean": _finite_or_none(mean),
+        "sd": sd,
+        "n": n,
+        "missing": len(xs) - n,
+    }
+
+
+def _finite_or_none(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def aggregate(
+    exp: Experiment,
+    jobs: list[TrialJob],
+    tasks: list[Task],
+    entries: dict[str, dict[str, Any]],
+) -> dict[str, Any]:
+    """results.json's content (without the run's wall-clock figures)."""
+    by_cell: dict[tuple[int, int], list[dict[str, float]]] = {}
+    outcomes: dict[tuple[int, int], list[str]] = {}
+    for job, task in zip(jobs, tasks, strict=True):
+        e = entries[task.key]
+        values = trial_values(e["result"], e["series_values"])
+        by_cell.setdefault((job.row, job.column), []).append(values)
+        outcomes.setdefault((job.row, job.column), []).append(e["result"]["outcome"])
+    cells = []
+    for i, row in enumerate(exp.rows):
+        for j, col in enumerate(exp.columns):
+            vals = by_cell[i, j]
+            metrics = {}
+            for m in exp.metrics:
+                s = _stats(m, [v.get(m.of, math.nan) for v in vals])
+                paper = m.paper[i][j] if m.paper is not None else None
+                s["paper"] = None if paper is None else {"mean": paper[0], "sd": paper[1]}
+                metrics[m.name] = s
+            cells.append(
+                {
+                    "row": i,
+                    "column": j,
+                    "row_label": row.label,
+                    "column_label": col.label,
+                    "trials": len(vals),
+                    "outcomes": outcomes[i, j],
+                    "metrics": metrics,
+                }
+            )
+    return {
+        "format": FORMAT,
+        "name": exp.name,
+        "paper": exp.paper,
+        "figure": exp.figure,
+        "measures": exp.measures,
+        "version": version(),
+        "experiment": exp.declared,
+        "trials": len(jobs),
+        "metrics": [
+            {"name": m.name, "of": m.of, "stat": m.stat, "label": m.title, "scale": m.scale}
+            for m in exp.metrics
+        ],
+        "cells": cells,
+    }
+
+
+def write_trials_csv(
+    path: Path,
+    exp: Experiment,
+    jobs: list[TrialJob],
+    tasks: list[Task],
+    entries: dict[str, dict[str, Any]],
+) -> None:
+    """One row per trial: its cell, seed, key, outcome and every value; wall time last."""
+    rows = []
+    for job, task in zip(jobs, tasks, strict=True):
+        e = entries[task.key]
+        values = trial_values(e["result"], e["series_values"])
+        rows.append((job, task, e, values))
+    names = sorted({n for *_, v in rows for n in v})
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        head = ["row", "column", "row_label", "column_label", "repetition", "seed", "key"]
+        w.writerow([*head, "outcome", "failure_reason", *names, "wall_s"])
+        for job, task, e, values in rows:
+            w.writerow(
+                [job.row, job.column, exp.rows[job.row].label, exp.columns[job.column].label]
+                + [job.repetition, job.spec.seed, task.key, e["result"]["outcome"]]
+                + [e["result"].get("failure_reason", "")]
+                + [_csv_num(values.get(n, math.nan)) for n in names]
+                + [f"{e['wall_s']:.3f}"]
+            )
+
+
+def _csv_num(x: float) -> str:
+    return "" if not math.isfinite(x) else repr(float(x))
+
+
+def format_results(exp: Experiment, results: dict[str, Any]) -> str:
+    """Each metric's table as text, "sim mean +- SD / paper" per cell."""
+
+    def cell(s: dict[str, Any] | None) -> str:
+        if s is None or s.get("mean") is None:
+            return "-"
+        text = f"{s['mean']:.3g}"
+        return text + (f" +- {s['sd']:.2g}" if s.get("sd") is not None else "")
+
+    cells = {(c["row"], c["column"]): c["metrics"] for c in results["cells"]}
+    lines = [f"{exp.name}: {exp.paper}, {exp.figure} ({results['trials']} trials)"]
+    width = max(len(r.label) for r in exp.rows)
+    for m in exp.metrics:
+        lines += ["", f"{m.title} (sim / paper)"]
+        lines.append(" " * width + " | " + " | ".join(c.label for c in exp.columns))
+        for i, row in enumerate(exp.rows):
+            parts = []
+            for j in range(len(exp.columns)):
+                s = cells[i, j][m.name]
+                parts.append(cell(s) + (f" / {cell(s['paper'])}" if s["paper"] else ""))
+            lines.append(f"{row.label:{width}s} | " + " | ".join(parts))
+    return "\n".join(lines)

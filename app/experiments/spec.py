@@ -1,0 +1,429 @@
+"""Experiments as declared data: a TOML file names the trials (rows x columns of a table, each
+cell repeated over seeds), the per-trial values to aggregate, the paper's numbers beside them
+and the plots to draw.
+
+A file, every table optional but `name`, `[[metrics]]` and a row:
+
+    name = "seed000-table6"            # how `grasplab experiment run` calls it
+    paper = "seed 000 (Barone et al.)"
+    figure = "Tables 6 and 7"
+    measures = "failure % under probe pushes, with and without slip prevention"
+    seeds = 6                          # repetitions per cell: seeds 0..5 (or a list)
+
+    [trial]                            # every trial's settings: TrialSpec's fields
+    preset = "seed000"
+
+    [[rows]]                           # a table row: a label and its settings
+    label = "cup (tri)"
+    trial = { object = "cup", grasp = "tri" }
+
+    [[columns]]                        # a table column, the same way
+    label = "no slip, 2 pushes at 4 cm/s"
+    trial = { slip = false, pushes = 2, speed_mps = 0.04 }
+    vary = { "controller_params.x" = [0.0, 0.1] }  # a value per repetition, cycled
+
+    [[metrics]]
+    name = "failure_pct"               # the aggregate's name
+    of = "failed"                      # a per-trial value (app.experiments.values)
+    stat = "percent"                   # mean (mean, SD, n) or percent (of a 0/1 value)
+    scale = 1                          # on each trial's value (1000: m shown as mm)
+    paper = [[83, 0, 16]]              # rows x columns: a number, [mean, sd], or "" for none
+
+    [[plots]]
+    kind = "bars"                      # bars: sim beside paper with error bars, per metric
+    metric = "failure_pct"
+    # kind = "traces": row, column, seed, series columns (glob patterns), title
+
+A cell's trial is [trial], then the row's settings, then the column's (controller_params and
+slip_params merge key by key), then the repetition's `vary` values, then its seed. Each trial
+is checked by TrialSpec.validate, the declaration the CLI, the API and the dashboard check
+with, so a wrong key or value is one ParamError naming where it is.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import fnmatch
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.experiments import ALIASES
+from grasplab.app.experiments.values import VALUES
+from grasplab.app.rig import SERIES_COLUMNS
+from grasplab.controllers.spec import ParamError
+
+STATS = ("mean", "percent")
+PLOT_KINDS = ("bars", "traces")
+TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))
+_TUPLE_FIELDS = ("force_ref_n", "offset_m")
+_MERGED = ("controller_params", "slip_params")
+_TOP: tuple[str, ...] = ("name", "paper", "figure", "measures", "seeds", "trial", "rows")
+_TOP += ("columns", "metrics", "plots")
+CATALOGUE = "catalogue"  # the package folder of the papers' experiments
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A row or a column: its label, its trial settings, per-repetition values."""
+
+    label: str
+    trial: dict[str, Any]
+    vary: dict[str, list[Any]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Metric:
+    name: str
+    of: str
+    stat: str = "mean"
+    label: str = ""
+    scale: float = 1.0  # applied to each trial's value (1000: m shown in mm)
+    # The paper's value per cell (rows x columns): (mean, sd or None), or None where it has
+    # none.
+    paper: tuple[tuple[tuple[float, float | None] | None, ...], ...] | None = None
+
+    @property
+    def title(self) -> str:
+        return self.label or self.name
+
+
+@dataclass(frozen=True)
+class Plot:
+    kind: str
+    metric: str | None = None
+    row: int = 0
+    column: int = 0
+    seed: int | None = None
+    series: tuple[str, ...] = ()
+    title: str = ""
+
+    def columns(self) -> list[str]:
+        """The recorded series columns the patterns name, time first."""
+        out = [c for c in SERIES_COLUMNS if any(fnmatch.fnmatch(c, p) for p in self.series)]
+        return ["time_s", *[c for c in out if c != "time_s"]]
+
+
+@dataclass(frozen=True)
+class TrialJob:
+    """One trial of an experiment: where it goes in the table and its spec."""
+
+    row: int
+    column: int
+    repetition: int
+    spec: TrialSpec
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    paper: str
+    figure: str
+    measures: str
+    seeds: tuple[int, ...]
+    trial: dict[str, Any]
+    rows: tuple[Axis, ...]
+    columns: tuple[Axis, ...]
+    metrics: tuple[Metric, ...]
+    plots: tuple[Plot, ...]
+    declared: dict[str, Any]  # the file as read, for results.json
+
+    @property
+    def trial_count(self) -> int:
+        return len(self.rows) * len(self.columns) * len(self.seeds)
+
+    def jobs(self) -> list[TrialJob]:
+        """Every trial, rows outermost, then columns, then repetitions."""
+        out = []
+        for i, row in enumerate(self.rows):
+            for j, col in enumerate(self.columns):
+                for k, seed in enumerate(self.seeds):
+                    where = f"rows[{i}] {row.label!r}, columns[{j}] {col.label!r}"
+                    out.append(TrialJob(i, j, k, _spec(self, row, col, k, seed, where)))
+        return out
+
+    def series_values(self) -> list[str]:
+        """The per-trial values that need the trial's recorded series."""
+        return [m.of for m in self.metrics if VALUES[m.of].needs_series]
+
+    def traced(self) -> set[tuple[int, int, int]]:
+        """(row, column, repetition) of the trials a traces plot draws."""
+        return {(p.row, p.column, p.seed or 0) for p in self.plots if p.kind == "traces"}
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if k in _MERGED and isinstance(v, dict):
+            out[k] = {**out.get(k, {}), **v}
+        else:
+            out[k] = v
+    return out
+
+
+def _set_path(d: dict[str, Any], path: str, value: Any) -> None:
+    head, _, rest = path.partition(".")
+    if rest:
+        d.setdefault(head, {})[rest] = value
+    else:
+        d[head] = value
+
+
+def _spec(exp: Experiment, row: Axis, col: Axis, k: int, seed: int, where: str) -> TrialSpec:
+    d = _merge(_merge(exp.trial, row.trial), col.trial)
+    for axis in (row, col):
+        for path, values in axis.vary.items():
+            _set_path(d, path, values[k % len(values)])
+    d["seed"] = seed
+    for key in _TUPLE_FIELDS:
+        if isinstance(d.get(key), list):
+            d[key] = tuple(d[key])
+    for key in _MERGED:
+        d[key] = {n: tuple(v) if isinstance(v, list) else v for n, v in d.get(key, {}).items()}
+    spec = TrialSpec(**d)
+    try:
+        spec.validate()
+    except ParamError as e:
+        raise ParamError(f"{where}: {e}") from None
+    return spec
+
+
+def _keys(d: Any, where: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> None:
+    if not isinstance(d, dict):
+        raise ParamError(f"{where}: expected a table")
+    for k in d:
+        if k not in allowed:
+            raise ParamError(f"{where}.{k}: unknown key; allowed: {', '.join(allowed)}")
+    for k in required:
+        if k not in d:
+            raise ParamError(f"{where}.{k}: required")
+
+
+def _trial_settings(d: Any, where: str) -> dict[str, Any]:
+    _keys(d, where, TRIAL_FIELDS)
+    if "seed" in d:
+        raise ParamError(f"{where}.seed: set by the experiment's seeds, not per trial")
+    return dict(d)
+
+
+def _axis(d: Any, where: str) -> Axis:
+    _keys(d, where, ("label", "trial", "vary"), ("label",))
+    trial = _trial_settings(d.get("trial", {}), f"{where}.trial")
+    vary = d.get("vary", {})
+    if not isinstance(vary, dict):
+        raise ParamError(f"{where}.vary: expected a table of value lists")
+    for path, values in vary.items():
+        head = path.partition(".")[0]
+        if head not in TRIAL_FIELDS or head == "seed":
+            allowed = ", ".join(f for f in TRIAL_FIELDS if f != "seed")
+            raise ParamError(f"{where}.vary.{path}: unknown field; allowed: {allowed}")
+        if not isinstance(values, list) or not values:
+            raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
+    return Axis(str(d["label"]), trial, dict(vary))
+
+
+def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
+    if v == "" or v is None:
+        return None
+    if isinstance(v, bool):
+        raise ParamError(f'{where}: expected a number, [mean, sd] or ""')
+    if isinstance(v, int | float):
+        return (float(v), None)
+    if (
+        isinstance(v, list)
+        and len(v) == 2
+        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+    ):
+        return (float(v[0]), float(v[1]))
+    raise ParamError(f'{where}: expected a number, [mean, sd] or ""')
+
+
+def _metric(d: Any, where: str, shape: tuple[int, int]) -> Metric:
+    _keys(d, where, ("name", "of", "stat", "label", "scale", "paper"), ("name", "of"))
+    if d["of"] not in VALUES:
+        raise ParamError(f"{where}.of: unknown {d['of']!r}; allowed: {', '.join(VALUES)}")
+    stat = d.get("stat", "mean")
+    if stat not in STATS:
+        raise ParamError(f"{where}.stat: unknown {stat!r}; allowed: {', '.join(STATS)}")
+    paper = None
+    if "paper" in d:
+        rows = d["paper"]
+        if not isinstance(rows, list) or len(rows) != shape[0]:
+            raise ParamError(f"{where}.paper: expected {shape[0]} rows (one per [[rows]])")
+        out = []
+        for i, r in enumerate(rows):
+            if not isinstance(r, list) or len(r) != shape[1]:
+                raise ParamError(
+                    f"{where}.paper[{i}]: expected {shape[1]} values (one per [[columns]])"
+                )
+            out.append(tuple(_paper_cell(v, f"{where}.paper[{i}][{j}]") for j, v in enumerate(r)))
+        paper = tuple(out)
+    scale = d.get("scale", 1.0)
+    if isinstance(scale, bool) or not isinstance(scale, int | float) or scale == 0:
+        raise ParamError(f"{where}.scale: expected a non-zero number")
+    return Metric(str(d["name"]), str(d["of"]), stat, str(d.get("label", "")), float(scale), paper)
+
+
+def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]) -> Plot:
+    _keys(d, where, ("kind", "metric", "row", "column", "seed", "series", "title"), ("kind",))
+    kind = d["kind"]
+    if kind not in PLOT_KINDS:
+        raise ParamError(f"{where}.kind: unknown {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
+    names = [m.name for m in metrics]
+    if kind == "bars":
+        if d.get("metric") not in names:
+            raise ParamError(
+                f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
+            )
+        return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
+    row, col, rep = int(d.get("row", 0)), int(d.get("column", 0)), int(d.get("seed", 0))
+    for key, value, n in (("row", row, shape[0]), ("column", col, shape[1])):
+        if not 0 <= value < n:
+            raise ParamError(f"{where}.{key}: {value} is out of range; allowed [0, {n - 1}]")
+    series = d.get("series", [])
+    if not isinstance(series, list) or not series:
+        raise ParamError(f"{where}.series: expected a list of series column patterns")
+    plot = Plot(kind, row=row, column=col, seed=rep, series=tuple(series), title=d.get("title", ""))
+    if len(plot.columns()) < 2:
+        raise ParamError(
+            f"{where}.series: {series} match no recorded column; allowed: "
+            + ", ".join(SERIES_COLUMNS)
+        )
+    return plot
+
+
+def parse(declared: dict[str, Any], where: str) -> Experiment:
+    """An Experiment from a TOML file's tables; raises ParamError naming the bad entry."""
+    _keys(declared, where, _TOP, ("name", "rows", "metrics"))
+    seeds = declared.get("seeds", 1)
+    if isinstance(seeds, int) and not isinstance(seeds, bool) and 1 <= seeds <= 1000:
+        seed_list = tuple(range(seeds))
+    elif (
+        isinstance(seeds, list)
+        and seeds
+        and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+    ):
+        seed_list = tuple(seeds)
+    else:
+        raise ParamError(f"{where}.seeds: expected a count in [1, 1000] or a list of seeds")
+    trial = _trial_settings(declared.get("trial", {}), f"{where}.trial")
+    rows = declared["rows"]
+    if not isinstance(rows, list) or not rows:
+        raise ParamError(f"{where}.rows: expected at least one [[rows]] table")
+    row_axes = tuple(_axis(r, f"{where}.rows[{i}]") for i, r in enumerate(rows))
+    cols = declared.get("columns", [{"label": "all"}])
+    if not isinstance(cols, list) or not cols:
+        raise ParamError(f"{where}.columns: expected at least one [[columns]] table")
+    col_axes = tuple(_axis(c, f"{where}.columns[{j}]") for j, c in enumerate(cols))
+    shape = (len(row_axes), len(col_axes))
+    ms = declared["metrics"]
+    if not isinstance(ms, list) or not ms:
+        raise ParamError(f"{where}.metrics: expected at least one [[metrics]] table")
+    metrics = tuple(_metric(m, f"{where}.metrics[{i}]", shape) for i, m in enumerate(ms))
+    plots = tuple(
+        _plot(p, f"{where}.plots[{i}]", metrics, shape)
+        for i, p in enumerate(declared.get("plots", []))
+    )
+    exp = Experiment(
+        name=str(declared["name"]),
+        paper=str(declared.get("paper", "")),
+        figure=str(declared.get("figure", "")),
+        measures=str(declared.get("measures", "")),
+        seeds=seed_list,
+        trial=trial,
+        rows=row_axes,
+        columns=col_axes,
+        metrics=metrics,
+        plots=plots,
+        declared=declared,
+    )
+    exp.jobs()  # every trial checked now, before anything runs
+    return exp
+
+
+def catalogue() -> dict[str, Path]:
+    """The papers' experiments shipped in the package, by name."""
+    folder = resources.files(__package__).joinpath(CATALOGUE)
+    out = {}
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            out[entry.name.removesuffix(".toml")] = Path(str(entry))
+    return out
+
+
+def load(ref: str) -> Experiment:
+    """A shipped experiment by name (or an old alias), or a TOML file.
+
+    Raises:
+        ParamError: an unknown name, a file that does not parse, or a bad entry in it.
+    """
+    names = catalogue()
+    name = ALIASES.get(ref, ref)
+    path = names.get(name)
+    if path is None:
+        path = Path(ref)
+        if not path.is_file():
+            raise ParamError(
+                f"experiment: {ref!r} is neither a shipped experiment ({', '.join(names)}) "
+                "nor a file"
+            )
+    try:
+        declared = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise ParamError(f"experiment: cannot read {str(path)!r}: {e}") from None
+    exp = parse(declared, path.name)
+    if path == names.get(name) and exp.name != name:
+        raise ParamError(f"{path.name}: name {exp.name!r} differs from the file's")
+    return exp
+
+
+def override(declared: dict[str, Any], assignment: str) -> dict[str, Any]:
+    """The declared tables with one setting changed: `PATH=VALUE`, PATH dotted with list
+    indexes (`seeds`, `trial.preset`, `rows[0].trial.object`), VALUE in TOML syntax (a bare
+    word is a string). The result is checked again by parse.
+
+    Raises:
+        ParamError: no `=`, or a path through something that is not a table or a list.
+    """
+    path, eq, text = assignment.partition("=")
+    if not eq or not path:
+        raise ParamError(f"set: {assignment!r} is not PATH=VALUE")
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    out = copy.deepcopy(declared)
+    node: Any = out
+    parts = path.replace("]", "").replace("[", ".").split(".")
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise ParamError(f"set: {path}: no entry {part!r} (it has {len(node)})")
+            if last:
+                node[int(part)] = value
+            else:
+                node = node[int(part)]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = value
+            else:
+                node = node.setdefault(part, {})
+        else:
+            raise ParamError(f"set: {path}: {'.'.join(parts[:i])} is not a table")
+    return out
+
+
+def load_with(ref: str, assignments: list[str]) -> Experiment:
+    """load(ref) with `--set` assignments applied, in order."""
+    exp = load(ref)
+    if not assignments:
+        return exp
+    declared = exp.declared
+    for a in assignments:
+        declared = override(declared, a)
+    return parse(declared, f"{exp.name} (with --set)")

@@ -1,0 +1,116 @@
+"""The per-trial values an experiment aggregates, by name.
+
+Most read a finished trial's result (its metrics, the achieved drive positions); a few need
+the recorded series (seed 001's grip strength, eq. 4, over a window after the release). A
+value is a float; a trial that did not produce it (no series after a divergence) gives NaN,
+which the aggregates leave out and count.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from grasplab.app.rig import RELEASE_S
+from grasplab.sim.metrics import TrialMetrics
+
+# Outcomes that fail a trial (seed 000 Table 6: a drop or a lost thumb/index contact); an
+# "error" is a trial that could not run.
+FAILURES = ("dropped", "unstable", "crushed", "diverged", "error")
+# Seed 001 sec. III-B: the grip is measured over this window after the release (for a
+# release at RELEASE_S; it shifts with the actual one).
+GRIP_WINDOW_S = (RELEASE_S + 0.5, RELEASE_S + 2.0)
+DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
+
+Series = dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Value:
+    doc: str
+    unit: str
+    of_result: Callable[[dict[str, Any]], float] | None = None
+    of_series: Callable[[Series, dict[str, Any]], float] | None = None
+
+    @property
+    def needs_series(self) -> bool:
+        return self.of_series is not None
+
+
+def _num(x: Any) -> float:
+    if x is None or isinstance(x, str):
+        return math.nan
+    return float(x)
+
+
+def _eq4(series: Series, prefix: str, result: dict[str, Any]) -> float:
+    """Seed 001 eq. 4, g = 2/3 f_th + 1/3 (f_ind + f_mid), averaged over GRIP_WINDOW_S."""
+    t = series["time_s"]
+    shift = (result.get("release_s") or RELEASE_S) - RELEASE_S
+    w = (t >= GRIP_WINDOW_S[0] + shift) & (t <= GRIP_WINDOW_S[1] + shift)
+    if not w.any():
+        return math.nan
+    th, ind, mid = (series[f"{prefix}_{f}_n"][w] for f in ("thumb", "index", "middle"))
+    return float(np.mean((2.0 * th + ind + mid) / 3.0))
+
+
+def _metric_value(name: str) -> Value:
+    return Value(f"the trial's {name}", "", of_result=lambda r: _num(r.get(name)))
+
+
+def _drive_value(i: int) -> Value:
+    return Value(
+        f"the {DRIVES[i]} drive's encoder reading at the end (seed 000 Table 3)",
+        "m" if DRIVES[i] != "thumb_aa" else "rad",
+        of_result=lambda r: _num(r["drive_pos_m"][i]) if r.get("drive_pos_m") else math.nan,
+    )
+
+
+VALUES: dict[str, Value] = {
+    "failed": Value(
+        f"1 if the outcome is one of {', '.join(FAILURES)}, else 0",
+        "",
+        of_result=lambda r: float(r["outcome"] in FAILURES),
+    ),
+    "held": Value(
+        "1 if the object was held to the end", "", of_result=lambda r: float(r["outcome"] == "held")
+    ),
+    **{
+        f.name: _metric_value(f.name)
+        for f in dataclasses.fields(TrialMetrics)
+        if f.name not in ("outcome", "failure_reason")
+    },
+    **{f"drive_{d}": _drive_value(i) for i, d in enumerate(DRIVES)},
+    "grip_sensed_n": Value(
+        "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
+        "N",
+        of_series=lambda s, r: _eq4(s, "force", r),
+    ),
+    "grip_true_n": Value(
+        "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
+        "N",
+        of_series=lambda s, r: _eq4(s, "true_normal", r),
+    ),
+}
+
+
+def trial_values(result: dict[str, Any], series_values: dict[str, float]) -> dict[str, float]:
+    """Every value of one trial: those of its result, and the series ones it was run for."""
+    out = {n: v.of_result(result) for n, v in VALUES.items() if v.of_result is not None}
+    out.update(series_values)
+    return out
+
+
+def series_values(names: list[str], series: Series | None, result: dict[str, Any]) -> dict:
+    """The named series values of a trial (NaN without a series)."""
+    out: dict[str, float] = {}
+    for n in names:
+        fn = VALUES[n].of_series
+        assert fn is not None
+        out[n] = math.nan if series is None else fn(series, result)
+    return out

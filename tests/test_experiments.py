@@ -1,0 +1,178 @@
+"""Declared experiments: their checks, the runner's cache and resume, the Ray backend, the
+report."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from grasplab.app.experiments import runner
+from grasplab.app.experiments.spec import catalogue, load, override, parse
+from grasplab.controllers.spec import ParamError
+
+SMALL: dict[str, Any] = {
+    "name": "small",
+    "paper": "a test",
+    "figure": "none",
+    "measures": "held and force error at rest",
+    "seeds": 2,
+    "trial": {"preset": "seed000", "duration_s": 1.5, "pushes": 0},
+    "rows": [
+        {"label": "cup", "trial": {"object": "cup", "grasp": "tri"}},
+        {"label": "highlighter", "trial": {"object": "highlighter", "grasp": "bi"}},
+    ],
+    "columns": [{"label": "slip on", "trial": {"slip": True}}],
+    "metrics": [
+        {"name": "held_pct", "of": "held", "stat": "percent", "paper": [[100], [""]]},
+        {"name": "force_error_n", "of": "mean_force_error_n", "label": "force error (N)"},
+    ],
+    "plots": [
+        {"kind": "bars", "metric": "force_error_n"},
+        {"kind": "traces", "row": 1, "series": ["force_*_n"]},
+    ],
+}
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as fh:
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(fh)]
+
+
+def _results(path: Path) -> dict[str, Any]:
+    d: dict[str, Any] = json.loads((path / "results.json").read_text())
+    d.pop("run")
+    return d
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"rows": [{"label": "x", "trial": {"objekt": "cup"}}]}, "rows[0].trial.objekt: unknown"),
+        ({"trial": {"speed_mps": 3.0}}, "speed_mps: 3 is out of range; allowed [0.001, 0.2] m/s"),
+        (
+            {"rows": [{"label": "t", "trial": {"object": "teapot"}}, SMALL["rows"][1]]},
+            "rows[0] 't', columns[0] 'slip on': object: unknown 'teapot'; allowed: cup,",
+        ),
+        ({"seeds": 0}, "small.seeds: expected a count in [1, 1000] or a list of seeds"),
+        ({"colour": "red"}, "small.colour: unknown key; allowed: name,"),
+        ({"metrics": [{"name": "x", "of": "grip"}]}, "metrics[0].of: unknown 'grip'; allowed:"),
+        (
+            {"metrics": [{"name": "x", "of": "held", "paper": [[1]]}]},
+            "metrics[0].paper: expected 2 rows",
+        ),
+        (
+            {"plots": [{"kind": "bars", "metric": "nope"}]},
+            "plots[0].metric: unknown 'nope'; allowed: held_pct, force_error_n",
+        ),
+    ],
+)
+def test_a_bad_entry_is_one_error_naming_it(change: dict[str, Any], message: str) -> None:
+    declared = {**SMALL, **change}
+    with pytest.raises(ParamError) as e:
+        parse(declared, "small")
+    assert message in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_a_bad_file_on_the_command_line_exits_2_with_one_line(tmp_path: Path) -> None:
+    f = tmp_path / "bad.toml"
+    f.write_text('name = "bad"\n[[rows]]\nlabel = "a"\ntrial = { speed_mps = 9 }\n')
+    f.write_text(f.read_text() + '[[metrics]]\nname = "h"\nof = "held"\n')
+    cmd = [sys.executable, "-m", "grasplab.app.cli", "experiment", "run", str(f)]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "rows[0] 'a', columns[0] 'all': speed_mps: 9 is out of range" in lines[0]
+
+
+def test_every_shipped_experiment_loads_with_the_papers_values() -> None:
+    names = catalogue()
+    assert {"seed000-table6", "seed001-fig10"} <= set(names)
+    for name in names:
+        exp = load(name)
+        assert exp.name == name and exp.paper and exp.trial_count > 0
+    table6 = load("table6")  # the old command's name
+    assert table6.name == "seed000-table6" and table6.trial_count == 72
+    failure = next(m for m in table6.metrics if m.name == "failure_pct")
+    assert failure.paper is not None and failure.paper[0][0] == (83.0, None)
+
+
+def test_set_changes_one_setting_and_is_checked_again() -> None:
+    d = override(SMALL, "rows[1].trial.object=cylinder20")
+    assert d["rows"][1]["trial"]["object"] == "cylinder20"
+    assert SMALL["rows"][1]["trial"]["object"] == "highlighter"  # a copy
+    assert override(SMALL, "seeds=3")["seeds"] == 3
+    with pytest.raises(ParamError, match=r"rows\[1\] 'highlighter', columns\[0\] 'slip on': "):
+        parse(override(SMALL, "rows[1].trial.distance_m=1"), "small")
+    with pytest.raises(ParamError, match="no entry '5'"):
+        override(SMALL, "rows[5].trial.object=cup")
+
+
+@pytest.mark.slow
+def test_an_interrupted_run_resumes_and_a_change_reruns_only_its_trials(tmp_path: Path) -> None:
+    exp = parse(SMALL, "small")
+    whole = tmp_path / "whole"
+    runner.run(exp, whole, workers=1)
+
+    part = tmp_path / "part"
+    seen: list[int] = []
+
+    def stop() -> bool:
+        seen.append(1)
+        return len(seen) >= 2  # stop after two trials, as a Ctrl-C would
+
+    with pytest.raises(ParamError, match="stopped: 2 of 4 trials done; resume to finish"):
+        runner.run(exp, part, workers=1, stop=stop)
+    assert len(list((part / "trials").iterdir())) == 2
+    with pytest.raises(ParamError, match="already holds an experiment's trials; pass --resume"):
+        runner.run(exp, part, workers=1)
+    res = runner.run(exp, part, workers=1, resume=True)
+    assert (res["run"]["trials_run"], res["run"]["trials_cached"]) == (2, 2)
+    assert _results(part) == _results(whole)
+    assert _rows(part / "trials.csv") == _rows(whole / "trials.csv")
+
+    changed = parse(override(SMALL, "rows[1].trial.object=cylinder20"), "small")
+    res = runner.run(changed, part, workers=1, resume=True)
+    assert (res["run"]["trials_run"], res["run"]["trials_cached"]) == (2, 2)
+    cells = {c["row_label"]: c for c in res["cells"]}
+    assert cells["cup"]["metrics"] == _results(whole)["cells"][0]["metrics"]
+
+
+@pytest.mark.slow
+def test_the_report_holds_each_table_and_its_plots_and_needs_no_network(tmp_path: Path) -> None:
+    exp = parse(SMALL, "small")
+    res = runner.run(exp, tmp_path, workers=2)
+    page = (tmp_path / "report.html").read_text()
+    assert page.count("<table") == len(exp.metrics)
+    assert "force error (N)" in page and "paper 100" in page
+    assert page.count("<svg") == 2  # the bar chart and the traces
+    # Nothing fetched: every link is to an element of the page itself (the SVGs' glyphs).
+    assert not re.search(r"""(?:src|href)\s*=\s*["'](?!#)""", page) and "@import" not in page
+    cup = res["cells"][0]["metrics"]["held_pct"]
+    assert cup["n"] == 2 and cup["paper"] == {"mean": 100.0, "sd": None}
+    rows = list(csv.DictReader((tmp_path / "trials.csv").open()))
+    assert [r["seed"] for r in rows] == ["0", "1", "0", "1"]
+    assert {r["row_label"] for r in rows} == {"cup", "highlighter"}
+    assert float(rows[0]["mean_force_error_n"]) == pytest.approx(
+        json.loads(next((tmp_path / "trials").glob(f"{rows[0]['key']}.json")).read_text())[
+            "result"
+        ]["mean_force_error_n"]
+    )
+
+
+@pytest.mark.slow
+def test_ray_gives_the_same_results_and_trials_as_local_workers(tmp_path: Path) -> None:
+    exp = parse({**SMALL, "plots": []}, "small")
+    runner.run(exp, tmp_path / "local", workers=2)
+    res = runner.run(exp, tmp_path / "ray", workers=2, backend="ray")
+    assert res["run"]["backend"] == "ray"
+    assert _results(tmp_path / "ray") == _results(tmp_path / "local")
+    assert _rows(tmp_path / "ray" / "trials.csv") == _rows(tmp_path / "local" / "trials.csv")
