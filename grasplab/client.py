@@ -13,6 +13,7 @@ API, errors raised as LabError with the server's problem details, telemetry as n
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -200,14 +201,37 @@ class Lab:
         return dict(self.request("GET", f"/api/learning/{int(job_id)}"))
 
     def wait_learning(self, job_id: int, timeout: float = 600.0, poll_s: float = 0.5) -> Json:
-        deadline = time.monotonic() + timeout
-        while True:
-            job = self.learning(job_id)
-            if job["status"] not in ("queued", "running"):
-                return job
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"learning job {job_id} still {job['status']}")
-            time.sleep(poll_s)
+        return _wait_job(lambda: self.learning(job_id), f"learning job {job_id}", timeout, poll_s)
+
+    # --- experiments ------------------------------------------------------------------------
+
+    def experiment_catalogue(self) -> list[Json]:
+        """The papers' experiments shipped with the lab."""
+        return list(self.request("GET", "/api/experiments/catalogue"))
+
+    def start_experiment(self, name: str | None = None, spec: dict[str, Any] | None = None) -> Json:
+        """Run a shipped experiment by name, or an experiment's tables (spec) in the lab's
+        workers."""
+        body = {"name": name} if spec is None else {"spec": spec}
+        return dict(self.request("POST", "/api/experiments", json=body))
+
+    def experiments(self) -> list[Json]:
+        return list(self.request("GET", "/api/experiments"))
+
+    def experiment(self, job_id: int) -> Json:
+        """Progress; when done, its results and its report's URL."""
+        return dict(self.request("GET", f"/api/experiments/{int(job_id)}"))
+
+    def wait_experiment(self, job_id: int, timeout: float = 3600.0, poll_s: float = 1.0) -> Json:
+        return _wait_job(lambda: self.experiment(job_id), f"experiment {job_id}", timeout, poll_s)
+
+    def cancel_experiment(self, job_id: int) -> Json:
+        """Stop it after the trials under way."""
+        return dict(self.request("DELETE", f"/api/experiments/{int(job_id)}"))
+
+    def experiment_report(self, job_id: int) -> str:
+        """The finished experiment's report page (HTML)."""
+        return str(self.request("GET", f"/api/experiments/{int(job_id)}/report"))
 
     # --- perturbations and the run --------------------------------------------------------
 
@@ -291,3 +315,15 @@ class Lab:
     def run_trial(self, timeout: float = 300.0, **spec: Any) -> Json:
         """Submit a trial and wait for it."""
         return self.wait_trial(int(self.submit_trial(**spec)["id"]), timeout)
+
+
+def _wait_job(get: Callable[[], Json], what: str, timeout: float, poll_s: float) -> Json:
+    """Poll a background job until it is neither queued nor running."""
+    deadline = time.monotonic() + timeout
+    while True:
+        job = get()
+        if job["status"] not in ("queued", "running"):
+            return job
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"{what} still {job['status']}")
+        time.sleep(poll_s)

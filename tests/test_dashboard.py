@@ -270,3 +270,43 @@ def test_references_menu_and_a_learning_run_from_the_dashboard(
         _pick(page, "References", "planner")
         _wait(lambda: api.get("/api/references").json()["source"] == "planner")
         page.close()
+
+
+@pytest.mark.slow
+def test_the_header_lists_experiments_with_progress_and_their_reports(
+    server: Served, browser: Browser
+) -> None:
+    from tests.test_experiments import SMALL
+
+    with server.client() as api:
+        job = api.post("/api/experiments", json={"spec": {**SMALL, "seeds": 1}}).json()
+        page = browser.new_page(viewport={"width": 1600, "height": 1000})
+        page.goto(server.url + "/")
+        page.locator("#experiment-count").click()  # the drop-down in the header
+        row = page.locator("#experiments tr", has_text="small: none")
+        row.wait_for(timeout=30_000)
+        bar = row.locator("progress")
+        assert bar.get_attribute("max") == "2"
+        link = row.get_by_role("link", name="report")
+        link.wait_for(timeout=300_000)  # shown once the experiment is done
+        assert bar.get_attribute("value") == "2"
+        with page.context.expect_page() as opened:
+            link.click()
+        report = opened.value
+        report.wait_for_load_state()
+        assert report.locator("h1").inner_text() == "small"
+        assert report.locator("svg").count() == 2
+        report.close()
+
+        # The Run button starts the experiment picked in the menu; cancelled here at once.
+        page.locator("#experiment-name").select_option("seed000-table6")
+        page.get_by_role("button", name="Run").click()
+        _wait(lambda: len(api.get("/api/experiments").json()) == 2)
+        started = api.get("/api/experiments").json()[-1]
+        assert started["name"] == "seed000-table6" and started["id"] == job["id"] + 1
+        api.delete(f"/api/experiments/{started['id']}").raise_for_status()
+        _wait(
+            lambda: api.get(f"/api/experiments/{started['id']}").json()["status"] == "cancelled",
+            120.0,
+        )
+        page.close()

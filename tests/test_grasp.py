@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.app.experiments.table6 import table6
+from grasplab.app.experiments import runner
+from grasplab.app.experiments.spec import load, parse
 
 # Seed 000's objects in the grasps it used them in (Figure 8; the cylinders tri-digital).
 PAPER_GRASPS = [
@@ -76,10 +78,13 @@ def test_the_baselines_hold_every_object_at_rest_at_the_precarious_grip() -> Non
 
 
 @pytest.mark.slow
-def test_slip_prevention_keeps_pushed_grasps_that_fail_without_it() -> None:
+def test_slip_prevention_keeps_pushed_grasps_that_fail_without_it(tmp_path: Path) -> None:
     # Seed 000 Table 6's cup row with the published law: two pushes at 4 cm/s without slip
     # prevention fail more often than one push with it.
-    cells = table6(seeds=3, workers=2, grasps=[("cup", "tri")])
-    pct = {c.condition.split(",")[0]: c.failure_pct for c in cells if c.condition.startswith("no")}
-    with_slip = max(c.failure_pct for c in cells if c.condition.startswith("slip"))
-    assert pct["no slip control"] > with_slip, [(c.condition, c.outcomes) for c in cells]
+    d = load("seed000-table6").declared
+    failure = {**d["metrics"][0], "paper": d["metrics"][0]["paper"][:1]}
+    assert failure["name"] == "failure_pct"
+    exp = parse({**d, "seeds": 3, "rows": d["rows"][:1], "metrics": [failure], "plots": []}, "t")
+    res = runner.run(exp, tmp_path, workers=2)
+    pct = [c["metrics"]["failure_pct"]["mean"] for c in res["cells"]]
+    assert pct[0] > max(pct[1:]), [c["outcomes"] for c in res["cells"]]

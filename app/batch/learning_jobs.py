@@ -1,16 +1,14 @@
-"""Learning runs started from the live lab: each in a thread of its own that hands its
-rollouts to worker processes, so the engine thread never waits on them."""
+"""Learning runs started from the live lab (app.batch.background): PIBB's rollouts in the
+lab's worker processes."""
 
 from __future__ import annotations
 
-import multiprocessing
-import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
-from grasplab.app.batch.jobs import stop_pool
+from grasplab.app.batch.background import BackgroundJobs, Job
 from grasplab.app.batch.learning import LearningRun, learn
 from grasplab.controllers.cpg import CPG_PRESETS, NAMES
 from grasplab.controllers.spec import choice, integer, params_dict, replace_params
@@ -37,16 +35,10 @@ class LearningSpec:
 
 
 @dataclass
-class LearningJob:
-    id: int
-    spec: LearningSpec
-    submitted: float
-    status: str = "queued"  # queued, running, done, failed, cancelled
+class LearningJob(Job):
+    spec: LearningSpec = field(default_factory=LearningSpec)
     costs: list[float] = field(default_factory=list)
     run: LearningRun | None = None
-    error: str = ""
-    finished: float | None = None
-    cancel: threading.Event = field(default_factory=threading.Event, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {
@@ -68,80 +60,28 @@ class LearningJob:
         return d
 
 
-class LearningJobs:
+class LearningJobs(BackgroundJobs[LearningJob]):
     """The lab's learning runs, one at a time, rollouts in `workers` processes."""
 
-    def __init__(self, workers: int = 1) -> None:
-        self._workers = workers
-        self._jobs: dict[int, LearningJob] = {}
-        self._lock = threading.Lock()
-        self._next = 1
-        self._pool: ProcessPoolExecutor | None = None
-        self._queue: list[LearningJob] = []
-        self._thread: threading.Thread | None = None
-        self._closing = False
+    kind = "learning job"
 
     def submit(self, spec: LearningSpec) -> LearningJob:
         spec.validate()
-        with self._lock:
-            job = LearningJob(self._next, spec, time.time())
-            self._next += 1
-            self._jobs[job.id] = job
-            self._queue.append(job)
-            if self._thread is None or not self._thread.is_alive():
-                self._thread = threading.Thread(target=self._work, daemon=True)
-                self._thread.start()
-        return job
+        return self.enqueue(LearningJob(self.next_id(), time.time(), spec=spec))
 
-    def _work(self) -> None:
-        while True:
-            with self._lock:
-                if not self._queue or self._closing:
-                    return
-                job = self._queue.pop(0)
-                if self._pool is None:
-                    ctx = multiprocessing.get_context("spawn")
-                    self._pool = ProcessPoolExecutor(self._workers, mp_context=ctx)
-                pool = self._pool
-            job.status = "running"
+    def run_job(self, job: LearningJob, pool: ProcessPoolExecutor) -> None:
+        def on_period(_: int, cost: float) -> None:
+            job.costs.append(cost)
 
-            def on_period(_: int, cost: float, job: LearningJob = job) -> None:
-                job.costs.append(cost)
-
-            try:
-                s = job.spec
-                job.run = learn(
-                    s.object,
-                    s.grasp,
-                    init=s.init,
-                    periods=s.periods,
-                    rollouts=s.rollouts,
-                    seed=s.seed,
-                    executor=pool,
-                    on_period=on_period,
-                    stop=job.cancel.is_set,
-                )
-                job.status = "cancelled" if job.cancel.is_set() else "done"
-            except Exception as e:  # reported with the job; the lab goes on
-                job.status, job.error = "failed", f"{type(e).__name__}: {e}"
-            job.finished = time.time()
-
-    def get(self, job_id: int) -> LearningJob:
-        with self._lock:
-            if job_id not in self._jobs:
-                known = ", ".join(str(i) for i in self._jobs) or "none yet"
-                raise KeyError(f"learning job {job_id}: not found; known ids: {known}")
-            return self._jobs[job_id]
-
-    def list(self) -> list[LearningJob]:
-        with self._lock:
-            return list(self._jobs.values())
-
-    def shutdown(self) -> None:
-        with self._lock:
-            self._closing = True
-            for job in self._jobs.values():
-                job.cancel.set()
-            pool = self._pool
-        if pool is not None:
-            stop_pool(pool)
+        s = job.spec
+        job.run = learn(
+            s.object,
+            s.grasp,
+            init=s.init,
+            periods=s.periods,
+            rollouts=s.rollouts,
+            seed=s.seed,
+            executor=pool,
+            on_period=on_period,
+            stop=job.cancel.is_set,
+        )

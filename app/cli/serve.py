@@ -22,6 +22,11 @@ def add_commands(sub: Any) -> None:
         "--workers", type=ranged(1, 16, integer=True), default=1, help="processes for trials"
     )
     s.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
+    s.add_argument(
+        "--results",
+        default=None,
+        help="folder for the experiments run from the lab (default: a temporary folder)",
+    )
 
     b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
     b.set_defaults(run=run_bench)
@@ -40,7 +45,15 @@ def add_commands(sub: Any) -> None:
 def run_serve(args: argparse.Namespace) -> int:
     from grasplab.app.web.server import serve
 
-    return serve(args.host, args.port, args.viser_port, args.token, args.workers, args.pose_model)
+    return serve(
+        args.host,
+        args.port,
+        args.viser_port,
+        args.token,
+        args.workers,
+        args.pose_model,
+        args.results,
+    )
 
 
 def run_bench(args: argparse.Namespace) -> int:

@@ -22,6 +22,7 @@ in its own counter units, so compare their trends, not their values.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -32,7 +33,6 @@ import numpy as np
 
 from grasplab.app.batch.learning import LearningRun, learn
 from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.app.experiments.table6 import mean_sd
 from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_FE
 
 TABLE2_OBJECTS = ("cylinder80", "cup", "cylinder34", "cylinder20")
@@ -100,6 +100,13 @@ class Runs:
     def path(self, object_name: str, grasp: str, init: str = "zero") -> Path:
         tag = "zero" if init == "zero" else Path(init).stem
         return self.folder / f"{object_name}-{grasp}-{tag}.json"
+
+
+def mean_sd(xs: list[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (0 for fewer than two values)."""
+    if not xs:
+        return (math.nan, math.nan)
+    return (float(np.mean(xs)), float(np.std(xs, ddof=1)) if len(xs) > 1 else 0.0)
 
 
 def ends(costs: list[float], n: int = 5) -> tuple[float, float]:

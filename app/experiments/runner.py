@@ -22,7 +22,7 @@ import tempfile
 import time
 import traceback
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -146,19 +146,26 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _local(tasks: list[Task], workers: int) -> Iterator[dict[str, Any]]:
-    if workers <= 1 or len(tasks) <= 1:
+def _local(tasks: list[Task], workers: int, executor: Executor | None) -> Iterator[dict[str, Any]]:
+    if executor is None and (workers <= 1 or len(tasks) <= 1):
         yield from map(execute, tasks)
+        return
+    if executor is not None:  # the lab's worker pool
+        yield from _drain(executor, tasks)
         return
     ctx = multiprocessing.get_context("spawn")  # safe beside the live engine's threads
     with ProcessPoolExecutor(workers, mp_context=ctx) as pool:
-        futures = [pool.submit(execute, t) for t in tasks]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        finally:
-            for f in futures:
-                f.cancel()
+        yield from _drain(pool, tasks)
+
+
+def _drain(pool: Executor, tasks: list[Task]) -> Iterator[dict[str, Any]]:
+    futures = [pool.submit(execute, t) for t in tasks]
+    try:
+        for f in as_completed(futures):
+            yield f.result()
+    finally:
+        for f in futures:
+            f.cancel()
 
 
 def _ray(tasks: list[Task], workers: int, address: str | None) -> Iterator[dict[str, Any]]:
@@ -192,10 +199,14 @@ def _ray(tasks: list[Task], workers: int, address: str | None) -> Iterator[dict[
 
 
 def run_tasks(
-    tasks: list[Task], backend: str, workers: int, address: str | None
+    tasks: list[Task],
+    backend: str,
+    workers: int,
+    address: str | None,
+    executor: Executor | None = None,
 ) -> Iterator[dict[str, Any]]:
     if backend == "local":
-        return _local(tasks, workers)
+        return _local(tasks, workers, executor)
     if backend == "ray":
         return _ray(tasks, workers, address)
     raise ParamError(f"backend: unknown {backend!r}; allowed: {', '.join(BACKENDS)}")
@@ -222,8 +233,11 @@ def run(
     resume: bool = False,
     on_trial: Callable[[Progress], None] | None = None,
     stop: Callable[[], bool] = lambda: False,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
     """Run the experiment into `out` and write its results, trials table and report.
+    executor: where the local backend's trials run (the lab's workers); else a process pool
+    of `workers` (none for one: in this process). stop: asked after each trial.
 
     Raises:
         ParamError: a bad backend, or an output folder holding another run's trials
@@ -262,7 +276,7 @@ def run(
     if on_trial is not None:
         on_trial(progress)
     t0 = time.perf_counter()
-    stream = run_tasks(todo, backend, workers, address)
+    stream = run_tasks(todo, backend, workers, address, executor)
     try:
         for entry in stream:
             cache.put(entry)

@@ -13,6 +13,7 @@ from fastapi.responses import HTMLResponse
 from fastapi_offline import FastAPIOffline
 
 from grasplab import __version__
+from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
@@ -32,6 +33,7 @@ from grasplab.app.web.routes import (
     telemetry,
     trials,
 )
+from grasplab.app.web.routes import experiments as experiments_routes
 from grasplab.app.web.routes import learning as learning_routes
 from grasplab.app.web.routes.common import Lab
 from grasplab.app.web.serialize import state_dict
@@ -44,6 +46,7 @@ def create_app(
     engine: Engine,
     jobs: TrialJobs | None = None,
     learning: LearningJobs | None = None,
+    experiments: ExperimentJobs | None = None,
     *,
     token: str | None = None,
     viser_port: int | None = None,
@@ -57,7 +60,7 @@ def create_app(
         dependencies=[Depends(token_guard(token))],
     )
     errors.install(app)
-    lab = Lab(engine, jobs, learning)
+    lab = Lab(engine, jobs, learning, experiments)
 
     @app.get("/", include_in_schema=False)
     def index() -> HTMLResponse:
@@ -77,6 +80,7 @@ def create_app(
         session,
         references,
         learning_routes,
+        experiments_routes,
     ):
         app.include_router(module.router(lab))
     return app

@@ -232,6 +232,15 @@ class RecordingIn(_Strict):
     active: bool
 
 
+class ExperimentIn(_Strict):
+    """A shipped experiment by name, or an experiment's tables (app.experiments.spec)."""
+
+    name: str | None = Field(None, description="a shipped experiment (GET .../catalogue)")
+    spec: dict[str, Any] | None = Field(
+        None, description="the tables of an experiment file, as JSON"
+    )
+
+
 def _request_model(kind: str, cls: type) -> type[BaseModel]:
     """One perturbation request: its kind as the tag, then its own fields (no others)."""
     base = params_model(cls, f"{kind.capitalize()}Request", partial=False, also=("kind",))

@@ -10,9 +10,11 @@ import os
 import signal
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import uvicorn
 
+from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
@@ -45,12 +47,14 @@ class Lab:
     jobs: TrialJobs
     server: uvicorn.Server
     learning: LearningJobs
+    experiments: ExperimentJobs
 
     def stop(self) -> None:
         self.viewer.stop()
         self.engine.stop()
         self.jobs.shutdown()
         self.learning.shutdown()
+        self.experiments.shutdown()
 
 
 def build_lab(
@@ -62,17 +66,19 @@ def build_lab(
     object_name: str = "cup",
     grasp: str = "tri",
     pose_model: str | None = None,
+    results: Path | None = None,
 ) -> Lab:
     """Start the engine and the viewer; the API server is configured, not yet running."""
     engine = Engine(object_name, grasp, pose_model=pose_model)
     engine.start()
     jobs = TrialJobs(workers)
     learning = LearningJobs(workers)
+    experiments = ExperimentJobs(workers, results)
     viewer = Viewer(engine, host=host, port=viser_port, token=token, learning=learning)
     viewer.start()
-    app = create_app(engine, jobs, learning, token=token, viser_port=viewer.port)
+    app = create_app(engine, jobs, learning, experiments, token=token, viser_port=viewer.port)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
-    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning)
+    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning, experiments)
 
 
 def serve(
@@ -82,6 +88,7 @@ def serve(
     token: str | None = None,
     workers: int = 1,
     pose_model: str | None = None,
+    results: str | None = None,
 ) -> int:
     token = token or os.environ.get(TOKEN_ENV) or None
     if not is_loopback(host):
@@ -93,7 +100,15 @@ def serve(
     # Hand the GIL over every 1 ms instead of 5: the engine thread then waits less behind
     # the API and viewer threads (tick lag, grasplab bench --live).
     sys.setswitchinterval(0.001)
-    lab = build_lab(host, port, viser_port, token, workers, pose_model=pose_model)
+    lab = build_lab(
+        host,
+        port,
+        viser_port,
+        token,
+        workers,
+        pose_model=pose_model,
+        results=Path(results) if results else None,
+    )
     # Everything built so far lives as long as the server: keep it out of the collector's
     # full passes, which otherwise stall the engine thread for tens of ms at a time.
     gc.collect()
@@ -101,6 +116,7 @@ def serve(
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     print(f"grasplab: dashboard  http://{shown}:{port}/   (API docs http://{shown}:{port}/docs)")
     print(f"grasplab: viser      http://{shown}:{lab.viewer.port}/")
+    print(f"grasplab: experiments run here go to {lab.experiments.folder}")
     if token:
         print("grasplab: state-changing requests need the token")
     sys.stdout.flush()

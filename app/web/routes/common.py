@@ -10,6 +10,7 @@ from fastapi import Request, Response
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
+from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine
@@ -28,6 +29,7 @@ class Lab:
     engine: Engine
     jobs: TrialJobs | None
     learning: LearningJobs | None = None
+    experiments: ExperimentJobs | None = None
 
 
 def json_response(data: Any) -> Response:

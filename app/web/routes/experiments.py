@@ -1,0 +1,116 @@
+"""Experiments in the lab: a shipped one by name or a posted spec (app.experiments.spec) runs
+in the lab's worker processes; its progress, then its results and its report."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, HTTPException, Path, Request
+from fastapi.responses import HTMLResponse
+
+from grasplab.app.experiments.spec import catalogue, load, parse
+from grasplab.app.web import models
+from grasplab.app.web.errors import error_responses
+from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
+from grasplab.controllers.spec import ParamError
+
+# A posted experiment runs in the lab's few workers: bounded, as every request is.
+MAX_TRIALS = 2000
+
+
+def router(lab: Lab) -> APIRouter:
+    r = APIRouter(tags=["experiments"])
+
+    @r.get("/api/experiments", responses=READ)
+    def list_experiments() -> list[dict[str, Any]]:
+        """The experiments run in this session, oldest first (without their results)."""
+        if lab.experiments is None:
+            return []
+        return [
+            {k: v for k, v in j.to_dict().items() if k != "results"} for j in lab.experiments.list()
+        ]
+
+    @r.get("/api/experiments/catalogue", responses=READ)
+    def list_catalogue() -> list[dict[str, Any]]:
+        """The papers' experiments shipped with the lab: name, paper, figure, trial count."""
+        out = []
+        for name in catalogue():
+            exp = load(name)
+            out.append(
+                {
+                    "name": name,
+                    "paper": exp.paper,
+                    "figure": exp.figure,
+                    "measures": exp.measures,
+                    "trials": exp.trial_count,
+                }
+            )
+        return out
+
+    @r.post(
+        "/api/experiments",
+        status_code=202,
+        responses=WRITE,
+        openapi_extra=body_of({"experiment": models.ExperimentIn}),
+    )
+    async def post_experiment(request: Request) -> dict[str, Any]:
+        """Run a shipped experiment ({"name": ...}) or a posted one ({"spec": {...}}, the
+        tables of an experiment file as JSON); poll GET /api/experiments/{id}."""
+        if lab.experiments is None:
+            raise HTTPException(503, "experiments: this server runs no experiment workers")
+        body = validate(models.ExperimentIn, await read_json(request))
+        if ("name" in body) == ("spec" in body):
+            raise ParamError("name: give either name (a shipped experiment) or spec, not both")
+        if "name" in body:
+            names = catalogue()
+            if body["name"] not in names:
+                allowed = ", ".join(names)
+                raise ParamError(f"name: unknown {body['name']!r}; allowed: {allowed}")
+            exp = load(body["name"])
+        else:
+            exp = parse(body["spec"], "spec")
+        if exp.trial_count > MAX_TRIALS:
+            raise ParamError(
+                f"spec: {exp.trial_count} trials is too many for the lab; allowed up to "
+                f"{MAX_TRIALS} (run larger ones with grasplab experiment run)"
+            )
+        return lab.experiments.submit(exp).to_dict()
+
+    @r.get("/api/experiments/{job_id}", responses=error_responses(404, 422))
+    def get_experiment(job_id: int = Path(ge=1, le=2**31 - 1)) -> dict[str, Any]:
+        """Its progress; when done, its results (results.json) and its report's URL."""
+        return _job(lab, job_id).to_dict()
+
+    @r.delete("/api/experiments/{job_id}", responses=error_responses(401, 404, 422))
+    def cancel_experiment(job_id: int = Path(ge=1, le=2**31 - 1)) -> dict[str, Any]:
+        """Stop it after the trials under way (their results stay cached in its folder)."""
+        job = _job(lab, job_id)
+        job.cancel.set()
+        return {k: v for k, v in job.to_dict().items() if k != "results"}
+
+    @r.get(
+        "/api/experiments/{job_id}/report",
+        responses={
+            **error_responses(404, 409, 422),
+            200: {"content": {"text/html": {}}, "description": "the report page"},
+        },
+        response_class=HTMLResponse,
+    )
+    def get_report(job_id: int = Path(ge=1, le=2**31 - 1)) -> HTMLResponse:
+        """The experiment's report, one self-contained page."""
+        job = _job(lab, job_id)
+        page = job.out / "report.html"
+        if job.results is None or not page.is_file():
+            raise HTTPException(409, f"experiment {job_id}: no report yet ({job.status})")
+        return HTMLResponse(page.read_text())
+
+    return r
+
+
+def _job(lab: Lab, job_id: int) -> Any:
+    if lab.experiments is None:
+        raise HTTPException(404, f"experiment {job_id}: not found; no experiments here")
+    try:
+        return lab.experiments.get(job_id)
+    except KeyError as e:
+        raise HTTPException(404, str(e.args[0])) from None
