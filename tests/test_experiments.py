@@ -176,3 +176,52 @@ def test_ray_gives_the_same_results_and_trials_as_local_workers(tmp_path: Path) 
     assert res["run"]["backend"] == "ray"
     assert _results(tmp_path / "ray") == _results(tmp_path / "local")
     assert _rows(tmp_path / "ray" / "trials.csv") == _rows(tmp_path / "local" / "trials.csv")
+
+
+LEARNING: dict[str, Any] = {
+    "name": "learning-small",
+    "kind": "learning",
+    "seeds": 1,
+    "trial": {"grasp": "tri", "periods": 1, "rollouts": 2},
+    "learn": [{"name": "cup", "object": "cup", "grasp": "tri", "periods": 1, "rollouts": 2}],
+    "rows": [{"label": "cylinder80", "trial": {"object": "cylinder80"}}],
+    "columns": [
+        {"label": "from zero", "trial": {"init": "zero"}},
+        {"label": "from the cup", "trial": {"init": "@learned/cup"}},
+    ],
+    "metrics": [{"name": "end_cost", "of": "end_cost"}, {"name": "mu", "of": "mean_cost"}],
+    "plots": [{"kind": "costs"}],
+}
+
+
+def test_learned_references_are_checked_by_name() -> None:
+    bad = {**LEARNING, "columns": [{"label": "x", "trial": {"init": "@learned/bowl"}}]}
+    with pytest.raises(ParamError, match=r"init: '@learned/bowl' names no \[\[learn\]\] run"):
+        parse(bad, "t")
+    with pytest.raises(ParamError, match=r"metrics\[0\].of: unknown 'held'; allowed: start_cost"):
+        parse({**LEARNING, "metrics": [{"name": "h", "of": "held"}]}, "t")
+    trials = {**SMALL, "rows": [{"label": "c", "trial": {"cpg": "@learned/cup"}}]}
+    with pytest.raises(ParamError, match="names no"):
+        parse({**trials, "metrics": [{"name": "h", "of": "held"}], "plots": []}, "t")
+
+
+@pytest.mark.slow
+def test_a_learning_experiment_starts_a_cell_from_a_learned_run(tmp_path: Path) -> None:
+    res = runner.run(parse(LEARNING, "t"), tmp_path, workers=2)
+    zero, cupped = res["cells"]
+    assert zero["outcomes"] == ["done"] and cupped["outcomes"] == ["done"]
+    for c in (zero, cupped):
+        assert c["metrics"]["end_cost"]["n"] == 1 and c["metrics"]["mu"]["mean"] is not None
+    # The cup's run is a file; the cell learned from it started at its mean.
+    cup = json.loads((tmp_path / "learned" / f"{res['learned']['cup']}.json").read_text())
+    entry = json.loads((tmp_path / "trials" / f"{cupped['keys'][0]}.json").read_text())
+    assert entry["spec"]["init"].endswith(f"{res['learned']['cup']}.json")
+    assert entry["result"]["init"] == entry["spec"]["init"]
+    assert cup["object"] == "cup" and len(cup["costs"]) == 1
+    assert "<svg" in (tmp_path / "report.html").read_text()
+    # A change to the cup's run re-runs it and the cell that starts from it, not the other.
+    changed = {**LEARNING, "learn": [{**LEARNING["learn"][0], "seed": 5}]}
+    again = runner.run(parse(changed, "t"), tmp_path, workers=2, resume=True)
+    assert (again["run"]["trials_run"], again["run"]["trials_cached"]) == (2, 1)
+    assert again["cells"][0]["keys"] == zero["keys"]
+    assert again["cells"][1]["keys"] != cupped["keys"]

@@ -26,28 +26,9 @@ def add_commands(sub: Any) -> None:
     r.add_argument("name", metavar="NAME|FILE|all", help="a shipped name, a TOML file, or all")
     _run_options(r)
     for alias, target in ALIASES.items():
-        a = esub.add_parser(alias, help=f"the same as: run {target}")
-        a.set_defaults(run=run_experiment, name=target)
+        a = esub.add_parser(alias, help=f"the same as: run {target} --resume")
+        a.set_defaults(run=run_experiment, name=target, alias=alias)
         _run_options(a)
-    for name, what in (
-        ("table2", "seed 000 Table 2: learning from zero against from the cup's parameters"),
-        ("table3", "seed 000 Table 3: PD with the cup's positions against the learned CPG"),
-        ("table4", "seed 000 Table 4: cost at the start and end of learning"),
-    ):
-        t = esub.add_parser(name, help=what)
-        t.set_defaults(run=_cpg_table, name=name)
-        t.add_argument(
-            "--runs",
-            default="grasplab-cpg-runs",
-            help="the folder of learning runs (made when missing, resumed when short)",
-        )
-        t.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="M")
-        t.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="K")
-        t.add_argument(
-            "--trials", type=ranged(1, 100, integer=True), default=10, help="table3: per cell"
-        )
-        t.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
-        t.add_argument("--json", action="store_true")
 
     lr = sub.add_parser("learn", help="learn a high-level policy in the sim")
     lsub = lr.add_subparsers(dest="what", required=True, parser_class=type(lr))
@@ -104,24 +85,33 @@ def _run_options(p: argparse.ArgumentParser) -> None:
 
 def run_list(args: argparse.Namespace) -> int:
     from grasplab.app.experiments.spec import catalogue, load
+    from grasplab.controllers.spec import ParamError
 
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in catalogue():
-        exp = load(name)
+        try:
+            exp = load(name)
+        except ParamError as e:
+            return fail(str(e))
         rows.append(
             {
                 "name": name,
                 "paper": exp.paper,
                 "figure": exp.figure,
                 "measures": exp.measures,
+                "kind": exp.kind,
                 "trials": exp.trial_count,
+                "learning_runs": len(exp.learn),
             }
         )
     if args.json:
         print(json.dumps(rows))
         return 0
     for r in rows:
-        print(f"{r['name']:18s} {r['trials']:5d} trials  {r['paper']}: {r['figure']}")
+        what = "learning runs" if r["kind"] == "learning" else "trials"
+        if r["kind"] == "trials" and r["learning_runs"]:
+            what = f"trials + {r['learning_runs']} learning"
+        print(f"{r['name']:18s} {r['trials']:5d} {what:22s} {r['paper']}: {r['figure']}")
         print(f"{'':18s} {r['measures']}")
     return 0
 
@@ -145,6 +135,9 @@ def run_experiment(args: argparse.Namespace) -> int:
     base = Path(args.out) if args.out else Path("grasplab-results")
     if args.name != "all" and args.out is None:
         base = base / exps[0].name
+    alias = getattr(args, "alias", None)
+    resume = args.resume or alias is not None  # the old commands reused what they had
+    learned = base / "learned" if args.name == "all" else None  # shared by all
     index = []
     all_results = {}
     for exp in exps:
@@ -164,8 +157,9 @@ def run_experiment(args: argparse.Namespace) -> int:
                 workers=args.workers,
                 backend=args.backend,
                 address=args.ray_address,
-                resume=args.resume,
+                resume=resume,
                 on_trial=on_trial,
+                learned=learned,
             )
         except ParamError as e:
             return fail(str(e))
@@ -181,29 +175,10 @@ def run_experiment(args: argparse.Namespace) -> int:
         if not args.json:
             print(f"index: {base / 'index.html'}")
     if args.json:
-        print(json.dumps(all_results if args.name == "all" else all_results[exps[0].name]))
-    return 0
-
-
-def _cpg_table(args: argparse.Namespace) -> int:
-    import sys
-    from pathlib import Path
-
-    from grasplab.app.experiments import cpg_tables as t
-
-    def note(msg: str) -> None:
-        print(f"grasplab: {msg}", file=sys.stderr)
-
-    runs = t.Runs(Path(args.runs), args.periods, args.rollouts, args.workers, progress=note)
-    if args.name == "table2":
-        rows2 = t.table2(runs)
-        print(json.dumps({"rows": rows2}) if args.json else t.format_table2(rows2))
-    elif args.name == "table3":
-        d = t.table3(runs, args.trials)
-        print(json.dumps(d) if args.json else t.format_table3(d))
-    else:
-        rows4 = t.table4(runs)
-        print(json.dumps({"rows": rows4}) if args.json else t.format_table4(rows4))
+        if alias == "table3":  # issue 11's shape of the old command: a row per object, method
+            print(json.dumps({"rows": runner.table3_rows(all_results[exps[0].name])}))
+        else:
+            print(json.dumps(all_results if args.name == "all" else all_results[exps[0].name]))
     return 0
 
 

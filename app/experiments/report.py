@@ -109,16 +109,11 @@ def bars(exp: Experiment, results: dict[str, Any], name: str, title: str = "") -
     return _svg(fig)
 
 
-def traces(exp: Experiment, plot: Plot, cache: Cache) -> str:
+def traces(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> str:
     """A traced trial's series against time."""
-    job = next(
-        j
-        for j in exp.jobs()
-        if (j.row, j.column, j.repetition) == (plot.row, plot.column, plot.seed or 0)
-    )
-    from grasplab.app.experiments.runner import trial_key
-
-    series = cache.trace(trial_key(job.spec))
+    cell = next(c for c in results["cells"] if (c["row"], c["column"]) == (plot.row, plot.column))
+    rep = plot.seed or 0
+    series = cache.trace(cell["keys"][rep]) if rep < len(cell["keys"]) else None
     if series is None:
         return "<p>(no trace: the trial did not record one)</p>"
     fig, ax = plt.subplots(figsize=(9.0, 3.4))
@@ -128,8 +123,29 @@ def traces(exp: Experiment, plot: Plot, cache: Cache) -> str:
     ax.set_xlabel("time (s)")
     ax.legend(fontsize=7, ncols=3)
     ax.grid(alpha=0.3)
-    label = f"{exp.rows[plot.row].label}, {exp.columns[plot.column].label}, seed {job.spec.seed}"
+    seed = exp.seeds[rep]
+    label = f"{exp.rows[plot.row].label}, {exp.columns[plot.column].label}, seed {seed}"
     ax.set_title(plot.title or label, fontsize=10)
+    return _svg(fig)
+
+
+def costs(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> str:
+    """A learning experiment's cost per period, one curve per cell (its first seed), as
+    seed 000 Fig. 9 draws them."""
+    fig, ax = plt.subplots(figsize=(9.0, 3.4))
+    for c in results["cells"]:
+        if not c["keys"]:
+            continue
+        entry = cache.entry(c["keys"][0])
+        curve = (entry or {}).get("result", {}).get("costs", [])
+        if curve:
+            label = f"{c['row_label']}, {c['column_label']}"
+            ax.plot(range(1, len(curve) + 1), curve, marker="*", ms=4, lw=1.0, label=label)
+    ax.set_xlabel("period")
+    ax.set_ylabel("mean rollout cost J_d (finger s)")
+    ax.set_title(plot.title or "cost during learning", fontsize=10)
+    ax.legend(fontsize=7, ncols=2)
+    ax.grid(alpha=0.3)
     return _svg(fig)
 
 
@@ -149,7 +165,9 @@ def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
                 parts.append(f"<figure>{bars(exp, results, m.name, p.title)}</figure>")
     for p in exp.plots:
         if p.kind == "traces":
-            parts.append(f"<figure>{traces(exp, p, cache)}</figure>")
+            parts.append(f"<figure>{traces(exp, p, results, cache)}</figure>")
+        elif p.kind == "costs":
+            parts.append(f"<figure>{costs(exp, p, results, cache)}</figure>")
     body = "\n".join(parts)
     return (
         "<!doctype html><html><head><meta charset='utf-8'>"

@@ -29,15 +29,18 @@ from typing import Any
 
 import numpy as np
 
+from grasplab.app.batch.learning import learn
+from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.experiments import BACKENDS
-from grasplab.app.experiments.spec import Experiment, Metric, TrialJob
+from grasplab.app.experiments.spec import LEARNED, CellJob, Experiment, Metric
 from grasplab.app.experiments.values import FAILURES, series_values, trial_values
 from grasplab.controllers.spec import ParamError
 
 FORMAT = "grasplab-experiment-1"
 TRIALS_DIR = "trials"
 TRACES_DIR = "traces"
+LEARNED_DIR = "learned"
 
 
 def version() -> str:
@@ -50,50 +53,75 @@ def version() -> str:
         return "0+unknown"
 
 
-def spec_dict(spec: TrialSpec) -> dict[str, Any]:
+def spec_dict(spec: TrialSpec | LearningSpec) -> dict[str, Any]:
     """The spec as JSON-ready data (tuples as lists), the same for the same spec."""
     d = dataclasses.asdict(spec)
-    d["controller_params"] = dict(spec.controller_params)
-    d["slip_params"] = dict(spec.slip_params)
+    if isinstance(spec, TrialSpec):
+        d["controller_params"] = dict(spec.controller_params)
+        d["slip_params"] = dict(spec.slip_params)
     out: dict[str, Any] = json.loads(json.dumps(d))
     return out
 
 
-def trial_key(spec: TrialSpec) -> str:
-    """The cache key: a hash of the spec and the lab's version."""
-    text = json.dumps({"spec": spec_dict(spec), "version": version()}, sort_keys=True)
+def _hash(d: dict[str, Any]) -> str:
+    text = json.dumps({**d, "version": version()}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def trial_key(spec: TrialSpec | LearningSpec) -> str:
+    """The cache key: a hash of the spec (a learned reference by its run's key) and the
+    lab's version."""
+    kind = "learn" if isinstance(spec, LearningSpec) else "spec"
+    return _hash({kind: spec_dict(spec)})
 
 
 @dataclass(frozen=True)
 class Task:
-    """What a worker needs for one trial."""
+    """What a worker needs for one run: a trial, or a learning run (its learned references
+    resolved to files)."""
 
     key: str
-    spec: TrialSpec
-    series_values: tuple[str, ...]
-    trace: bool
+    spec: TrialSpec | LearningSpec
+    series_values: tuple[str, ...] = ()
+    trace: bool = False
+
+
+def _error_result(e: Exception) -> dict[str, Any]:
+    last = traceback.format_exception_only(type(e), e)[-1].strip()
+    return {"outcome": "error", "failure_reason": f"error: {last}"}
 
 
 def execute(task: Task) -> dict[str, Any]:
-    """Run one trial (in a worker process or a Ray task). A trial that raises is an entry
-    with outcome "error" and its reason, not an exception: one bad trial does not stop the
-    experiment."""
+    """Run one trial or learning run (in a worker process or a Ray task). A run that raises
+    is an entry with outcome "error" and its reason, not an exception: one bad run does not
+    stop the experiment."""
     t0 = time.perf_counter()
     trace = None
+    values: dict[str, float] = {}
+    spec = task.spec
     try:
-        r = run_trial(task.spec, record=bool(task.series_values) or task.trace)
-        result = r.to_dict()
-        values = series_values(list(task.series_values), r.series, result)
-        if task.trace and r.series is not None:
-            trace = {k: np.asarray(v, dtype=np.float32) for k, v in r.series.items()}
-    except Exception as e:  # reported as a failed trial with its reason
-        last = traceback.format_exception_only(type(e), e)[-1].strip()
-        result = {"outcome": "error", "failure_reason": f"error: {last}"}
+        if isinstance(spec, LearningSpec):
+            run = learn(
+                spec.object,
+                spec.grasp,
+                init=spec.init,
+                periods=spec.periods,
+                rollouts=spec.rollouts,
+                seed=spec.seed,
+            )
+            result = {**run.to_dict(), "outcome": "done"}
+        else:
+            r = run_trial(spec, record=bool(task.series_values) or task.trace)
+            result = r.to_dict()
+            values = series_values(list(task.series_values), r.series, result)
+            if task.trace and r.series is not None:
+                trace = {k: np.asarray(v, dtype=np.float32) for k, v in r.series.items()}
+    except Exception as e:  # reported as a failed run with its reason
+        result = _error_result(e)
         values = {n: math.nan for n in task.series_values}
     return {
         "key": task.key,
-        "spec": spec_dict(task.spec),
+        "spec": spec_dict(spec),
         "result": result,
         "series_values": values,
         "wall_s": time.perf_counter() - t0,
@@ -102,16 +130,22 @@ def execute(task: Task) -> dict[str, Any]:
 
 
 class Cache:
-    """The output folder's finished trials: trials/<key>.json, traces/<key>.npz."""
+    """The output folder's finished runs: trials/<key>.json, traces/<key>.npz, and the
+    learned CPGs of learning runs as `grasplab learn cpg` files, learned/<key>.json (a
+    trial's cpg or a run's init reads them)."""
 
-    def __init__(self, out: Path) -> None:
+    def __init__(self, out: Path, learned: Path | None = None) -> None:
         self.trials = out / TRIALS_DIR
         self.traces = out / TRACES_DIR
+        self.learned = learned or out / LEARNED_DIR
+
+    def learned_file(self, key: str) -> Path:
+        return self.learned / f"{key}.json"
 
     def get(self, task: Task) -> dict[str, Any] | None:
         path = self.trials / f"{task.key}.json"
         if not path.is_file():
-            return None
+            return self._learned_entry(task)
         try:
             entry: dict[str, Any] = json.loads(path.read_text())
         except (OSError, ValueError):
@@ -130,6 +164,40 @@ class Cache:
             self.traces.mkdir(parents=True, exist_ok=True)
             np.savez_compressed(self.traces / f"{entry['key']}.npz", **trace)
         _write_atomic(self.trials / f"{entry['key']}.json", json.dumps(entry))
+        self.restore_learned(entry)
+
+    def restore_learned(self, entry: dict[str, Any]) -> None:
+        """A learning run's file, for the runs that read it (written when missing)."""
+        if "costs" not in entry["result"] or self.learned_file(entry["key"]).is_file():
+            return
+        self.learned.mkdir(parents=True, exist_ok=True)
+        run = {k: v for k, v in entry["result"].items() if k != "outcome"}
+        _write_atomic(self.learned_file(entry["key"]), json.dumps(run, indent=1))
+
+    def _learned_entry(self, task: Task) -> dict[str, Any] | None:
+        """A learning run another experiment made into a shared learned folder."""
+        path = self.learned_file(task.key)
+        if not isinstance(task.spec, LearningSpec) or not path.is_file():
+            return None
+        try:
+            run = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+        result = {**run, "outcome": "done"}
+        return {
+            "key": task.key,
+            "spec": spec_dict(task.spec),
+            "result": result,
+            "series_values": {},
+            "wall_s": 0.0,
+        }
+
+    def entry(self, key: str) -> dict[str, Any] | None:
+        path = self.trials / f"{key}.json"
+        if not path.is_file():
+            return None
+        loaded: dict[str, Any] = json.loads(path.read_text())
+        return loaded
 
     def trace(self, key: str) -> dict[str, np.ndarray] | None:
         path = self.traces / f"{key}.npz"
@@ -234,8 +302,10 @@ def run(
     on_trial: Callable[[Progress], None] | None = None,
     stop: Callable[[], bool] = lambda: False,
     executor: Executor | None = None,
+    learned: Path | None = None,
 ) -> dict[str, Any]:
     """Run the experiment into `out` and write its results, trials table and report.
+    learned: where learning runs' files go (default out/learned; `run all` shares one).
     executor: where the local backend's trials run (the lab's workers); else a process pool
     of `workers` (none for one: in this process). stop: asked after each trial.
 
@@ -245,7 +315,7 @@ def run(
     """
     if backend not in BACKENDS:
         raise ParamError(f"backend: unknown {backend!r}; allowed: {', '.join(BACKENDS)}")
-    cache = Cache(out)
+    cache = Cache(out, learned)
     if not resume and cache.trials.is_dir() and any(cache.trials.iterdir()):
         raise ParamError(
             f"out: {str(out)!r} already holds an experiment's trials; pass --resume to reuse "
@@ -253,54 +323,78 @@ def run(
         )
     out.mkdir(parents=True, exist_ok=True)
     jobs = exp.jobs()
+    entries: dict[str, dict[str, Any]] = {}
+    progress = Progress(0, len(exp.learn) + len(jobs), 0, 0)
+    t0 = time.perf_counter()
+    ran = 0
+
+    def stage(tasks: list[Task]) -> None:
+        """Run the tasks not cached yet; raise once stopped."""
+        nonlocal ran
+        todo: list[Task] = []
+        for t in tasks:
+            if t.key in entries or any(t.key == u.key for u in todo):
+                continue
+            hit = cache.get(t)
+            if hit is None:
+                todo.append(t)
+            else:
+                entries[t.key] = hit
+                cache.restore_learned(hit)
+                progress.cached += 1
+        _count(progress, entries)
+        if on_trial is not None:
+            on_trial(progress)
+        if not todo:
+            return
+        stream = run_tasks(todo, backend, workers, address, executor)
+        stopped = False
+        try:
+            for entry in stream:
+                cache.put(entry)
+                entries[entry["key"]] = entry
+                ran += 1
+                _count(progress, entries)
+                if on_trial is not None:
+                    on_trial(progress)
+                if stop():
+                    stopped = True
+                    break
+        finally:
+            close = getattr(stream, "close", None)
+            if close is not None:
+                close()
+        if stopped or any(t.key not in entries for t in todo):
+            raise ParamError(
+                f"stopped: {progress.done} of {progress.total} runs done; resume to finish"
+            )
+
+    # The [[learn]] runs first, in waves: a run starting from another's parameters waits.
+    keys: dict[str, str] = {}
+    pending = list(exp.learn)
+    while pending:
+        wave = [p for p in pending if _ref(p.spec.init) is None or _ref(p.spec.init) in keys]
+        tasks = [_resolved(p.spec, keys, cache) for p in wave]
+        stage(tasks)
+        for p, t in zip(wave, tasks, strict=True):
+            keys[p.name] = t.key
+        pending = [p for p in pending if p.name not in keys]
     traced = exp.traced()
     needs = tuple(exp.series_values())
     tasks = [
-        Task(trial_key(j.spec), j.spec, needs, (j.row, j.column, j.repetition) in traced)
+        _resolved(j.spec, keys, cache, needs, (j.row, j.column, j.repetition) in traced)
         for j in jobs
     ]
-    entries: dict[str, dict[str, Any]] = {}
-    todo: list[Task] = []
-    for t in tasks:
-        if t.key in entries:
-            continue
-        hit = cache.get(t)
-        if hit is None:
-            if all(t.key != u.key for u in todo):
-                todo.append(t)
-        else:
-            entries[t.key] = hit
-    unique = len({t.key for t in tasks})
-    failed = sum(e["result"]["outcome"] in FAILURES for e in entries.values())
-    progress = Progress(len(entries), unique, len(entries), failed)
-    if on_trial is not None:
-        on_trial(progress)
-    t0 = time.perf_counter()
-    stream = run_tasks(todo, backend, workers, address, executor)
-    try:
-        for entry in stream:
-            cache.put(entry)
-            entries[entry["key"]] = entry
-            progress.done += 1
-            progress.failed += entry["result"]["outcome"] in FAILURES
-            if on_trial is not None:
-                on_trial(progress)
-            if stop():
-                break
-    finally:
-        close = getattr(stream, "close", None)
-        if close is not None:
-            close()
+    stage(tasks)
     wall = time.perf_counter() - t0
-    if len(entries) < unique:
-        raise ParamError(f"stopped: {len(entries)} of {unique} trials done; resume to finish")
     results = aggregate(exp, jobs, tasks, entries)
+    results["learned"] = {name: key for name, key in keys.items()}
     results["run"] = {
         "backend": backend,
         "workers": workers,
         "wall_s": wall,
-        "trials_run": len(todo),
-        "trials_cached": unique - len(todo),
+        "trials_run": ran,
+        "trials_cached": progress.cached,
     }
     _write_atomic(out / "results.json", json.dumps(results, indent=1))
     write_trials_csv(out / "trials.csv", exp, jobs, tasks, entries)
@@ -308,6 +402,69 @@ def run(
 
     write_report(out / "report.html", exp, results, cache)
     return results
+
+
+def _ref(value: str | None) -> str | None:
+    if isinstance(value, str) and value.startswith(LEARNED):
+        return value[len(LEARNED) :]
+    return None
+
+
+def _resolved(
+    spec: TrialSpec | LearningSpec,
+    keys: dict[str, str],
+    cache: Cache,
+    needs: tuple[str, ...] = (),
+    trace: bool = False,
+) -> Task:
+    """The task of a spec: its key names a learned reference by that run's key (so a new
+    learning run re-runs what uses it), and the spec it runs reads the run's file."""
+    name = _ref(spec.init if isinstance(spec, LearningSpec) else spec.cpg)
+    if name is None:
+        return Task(trial_key(spec), spec, needs, trace)
+
+    def refer(value: str) -> TrialSpec | LearningSpec:
+        if isinstance(spec, LearningSpec):
+            return dataclasses.replace(spec, init=value)
+        return dataclasses.replace(spec, cpg=value)
+
+    key = trial_key(refer(LEARNED + keys[name]))
+    return Task(key, refer(str(cache.learned_file(keys[name]).resolve())), needs, trace)
+
+
+def _merged_settings(exp: Experiment, i: int, j: int) -> dict[str, Any]:
+    """A cell's declared settings: [trial], then the row's, then the column's."""
+    d = {**exp.trial, **exp.rows[i].trial, **exp.columns[j].trial}
+    return json.loads(json.dumps(d))
+
+
+def table3_rows(results: dict[str, Any]) -> list[dict[str, Any]]:
+    """Seed000-table3's cells as `experiment table3 --json` printed them (issue 11): the
+    object, the method (pd or cpg), the success rate in [0, 1] and the slider positions."""
+    rows = []
+    for c in results["cells"]:
+        m, st = c["metrics"], c["settings"]
+        paper = m["success_pct"]["paper"] or {}
+        rows.append(
+            {
+                "object": st["object"],
+                "method": "cpg" if "cpg" in st else "pd",
+                "success_rate": (m["success_pct"]["mean"] or 0.0) / 100.0,
+                "paper_success_rate": (paper.get("mean") or 0.0) / 100.0,
+                "trials": c["trials"],
+                "positions_mm": {
+                    k: {"mean": m[f"{k}_mm"]["mean"], "sd": m[f"{k}_mm"]["sd"]}
+                    for k in ("index", "middle", "thumb")
+                },
+                "outcomes": c["outcomes"],
+            }
+        )
+    return rows
+
+
+def _count(progress: Progress, entries: dict[str, dict[str, Any]]) -> None:
+    progress.done = len(entries)
+    progress.failed = sum(e["result"]["outcome"] in FAILURES for e in entries.values())
 
 
 def _stats(metric: Metric, xs: list[float]) -> dict[str, Any]:
@@ -333,22 +490,24 @@ def _finite_or_none(x: float) -> float | None:
 
 def aggregate(
     exp: Experiment,
-    jobs: list[TrialJob],
+    jobs: list[CellJob],
     tasks: list[Task],
     entries: dict[str, dict[str, Any]],
 ) -> dict[str, Any]:
     """results.json's content (without the run's wall-clock figures)."""
     by_cell: dict[tuple[int, int], list[dict[str, float]]] = {}
     outcomes: dict[tuple[int, int], list[str]] = {}
+    keys: dict[tuple[int, int], list[str]] = {}
     for job, task in zip(jobs, tasks, strict=True):
         e = entries[task.key]
-        values = trial_values(e["result"], e["series_values"])
+        values = trial_values(e["result"], e["series_values"], exp.kind)
         by_cell.setdefault((job.row, job.column), []).append(values)
         outcomes.setdefault((job.row, job.column), []).append(e["result"]["outcome"])
+        keys.setdefault((job.row, job.column), []).append(task.key)
     cells = []
     for i, row in enumerate(exp.rows):
         for j, col in enumerate(exp.columns):
-            vals = by_cell[i, j]
+            vals = by_cell.get((i, j), [])
             metrics = {}
             for m in exp.metrics:
                 s = _stats(m, [v.get(m.of, math.nan) for v in vals])
@@ -362,13 +521,17 @@ def aggregate(
                     "row_label": row.label,
                     "column_label": col.label,
                     "trials": len(vals),
-                    "outcomes": outcomes[i, j],
+                    "skipped": (i, j) in exp.skip,
+                    "outcomes": outcomes.get((i, j), []),
+                    "keys": keys.get((i, j), []),
+                    "settings": _merged_settings(exp, i, j),
                     "metrics": metrics,
                 }
             )
     return {
         "format": FORMAT,
         "name": exp.name,
+        "kind": exp.kind,
         "paper": exp.paper,
         "figure": exp.figure,
         "measures": exp.measures,
@@ -386,7 +549,7 @@ def aggregate(
 def write_trials_csv(
     path: Path,
     exp: Experiment,
-    jobs: list[TrialJob],
+    jobs: list[CellJob],
     tasks: list[Task],
     entries: dict[str, dict[str, Any]],
 ) -> None:
@@ -394,7 +557,7 @@ def write_trials_csv(
     rows = []
     for job, task in zip(jobs, tasks, strict=True):
         e = entries[task.key]
-        values = trial_values(e["result"], e["series_values"])
+        values = trial_values(e["result"], e["series_values"], exp.kind)
         rows.append((job, task, e, values))
     names = sorted({n for *_, v in rows for n in v})
     with path.open("w", newline="") as fh:

@@ -51,19 +51,23 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TrialSpec
 from grasplab.app.experiments import ALIASES
-from grasplab.app.experiments.values import VALUES
+from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.controllers.spec import ParamError
 
 STATS = ("mean", "percent")
-PLOT_KINDS = ("bars", "traces")
+PLOT_KINDS = ("bars", "traces", "costs")
+KINDS = ("trials", "learning")
 TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))
+LEARN_FIELDS = tuple(f.name for f in dataclasses.fields(LearningSpec))
+LEARNED = "@learned/"  # a [[learn]] run's parameters: a trial's cpg, a learning run's init
 _TUPLE_FIELDS = ("force_ref_n", "offset_m")
 _MERGED = ("controller_params", "slip_params")
 _TOP: tuple[str, ...] = ("name", "paper", "figure", "measures", "seeds", "trial", "rows")
-_TOP += ("columns", "metrics", "plots")
+_TOP += ("columns", "metrics", "plots", "kind", "learn", "skip")
 CATALOGUE = "catalogue"  # the package folder of the papers' experiments
 
 
@@ -109,13 +113,22 @@ class Plot:
 
 
 @dataclass(frozen=True)
-class TrialJob:
-    """One trial of an experiment: where it goes in the table and its spec."""
+class CellJob:
+    """One run of an experiment's cell: where it goes in the table and its spec (a trial, or
+    in a learning experiment a learning run)."""
 
     row: int
     column: int
     repetition: int
-    spec: TrialSpec
+    spec: TrialSpec | LearningSpec
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A `[[learn]]` run made before the cells, named for `@learned/NAME` references."""
+
+    name: str
+    spec: LearningSpec
 
 
 @dataclass(frozen=True)
@@ -131,23 +144,38 @@ class Experiment:
     metrics: tuple[Metric, ...]
     plots: tuple[Plot, ...]
     declared: dict[str, Any]  # the file as read, for results.json
+    kind: str = "trials"
+    learn: tuple[Prepared, ...] = ()
+    skip: frozenset[tuple[int, int]] = frozenset()  # cells not run (the paper has none)
 
     @property
     def trial_count(self) -> int:
-        return len(self.rows) * len(self.columns) * len(self.seeds)
+        cells = len(self.rows) * len(self.columns) - len(self.skip)
+        return cells * len(self.seeds)
 
-    def jobs(self) -> list[TrialJob]:
-        """Every trial, rows outermost, then columns, then repetitions."""
+    def jobs(self) -> list[CellJob]:
+        """Every run, rows outermost, then columns, then repetitions."""
         out = []
+        names = {p.name for p in self.learn}
         for i, row in enumerate(self.rows):
             for j, col in enumerate(self.columns):
+                if (i, j) in self.skip:
+                    continue
                 for k, seed in enumerate(self.seeds):
                     where = f"rows[{i}] {row.label!r}, columns[{j}] {col.label!r}"
-                    out.append(TrialJob(i, j, k, _spec(self, row, col, k, seed, where)))
+                    d = _settings(self, row, col, k, seed)
+                    spec: TrialSpec | LearningSpec = (
+                        _learning_spec(d, where, names)
+                        if self.kind == "learning"
+                        else _spec(d, where, names)
+                    )
+                    out.append(CellJob(i, j, k, spec))
         return out
 
     def series_values(self) -> list[str]:
         """The per-trial values that need the trial's recorded series."""
+        if self.kind == "learning":
+            return []
         return [m.of for m in self.metrics if VALUES[m.of].needs_series]
 
     def traced(self) -> set[tuple[int, int, int]]:
@@ -173,23 +201,70 @@ def _set_path(d: dict[str, Any], path: str, value: Any) -> None:
         d[head] = value
 
 
-def _spec(exp: Experiment, row: Axis, col: Axis, k: int, seed: int, where: str) -> TrialSpec:
+def _settings(exp: Experiment, row: Axis, col: Axis, k: int, seed: int) -> dict[str, Any]:
+    """A cell's settings: [trial], the row's, the column's, the repetition's, its seed."""
     d = _merge(_merge(exp.trial, row.trial), col.trial)
     for axis in (row, col):
         for path, values in axis.vary.items():
             _set_path(d, path, values[k % len(values)])
     d["seed"] = seed
+    return d
+
+
+def _learned_ref(value: Any, field_name: str, where: str, names: set[str]) -> str | None:
+    """The NAME of an `@learned/NAME` value (checked against the [[learn]] runs)."""
+    if not isinstance(value, str) or not value.startswith(LEARNED):
+        return None
+    name = value[len(LEARNED) :]
+    if name not in names:
+        allowed = ", ".join(sorted(names)) or "none declared"
+        raise ParamError(
+            f"{where}: {field_name}: {value!r} names no [[learn]] run; allowed: {allowed}"
+        )
+    return name
+
+
+def _spec(d: dict[str, Any], where: str, names: set[str]) -> TrialSpec:
     for key in _TUPLE_FIELDS:
         if isinstance(d.get(key), list):
             d[key] = tuple(d[key])
     for key in _MERGED:
         d[key] = {n: tuple(v) if isinstance(v, list) else v for n, v in d.get(key, {}).items()}
+    ref = _learned_ref(d.get("cpg"), "cpg", where, names)
+    if ref is not None:
+        d["cpg"] = None  # checked once learned; the run's file replaces it (runner)
     spec = TrialSpec(**d)
     try:
         spec.validate()
     except ParamError as e:
         raise ParamError(f"{where}: {e}") from None
-    return spec
+    return spec if ref is None else dataclasses.replace(spec, cpg=LEARNED + ref)
+
+
+def _learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpec:
+    ref = _learned_ref(d.get("init"), "init", where, names)
+    spec = LearningSpec(**{**d, "init": "zero"} if ref is not None else d)
+    try:
+        spec.validate()
+    except ParamError as e:
+        raise ParamError(f"{where}: {e}") from None
+    return spec if ref is None else dataclasses.replace(spec, init=LEARNED + ref)
+
+
+def _prepared(entries: Any, where: str) -> tuple[Prepared, ...]:
+    if not isinstance(entries, list):
+        raise ParamError(f"{where}: expected [[learn]] tables")
+    out: list[Prepared] = []
+    for i, e in enumerate(entries):
+        at = f"{where}[{i}]"
+        _keys(e, at, ("name", *LEARN_FIELDS), ("name", "object", "grasp"))
+        name = str(e["name"])
+        if any(p.name == name for p in out):
+            raise ParamError(f"{at}.name: {name!r} is declared twice")
+        d = {k: v for k, v in e.items() if k != "name"}
+        # A run may start from an earlier one's parameters (seed 000 Table 2's "from the cup").
+        out.append(Prepared(name, _learning_spec(d, at, {p.name for p in out})))
+    return tuple(out)
 
 
 def _keys(d: Any, where: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> None:
@@ -203,23 +278,23 @@ def _keys(d: Any, where: str, allowed: tuple[str, ...], required: tuple[str, ...
             raise ParamError(f"{where}.{k}: required")
 
 
-def _trial_settings(d: Any, where: str) -> dict[str, Any]:
-    _keys(d, where, TRIAL_FIELDS)
+def _trial_settings(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> dict[str, Any]:
+    _keys(d, where, fields)
     if "seed" in d:
         raise ParamError(f"{where}.seed: set by the experiment's seeds, not per trial")
     return dict(d)
 
 
-def _axis(d: Any, where: str) -> Axis:
+def _axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
     _keys(d, where, ("label", "trial", "vary"), ("label",))
-    trial = _trial_settings(d.get("trial", {}), f"{where}.trial")
+    trial = _trial_settings(d.get("trial", {}), f"{where}.trial", fields)
     vary = d.get("vary", {})
     if not isinstance(vary, dict):
         raise ParamError(f"{where}.vary: expected a table of value lists")
     for path, values in vary.items():
         head = path.partition(".")[0]
-        if head not in TRIAL_FIELDS or head == "seed":
-            allowed = ", ".join(f for f in TRIAL_FIELDS if f != "seed")
+        if head not in fields or head == "seed":
+            allowed = ", ".join(f for f in fields if f != "seed")
             raise ParamError(f"{where}.vary.{path}: unknown field; allowed: {allowed}")
         if not isinstance(values, list) or not values:
             raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
@@ -242,10 +317,11 @@ def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
     raise ParamError(f'{where}: expected a number, [mean, sd] or ""')
 
 
-def _metric(d: Any, where: str, shape: tuple[int, int]) -> Metric:
+def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") -> Metric:
     _keys(d, where, ("name", "of", "stat", "label", "scale", "paper"), ("name", "of"))
-    if d["of"] not in VALUES:
-        raise ParamError(f"{where}.of: unknown {d['of']!r}; allowed: {', '.join(VALUES)}")
+    values = LEARNING_VALUES if kind == "learning" else VALUES
+    if d["of"] not in values:
+        raise ParamError(f"{where}.of: unknown {d['of']!r}; allowed: {', '.join(values)}")
     stat = d.get("stat", "mean")
     if stat not in STATS:
         raise ParamError(f"{where}.stat: unknown {stat!r}; allowed: {', '.join(STATS)}")
@@ -280,6 +356,8 @@ def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int
                 f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
             )
         return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
+    if kind == "costs":  # a learning experiment's cost curves, one per cell (seed 000 Fig. 9)
+        return Plot(kind, title=str(d.get("title", "")))
     row, col, rep = int(d.get("row", 0)), int(d.get("column", 0)), int(d.get("seed", 0))
     for key, value, n in (("row", row, shape[0]), ("column", col, shape[1])):
         if not 0 <= value < n:
@@ -310,24 +388,32 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         seed_list = tuple(seeds)
     else:
         raise ParamError(f"{where}.seeds: expected a count in [1, 1000] or a list of seeds")
-    trial = _trial_settings(declared.get("trial", {}), f"{where}.trial")
+    kind = declared.get("kind", "trials")
+    if kind not in KINDS:
+        raise ParamError(f"{where}.kind: unknown {kind!r}; allowed: {', '.join(KINDS)}")
+    fields = LEARN_FIELDS if kind == "learning" else TRIAL_FIELDS
+    trial = _trial_settings(declared.get("trial", {}), f"{where}.trial", fields)
+    learn = _prepared(declared.get("learn", []), f"{where}.learn")
     rows = declared["rows"]
     if not isinstance(rows, list) or not rows:
         raise ParamError(f"{where}.rows: expected at least one [[rows]] table")
-    row_axes = tuple(_axis(r, f"{where}.rows[{i}]") for i, r in enumerate(rows))
+    row_axes = tuple(_axis(r, f"{where}.rows[{i}]", fields) for i, r in enumerate(rows))
     cols = declared.get("columns", [{"label": "all"}])
     if not isinstance(cols, list) or not cols:
         raise ParamError(f"{where}.columns: expected at least one [[columns]] table")
-    col_axes = tuple(_axis(c, f"{where}.columns[{j}]") for j, c in enumerate(cols))
+    col_axes = tuple(_axis(c, f"{where}.columns[{j}]", fields) for j, c in enumerate(cols))
     shape = (len(row_axes), len(col_axes))
+    skip = _skip(declared.get("skip", []), f"{where}.skip", shape)
     ms = declared["metrics"]
     if not isinstance(ms, list) or not ms:
         raise ParamError(f"{where}.metrics: expected at least one [[metrics]] table")
-    metrics = tuple(_metric(m, f"{where}.metrics[{i}]", shape) for i, m in enumerate(ms))
+    metrics = tuple(_metric(m, f"{where}.metrics[{i}]", shape, kind) for i, m in enumerate(ms))
     plots = tuple(
         _plot(p, f"{where}.plots[{i}]", metrics, shape)
         for i, p in enumerate(declared.get("plots", []))
     )
+    if kind == "learning" and any(p.kind == "traces" for p in plots):
+        raise ParamError(f"{where}.plots: a learning experiment draws bars and costs, no traces")
     exp = Experiment(
         name=str(declared["name"]),
         paper=str(declared.get("paper", "")),
@@ -340,9 +426,24 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         metrics=metrics,
         plots=plots,
         declared=declared,
+        kind=kind,
+        learn=learn,
+        skip=skip,
     )
     exp.jobs()  # every trial checked now, before anything runs
     return exp
+
+
+def _skip(d: Any, where: str, shape: tuple[int, int]) -> frozenset[tuple[int, int]]:
+    ok = isinstance(d, list) and all(
+        isinstance(c, list) and len(c) == 2 and all(isinstance(x, int) for x in c) for c in d
+    )
+    if not ok:
+        raise ParamError(f"{where}: expected a list of [row, column] pairs")
+    for i, j in d:
+        if not (0 <= i < shape[0] and 0 <= j < shape[1]):
+            raise ParamError(f"{where}: [{i}, {j}] is no cell of the {shape[0]} x {shape[1]} table")
+    return frozenset((i, j) for i, j in d)
 
 
 def catalogue() -> dict[str, Path]:

@@ -99,9 +99,13 @@ VALUES: dict[str, Value] = {
 }
 
 
-def trial_values(result: dict[str, Any], series_values: dict[str, float]) -> dict[str, float]:
-    """Every value of one trial: those of its result, and the series ones it was run for."""
-    out = {n: v.of_result(result) for n, v in VALUES.items() if v.of_result is not None}
+def trial_values(
+    result: dict[str, Any], series_values: dict[str, float], kind: str = "trials"
+) -> dict[str, float]:
+    """Every value of one run: those of its result, and the series ones it was run for (a
+    learning experiment's runs give LEARNING_VALUES)."""
+    table = LEARNING_VALUES if kind == "learning" else VALUES
+    out = {n: v.of_result(result) for n, v in table.items() if v.of_result is not None}
     out.update(series_values)
     return out
 
@@ -114,3 +118,50 @@ def series_values(names: list[str], series: Series | None, result: dict[str, Any
         assert fn is not None
         out[n] = math.nan if series is None else fn(series, result)
     return out
+
+
+def ends(costs: list[float], n: int = 5) -> tuple[float, float]:
+    """Mean cost of the first and of the last n periods (seed 000 Table 4)."""
+    if not costs:
+        return (math.nan, math.nan)
+    return float(np.mean(costs[:n])), float(np.mean(costs[-n:]))
+
+
+def periods_needed(costs: list[float], n: int = 5, within: float = 0.1) -> int:
+    """Seed 000 Table 2's "number of trials": the first period whose n-period mean is within
+    `within` of the run's drop (start mean minus end mean) of the end mean."""
+    start, end = ends(costs, n)
+    band = within * abs(start - end)
+    for k in range(len(costs)):
+        window = costs[max(0, k - n + 1) : k + 1]
+        if abs(float(np.mean(window)) - end) <= band:
+            return k + 1
+    return len(costs)
+
+
+def _costs(r: dict[str, Any]) -> list[float]:
+    return [float(c) for c in r.get("costs", [])]
+
+
+# What a learning experiment's cells (learning runs, app.batch.learning) give; costs in
+# finger-seconds (sim.metrics.ContactCounters).
+LEARNING_VALUES: dict[str, Value] = {
+    "start_cost": Value(
+        "mean rollout cost of the first five periods", "finger s", lambda r: ends(_costs(r))[0]
+    ),
+    "end_cost": Value(
+        "mean rollout cost of the last five periods", "finger s", lambda r: ends(_costs(r))[1]
+    ),
+    "periods_needed": Value(
+        "the first period within 10 % of the cost drop of the final level (periods_needed)",
+        "periods",
+        lambda r: float(periods_needed(_costs(r))) if r.get("costs") else math.nan,
+    ),
+    "mean_cost": Value(
+        "the learned mean's own cost (one rollout of the final mean)",
+        "finger s",
+        lambda r: _num(r.get("mean_cost")),
+    ),
+    "best_cost": Value("the best rollout's cost", "finger s", lambda r: _num(r.get("best_cost"))),
+    "done": Value("1 if the run finished", "", lambda r: float(r.get("outcome") == "done")),
+}
