@@ -39,6 +39,9 @@ class TrialMetrics:
     # closure and epsilon, the largest origin-centred ball in the grasp wrench space.
     force_closure: bool | None = None
     epsilon: float | None = None
+    # Whether the open hand touched the object before it closed (seed 002 Table I counts the
+    # start positions without a hand-object collision).
+    start_contact: bool = False
 
 
 class ContactCounters:

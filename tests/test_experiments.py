@@ -225,3 +225,35 @@ def test_a_learning_experiment_starts_a_cell_from_a_learned_run(tmp_path: Path) 
     assert (again["run"]["trials_run"], again["run"]["trials_cached"]) == (2, 1)
     assert again["cells"][0]["keys"] == zero["keys"]
     assert again["cells"][1]["keys"] != cupped["keys"]
+
+
+@pytest.mark.slow
+def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
+    grid = {
+        **SMALL,
+        "seeds": 3,
+        "rows": [
+            {
+                "label": "cup",
+                "trial": {"object": "cup", "grasp": "tri", "start": "support"},
+                "vary": {"offset_m": [[0.0, 0.0, 0.0], [0.004, 0.0, 0.0], [0.0, 0.0, 0.01]]},
+            }
+        ],
+        "metrics": [
+            {"name": "n", "of": "evaluated", "stat": "count"},
+            {"name": "fc", "of": "force_closure", "stat": "count"},
+            {"name": "eps", "of": "epsilon", "where": "force_closure"},
+        ],
+        "plots": [{"kind": "grid", "metric": "fc"}],
+    }
+    res = runner.run(parse(grid, "g"), tmp_path, workers=2)
+    m = res["cells"][0]["metrics"]
+    rows = list(csv.DictReader((tmp_path / "trials.csv").open()))
+    closed = [float(r["epsilon"]) for r in rows if r["force_closure"] == "1.0"]
+    assert m["n"]["mean"] == 3.0 and m["fc"]["mean"] == len(closed)
+    assert m["eps"]["n"] == len(closed)
+    if closed:
+        assert m["eps"]["mean"] == pytest.approx(sum(closed) / len(closed))
+    page = (tmp_path / "report.html").read_text()
+    assert "z = +0 mm" in page and "z = +10 mm" in page  # a panel per layer
+    assert "Every start within this radius" in page

@@ -305,6 +305,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """
     rig, var, pert = build_rig(spec)
     world = rig.world
+    start = world.truth()  # the reset scene: the open hand, the object where it starts
+    rig.recorder.m.start_contact = any(start.finger_contact) or start.palm_contact
     rig.after_release(pert)
     last_end = max((p.end_s for p in pert), default=RELEASE_S)
     duration = spec.duration_s or max(5.0, last_end + 2.0)

@@ -149,6 +149,56 @@ def costs(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) ->
     return _svg(fig)
 
 
+def grid(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> str:
+    """Each trial's start offset (x, y) in a panel per layer (z), filled where the metric's
+    value is 1 (seed 002 Fig. 3: force closure), crossed where the open hand touched the
+    object at the start; the caption gives, per layer, the radius around the planned position
+    inside which every start succeeded (the position accuracy the grid implies)."""
+    from grasplab.app.experiments.values import trial_values
+
+    metric = next(m for m in exp.metrics if m.name == plot.metric)
+    points: dict[float, list[tuple[float, float, float, float]]] = {}
+    for c in results["cells"]:
+        for key in c["keys"]:
+            e = cache.entry(key)
+            if e is None:
+                continue
+            x, y, z = (1e3 * v for v in e["spec"]["offset_m"])
+            v = trial_values(e)
+            points.setdefault(z, []).append((x, y, v.get(metric.of, 0.0), v["clear_start"]))
+    layers = sorted(points)
+    fig, axes = plt.subplots(1, len(layers), figsize=(2.6 * len(layers) + 1, 3.0), squeeze=False)
+    notes = []
+    for ax, z in zip(axes[0], layers, strict=True):
+        pts = np.array(points[z])
+        ok, clear = pts[:, 2] == 1.0, pts[:, 3] == 1.0
+        ax.scatter(pts[ok, 0], pts[ok, 1], s=22, c="#1a7f37", label="success")
+        ax.scatter(
+            pts[~ok & clear, 0],
+            pts[~ok & clear, 1],
+            s=22,
+            facecolors="none",
+            edgecolors="#cf222e",
+            label="failed",
+        )
+        ax.scatter(
+            pts[~clear, 0], pts[~clear, 1], s=22, marker="x", c="#555", label="touched at start"
+        )
+        ax.set_title(f"z = {z:+.0f} mm", fontsize=9)
+        ax.set_xlabel("x offset (mm)", fontsize=8)
+        ax.set_aspect("equal")
+        r = np.hypot(pts[:, 0], pts[:, 1])
+        bad = r[~ok]
+        notes.append(f"z {z:+.0f} mm: {float(bad.min()) if bad.size else float(r.max()):.0f} mm")
+    axes[0][0].set_ylabel("y offset (mm)", fontsize=8)
+    axes[0][-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    fig.suptitle(plot.title or metric.title, fontsize=10)
+    caption = "Every start within this radius of the planned position succeeded: " + "; ".join(
+        notes
+    )
+    return f"{_svg(fig)}<figcaption>{html.escape(caption)}</figcaption>"
+
+
 def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
     parts = [
         f"<h1>{html.escape(exp.name)}</h1>",
@@ -168,6 +218,8 @@ def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
             parts.append(f"<figure>{traces(exp, p, results, cache)}</figure>")
         elif p.kind == "costs":
             parts.append(f"<figure>{costs(exp, p, results, cache)}</figure>")
+        elif p.kind == "grid":
+            parts.append(f"<figure>{grid(exp, p, results, cache)}</figure>")
     body = "\n".join(parts)
     return (
         "<!doctype html><html><head><meta charset='utf-8'>"

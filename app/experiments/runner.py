@@ -34,7 +34,7 @@ from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.experiments import BACKENDS
 from grasplab.app.experiments.spec import LEARNED, CellJob, Experiment, Metric
-from grasplab.app.experiments.values import FAILURES, series_values, trial_values
+from grasplab.app.experiments.values import FAILURES, WALL, series_values, trial_values
 from grasplab.controllers.spec import ParamError
 
 FORMAT = "grasplab-experiment-1"
@@ -468,20 +468,18 @@ def _count(progress: Progress, entries: dict[str, dict[str, Any]]) -> None:
 
 
 def _stats(metric: Metric, xs: list[float]) -> dict[str, Any]:
+    """mean: mean, SD, n; percent: 100 x the mean of a 0/1 value; count: its sum."""
     finite = [x * metric.scale for x in xs if math.isfinite(x)]
     n = len(finite)
-    mean = float(np.mean(finite)) if n else math.nan
-    if metric.stat == "percent":
-        mean *= 100.0
+    factor = 100.0 if metric.stat == "percent" else 1.0
+    if metric.stat == "count":
+        mean = float(np.sum(finite))
+    else:
+        mean = float(np.mean(finite)) * factor if n else math.nan
     sd = None
-    if n > 1:
-        sd = float(np.std(finite, ddof=1)) * (100.0 if metric.stat == "percent" else 1.0)
-    return {
-        "mean": _finite_or_none(mean),
-        "sd": sd,
-        "n": n,
-        "missing": len(xs) - n,
-    }
+    if n > 1 and metric.stat != "count":
+        sd = float(np.std(finite, ddof=1)) * factor
+    return {"mean": _finite_or_none(mean), "sd": sd, "n": n, "missing": len(xs) - n}
 
 
 def _finite_or_none(x: float) -> float | None:
@@ -500,7 +498,7 @@ def aggregate(
     keys: dict[tuple[int, int], list[str]] = {}
     for job, task in zip(jobs, tasks, strict=True):
         e = entries[task.key]
-        values = trial_values(e["result"], e["series_values"], exp.kind)
+        values = trial_values(e, exp.kind)
         by_cell.setdefault((job.row, job.column), []).append(values)
         outcomes.setdefault((job.row, job.column), []).append(e["result"]["outcome"])
         keys.setdefault((job.row, job.column), []).append(task.key)
@@ -510,7 +508,8 @@ def aggregate(
             vals = by_cell.get((i, j), [])
             metrics = {}
             for m in exp.metrics:
-                s = _stats(m, [v.get(m.of, math.nan) for v in vals])
+                kept = [v for v in vals if m.where is None or v.get(m.where) == 1.0]
+                s = _stats(m, [v.get(m.of, math.nan) for v in kept])
                 paper = m.paper[i][j] if m.paper is not None else None
                 s["paper"] = None if paper is None else {"mean": paper[0], "sd": paper[1]}
                 metrics[m.name] = s
@@ -539,7 +538,14 @@ def aggregate(
         "experiment": exp.declared,
         "trials": len(jobs),
         "metrics": [
-            {"name": m.name, "of": m.of, "stat": m.stat, "label": m.title, "scale": m.scale}
+            {
+                "name": m.name,
+                "of": m.of,
+                "stat": m.stat,
+                "label": m.title,
+                "scale": m.scale,
+                "where": m.where,
+            }
             for m in exp.metrics
         ],
         "cells": cells,
@@ -557,9 +563,9 @@ def write_trials_csv(
     rows = []
     for job, task in zip(jobs, tasks, strict=True):
         e = entries[task.key]
-        values = trial_values(e["result"], e["series_values"], exp.kind)
+        values = trial_values(e, exp.kind)
         rows.append((job, task, e, values))
-    names = sorted({n for *_, v in rows for n in v})
+    names = sorted({n for *_, v in rows for n in v} - {WALL})
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         head = ["row", "column", "row_label", "column_label", "repetition", "seed", "key"]

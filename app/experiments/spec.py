@@ -58,8 +58,8 @@ from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.controllers.spec import ParamError
 
-STATS = ("mean", "percent")
-PLOT_KINDS = ("bars", "traces", "costs")
+STATS = ("mean", "percent", "count")
+PLOT_KINDS = ("bars", "traces", "costs", "grid")
 KINDS = ("trials", "learning")
 TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))
 LEARN_FIELDS = tuple(f.name for f in dataclasses.fields(LearningSpec))
@@ -87,6 +87,7 @@ class Metric:
     stat: str = "mean"
     label: str = ""
     scale: float = 1.0  # applied to each trial's value (1000: m shown in mm)
+    where: str | None = None  # only the trials whose value `where` is 1 (the successful ones)
     # The paper's value per cell (rows x columns): (mean, sd or None), or None where it has
     # none.
     paper: tuple[tuple[tuple[float, float | None] | None, ...], ...] | None = None
@@ -318,10 +319,12 @@ def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
 
 
 def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") -> Metric:
-    _keys(d, where, ("name", "of", "stat", "label", "scale", "paper"), ("name", "of"))
+    allowed_keys = ("name", "of", "stat", "label", "scale", "where", "paper")
+    _keys(d, where, allowed_keys, ("name", "of"))
     values = LEARNING_VALUES if kind == "learning" else VALUES
-    if d["of"] not in values:
-        raise ParamError(f"{where}.of: unknown {d['of']!r}; allowed: {', '.join(values)}")
+    for key in ("of", "where"):
+        if key in d and d[key] not in values:
+            raise ParamError(f"{where}.{key}: unknown {d[key]!r}; allowed: {', '.join(values)}")
     stat = d.get("stat", "mean")
     if stat not in STATS:
         raise ParamError(f"{where}.stat: unknown {stat!r}; allowed: {', '.join(STATS)}")
@@ -341,7 +344,15 @@ def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") ->
     scale = d.get("scale", 1.0)
     if isinstance(scale, bool) or not isinstance(scale, int | float) or scale == 0:
         raise ParamError(f"{where}.scale: expected a non-zero number")
-    return Metric(str(d["name"]), str(d["of"]), stat, str(d.get("label", "")), float(scale), paper)
+    return Metric(
+        str(d["name"]),
+        str(d["of"]),
+        stat,
+        str(d.get("label", "")),
+        float(scale),
+        d.get("where"),
+        paper,
+    )
 
 
 def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]) -> Plot:
@@ -358,6 +369,12 @@ def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int
         return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
     if kind == "costs":  # a learning experiment's cost curves, one per cell (seed 000 Fig. 9)
         return Plot(kind, title=str(d.get("title", "")))
+    if kind == "grid":  # each trial's start offset, by layer, marked by a value (seed 002)
+        if d.get("metric") not in names:
+            raise ParamError(
+                f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
+            )
+        return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
     row, col, rep = int(d.get("row", 0)), int(d.get("column", 0)), int(d.get("seed", 0))
     for key, value, n in (("row", row, shape[0]), ("column", col, shape[1])):
         if not 0 <= value < n:

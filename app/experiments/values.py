@@ -28,6 +28,9 @@ GRIP_WINDOW_S = (RELEASE_S + 0.5, RELEASE_S + 2.0)
 DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
 
 Series = dict[str, np.ndarray]
+# The run's wall time, s: a value like the others (seed 002's timing figure), but the only
+# one that differs between two runs of the same spec.
+WALL = "wall_s"
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,7 @@ def _drive_value(i: int) -> Value:
 
 
 VALUES: dict[str, Value] = {
+    "evaluated": Value("1 for every trial that ran (its count: the trials)", "", lambda r: 1.0),
     "failed": Value(
         f"1 if the outcome is one of {', '.join(FAILURES)}, else 0",
         "",
@@ -86,6 +90,11 @@ VALUES: dict[str, Value] = {
         if f.name not in ("outcome", "failure_reason")
     },
     **{f"drive_{d}": _drive_value(i) for i, d in enumerate(DRIVES)},
+    "clear_start": Value(
+        "1 if the open hand did not touch the object at the start (seed 002 Table I)",
+        "",
+        of_result=lambda r: 1.0 - float(bool(r.get("start_contact"))),
+    ),
     "grip_sensed_n": Value(
         "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
         "N",
@@ -99,14 +108,14 @@ VALUES: dict[str, Value] = {
 }
 
 
-def trial_values(
-    result: dict[str, Any], series_values: dict[str, float], kind: str = "trials"
-) -> dict[str, float]:
-    """Every value of one run: those of its result, and the series ones it was run for (a
-    learning experiment's runs give LEARNING_VALUES)."""
+def trial_values(entry: dict[str, Any], kind: str = "trials") -> dict[str, float]:
+    """Every value of one run (a cache entry): those of its result, the series ones it was
+    run for, and its wall time (a learning experiment's runs give LEARNING_VALUES)."""
     table = LEARNING_VALUES if kind == "learning" else VALUES
+    result = entry["result"]
     out = {n: v.of_result(result) for n, v in table.items() if v.of_result is not None}
-    out.update(series_values)
+    out.update(entry.get("series_values", {}))
+    out[WALL] = float(entry.get("wall_s", math.nan))
     return out
 
 
@@ -164,4 +173,6 @@ LEARNING_VALUES: dict[str, Value] = {
     ),
     "best_cost": Value("the best rollout's cost", "finger s", lambda r: _num(r.get("best_cost"))),
     "done": Value("1 if the run finished", "", lambda r: float(r.get("outcome") == "done")),
+    WALL: Value("the run's wall time on this machine", "s"),
 }
+VALUES[WALL] = Value("the trial's wall time on this machine (seed 002's timing figure)", "s")
