@@ -11,13 +11,18 @@ class ObjectSpec:
 
     Attributes:
         name: catalogue name, as on the command line.
-        shape: MuJoCo primitive: cylinder (size radius, half-height), sphere (radius) or
-            ellipsoid (three semi-axes); the long axis is vertical.
+        shape: MuJoCo primitive: cylinder (size radius, half-height), sphere (radius),
+            ellipsoid (three semi-axes) or box (three half sizes); the long axis is vertical.
         size_m: primitive size, m.
         mass_kg: mass, kg.
         friction: sliding friction coefficient against the silicone fingertip caps.
         crush_force_n: normal force at one contact that breaks or crushes it, N (None: sturdy).
         source: which paper the object comes from.
+        compliance: a soft object's give, (time constant s, depth m): its contacts yield over
+            that depth (MuJoCo solimp width) with that time constant (solref) instead of the
+            rigid objects' 4 ms over 1 mm, so a fingertip sinks in millimetres under a few
+            newtons, as into a sponge or a plush toy. None: rigid. A compliant contact, not a
+            deforming mesh: the shape keeps its size, the contact patch does not spread.
     """
 
     name: str
@@ -27,6 +32,7 @@ class ObjectSpec:
     friction: float
     crush_force_n: float | None
     source: str
+    compliance: tuple[float, float] | None = None
 
     @property
     def rolls(self) -> bool:
@@ -56,6 +62,11 @@ OBJECTS: dict[str, ObjectSpec] = {
         ObjectSpec("tennis-ball", "sphere", (0.0335,), 0.058, 0.55, None, "seed 001"),
         ObjectSpec("bottle", "cylinder", (0.032, 0.090), 0.200, 0.4, None, "seed 001"),
         ObjectSpec("orange", "sphere", (0.0425,), 0.150, 0.6, None, "seeds 002, 003"),
+        # Seed 001's soft objects (Table I): a plush octopus and a sponge, as compliant bodies.
+        ObjectSpec("octopus", "sphere", (0.035,), 0.050, 0.8, None, "seed 001", (0.02, 0.012)),
+        ObjectSpec(
+            "sponge", "box", (0.015, 0.035, 0.045), 0.015, 0.9, None, "seed 001", (0.03, 0.015)
+        ),
     )
 }
 

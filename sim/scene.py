@@ -133,6 +133,8 @@ def _lowest_point_m(o: ObjectSpec, tilt_deg: float) -> float:
     if o.shape == "cylinder":
         r, h = o.size_m[0], o.size_m[1]
         return h * math.cos(t) + r * abs(math.sin(t))
+    if o.shape == "box":
+        return o.size_m[2] * math.cos(t) + o.size_m[1] * abs(math.sin(t))
     a, c = o.size_m[1], o.size_m[2]  # ellipsoid semi-axes across (y) and along (z) the tilt
     return math.sqrt((c * math.cos(t)) ** 2 + (a * math.sin(t)) ** 2)
 
@@ -157,11 +159,16 @@ def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, floa
 def _object_geom_xml(o: ObjectSpec, friction: float, mass_kg: float) -> str:
     size = " ".join(f"{s:.6g}" for s in o.size_m)
     condim = 6 if o.rolls else 4
+    # The object's contact parameters rule its contacts (priority 2 over the pads' 1).
+    solref, solimp = "0.004 1", "0.95 0.99 0.001"
+    if o.compliance is not None:  # a soft object: contacts that yield over its depth
+        tc, depth = o.compliance
+        solref, solimp = f"{tc:.6g} 1", f"0.2 0.95 {depth:.6g}"
     return (
         f'<geom name="object_geom" type="{o.shape}" size="{size}" mass="{mass_kg:.6g}" '
         f'friction="{friction:.6g} 0.005 0.0001" condim="{condim}" priority="2" '
-        f'contype="{OBJ_CONTYPE}" conaffinity="{OBJ_CONAFFINITY}" solref="0.004 1" '
-        f'solimp="0.95 0.99 0.001" rgba="0.9 0.55 0.2 1"/>'
+        f'contype="{OBJ_CONTYPE}" conaffinity="{OBJ_CONAFFINITY}" solref="{solref}" '
+        f'solimp="{solimp}" rgba="0.9 0.55 0.2 1"/>'
     )
 
 

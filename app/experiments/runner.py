@@ -31,9 +31,10 @@ import numpy as np
 
 from grasplab.app.batch.learning import learn
 from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.pose_learning import train
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.experiments import BACKENDS
-from grasplab.app.experiments.spec import LEARNED, CellJob, Experiment, Metric
+from grasplab.app.experiments.spec import LEARNED, CellJob, Experiment, Metric, PosesSpec
 from grasplab.app.experiments.values import FAILURES, WALL, series_values, trial_values
 from grasplab.controllers.spec import ParamError
 
@@ -53,7 +54,7 @@ def version() -> str:
         return "0+unknown"
 
 
-def spec_dict(spec: TrialSpec | LearningSpec) -> dict[str, Any]:
+def spec_dict(spec: TrialSpec | LearningSpec | PosesSpec) -> dict[str, Any]:
     """The spec as JSON-ready data (tuples as lists), the same for the same spec."""
     d = dataclasses.asdict(spec)
     if isinstance(spec, TrialSpec):
@@ -68,10 +69,10 @@ def _hash(d: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
-def trial_key(spec: TrialSpec | LearningSpec) -> str:
+def trial_key(spec: TrialSpec | LearningSpec | PosesSpec) -> str:
     """The cache key: a hash of the spec (a learned reference by its run's key) and the
     lab's version."""
-    kind = "learn" if isinstance(spec, LearningSpec) else "spec"
+    kind = {LearningSpec: "learn", PosesSpec: "poses"}.get(type(spec), "spec")
     return _hash({kind: spec_dict(spec)})
 
 
@@ -81,9 +82,10 @@ class Task:
     resolved to files)."""
 
     key: str
-    spec: TrialSpec | LearningSpec
+    spec: TrialSpec | LearningSpec | PosesSpec
     series_values: tuple[str, ...] = ()
     trace: bool = False
+    out: str | None = None  # where a pose model is saved
 
 
 def _error_result(e: Exception) -> dict[str, Any]:
@@ -100,7 +102,12 @@ def execute(task: Task) -> dict[str, Any]:
     values: dict[str, float] = {}
     spec = task.spec
     try:
-        if isinstance(spec, LearningSpec):
+        if isinstance(spec, PosesSpec):
+            assert task.out is not None
+            Path(task.out).parent.mkdir(parents=True, exist_ok=True)
+            summary = train(task.out, seeds=tuple(range(spec.seeds)), workers=1)
+            result = {**json.loads(json.dumps(summary, default=str)), "outcome": "done"}
+        elif isinstance(spec, LearningSpec):
             run = learn(
                 spec.object,
                 spec.grasp,
@@ -139,8 +146,8 @@ class Cache:
         self.traces = out / TRACES_DIR
         self.learned = learned or out / LEARNED_DIR
 
-    def learned_file(self, key: str) -> Path:
-        return self.learned / f"{key}.json"
+    def learned_file(self, key: str, ext: str = ".json") -> Path:
+        return self.learned / f"{key}{ext}"
 
     def get(self, task: Task) -> dict[str, Any] | None:
         path = self.trials / f"{task.key}.json"
@@ -152,6 +159,8 @@ class Cache:
             return None  # a torn file: run the trial again
         if any(n not in entry.get("series_values", {}) for n in task.series_values):
             return None
+        if isinstance(task.spec, PosesSpec) and not self.learned_file(task.key, ".npz").is_file():
+            return None  # the model file is what its users read
         traced = (self.traces / f"{task.key}.npz").is_file()
         if task.trace and not traced and entry["result"].get("outcome") != "error":
             return None
@@ -373,7 +382,7 @@ def run(
     keys: dict[str, str] = {}
     pending = list(exp.learn)
     while pending:
-        wave = [p for p in pending if _ref(p.spec.init) is None or _ref(p.spec.init) in keys]
+        wave = [p for p in pending if _ref(_init(p.spec)) in (None, *keys)]
         tasks = [_resolved(p.spec, keys, cache) for p in wave]
         stage(tasks)
         for p, t in zip(wave, tasks, strict=True):
@@ -404,6 +413,10 @@ def run(
     return results
 
 
+def _init(spec: LearningSpec | PosesSpec) -> str | None:
+    return spec.init if isinstance(spec, LearningSpec) else None
+
+
 def _ref(value: str | None) -> str | None:
     if isinstance(value, str) and value.startswith(LEARNED):
         return value[len(LEARNED) :]
@@ -411,25 +424,30 @@ def _ref(value: str | None) -> str | None:
 
 
 def _resolved(
-    spec: TrialSpec | LearningSpec,
+    spec: TrialSpec | LearningSpec | PosesSpec,
     keys: dict[str, str],
     cache: Cache,
     needs: tuple[str, ...] = (),
     trace: bool = False,
 ) -> Task:
-    """The task of a spec: its key names a learned reference by that run's key (so a new
+    """The task of a spec: its key names each learned reference by that run's key (so a new
     learning run re-runs what uses it), and the spec it runs reads the run's file."""
-    name = _ref(spec.init if isinstance(spec, LearningSpec) else spec.cpg)
-    if name is None:
+    if isinstance(spec, PosesSpec):
+        key = trial_key(spec)
+        return Task(key, spec, out=str(cache.learned_file(key, ".npz").resolve()))
+    fields = ("init",) if isinstance(spec, LearningSpec) else ("cpg", "pose_model")
+    ext = {"init": ".json", "cpg": ".json", "pose_model": ".npz"}
+    by_key: dict[str, Any] = {}
+    by_path: dict[str, Any] = {}
+    for f in fields:
+        name = _ref(getattr(spec, f))
+        if name is not None:
+            by_key[f] = LEARNED + keys[name]
+            by_path[f] = str(cache.learned_file(keys[name], ext[f]).resolve())
+    if not by_key:
         return Task(trial_key(spec), spec, needs, trace)
-
-    def refer(value: str) -> TrialSpec | LearningSpec:
-        if isinstance(spec, LearningSpec):
-            return dataclasses.replace(spec, init=value)
-        return dataclasses.replace(spec, cpg=value)
-
-    key = trial_key(refer(LEARNED + keys[name]))
-    return Task(key, refer(str(cache.learned_file(keys[name]).resolve())), needs, trace)
+    key = trial_key(dataclasses.replace(spec, **by_key))
+    return Task(key, dataclasses.replace(spec, **by_path), needs, trace)
 
 
 def _merged_settings(exp: Experiment, i: int, j: int) -> dict[str, Any]:

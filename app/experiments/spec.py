@@ -125,11 +125,23 @@ class CellJob:
 
 
 @dataclass(frozen=True)
+class PosesSpec:
+    """Seed 001's stable-pose model, learned from shaken sim grasps (app.batch.pose_learning,
+    as `grasplab learn-poses`): `seeds` demonstrations per object and start pose."""
+
+    seeds: int = 2
+
+
+PREPARED_KINDS = ("cpg", "poses")  # what a [[learn]] run learns
+
+
+@dataclass(frozen=True)
 class Prepared:
-    """A `[[learn]]` run made before the cells, named for `@learned/NAME` references."""
+    """A `[[learn]]` run made before the cells, named for `@learned/NAME` references: a CPG
+    (a trial's cpg, a learning run's init) or a pose model (a trial's pose_model)."""
 
     name: str
-    spec: LearningSpec
+    spec: LearningSpec | PosesSpec
 
 
 @dataclass(frozen=True)
@@ -157,7 +169,8 @@ class Experiment:
     def jobs(self) -> list[CellJob]:
         """Every run, rows outermost, then columns, then repetitions."""
         out = []
-        names = {p.name for p in self.learn}
+        cpgs = {p.name for p in self.learn if isinstance(p.spec, LearningSpec)}
+        poses = {p.name for p in self.learn if isinstance(p.spec, PosesSpec)}
         for i, row in enumerate(self.rows):
             for j, col in enumerate(self.columns):
                 if (i, j) in self.skip:
@@ -166,9 +179,9 @@ class Experiment:
                     where = f"rows[{i}] {row.label!r}, columns[{j}] {col.label!r}"
                     d = _settings(self, row, col, k, seed)
                     spec: TrialSpec | LearningSpec = (
-                        _learning_spec(d, where, names)
+                        _learning_spec(d, where, cpgs)
                         if self.kind == "learning"
-                        else _spec(d, where, names)
+                        else _spec(d, where, cpgs, poses)
                     )
                     out.append(CellJob(i, j, k, spec))
         return out
@@ -225,21 +238,24 @@ def _learned_ref(value: Any, field_name: str, where: str, names: set[str]) -> st
     return name
 
 
-def _spec(d: dict[str, Any], where: str, names: set[str]) -> TrialSpec:
+def _spec(d: dict[str, Any], where: str, cpgs: set[str], poses: set[str]) -> TrialSpec:
     for key in _TUPLE_FIELDS:
         if isinstance(d.get(key), list):
             d[key] = tuple(d[key])
     for key in _MERGED:
         d[key] = {n: tuple(v) if isinstance(v, list) else v for n, v in d.get(key, {}).items()}
-    ref = _learned_ref(d.get("cpg"), "cpg", where, names)
-    if ref is not None:
-        d["cpg"] = None  # checked once learned; the run's file replaces it (runner)
+    refs: dict[str, Any] = {}
+    for key, names in (("cpg", cpgs), ("pose_model", poses)):
+        ref = _learned_ref(d.get(key), key, where, names)
+        if ref is not None:
+            refs[key] = LEARNED + ref
+            d[key] = None  # checked once learned; the run's file replaces it (runner)
     spec = TrialSpec(**d)
     try:
         spec.validate()
     except ParamError as e:
         raise ParamError(f"{where}: {e}") from None
-    return spec if ref is None else dataclasses.replace(spec, cpg=LEARNED + ref)
+    return dataclasses.replace(spec, **refs) if refs else spec
 
 
 def _learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpec:
@@ -258,13 +274,25 @@ def _prepared(entries: Any, where: str) -> tuple[Prepared, ...]:
     out: list[Prepared] = []
     for i, e in enumerate(entries):
         at = f"{where}[{i}]"
-        _keys(e, at, ("name", *LEARN_FIELDS), ("name", "object", "grasp"))
+        what = e.get("what", "cpg") if isinstance(e, dict) else "cpg"
+        if what not in PREPARED_KINDS:
+            raise ParamError(f"{at}.what: unknown {what!r}; allowed: {', '.join(PREPARED_KINDS)}")
+        if what == "poses":
+            _keys(e, at, ("name", "what", "seeds"), ("name",))
+            n = e.get("seeds", 2)
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 20:
+                raise ParamError(f"{at}.seeds: {n!r} is out of range; allowed [1, 20]")
+            spec: LearningSpec | PosesSpec = PosesSpec(n)
+        else:
+            _keys(e, at, ("name", "what", *LEARN_FIELDS), ("name", "object", "grasp"))
+            d = {k: v for k, v in e.items() if k not in ("name", "what")}
+            # A run may start from an earlier one's mean (seed 000 Table 2's "from the cup").
+            cpgs = {p.name for p in out if isinstance(p.spec, LearningSpec)}
+            spec = _learning_spec(d, at, cpgs)
         name = str(e["name"])
         if any(p.name == name for p in out):
             raise ParamError(f"{at}.name: {name!r} is declared twice")
-        d = {k: v for k, v in e.items() if k != "name"}
-        # A run may start from an earlier one's parameters (seed 000 Table 2's "from the cup").
-        out.append(Prepared(name, _learning_spec(d, at, {p.name for p in out})))
+        out.append(Prepared(name, spec))
     return tuple(out)
 
 
