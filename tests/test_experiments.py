@@ -61,6 +61,9 @@ def _results(path: Path) -> dict[str, Any]:
             "rows[0] 't', columns[0] 'slip on': object: unknown 'teapot'; allowed: cup,",
         ),
         ({"seeds": 0}, "small.seeds: expected a count in [1, 1000] or a list of seeds"),
+        ({"trial": {"slip": "yes"}}, "small.trial.slip: expected true or false, got 'yes'"),
+        ({"trial": {"offset_m": [1, 2]}}, "small.trial.offset_m: expected three numbers"),
+        ({"plots": [{"kind": "traces", "row": "a"}]}, "plots[0].row: expected an integer"),
         ({"colour": "red"}, "small.colour: unknown key; allowed: name,"),
         ({"metrics": [{"name": "x", "of": "grip"}]}, "metrics[0].of: unknown 'grip'; allowed:"),
         (

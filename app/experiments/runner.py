@@ -341,9 +341,12 @@ def run(
         """Run the tasks not cached yet; raise once stopped."""
         nonlocal ran
         todo: list[Task] = []
+        seen = set(entries)
         for t in tasks:
-            if t.key in entries or any(t.key == u.key for u in todo):
+            if t.key in seen:  # the same run twice (a [[learn]] run that is also a cell)
+                progress.total -= 1
                 continue
+            seen.add(t.key)
             hit = cache.get(t)
             if hit is None:
                 todo.append(t)

@@ -307,8 +307,57 @@ def _keys(d: Any, where: str, allowed: tuple[str, ...], required: tuple[str, ...
             raise ParamError(f"{where}.{k}: required")
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+# What each declared type of a TrialSpec or LearningSpec field takes from a file (TOML or a
+# posted JSON): the type's name, and a check. Ranges and names are checked by the specs.
+_TYPE_CHECKS: dict[str, tuple[str, Any]] = {
+    "str": ("a string", lambda v: isinstance(v, str)),
+    "bool": ("true or false", lambda v: isinstance(v, bool)),
+    "int": ("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool)),
+    "float": ("a number", _is_number),
+    "tuple[float, float, float]": (
+        "three numbers",
+        lambda v: isinstance(v, list | tuple) and len(v) == 3 and all(map(_is_number, v)),
+    ),
+    "Mapping[str, ParamValue]": (
+        "a table of parameter values",
+        lambda v: (
+            isinstance(v, dict)
+            and all(
+                isinstance(x, str | bool | int | float)
+                or (isinstance(x, list) and all(map(_is_number, x)))
+                for x in v.values()
+            )
+        ),
+    ),
+}
+_FIELD_TYPES = {
+    f.name: str(f.type) for cls in (TrialSpec, LearningSpec) for f in dataclasses.fields(cls)
+}
+
+
+def _check_type(name: str, value: Any, where: str) -> None:
+    declared = _FIELD_TYPES[name.partition(".")[0]]
+    if "." in name:  # a vary path into controller_params / slip_params: one value
+        ok = isinstance(value, str | bool | int | float) or (
+            isinstance(value, list) and all(map(_is_number, value))
+        )
+        if not ok:
+            raise ParamError(f"{where}: expected a parameter value, got {value!r}")
+        return
+    base = declared.removesuffix(" | None")
+    what, check = _TYPE_CHECKS[base]
+    if not check(value):
+        raise ParamError(f"{where}: expected {what}, got {value!r}")
+
+
 def _trial_settings(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> dict[str, Any]:
     _keys(d, where, fields)
+    for k, v in d.items():
+        _check_type(k, v, f"{where}.{k}")
     if "seed" in d:
         raise ParamError(f"{where}.seed: set by the experiment's seeds, not per trial")
     return dict(d)
@@ -327,6 +376,8 @@ def _axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
             raise ParamError(f"{where}.vary.{path}: unknown field; allowed: {allowed}")
         if not isinstance(values, list) or not values:
             raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
+        for k, v in enumerate(values):
+            _check_type(path, v, f"{where}.vary.{path}[{k}]")
     return Axis(str(d["label"]), trial, dict(vary))
 
 
@@ -403,12 +454,15 @@ def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int
                 f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
             )
         return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
+    for key in ("row", "column", "seed"):
+        if key in d and not (isinstance(d[key], int) and not isinstance(d[key], bool)):
+            raise ParamError(f"{where}.{key}: expected an integer, got {d[key]!r}")
     row, col, rep = int(d.get("row", 0)), int(d.get("column", 0)), int(d.get("seed", 0))
     for key, value, n in (("row", row, shape[0]), ("column", col, shape[1])):
         if not 0 <= value < n:
             raise ParamError(f"{where}.{key}: {value} is out of range; allowed [0, {n - 1}]")
     series = d.get("series", [])
-    if not isinstance(series, list) or not series:
+    if not isinstance(series, list) or not series or not all(isinstance(x, str) for x in series):
         raise ParamError(f"{where}.series: expected a list of series column patterns")
     plot = Plot(kind, row=row, column=col, seed=rep, series=tuple(series), title=d.get("title", ""))
     if len(plot.columns()) < 2:
@@ -453,6 +507,8 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
     if not isinstance(ms, list) or not ms:
         raise ParamError(f"{where}.metrics: expected at least one [[metrics]] table")
     metrics = tuple(_metric(m, f"{where}.metrics[{i}]", shape, kind) for i, m in enumerate(ms))
+    if not isinstance(declared.get("plots", []), list):
+        raise ParamError(f"{where}.plots: expected [[plots]] tables")
     plots = tuple(
         _plot(p, f"{where}.plots[{i}]", metrics, shape)
         for i, p in enumerate(declared.get("plots", []))
