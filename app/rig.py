@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,6 +77,30 @@ class References:
     source: str = "planner"
 
 
+FORCE_PROFILES = ("constant", "step", "sine")
+
+
+@dataclass(frozen=True)
+class ForceProfile:
+    """The desired fingertip forces over time as a multiple of the trial's references (seed
+    003 Figs. 6 and 7): constant; a step to `scale` times them at `at_s`; or, from `at_s`
+    on, a sine of relative amplitude `amplitude` and period `period_s` about them. Times
+    are for a release at RELEASE_S and shift with the actual one, as protocol times do."""
+
+    kind: str = "constant"
+    at_s: float = 3.0
+    scale: float = 2.0
+    amplitude: float = 0.5
+    period_s: float = 2.0
+
+    def factor(self, t: float) -> float:
+        if self.kind == "constant" or t < self.at_s:
+            return 1.0
+        if self.kind == "step":
+            return self.scale
+        return 1.0 + self.amplitude * math.sin(2.0 * math.pi * (t - self.at_s) / self.period_s)
+
+
 def default_force_refs(object_name: str, grasp: str, safety: float) -> tuple[float, float, float]:
     """Low, "precarious" references (seed 000 Fig. 10): total normal force = safety * m g / mu,
     half on the thumb, the other half shared by the opposing sensed fingers, and never under
@@ -126,6 +151,7 @@ class Rig:
         self.x_ds = self._plan_inputs()
         self.set_references(references)
         self.set_force_refs(force_ref_n)
+        self.force_profile = ForceProfile()
         self.reset()
 
     @property
@@ -224,6 +250,7 @@ class Rig:
         self.custom_force_ref = force_ref_n is not None
         refs = force_ref_n or default_force_refs(self.object_name, self.grasp, self.safety_factor)
         self.obs.force_ref_n[:] = np.array(refs) * self.obs.sensed_active
+        self._base_force_ref = self.obs.force_ref_n.tolist()  # what a force profile scales
         self.force_ref_n = (
             float(self.obs.force_ref_n[0]),
             float(self.obs.force_ref_n[1]),
@@ -257,6 +284,10 @@ class Rig:
             ramp = min(t / CLOSE_RAMP_S, 1.0)
             np.multiply(self.x_ds, ramp, out=obs.drive_ref)
             obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
+        if self.force_profile.kind != "constant":
+            f = self.force_profile.factor(t - self.release_delay_s)
+            for k in range(N_SENSED):
+                obs.force_ref_n[k] = self._base_force_ref[k] * f
         world.sense(obs)
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)

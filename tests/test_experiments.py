@@ -260,3 +260,37 @@ def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
     page = (tmp_path / "report.html").read_text()
     assert "z = +0 mm" in page and "z = +10 mm" in page  # a panel per layer
     assert "Every start within this radius" in page
+
+
+@pytest.mark.slow
+def test_a_force_step_is_tracked_by_the_impedance_law_and_scored_after_contact() -> None:
+    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.experiments.values import series_values
+
+    spec = TrialSpec(
+        object="orange",
+        grasp="tri",
+        preset="seed003",
+        slip=False,
+        pushes=0,
+        duration_s=5.0,
+        force_ref_n=(4.0, 2.0, 2.0),
+        force_profile="step",
+        force_profile_at_s=3.0,
+        force_step_scale=1.5,
+    )
+    r = run_trial(spec, record=True)
+    assert r.series is not None and r.metrics.outcome == "held"
+    t, ref = r.series["time_s"], r.series["force_ref_thumb_n"]
+    shift = (r.release_s or 1.0) - 1.0
+    assert ref[t < 3.0 + shift - 0.01].max() == pytest.approx(4.0)
+    assert ref[t > 3.0 + shift + 0.01].min() == pytest.approx(6.0)
+    late = t > t[-1] - 0.5
+    assert abs(float(r.series["force_thumb_n"][late].mean()) - 6.0) < 0.5  # it followed
+    v = series_values(
+        ["force_rms_error_n", "force_peak_error_n", "force_steady_error_n"],
+        r.series,
+        r.to_dict(),
+    )
+    assert v["force_peak_error_n"] >= 2.0 - 0.3  # the step's own jump counts at its instant
+    assert v["force_steady_error_n"] < v["force_rms_error_n"] < v["force_peak_error_n"]

@@ -10,7 +10,15 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.rig import RELEASE_S, SERIES_COLUMNS, References, Rig, references_from
+from grasplab.app.rig import (
+    FORCE_PROFILES,
+    RELEASE_S,
+    SERIES_COLUMNS,
+    ForceProfile,
+    References,
+    Rig,
+    references_from,
+)
 from grasplab.controllers import CONTROLLERS, Controller, make_controller
 from grasplab.controllers.cpg import load_cpg
 from grasplab.controllers.presets import get_preset
@@ -49,6 +57,10 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "force_ref_n": (0.0, 20.0, "N", False),
     "safety_factor": (0.5, 20.0, "", False),
     "offset_m": (-0.03, 0.03, "m", False),
+    "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
+    "force_step_scale": (0.0, 5.0, "", False),
+    "force_sine_amplitude": (0.0, 1.0, "", False),
+    "force_sine_period_s": (0.1, 30.0, "s", False),
 }
 
 
@@ -84,6 +96,13 @@ class TrialSpec:
     pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
     cpg: str | None = None  # x_ds from seed 000's CPG: a preset (Table 5) or a learned file
     references_from: str | None = None  # x_ds: another object's planned slider positions
+    # The desired forces over time (seed 003 Figs. 6-7, app.rig.ForceProfile): constant, a
+    # step to force_step_scale times them, or a sine about them, from force_profile_at_s on.
+    force_profile: str = "constant"
+    force_profile_at_s: float = 3.0
+    force_step_scale: float = 2.0
+    force_sine_amplitude: float = 0.5
+    force_sine_period_s: float = 2.0
 
     @property
     def law(self) -> str:
@@ -102,6 +121,7 @@ class TrialSpec:
             ("direction", self.direction, tuple(DIRECTIONS)),
             ("variability", self.variability, LEVELS),
             ("start", self.start, STARTS),
+            ("force_profile", self.force_profile, FORCE_PROFILES),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
@@ -291,6 +311,13 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         references=references,
     )
     rig.slip_enabled = spec.slip
+    rig.force_profile = ForceProfile(
+        spec.force_profile,
+        spec.force_profile_at_s,
+        spec.force_step_scale,
+        spec.force_sine_amplitude,
+        spec.force_sine_period_s,
+    )
     pert: list[Perturbation] = list(spec.pushes_list(rng))
     if spec.shake:
         pert.append(WristShake(spec.push_onset_s))

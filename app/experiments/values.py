@@ -62,6 +62,69 @@ def _eq4(series: Series, prefix: str, result: dict[str, Any]) -> float:
     return float(np.mean((2.0 * th + ind + mid) / 3.0))
 
 
+CONTACT_N = 0.3  # a fingertip reading above this counts as contact (the laws' threshold)
+OVERSHOOT_WINDOW_S = 0.5  # seed 003: "small force overshoot just after contact"
+STEADY_S = 1.0  # the end of a trial over which the steady error is averaged
+
+
+def _force_errors(series: Series) -> tuple[np.ndarray, np.ndarray] | None:
+    """(time, f - f_ref) per active tip from its first contact on, NaN before (seed 003 Figs.
+    6-7 plot the sensed force against the desired one)."""
+    t = series["time_s"]
+    errs = []
+    for tip in ("thumb", "index", "middle"):
+        ref, f = series[f"force_ref_{tip}_n"], series[f"force_{tip}_n"]
+        if not (ref > 0.0).any():
+            continue
+        touched = np.flatnonzero(f > CONTACT_N)
+        e = np.full(len(t), np.nan)
+        if touched.size:
+            e[touched[0] :] = (f - ref)[touched[0] :]
+        errs.append(e)
+    if not errs:
+        return None
+    return t, np.array(errs)
+
+
+def _rms(series: Series) -> float:
+    fe = _force_errors(series)
+    if fe is None or np.isnan(fe[1]).all():
+        return math.nan
+    return float(np.sqrt(np.nanmean(fe[1] ** 2)))
+
+
+def _peak(series: Series) -> float:
+    fe = _force_errors(series)
+    if fe is None or np.isnan(fe[1]).all():
+        return math.nan
+    return float(np.nanmax(np.abs(fe[1])))
+
+
+def _steady(series: Series) -> float:
+    """Mean |sensed - desired| over the last STEADY_S of the trial."""
+    fe = _force_errors(series)
+    if fe is None:
+        return math.nan
+    t, e = fe
+    w = t >= t[-1] - STEADY_S
+    return float(np.nanmean(np.abs(e[:, w]))) if not np.isnan(e[:, w]).all() else math.nan
+
+
+def _overshoot(series: Series) -> float:
+    """The largest force above the reference within OVERSHOOT_WINDOW_S of each tip's contact."""
+    fe = _force_errors(series)
+    if fe is None:
+        return math.nan
+    t, e = fe
+    out = []
+    for row in e:
+        ok = np.flatnonzero(~np.isnan(row))
+        if ok.size:
+            w = (t >= t[ok[0]]) & (t <= t[ok[0]] + OVERSHOOT_WINDOW_S)
+            out.append(max(0.0, float(np.nanmax(row[w]))))
+    return max(out) if out else math.nan
+
+
 def _metric_value(name: str) -> Value:
     return Value(f"the trial's {name}", "", of_result=lambda r: _num(r.get(name)))
 
@@ -99,6 +162,28 @@ VALUES: dict[str, Value] = {
         "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
         "N",
         of_series=lambda s, r: _eq4(s, "force", r),
+    ),
+    "force_rms_error_n": Value(
+        "RMS of the sensed minus the desired fingertip force from each tip's contact on "
+        "(seed 003 Figs. 6-7)",
+        "N",
+        of_series=lambda s, r: _rms(s),
+    ),
+    "force_peak_error_n": Value(
+        "largest |sensed - desired| fingertip force from each tip's contact on (a step of the "
+        "reference counts in full at its instant)",
+        "N",
+        of_series=lambda s, r: _peak(s),
+    ),
+    "force_steady_error_n": Value(
+        "mean |sensed - desired| fingertip force over the last second of the trial",
+        "N",
+        of_series=lambda s, r: _steady(s),
+    ),
+    "force_overshoot_n": Value(
+        "largest force above the desired one within 0.5 s of each tip's contact",
+        "N",
+        of_series=lambda s, r: _overshoot(s),
     ),
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",

@@ -34,6 +34,7 @@ from grasplab.app.live.settings import (
     SceneControls,
     StepControls,
 )
+from grasplab.app.rig import FORCE_PROFILES
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
@@ -314,6 +315,10 @@ def _trial_model(law: str) -> type[BaseModel]:
         "start": (StartMode, defaults["start"]),
         "slip": (bool, defaults["slip"]),
         "shake": (bool, defaults["shake"]),
+        "force_profile": (
+            Literal.__getitem__(FORCE_PROFILES),
+            Field(defaults["force_profile"], description="the desired forces over time"),
+        ),
         "force_ref_n": (triple | None, None),
         "references": (
             TrialReferences | None,
