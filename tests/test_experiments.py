@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from grasplab.app.experiments import runner
@@ -294,3 +295,23 @@ def test_a_force_step_is_tracked_by_the_impedance_law_and_scored_after_contact()
     )
     assert v["force_peak_error_n"] >= 2.0 - 0.3  # the step's own jump counts at its instant
     assert v["force_steady_error_n"] < v["force_rms_error_n"] < v["force_peak_error_n"]
+
+
+def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None:
+    from grasplab.app.batch.trial import TrialSpec, run_trial, write_csv
+    from grasplab.app.experiments.values import series_values
+
+    spec = TrialSpec(object="tennis-ball", controller="hierarchical", pushes=0, duration_s=2.0)
+    r = run_trial(spec, record=True)
+    assert r.series is not None
+    t = r.series["law.time_s"]
+    assert t[1] - t[0] == pytest.approx(0.01)  # every 20 ticks
+    eta = r.series["law.eta_B"]
+    assert np.isfinite(eta).all()
+    v = series_values(["eta_b_start", "eta_b_end"], r.series, r.to_dict())
+    assert v["eta_b_end"] == pytest.approx(r.law_state["eta_B"], rel=0.05)
+    at_release = np.flatnonzero(t >= r.release_s)[0]
+    assert v["eta_b_start"] == eta[at_release] != eta[0]
+    out = tmp_path / "t.csv"
+    write_csv(r, str(out))  # one row a tick: the law's columns are not in it
+    assert "law." not in out.read_text().splitlines()[0]

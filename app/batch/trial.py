@@ -21,6 +21,7 @@ from grasplab.app.rig import (
 )
 from grasplab.controllers import CONTROLLERS, Controller, make_controller
 from grasplab.controllers.cpg import load_cpg
+from grasplab.controllers.interface import numeric_state
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import (
@@ -339,6 +340,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     duration = spec.duration_s or max(5.0, last_end + 2.0)
     n_max = round((duration + rig.release_delay_s) / world.dt)
     series = np.zeros((n_max, len(SERIES_COLUMNS))) if record else None
+    law_rows: list[tuple[float, dict[str, object]]] = []
     n = 0
     try:
         # Until the protocol's end, shifted by how much later than RELEASE_S the scene let go.
@@ -346,6 +348,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
             rig.tick()
             if series is not None:
                 rig.write_row(series[n])
+                if n % LAW_TRACE_EVERY == 0:  # the law's state is pure: reading it is free
+                    law_rows.append((world.time_s, numeric_state(rig.controller.state())))
             n += 1
     except DivergenceError as e:
         metrics = rig.recorder.m
@@ -357,7 +361,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     metrics.force_closure, metrics.epsilon = q.force_closure, q.epsilon
     data = None
     if series is not None:
-        data = {c: series[:n, j] for j, c in enumerate(SERIES_COLUMNS)}
+        data = {c: series[:n, j] for j, c in enumerate(SERIES_COLUMNS)} | law_trace(law_rows)
     return TrialResult(
         spec,
         metrics,
@@ -371,10 +375,32 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     )
 
 
+LAW_TRACE_EVERY = 20  # ticks between two samples of the law's state in a recorded trial (10 ms)
+LAW_PREFIX = "law."  # the law-state columns of a recorded series (law.time_s their clock)
+
+
+def law_trace(rows: list[tuple[float, dict[str, object]]]) -> dict[str, np.ndarray]:
+    """The law's numeric state over time (seed 001 Fig. 11's eta_B and eta_C, the impedance
+    estimates, ...): `law.time_s` and a column per entry (`law.KEY[i]` for lists), NaN where
+    an entry was not yet defined."""
+    if not rows:
+        return {}
+    cols: dict[str, np.ndarray] = {f"{LAW_PREFIX}time_s": np.array([t for t, _ in rows])}
+    for i, (_, st) in enumerate(rows):
+        for k, v in st.items():
+            values = v if isinstance(v, list) else [v]
+            for j, x in enumerate(values):
+                name = f"{LAW_PREFIX}{k}" if not isinstance(v, list) else f"{LAW_PREFIX}{k}[{j}]"
+                if name not in cols:
+                    cols[name] = np.full(len(rows), np.nan)
+                cols[name][i] = float(x)
+    return cols
+
+
 def write_csv(result: TrialResult, path: str) -> None:
     if result.series is None:
         raise ValueError("the trial was run without recording")
-    cols = list(result.series)
+    cols = [c for c in result.series if not c.startswith(LAW_PREFIX)]  # one row a tick
     rows = np.column_stack([result.series[c] for c in cols])
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)

@@ -4,6 +4,7 @@ error bars, and the traces the experiment asks for. Also the index page of `run 
 
 from __future__ import annotations
 
+import fnmatch
 import html
 import io
 from pathlib import Path
@@ -120,6 +121,13 @@ def traces(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -
     t = series["time_s"]
     for c in plot.columns()[1:]:
         ax.plot(t, series[c], lw=1.0, label=c)
+    law = [
+        c
+        for c in series
+        if c != "law.time_s" and any(fnmatch.fnmatch(c, p) for p in plot.law_patterns())
+    ]
+    for c in law:  # the law's state, sampled every 10 ms
+        ax.plot(series["law.time_s"], series[c], lw=1.2, label=c)
     ax.set_xlabel("time (s)")
     ax.legend(fontsize=7, ncols=3)
     ax.grid(alpha=0.3)

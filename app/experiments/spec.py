@@ -52,7 +52,7 @@ from pathlib import Path
 from typing import Any
 
 from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.trial import LAW_PREFIX, TrialSpec
 from grasplab.app.experiments import ALIASES
 from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS
@@ -111,6 +111,11 @@ class Plot:
         """The recorded series columns the patterns name, time first."""
         out = [c for c in SERIES_COLUMNS if any(fnmatch.fnmatch(c, p) for p in self.series)]
         return ["time_s", *[c for c in out if c != "time_s"]]
+
+    def law_patterns(self) -> list[str]:
+        """Patterns for the law's state over time (`law.KEY`: what the law's state holds is
+        known only once it ran)."""
+        return [p for p in self.series if p.startswith(LAW_PREFIX)]
 
 
 @dataclass(frozen=True)
@@ -465,10 +470,11 @@ def _plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int
     if not isinstance(series, list) or not series or not all(isinstance(x, str) for x in series):
         raise ParamError(f"{where}.series: expected a list of series column patterns")
     plot = Plot(kind, row=row, column=col, seed=rep, series=tuple(series), title=d.get("title", ""))
-    if len(plot.columns()) < 2:
+    if len(plot.columns()) < 2 and not plot.law_patterns():
         raise ParamError(
             f"{where}.series: {series} match no recorded column; allowed: "
             + ", ".join(SERIES_COLUMNS)
+            + f", or {LAW_PREFIX}KEY for an entry of the law's state"
         )
     return plot
 

@@ -125,6 +125,23 @@ def _overshoot(series: Series) -> float:
     return max(out) if out else math.nan
 
 
+def _law_at(series: Series, result: dict[str, Any], key: str, first: bool) -> float:
+    """An entry of the law's state at the release (the grasp formed, the adaptation starts)
+    or at the end."""
+    col = series.get(f"law.{key}")
+    if col is None:
+        return math.nan
+    t = series["law.time_s"]
+    after = t >= (result.get("release_s") or RELEASE_S) if first else np.ones(len(t), bool)
+    ok = np.flatnonzero(~np.isnan(col) & after)
+    return float(col[ok[0] if first else ok[-1]]) if ok.size else math.nan
+
+
+def _law_value(key: str, doc: str, unit: str, first: bool) -> Value:
+    when = "at the release" if first else "at the end"
+    return Value(f"{doc} {when}", unit, of_series=lambda s, r: _law_at(s, r, key, first))
+
+
 def _metric_value(name: str) -> Value:
     return Value(f"the trial's {name}", "", of_result=lambda r: _num(r.get(name)))
 
@@ -185,6 +202,14 @@ VALUES: dict[str, Value] = {
         "N",
         of_series=lambda s, r: _overshoot(s),
     ),
+    **{
+        f"{name}_{when}": _law_value(key, f"seed 001's {doc} (eq. {eq})", unit, when == "start")
+        for name, key, doc, eq, unit in (
+            ("eta_b", "eta_B", "bounds penalty eta_B", 10, ""),
+            ("eta_c", "eta_C_m", "contact penalty eta_C", 11, "m"),
+        )
+        for when in ("start", "end")
+    },
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
         "N",
