@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from grasplab.app.experiments.runner import Cache
 
 plt.rcParams["svg.fonttype"] = "path"  # glyphs as paths: the page needs no font
+TRACE_POINTS = 2000  # points drawn per trace (the trial's 2 kHz series thinned)
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }
@@ -30,6 +31,7 @@ th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }
 th { background: #f3f3f3; } td.label, th.label { text-align: left; }
 .paper { color: #666; } .meta { color: #555; font-size: 0.9em; }
 figure { margin: 0 0 2em; } figcaption { color: #555; font-size: 0.9em; }
+figure svg { max-width: 100%; height: auto; }
 """
 
 
@@ -118,9 +120,10 @@ def traces(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -
     if series is None:
         return "<p>(no trace: the trial did not record one)</p>"
     fig, ax = plt.subplots(figsize=(9.0, 3.4))
-    t = series["time_s"]
+    every = max(1, len(series["time_s"]) // TRACE_POINTS)  # a page, not a data file
+    t = series["time_s"][::every]
     for c in plot.columns()[1:]:
-        ax.plot(t, series[c], lw=1.0, label=c)
+        ax.plot(t, series[c][::every], lw=1.0, label=c)
     law = [
         c
         for c in series

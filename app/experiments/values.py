@@ -175,6 +175,12 @@ VALUES: dict[str, Value] = {
         "",
         of_result=lambda r: 1.0 - float(bool(r.get("start_contact"))),
     ),
+    "clear_closure": Value(
+        "1 for a force-closure grasp from a start where the open hand did not touch the object "
+        "(seed 002 Table I: a start that collides cannot be approached)",
+        "",
+        of_result=lambda r: float(bool(r.get("force_closure")) and not r.get("start_contact")),
+    ),
     "grip_sensed_n": Value(
         "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
         "N",
