@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -78,6 +79,18 @@ class References:
 
 
 FORCE_PROFILES = ("constant", "step", "sine")
+REFERENCE_PROFILES = ("ramp", "fold")
+# Seed 003 Fig. 5's fold line, as (time s, share of the planned positions): the fingers close
+# and open along straight segments, turning at each point.
+FOLD_LINE = ((0.0, 0.0), (1.0, 1.0), (2.0, 0.4), (3.0, 1.0), (4.0, 0.4), (5.0, 0.7))
+
+
+def fold_line(t: float) -> float:
+    """The fold line's share at t (its last value after the last point)."""
+    for (t0, a), (t1, b) in itertools.pairwise(FOLD_LINE):
+        if t < t1:
+            return a + (b - a) * (t - t0) / (t1 - t0)
+    return FOLD_LINE[-1][1]
 
 
 @dataclass(frozen=True)
@@ -152,6 +165,7 @@ class Rig:
         self.set_references(references)
         self.set_force_refs(force_ref_n)
         self.force_profile = ForceProfile()
+        self.reference_profile = "ramp"  # or "fold" (REFERENCE_PROFILES)
         self.reset()
 
     @property
@@ -170,7 +184,10 @@ class Rig:
         self.slip.reset()
         self.obs.slip[:] = False
         obj = self.world.cfg.obj
-        self.recorder = MetricsRecorder(self.world.plan.fingers, obj.crush_force_n, self.world.dt)
+        free = self.world.cfg.start == "free"
+        self.recorder = MetricsRecorder(
+            self.world.plan.fingers, obj.crush_force_n, self.world.dt, free_space=free
+        )
         self.cmd = Command()
         self.truth: Truth = self.world.truth()
         self.release_s: float | None = None  # when the scene let go of the object
@@ -280,6 +297,8 @@ class Rig:
         cpg = self.references.cpg
         if cpg is not None:  # seed 000's high level: x_ds(t) from the oscillators
             drive_references(cpg, t, self._drive_lo, self._drive_hi, obs.drive_ref)
+        elif self.reference_profile == "fold":  # seed 003 Fig. 5: a fold-line trajectory
+            np.multiply(self.x_ds, fold_line(t), out=obs.drive_ref)
         else:
             ramp = min(t / CLOSE_RAMP_S, 1.0)
             np.multiply(self.x_ds, ramp, out=obs.drive_ref)

@@ -110,10 +110,19 @@ class MetricsRecorder:
         grasp_fingers: fingers that should touch the object (seed 000 eqs. 5-6 counters).
         crush_force_n: normal force that breaks the object (None: it does not break).
         dt: tick length, s.
+        free_space: the hand moves without the object (start "free"): the outcome is "free"
+            and only the tracking errors count.
     """
 
-    def __init__(self, grasp_fingers: tuple[str, ...], crush_force_n: float | None, dt: float):
+    def __init__(
+        self,
+        grasp_fingers: tuple[str, ...],
+        crush_force_n: float | None,
+        dt: float,
+        free_space: bool = False,
+    ):
         self.dt = dt
+        self.free_space = free_space
         self.crush = crush_force_n
         self.contacts = ContactCounters(grasp_fingers)
         self._force_err_sum = 0.0
@@ -124,7 +133,7 @@ class MetricsRecorder:
         self._ref_pos: tuple[float, float, float] | None = None
         self._lost_s = [0.0, 0.0]  # thumb, index
         self._prev_slip = False
-        self.m = TrialMetrics()
+        self.m = TrialMetrics(outcome="free" if free_space else "held")
         self.elapsed_s = 0.0
 
     def update(self, t: float, truth: Truth, obs: Observation, cmd: Command, held: bool) -> None:
@@ -164,6 +173,8 @@ class MetricsRecorder:
             self._track_err_sum += sum(abs(target[i] - x_s[i]) for i in sliders) / len(sliders)
         self._aa_err_sum += abs(x_ds[THUMB_AA] - x_s[THUMB_AA])
         self._n += 1
+        if self.free_space:
+            return
         r0 = self._ref_pos
         slip = math.sqrt((pos[0] - r0[0]) ** 2 + (pos[1] - r0[1]) ** 2 + (pos[2] - r0[2]) ** 2)
         m.slip_distance_m = slip

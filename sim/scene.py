@@ -23,7 +23,8 @@ HAND_POS_M = (0.0, 0.0, 0.30)
 HAND_QUAT = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)
 OBJ_CONTYPE, OBJ_CONAFFINITY = 2, 1 | 4 | 8
 FLOOR_CONTYPE, PROBE_CONTYPE = 4, 8  # the support shares the floor's bits
-STARTS = ("weld", "support")
+STARTS = ("weld", "support", "free")
+FREE_AWAY_M = (0.25, 0.25, 0.0)  # "free": where the object waits, from its planned place
 SUPPORT_HALF_M = (0.03, 0.03, 0.01)  # the support's box, half sizes, m
 SUPPORT_FRICTION = 0.5
 PROBE_RADIUS_M = 0.003
@@ -56,7 +57,9 @@ class SceneConfig:
         start: "weld": the scene holds the object where it is placed until the grasp has
             formed; "support": it rests on a support there, free to be pushed by the closing
             fingers, and the support drops away when the grasp has formed, so a grasp can
-            fail to form (seed 002's position-accuracy grid).
+            fail to form (seed 002's position-accuracy grid); "free": it stays on its support
+            FREE_AWAY_M from its planned place, out of reach, so the hand moves in free space
+            (seed 003 Fig. 5).
         noslip_iterations: 0 by default; 2-3 for the optional no-creep mode.
     """
 
@@ -201,9 +204,10 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     o = cfg.obj
     # Palm frame to world: a quarter turn about x, (x, y, z) -> (x, -z, y).
     ox, oy, oz = plan.object_pos_palm_m
-    px = HAND_POS_M[0] + ox + cfg.offset_m[0]
-    py = HAND_POS_M[1] - oz + cfg.offset_m[1]
-    pz = HAND_POS_M[2] + oy + cfg.offset_m[2]
+    away = FREE_AWAY_M if cfg.start == "free" else (0.0, 0.0, 0.0)
+    px = HAND_POS_M[0] + ox + cfg.offset_m[0] + away[0]
+    py = HAND_POS_M[1] - oz + cfg.offset_m[1] + away[1]
+    pz = HAND_POS_M[2] + oy + cfg.offset_m[2] + away[2]
     fr = o.friction * cfg.friction_scale
     quat = _placement_quat(cfg.yaw_deg, cfg.tilt_deg)
     sx, sy, sz = SUPPORT_HALF_M

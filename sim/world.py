@@ -149,7 +149,8 @@ class World:
         """Let go of the object (the weld, or the support drops away): from now on only the
         fingers hold it."""
         self.data.eq_active[self._weld] = 0
-        self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
+        if self.cfg.start != "free":  # in free space the object stays on its support
+            self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
         self.released = True
 
     def drive_range(self) -> tuple[np.ndarray, np.ndarray]:

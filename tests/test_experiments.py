@@ -315,3 +315,25 @@ def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None
     out = tmp_path / "t.csv"
     write_csv(r, str(out))  # one row a tick: the law's columns are not in it
     assert "law." not in out.read_text().splitlines()[0]
+
+
+def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
+    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.rig import fold_line
+
+    assert [fold_line(t) for t in (0.0, 0.5, 1.5, 9.0)] == pytest.approx([0.0, 0.5, 0.7, 0.7])
+    spec = TrialSpec(
+        object="orange",
+        preset="seed003",
+        start="free",
+        reference_profile="fold",
+        pushes=0,
+        duration_s=3.0,
+    )
+    r = run_trial(spec, record=True)
+    assert r.series is not None
+    assert r.metrics.outcome == "free" and r.metrics.peak_force_n == 0.0  # nothing touched
+    t, pos = r.series["time_s"], r.series["pos_index"]
+    at = {s: float(pos[np.searchsorted(t, s)]) for s in (1.0, 2.0, 2.9)}
+    assert at[2.0] < 0.6 * at[1.0] and at[2.9] > 0.8 * at[1.0]  # it followed the fold
+    assert 0.0 < r.metrics.mean_position_error_m < 0.003

@@ -12,6 +12,7 @@ import numpy as np
 
 from grasplab.app.rig import (
     FORCE_PROFILES,
+    REFERENCE_PROFILES,
     RELEASE_S,
     SERIES_COLUMNS,
     ForceProfile,
@@ -100,6 +101,9 @@ class TrialSpec:
     # The desired forces over time (seed 003 Figs. 6-7, app.rig.ForceProfile): constant, a
     # step to force_step_scale times them, or a sine about them, from force_profile_at_s on.
     force_profile: str = "constant"
+    # x_ds over time: the planner's ramp to the touch positions, or seed 003 Fig. 5's fold
+    # line through shares of them (app.rig.FOLD_LINE; start "free" for free space).
+    reference_profile: str = "ramp"
     force_profile_at_s: float = 3.0
     force_step_scale: float = 2.0
     force_sine_amplitude: float = 0.5
@@ -123,6 +127,7 @@ class TrialSpec:
             ("variability", self.variability, LEVELS),
             ("start", self.start, STARTS),
             ("force_profile", self.force_profile, FORCE_PROFILES),
+            ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
@@ -312,6 +317,7 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         references=references,
     )
     rig.slip_enabled = spec.slip
+    rig.reference_profile = spec.reference_profile
     rig.force_profile = ForceProfile(
         spec.force_profile,
         spec.force_profile_at_s,

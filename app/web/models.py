@@ -34,7 +34,7 @@ from grasplab.app.live.settings import (
     SceneControls,
     StepControls,
 )
-from grasplab.app.rig import FORCE_PROFILES
+from grasplab.app.rig import FORCE_PROFILES, REFERENCE_PROFILES
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
@@ -318,6 +318,10 @@ def _trial_model(law: str) -> type[BaseModel]:
         "force_profile": (
             Literal.__getitem__(FORCE_PROFILES),
             Field(defaults["force_profile"], description="the desired forces over time"),
+        ),
+        "reference_profile": (
+            Literal.__getitem__(REFERENCE_PROFILES),
+            Field(defaults["reference_profile"], description="x_ds over time"),
         ),
         "force_ref_n": (triple | None, None),
         "references": (
