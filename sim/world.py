@@ -127,7 +127,7 @@ class World:
 
     def reset(self) -> None:
         mujoco.mj_resetData(self.model, self.data)
-        weld = self.cfg.start == "weld"
+        weld = self.cfg.start in ("weld", "fixed")
         self.data.eq_active[self._weld] = 1 if weld else 0
         self.data.mocap_pos[self._probe_mocap] = _PARK
         self.data.mocap_pos[self._support_mocap] = self._support_home if not weld else _SUPPORT_PARK
@@ -148,8 +148,10 @@ class World:
     def release(self) -> None:
         """Let go of the object (the weld, or the support drops away): from now on only the
         fingers hold it."""
-        self.data.eq_active[self._weld] = 0
-        if self.cfg.start != "free":  # in free space the object stays on its support
+        start = self.cfg.start
+        if start != "fixed":  # a fixed object stays held by the scene
+            self.data.eq_active[self._weld] = 0
+        if start not in ("free", "fixed"):  # in free space it stays on its support
             self.data.mocap_pos[self._support_mocap] = _SUPPORT_PARK
         self.released = True
 

@@ -289,12 +289,12 @@ def test_a_force_step_is_tracked_by_the_impedance_law_and_scored_after_contact()
     late = t > t[-1] - 0.5
     assert abs(float(r.series["force_thumb_n"][late].mean()) - 6.0) < 0.5  # it followed
     v = series_values(
-        ["force_rms_error_n", "force_peak_error_n", "force_steady_error_n"],
+        ["force_rms_error_n", "force_peak_after_n", "force_steady_error_n"],
         r.series,
         r.to_dict(),
     )
-    assert v["force_peak_error_n"] >= 2.0 - 0.3  # the step's own jump counts at its instant
-    assert v["force_steady_error_n"] < v["force_rms_error_n"] < v["force_peak_error_n"]
+    assert v["force_peak_after_n"] >= 2.0 - 0.3  # the step's own jump counts at its instant
+    assert v["force_steady_error_n"] < v["force_rms_error_n"] < v["force_peak_after_n"]
 
 
 def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None:
@@ -337,3 +337,17 @@ def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
     at = {s: float(pos[np.searchsorted(t, s)]) for s in (1.0, 2.0, 2.9)}
     assert at[2.0] < 0.6 * at[1.0] and at[2.9] > 0.8 * at[1.0]  # it followed the fold
     assert 0.0 < r.metrics.mean_position_error_m < 0.003
+
+
+def test_a_fixed_object_stays_where_the_scene_holds_it() -> None:
+    from grasplab.app.batch.trial import TrialSpec, build_rig
+
+    spec = TrialSpec(object="orange", controller="pd", start="fixed", pushes=0, duration_s=2.0)
+    rig, _, _ = build_rig(spec)
+    start = rig.world.data.xpos[rig.world.object_body_id].copy()
+    while rig.world.time_s < 2.0:
+        rig.tick()
+    assert rig.world.released  # the protocol let go at its time...
+    moved = np.linalg.norm(rig.world.data.xpos[rig.world.object_body_id] - start)
+    assert moved < 0.001  # ...but the scene still holds the object
+    assert max(rig.truth.normal_n) > 0.5  # and the fingers press on it

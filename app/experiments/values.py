@@ -94,10 +94,21 @@ def _rms(series: Series) -> float:
 
 
 def _peak(series: Series) -> float:
+    """The largest |sensed - desired| once each tip's contact transient is over
+    (OVERSHOOT_WINDOW_S after its contact): the moment of touching itself, a rise from
+    nothing to the reference, is the overshoot's, not the tracking's."""
     fe = _force_errors(series)
-    if fe is None or np.isnan(fe[1]).all():
+    if fe is None:
         return math.nan
-    return float(np.nanmax(np.abs(fe[1])))
+    t, e = fe
+    out = []
+    for row in e:
+        ok = np.flatnonzero(~np.isnan(row))
+        if ok.size:
+            w = t >= t[ok[0]] + OVERSHOOT_WINDOW_S
+            if w.any():
+                out.append(float(np.nanmax(np.abs(row[w]))))
+    return max(out) if out else math.nan
 
 
 def _steady(series: Series) -> float:
@@ -192,9 +203,9 @@ VALUES: dict[str, Value] = {
         "N",
         of_series=lambda s, r: _rms(s),
     ),
-    "force_peak_error_n": Value(
-        "largest |sensed - desired| fingertip force from each tip's contact on (a step of the "
-        "reference counts in full at its instant)",
+    "force_peak_after_n": Value(
+        "largest |sensed - desired| fingertip force from 0.5 s after each tip's contact on (a "
+        "step of the reference counts in full at its instant)",
         "N",
         of_series=lambda s, r: _peak(s),
     ),
