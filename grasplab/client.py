@@ -207,7 +207,7 @@ class Lab:
 
     def experiment_catalogue(self) -> list[Json]:
         """The papers' experiments shipped with the lab."""
-        return list(self.request("GET", "/api/experiments/catalogue"))
+        return list(self.request("GET", "/api/experiment-catalogue"))
 
     def start_experiment(self, name: str | None = None, spec: dict[str, Any] | None = None) -> Json:
         """Run a shipped experiment by name, or an experiment's tables (spec) in the lab's

@@ -65,7 +65,7 @@ OBJECTS: dict[str, ObjectSpec] = {
         # Seed 001's soft objects (Table I): a plush octopus and a sponge, as compliant bodies.
         ObjectSpec("octopus", "sphere", (0.035,), 0.050, 0.8, None, "seed 001", (0.02, 0.012)),
         ObjectSpec(
-            "sponge", "box", (0.015, 0.035, 0.045), 0.015, 0.9, None, "seed 001", (0.03, 0.015)
+            "sponge", "box", (0.015, 0.025, 0.04), 0.015, 0.9, None, "seed 001", (0.03, 0.015)
         ),
     )
 }

@@ -27,6 +27,8 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
         p = subprocess.run(
             [
                 exe,
+                "--config-file",
+                str(Path(__file__).with_name("schemathesis.toml")),
                 "run",
                 f"{served.url}/openapi.json",
                 "--checks",

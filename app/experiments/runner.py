@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -44,14 +45,26 @@ TRACES_DIR = "traces"
 LEARNED_DIR = "learned"
 
 
+@functools.cache
 def version() -> str:
+    """The lab's version and a hash of its code and data (every .py and .toml of the
+    package): the cache key's part that a change to the simulation, a law or a catalogue
+    entry changes, version bump or not."""
     from importlib.metadata import PackageNotFoundError
     from importlib.metadata import version as pkg_version
 
     try:
-        return pkg_version("grasplab")
+        v = pkg_version("grasplab")
     except PackageNotFoundError:  # a checkout used in place without an install
-        return "0+unknown"
+        v = "0"
+    root = Path(__file__).resolve().parents[2]  # the package root (app/, sim/, ...)
+    h = hashlib.sha256()
+    for folder in ("app", "sim", "controllers"):
+        for path in sorted((root / folder).rglob("*")):
+            if path.suffix in (".py", ".toml") and "__pycache__" not in path.parts:
+                h.update(str(path.relative_to(root)).encode())
+                h.update(path.read_bytes())
+    return f"{v}+{h.hexdigest()[:10]}"
 
 
 def spec_dict(spec: TrialSpec | LearningSpec | PosesSpec) -> dict[str, Any]:

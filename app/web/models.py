@@ -28,6 +28,7 @@ from pydantic_core import core_schema
 
 from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
+from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
     GripControls,
     RunControls,
@@ -200,6 +201,9 @@ class Range:
         return out
 
 
+ExperimentName: Any = Literal.__getitem__(tuple(catalogue()))
+
+
 class _Strict(BaseModel):
     model_config = STRICT
 
@@ -234,11 +238,15 @@ class RecordingIn(_Strict):
 
 
 class ExperimentIn(_Strict):
-    """A shipped experiment by name, or an experiment's tables (app.experiments.spec)."""
+    """A shipped experiment by name, or an experiment's tables (app.experiments.spec): one of
+    the two."""
 
-    name: str | None = Field(None, description="a shipped experiment (GET .../catalogue)")
-    spec: dict[str, Any] | None = Field(
-        None, description="the tables of an experiment file, as JSON"
+    model_config = ConfigDict(**STRICT, json_schema_extra={"minProperties": 1, "maxProperties": 1})
+    name: ExperimentName = Field(None, description="a shipped experiment (its catalogue)")
+    # Absent rather than null: the schema allows one of the two keys, neither null.
+    spec: dict[str, Any] = Field(
+        None,  # type: ignore[arg-type]
+        description="the tables of an experiment file, as JSON",
     )
 
 

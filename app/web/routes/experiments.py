@@ -16,6 +16,7 @@ from grasplab.controllers.spec import ParamError
 
 # A posted experiment runs in the lab's few workers: bounded, as every request is.
 MAX_TRIALS = 2000
+MAX_QUEUED = 4  # experiments queued or running at once
 
 
 def router(lab: Lab) -> APIRouter:
@@ -30,7 +31,7 @@ def router(lab: Lab) -> APIRouter:
             {k: v for k, v in j.to_dict().items() if k != "results"} for j in lab.experiments.list()
         ]
 
-    @r.get("/api/experiments/catalogue", responses=READ)
+    @r.get("/api/experiment-catalogue", responses=READ)
     def list_catalogue() -> list[dict[str, Any]]:
         """The papers' experiments shipped with the lab: name, paper, figure, trial count."""
         out = []
@@ -50,7 +51,7 @@ def router(lab: Lab) -> APIRouter:
     @r.post(
         "/api/experiments",
         status_code=202,
-        responses=WRITE,
+        responses={**WRITE, **error_responses(429)},
         openapi_extra=body_of({"experiment": models.ExperimentIn}),
     )
     async def post_experiment(request: Request) -> dict[str, Any]:
@@ -61,14 +62,12 @@ def router(lab: Lab) -> APIRouter:
         body = validate(models.ExperimentIn, await read_json(request))
         if ("name" in body) == ("spec" in body):
             raise ParamError("name: give either name (a shipped experiment) or spec, not both")
-        if "name" in body:
-            names = catalogue()
-            if body["name"] not in names:
-                allowed = ", ".join(names)
-                raise ParamError(f"name: unknown {body['name']!r}; allowed: {allowed}")
-            exp = load(body["name"])
-        else:
-            exp = parse(body["spec"], "spec")
+        busy = [j for j in lab.experiments.list() if j.status in ("queued", "running")]
+        if len(busy) >= MAX_QUEUED:
+            raise HTTPException(
+                429, f"experiments: {len(busy)} queued or running; allowed {MAX_QUEUED} at once"
+            )
+        exp = load(body["name"]) if "name" in body else parse(body["spec"], "spec")
         if exp.trial_count > MAX_TRIALS:
             raise ParamError(
                 f"spec: {exp.trial_count} trials is too many for the lab; allowed up to "
