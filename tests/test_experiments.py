@@ -133,7 +133,7 @@ def test_an_interrupted_run_resumes_and_a_change_reruns_only_its_trials(tmp_path
         seen.append(1)
         return len(seen) >= 2  # stop after two trials, as a Ctrl-C would
 
-    with pytest.raises(ParamError, match="stopped: 2 of 4 trials done; resume to finish"):
+    with pytest.raises(ParamError, match="stopped: 2 of 4 runs done; resume to finish"):
         runner.run(exp, part, workers=1, stop=stop)
     assert len(list((part / "trials").iterdir())) == 2
     with pytest.raises(ParamError, match="already holds an experiment's trials; pass --resume"):

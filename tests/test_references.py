@@ -15,12 +15,17 @@ from tests.conftest import wait_for
 
 def test_a_trial_takes_its_references_from_a_cpg_or_another_object() -> None:
     base = dict(object="cylinder34", grasp="tri", pushes=0, duration_s=1.5, variability="none")
-    planner = run_trial(TrialSpec(**base))  # type: ignore[arg-type]
-    cup = run_trial(TrialSpec(references_from="cup", **base))  # type: ignore[arg-type]
+    # Position control alone (seed 000's PD), so that the sliders stop at their references
+    # (a force loop would close them on to the object whatever the references).
+    pd = dict(base, preset="seed000-pd")
+    planner = run_trial(TrialSpec(**pd))  # type: ignore[arg-type]
+    cup = run_trial(TrialSpec(references_from="cup", **pd))  # type: ignore[arg-type]
     assert planner.references == "planner" and cup.references == "cup's positions"
-    # The cup's positions are the larger object's: the fingers stop further open than the
-    # planner's touch positions for the 3.4 cm cylinder.
-    assert cup.drive_pos_m[0] < planner.drive_pos_m[0]
+    # The cup's positions are the larger object's: its thumb stops 6 mm further open than
+    # the 3.4 cm cylinder's touch position, short of it, and the cylinder falls (Table 3).
+    thumb = 2  # drives: index, middle, thumb F/E, thumb A/A, ring/little
+    assert cup.drive_pos_m[thumb] < planner.drive_pos_m[thumb] - 0.003
+    assert (planner.metrics.outcome, cup.metrics.outcome) == ("held", "dropped")
     cpg = run_trial(TrialSpec(cpg="cup-tri", **base))  # type: ignore[arg-type]
     assert cpg.references == "cpg:cup-tri"
     with pytest.raises(ParamError, match="either cpg or references_from"):
