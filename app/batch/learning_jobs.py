@@ -34,6 +34,19 @@ class LearningSpec:
         replace_params(LearningSpec(), params_dict(self))
 
 
+def learn_spec(spec: LearningSpec, **how: Any) -> LearningRun:
+    """app.batch.learning.learn for a spec; `how`: learn's keywords for where it runs."""
+    return learn(
+        spec.object,
+        spec.grasp,
+        init=spec.init,
+        periods=spec.periods,
+        rollouts=spec.rollouts,
+        seed=spec.seed,
+        **how,
+    )
+
+
 @dataclass
 class LearningJob(Job):
     spec: LearningSpec = field(default_factory=LearningSpec)
@@ -73,15 +86,4 @@ class LearningJobs(BackgroundJobs[LearningJob]):
         def on_period(_: int, cost: float) -> None:
             job.costs.append(cost)
 
-        s = job.spec
-        job.run = learn(
-            s.object,
-            s.grasp,
-            init=s.init,
-            periods=s.periods,
-            rollouts=s.rollouts,
-            seed=s.seed,
-            executor=pool,
-            on_period=on_period,
-            stop=job.cancel.is_set,
-        )
+        job.run = learn_spec(job.spec, executor=pool, on_period=on_period, stop=job.cancel.is_set)

@@ -30,8 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning import learn
-from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.learning_jobs import LearningSpec, learn_spec
 from grasplab.app.batch.pose_learning import train
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.experiments import BACKENDS
@@ -121,15 +120,7 @@ def execute(task: Task) -> dict[str, Any]:
             summary = train(task.out, seeds=tuple(range(spec.seeds)), workers=1)
             result = {**json.loads(json.dumps(summary, default=str)), "outcome": "done"}
         elif isinstance(spec, LearningSpec):
-            run = learn(
-                spec.object,
-                spec.grasp,
-                init=spec.init,
-                periods=spec.periods,
-                rollouts=spec.rollouts,
-                seed=spec.seed,
-            )
-            result = {**run.to_dict(), "outcome": "done"}
+            result = {**learn_spec(spec).to_dict(), "outcome": "done"}
         else:
             r = run_trial(spec, record=bool(task.series_values) or task.trace)
             result = r.to_dict()

@@ -93,10 +93,11 @@ def _rms(series: Series) -> float:
     return float(np.sqrt(np.nanmean(fe[1] ** 2)))
 
 
-def _peak(series: Series) -> float:
-    """The largest |sensed - desired| once each tip's contact transient is over
-    (OVERSHOOT_WINDOW_S after its contact): the moment of touching itself, a rise from
-    nothing to the reference, is the overshoot's, not the tracking's."""
+def _per_tip_after_contact(
+    series: Series, reduce: Callable[[np.ndarray, np.ndarray, float], float | None]
+) -> float:
+    """The largest of reduce(t, e, t_contact) over the active tips that touched (None: that
+    tip gives nothing), NaN when none does."""
     fe = _force_errors(series)
     if fe is None:
         return math.nan
@@ -105,10 +106,22 @@ def _peak(series: Series) -> float:
     for row in e:
         ok = np.flatnonzero(~np.isnan(row))
         if ok.size:
-            w = t >= t[ok[0]] + OVERSHOOT_WINDOW_S
-            if w.any():
-                out.append(float(np.nanmax(np.abs(row[w]))))
+            v = reduce(t, row, float(t[ok[0]]))
+            if v is not None:
+                out.append(v)
     return max(out) if out else math.nan
+
+
+def _peak(series: Series) -> float:
+    """The largest |sensed - desired| once each tip's contact transient is over
+    (OVERSHOOT_WINDOW_S after its contact): the moment of touching itself, a rise from
+    nothing to the reference, is the overshoot's, not the tracking's."""
+
+    def peak(t: np.ndarray, e: np.ndarray, t0: float) -> float | None:
+        w = t >= t0 + OVERSHOOT_WINDOW_S
+        return float(np.nanmax(np.abs(e[w]))) if w.any() else None
+
+    return _per_tip_after_contact(series, peak)
 
 
 def _steady(series: Series) -> float:
@@ -123,17 +136,12 @@ def _steady(series: Series) -> float:
 
 def _overshoot(series: Series) -> float:
     """The largest force above the reference within OVERSHOOT_WINDOW_S of each tip's contact."""
-    fe = _force_errors(series)
-    if fe is None:
-        return math.nan
-    t, e = fe
-    out = []
-    for row in e:
-        ok = np.flatnonzero(~np.isnan(row))
-        if ok.size:
-            w = (t >= t[ok[0]]) & (t <= t[ok[0]] + OVERSHOOT_WINDOW_S)
-            out.append(max(0.0, float(np.nanmax(row[w]))))
-    return max(out) if out else math.nan
+
+    def over(t: np.ndarray, e: np.ndarray, t0: float) -> float:
+        w = (t >= t0) & (t <= t0 + OVERSHOOT_WINDOW_S)
+        return max(0.0, float(np.nanmax(e[w])))
+
+    return _per_tip_after_contact(series, over)
 
 
 def _law_at(series: Series, result: dict[str, Any], key: str, first: bool) -> float:
