@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from grasplab.sim.jit import kernel
+
 ENCODER_COUNTS = 255  # the IH2 reports 0 (open) .. 255 (closed) over the travel
 
 
@@ -41,6 +43,7 @@ def friction_force(t_s: float, t_c: float, alpha: float, v: float) -> float:
     return math.copysign(t_c + (t_s - t_c) * math.exp(-alpha * abs(v)), v)
 
 
+@kernel
 def assist_force(t_s: float, t_c: float, alpha: float, v: float) -> float:
     """Force that, added to a constant frictionloss T_s, leaves eq. 19 while moving."""
     return math.copysign((t_s - t_c) * (1.0 - math.exp(-alpha * abs(v))), v)
@@ -52,6 +55,7 @@ def encoder_counts(pos_m: float, travel_m: float) -> int:
     return min(max(c, 0), ENCODER_COUNTS)
 
 
+@kernel
 def encoder_reading(x: float, lo: float, span: float) -> float:
     """What the drive's encoder reports for position x: x on the 8-bit grid of [lo, lo +
     span], clamped to its ends (sliders: lo 0 and span their travel, m; thumb A/A: its

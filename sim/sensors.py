@@ -5,6 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from grasplab.sim.jit import kernel
+
 
 @dataclass(frozen=True)
 class FsrCalibration:
@@ -21,18 +25,59 @@ class FsrCalibration:
     d: float
     r_w_ohm: float = 1500.0
 
+    def row(self) -> tuple[float, float, float, float, float]:
+        """The constants in the order the kernels take them (a, b, c, d, R_w)."""
+        return (self.a, self.b, self.c, self.d, self.r_w_ohm)
+
     def voltage(self, force_n: float) -> float:
         """Eq. 11. Zero force gives the unloaded voltage c / R_w - d."""
-        if force_n <= 0.0:
-            return self.c / self.r_w_ohm - self.d
-        return self.c / (self.r_w_ohm + 10.0 ** (self.a * math.log10(force_n) + self.b)) - self.d
+        return fsr_voltage(np.array(self.row()), force_n)
 
     def force(self, voltage_v: float) -> float:
         """Eq. 11 solved for F: the controller's calibration from voltage back to force."""
-        denom = self.c / (voltage_v + self.d) - self.r_w_ohm if voltage_v + self.d > 0 else 0.0
-        if denom <= 0.0:
-            return 0.0
-        return 10.0 ** ((math.log10(denom) - self.b) / self.a)
+        return fsr_force(np.array(self.row()), voltage_v)
+
+
+@kernel
+def fsr_voltage(cal: np.ndarray, force_n: float) -> float:
+    """Seed 000 eq. 11, V_out = c / (R_w + 10^(a log10 F + b)) - d, with cal = (a, b, c, d,
+    R_w) (FsrCalibration.row)."""
+    a, b, c, d, r_w = cal[0], cal[1], cal[2], cal[3], cal[4]
+    if force_n <= 0.0:
+        return c / r_w - d
+    return c / (r_w + 10.0 ** (a * math.log10(force_n) + b)) - d
+
+
+@kernel
+def fsr_force(cal: np.ndarray, voltage_v: float) -> float:
+    """Eq. 11 solved for F (the calibration from voltage back to force); 0 where the
+    voltage is at or past the unloaded one."""
+    a, b, c, d, r_w = cal[0], cal[1], cal[2], cal[3], cal[4]
+    denom = c / (voltage_v + d) - r_w if voltage_v + d > 0 else 0.0
+    if denom <= 0.0:
+        return 0.0
+    return 10.0 ** ((math.log10(denom) - b) / a)
+
+
+@kernel
+def fsr_read(
+    cal: np.ndarray,
+    noise_v: float,
+    threshold_n: float,
+    range_n: float,
+    force_n: float,
+    noise: float,
+    offset_v: float,
+) -> float:
+    """One FSR sample (FsrParams.read): the force on the sensor through eq. 11, the bridge's
+    offset (drift included) and voltage noise, and the calibration back to force, with the
+    discrimination threshold and saturation."""
+    v = fsr_voltage(cal, min(force_n, range_n)) + noise_v * noise
+    v += offset_v
+    f = fsr_force(cal, v)
+    if f < threshold_n:
+        return 0.0
+    return min(f, range_n)
 
 
 # Table 1 of seed 000, in the order thumb, index, middle.
@@ -77,10 +122,11 @@ class FsrParams:
         """One sample: the force on the sensor (after the cap's lag, see World.sense) through
         eq. 11, offset, drift and voltage noise, and the calibration back to force, with
         threshold and saturation."""
-        cal = self.calibration[finger]
-        v = cal.voltage(min(true_force_n, self.range_n)) + self.noise_v * noise
-        v += self.offset_v[finger] + self.drift_v_per_s[finger] * time_s
-        f = cal.force(v)
-        if f < self.threshold_n:
-            return 0.0
-        return min(f, self.range_n)
+        offset = self.offset_v[finger] + self.drift_v_per_s[finger] * time_s
+        cal = np.array(self.calibration[finger].row())
+        f = true_force_n
+        return fsr_read(cal, self.noise_v, self.threshold_n, self.range_n, f, noise, offset)
+
+    def table(self) -> np.ndarray:
+        """The calibrations as rows of (a, b, c, d, R_w), thumb, index, middle."""
+        return np.array([c.row() for c in self.calibration])

@@ -9,20 +9,24 @@ import mujoco
 import numpy as np
 
 from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
-from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.planner import plan_grasp
 from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, scene_xml
 from grasplab.sim.sensors import FsrParams
+from grasplab.sim.tick import (
+    FLOOR,
+    FOUND,
+    OBJ_POS,
+    PALM,
+    SENSE_STATE,
+    TIP_STRIDE,
+    TIPS,
+    drive_friction,
+    sense_hand,
+    true_normals,
+)
 
-# Layout of sensordata, as written by sim.scene._sensors_xml.
-_POS, _VEL, _TIPS = slice(0, 5), slice(5, 10), 10
-_TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
-_FOUND = _TIPS + 3 * _TIP_STRIDE
-_PALM, _FLOOR = _FOUND + 5, _FOUND + 6
-_OBJ_POS = slice(_FLOOR + 1, _FLOOR + 4)
-_OBJ_QUAT = slice(_FLOOR + 4, _FLOOR + 8)
 _MODEL_TERMS_EVERY = 10  # ticks between updates of the kinematic model terms (5 ms)
 _PARK = np.array([0.3, 0.3, 0.05])
 _SUPPORT_PARK = np.array([-0.3, 0.3, 0.05])
@@ -106,6 +110,22 @@ class World:
         self._jac = np.zeros((3, m.nv))
         self._model_maps()
         self._geometry = hand_geometry(cfg.hand)
+        self._drive_lo = self.drive_range()[0]
+        self._drive_span = np.full(N_DOA, self._travel)
+        self._drive_span[3] = self._aa_span
+        fsr_ = self.fsr
+        self._fsr_cal = fsr_.table()
+        lag = self.dt / (fsr_.lag_s + self.dt)  # the cap's first-order lag, per tick
+        head = [fsr_.noise_v, fsr_.threshold_n, fsr_.range_n, lag]
+        self._fsr_row = np.array(head + list(fsr_.offset_v) + list(fsr_.drift_v_per_s))
+        fr = cfg.hand.friction
+        self._friction = np.array(
+            [
+                [fr.static_n, fr.coulomb_n, fr.alpha_s_per_m],
+                [fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad],
+            ]
+        )
+        self._drive_dofs = np.array(self._drive_dof, dtype=np.int64)
         # Views into MjData's buffers: they stay valid for the life of self.data.
         self._sd = self.data.sensordata
         self._qvel = self.data.qvel
@@ -133,12 +153,11 @@ class World:
         self.data.mocap_pos[self._support_mocap] = self._support_home if not weld else _SUPPORT_PARK
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(self.seed)
-        self._noise: list[list[float]] = self._rng.standard_normal((4096, N_SENSED)).tolist()
+        self._noise = self._rng.standard_normal((4096, N_SENSED))
         self._noise_i = 0
         self._tick = 0
-        self._enc_prev = [0.0] * N_DOA
-        self._vel_f = [0.0] * N_DOA
-        self._cap_n = [0.0] * N_SENSED  # force through the cap's lag, on each FSR
+        # Last encoder readings, filtered velocities, force through each cap's lag.
+        self._sense_state = np.zeros(SENSE_STATE)
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None
         self.probe_travel_m = 0.0
@@ -174,39 +193,26 @@ class World:
     # --- the hand's own sensors ------------------------------------------------------------
 
     def sense(self, obs: Observation) -> None:
-        """Fill obs with encoder readings, FSR forces and (every 5 ms) the model terms.
-
-        Scalar Python on purpose: at 2 kHz, numpy's per-call cost on 3- and 5-element
-        arrays was most of the tick (grasplab bench)."""
-        vals = self._sd[: _TIPS + 3 * _TIP_STRIDE].tolist()
-        travel, aa_lo, aa_span = self._travel, self._aa_lo, self._aa_span
-        # Encoders: 0..255 over each drive's range (seed 000: "between 0 and 255").
-        enc = [encoder_reading(x, 0.0, travel) for x in vals[:5]]
-        enc[3] = encoder_reading(vals[3], aa_lo, aa_span)
-        # Velocity: differenced encoder through a 40 Hz first-order low-pass (firmware side).
-        beta = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms)
-        inv_dt = 1.0 / self.dt
-        prev, vel = self._enc_prev, self._vel_f
-        for i in range(N_DOA):
-            vel[i] += beta * ((enc[i] - prev[i]) * inv_dt - vel[i])
-        self._enc_prev = enc
-        obs.drive_pos[:] = enc
-        obs.drive_vel[:] = vel
+        """Fill obs with encoder readings, FSR forces and (every 5 ms) the model terms: one
+        compiled call over sensordata (sim.tick.sense_hand)."""
         if self._noise_i >= len(self._noise):
-            self._noise = self._rng.standard_normal((4096, N_SENSED)).tolist()
+            self._noise = self._rng.standard_normal((4096, N_SENSED))
             self._noise_i = 0
-        noise = self._noise[self._noise_i]
+        sense_hand(
+            self._sd,
+            self._sense_state,
+            self._drive_lo,
+            self._drive_span,
+            self._fsr_cal,
+            self._fsr_row,
+            self._noise[self._noise_i],
+            self.time_s,
+            self.dt,
+            obs.drive_pos,
+            obs.drive_vel,
+            obs.force_n,
+        )
         self._noise_i += 1
-        read, t = self.fsr.read, self.time_s
-        # The silicone cap: the contact force reaches the FSR through a first-order lag.
-        a = self.dt / (self.fsr.lag_s + self.dt)
-        cap = self._cap_n
-        forces = []
-        for k in range(N_SENSED):
-            fn = vals[_TIPS + k * _TIP_STRIDE + 1]
-            cap[k] += a * ((fn if fn > 0.0 else 0.0) - cap[k])
-            forces.append(read(k, cap[k], noise[k], t))
-        obs.force_n[:] = forces
         obs.time_s = self.time_s
         if self._tick % _MODEL_TERMS_EVERY == 0:
             self._model_terms(obs)
@@ -258,19 +264,7 @@ class World:
     def actuate(self, cmd: Command) -> None:
         """Motor forces to the actuators; the moving part of eq. 19 friction to the drives."""
         self._ctrl[:N_DOA] = cmd.drive_force
-        fr = self.cfg.hand.friction
-        qfrc = self._qfrc
-        vel = self._qvel.tolist()
-        for i, dof in enumerate(self._drive_dof):
-            v = vel[dof]
-            if v == 0.0:
-                qfrc[dof] = 0.0
-            elif i == 3:
-                qfrc[dof] = assist_force(
-                    fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad, v
-                )
-            else:
-                qfrc[dof] = assist_force(fr.static_n, fr.coulomb_n, fr.alpha_s_per_m, v)
+        drive_friction(self._qvel, self._drive_dofs, self._friction, self._qfrc)
 
     def step(self) -> None:
         """Advance one tick: perturbations, mj_step, divergence check every 10 ms."""
@@ -346,11 +340,20 @@ class World:
 
     # --- ground truth ----------------------------------------------------------------------
 
+    @property
+    def sensordata(self) -> np.ndarray:
+        """MuJoCo's sensordata (layout: sim.tick), where the ground truth is read."""
+        return self._sd
+
+    def true_normals(self, out: np.ndarray) -> None:
+        """Each sensed pad's true normal force into out (thumb, index, middle)."""
+        true_normals(self._sd, out)
+
     def truth(self) -> Truth:
         v = self._sd.tolist()
         normal, tangential, slip, tip = [], [], [], []
         for k in range(3):
-            o = _TIPS + k * _TIP_STRIDE
+            o = TIPS + k * TIP_STRIDE
             found = v[o] > 0.0
             normal.append(v[o + 1] if v[o + 1] > 0.0 else 0.0)
             tangential.append(math.hypot(v[o + 2], v[o + 3]))
@@ -361,8 +364,8 @@ class World:
             tangential_n=tuple(tangential),
             slip_speed_mps=tuple(slip),
             tip_contact=tuple(tip),
-            finger_contact=tuple(x > 0.0 for x in v[_FOUND : _FOUND + 5]),
-            palm_contact=v[_PALM] > 0.0,
-            floor_contact=v[_FLOOR] > 0.0,
-            object_pos_palm_m=(v[_OBJ_POS.start], v[_OBJ_POS.start + 1], v[_OBJ_POS.start + 2]),
+            finger_contact=tuple(x > 0.0 for x in v[FOUND : FOUND + 5]),
+            palm_contact=v[PALM] > 0.0,
+            floor_contact=v[FLOOR] > 0.0,
+            object_pos_palm_m=(v[OBJ_POS.start], v[OBJ_POS.start + 1], v[OBJ_POS.start + 2]),
         )

@@ -1,0 +1,95 @@
+"""The world's per-tick kernels: the hand's sensors from MuJoCo's sensordata, the drives'
+friction into qfrc_applied. One compiled call each, no allocation (sim.jit)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from grasplab.sim.drive import assist_force, encoder_reading
+from grasplab.sim.jit import kernel
+from grasplab.sim.sensors import fsr_read
+
+# Layout of sensordata, as written by sim.scene._sensors_xml.
+POS, VEL, TIPS = slice(0, 5), slice(5, 10), 10
+TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
+FOUND = TIPS + 3 * TIP_STRIDE
+PALM, FLOOR = FOUND + 5, FOUND + 6
+OBJ_POS = slice(FLOOR + 1, FLOOR + 4)
+OBJ_QUAT = slice(FLOOR + 4, FLOOR + 8)
+
+# The sensor model's state, one float array: last encoder readings, filtered velocities,
+# the force through each cap's lag.
+ENC_PREV, VEL_F, CAP = slice(0, 5), slice(5, 10), slice(10, 13)
+SENSE_STATE = 13
+VEL_BETA = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms): the firmware's 40 Hz velocity low-pass
+
+
+@kernel
+def sense_hand(
+    sd: np.ndarray,
+    state: np.ndarray,
+    lo: np.ndarray,
+    span: np.ndarray,
+    cal: np.ndarray,
+    fsr: np.ndarray,
+    noise: np.ndarray,
+    t: float,
+    dt: float,
+    drive_pos: np.ndarray,
+    drive_vel: np.ndarray,
+    force_n: np.ndarray,
+) -> None:
+    """One tick of the hand's own sensors into drive_pos, drive_vel and force_n.
+
+    Encoders: each drive's position on the 8-bit grid of its range (seed 000: "between 0 and
+    255"); velocity: the differenced reading through a 40 Hz first-order low-pass (firmware
+    side). FSRs: the pad's normal contact force reaches the sensor through the silicone
+    cap's first-order lag, then eq. 11 with the bridge's offset and noise (sim.sensors).
+
+    Args:
+        sd: MuJoCo's sensordata (layout above).
+        state: the sensor model's state (ENC_PREV, VEL_F, CAP), updated.
+        lo, span: each drive's range.
+        cal: the three calibrations' rows (FsrParams.table()).
+        fsr: noise_v, threshold, range, the cap's lag factor dt / (lag + dt), each bridge's
+            offset (V), each offset's drift (V/s).
+        noise: this tick's three standard-normal draws.
+        t: the time of the reading, s.
+    """
+    inv_dt = 1.0 / dt
+    for i in range(5):
+        x = encoder_reading(sd[i], lo[i], span[i])
+        state[5 + i] += VEL_BETA * ((x - state[i]) * inv_dt - state[5 + i])
+        state[i] = x
+        drive_pos[i] = x
+        drive_vel[i] = state[5 + i]
+    a = fsr[3]
+    for k in range(3):
+        fn = sd[TIPS + k * TIP_STRIDE + 1]
+        state[10 + k] += a * ((fn if fn > 0.0 else 0.0) - state[10 + k])
+        offset = fsr[4 + k] + fsr[7 + k] * t
+        force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], state[10 + k], noise[k], offset)
+
+
+@kernel
+def drive_friction(
+    qvel: np.ndarray, dofs: np.ndarray, friction: np.ndarray, qfrc: np.ndarray
+) -> None:
+    """The moving part of seed 003 eq. 19 on each drive's dof (sim.drive.assist_force);
+    friction rows (T_s, T_c, alpha): the sliders', then the thumb A/A hinge's (drive 3)."""
+    for i in range(5):
+        dof = dofs[i]
+        v = qvel[dof]
+        r = 1 if i == 3 else 0
+        if v == 0.0:
+            qfrc[dof] = 0.0
+        else:
+            qfrc[dof] = assist_force(friction[r, 0], friction[r, 1], friction[r, 2], v)
+
+
+@kernel
+def true_normals(sd: np.ndarray, out: np.ndarray) -> None:
+    """Each sensed pad's true normal contact force (0 off contact), thumb, index, middle."""
+    for k in range(3):
+        fn = sd[TIPS + k * TIP_STRIDE + 1]
+        out[k] = fn if fn > 0.0 else 0.0
