@@ -189,12 +189,17 @@ class Rig:
             self.world.plan.fingers, obj.crush_force_n, self.world.dt, free_space=free
         )
         self.cmd = Command()
-        self.truth: Truth = self.world.truth()
         self.release_s: float | None = None  # when the scene let go of the object
         self._steady: collections.deque[list[float]] = collections.deque(
             maxlen=round(STEADY_WINDOW_S / (_STEADY_EVERY * self.world.dt)) + 1
         )
         self._protocol: list[Perturbation] = []
+
+    @property
+    def truth(self) -> Truth:
+        """Ground truth now (read from sensordata when asked: the tick's metrics read it
+        there themselves)."""
+        return self.world.truth()
 
     def set_references(self, references: References | None) -> None:
         """Where x_ds comes from: the planner (None), seed 000's CPG, or another object's
@@ -317,8 +322,7 @@ class Rig:
         self.cmd = self.controller.step(obs, world.dt)
         world.actuate(self.cmd)
         world.step()
-        self.truth = world.truth()
-        self.recorder.update(world.time_s, self.truth, obs, self.cmd, world.released)
+        self.recorder.update(world.time_s, world.sensordata, obs, self.cmd, world.released)
 
     def write_row(self, row: np.ndarray) -> None:
         """The current tick as one row of SERIES_COLUMNS."""
@@ -331,8 +335,8 @@ class Rig:
         row[17] = float(obs.slip.any())
         row[18] = self.slip.e_s
         row[19] = self.world.probe_travel_m
-        row[20] = self.recorder.m.slip_distance_m
-        row[21:24] = self.truth.normal_n
+        row[20] = self.recorder.slip_distance_m
+        self.world.true_normals(row[21:24])
 
 
 def planned_x_ds(plan: GraspPlan, hand: HandParams) -> tuple[float, ...]:

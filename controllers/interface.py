@@ -87,6 +87,24 @@ class Observation:
     # Static friction of each drive (N on sliders, N m on thumb A/A): a position loop of
     # stiffness k_p stops up to stiction / k_p short of its target.
     drive_stiction: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
+    # The signals a trial's metrics read every tick, as views into two buffers (OBS_FLOATS,
+    # OBS_FLAGS) so that the world's compiled metrics take them in two arrays.
+    floats: np.ndarray = field(init=False, repr=False, compare=False)
+    flags: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for buf, names, dtype in (("floats", OBS_FLOATS, float), ("flags", OBS_FLAGS, bool)):
+            parts = [np.asarray(getattr(self, n), dtype=dtype) for n in names]
+            setattr(self, buf, np.concatenate(parts))
+            o = 0
+            for n, p in zip(names, parts, strict=True):
+                setattr(self, n, getattr(self, buf)[o : o + p.size])
+                o += p.size
+
+
+# Observation's fields in its floats and flags buffers, in this order (sim.metrics).
+OBS_FLOATS = ("force_ref_n", "force_n", "drive_pos", "drive_ref")
+OBS_FLAGS = ("sensed_active", "drive_active", "slip")
 
 
 @dataclass

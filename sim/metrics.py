@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import N_SENSED, THUMB_AA, Command, Observation
+import numpy as np
+
+from grasplab.controllers.interface import THUMB_AA, Command, Observation
 from grasplab.sim.hand import FINGER_NAMES
-from grasplab.sim.world import Truth
+from grasplab.sim.jit import kernel
+from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS
 
 DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
 CONTACT_LOSS_S = 0.1  # thumb or index pad off the object this long: the grasp is unstable
@@ -62,10 +65,17 @@ class ContactCounters:
     """
 
     def __init__(self, grasp_fingers: tuple[str, ...]) -> None:
-        self.expected = [f in grasp_fingers for f in FINGER_NAMES]
+        self.expected = np.array([f in grasp_fingers for f in FINGER_NAMES])
         self.palm_allowed = len(grasp_fingers) == len(FINGER_NAMES)  # a power grasp
-        self.counters = [0.0] * len(FINGER_NAMES)  # tc_finger, s
-        self.elapsed_s = 0.0
+        self.state = np.zeros(len(FINGER_NAMES) + 1)  # tc_finger per finger (s), time counted
+
+    @property
+    def counters(self) -> np.ndarray:
+        return self.state[: len(FINGER_NAMES)]
+
+    @property
+    def elapsed_s(self) -> float:
+        return float(self.state[-1])
 
     def update(
         self,
@@ -76,35 +86,174 @@ class ContactCounters:
     ) -> None:
         """tip_contact: thumb, index, middle fingertips; finger_contact: any part of each of
         FINGER_NAMES."""
-        self.elapsed_s += dt
-        c = self.counters
-        for i, want in enumerate(self.expected):
-            touch = finger_contact[i]
-            tip = tip_contact[i] if i < len(tip_contact) else touch
-            if want:
-                c[i] += dt if tip else -dt
-                if touch and not tip:
-                    c[i] -= dt  # the finger of the grasp touches, but not with its tip
-            elif touch:
-                c[i] -= dt
-        if palm_contact and not self.palm_allowed:
-            c[0] -= dt
+        tips = np.array(tip_contact, dtype=float)
+        fingers = np.array(finger_contact, dtype=float)
+        palm = float(palm_contact)
+        count_contacts(self.state, self.expected, self.palm_allowed, tips, fingers, palm, dt)
 
     @property
     def j(self) -> float:
-        return sum(self.counters)
+        return sum(self.counters.tolist())
 
     @property
     def j_max(self) -> float:
-        return sum(self.expected) * self.elapsed_s
+        return int(self.expected.sum()) * self.elapsed_s
 
     @property
     def cost(self) -> float:
         return self.j_max - self.j
 
 
+@kernel
+def count_contacts(
+    state: np.ndarray,
+    expected: np.ndarray,
+    palm_allowed: bool,
+    tip_found: np.ndarray,
+    finger_found: np.ndarray,
+    palm_found: float,
+    dt: float,
+) -> None:
+    """One tick of the counters (ContactCounters; eqs. 5-6): state holds the counters and,
+    last, the time counted; a contact is a found count above zero."""
+    n = expected.shape[0]
+    state[n] += dt
+    for i in range(n):
+        touch = finger_found[i] > 0.0
+        tip = tip_found[i] > 0.0 if i < tip_found.shape[0] else touch
+        if expected[i]:
+            state[i] += dt if tip else -dt
+            if touch and not tip:
+                state[i] -= dt  # the finger of the grasp touches, but not with its tip
+        elif touch:
+            state[i] -= dt
+    if palm_found > 0.0 and not palm_allowed:
+        state[0] -= dt
+
+
+# The recorder's accumulators, one float array (MetricsRecorder.acc).
+_F_ERR, _POS_ERR, _AA_ERR, _TRACK_ERR, _N = range(5)
+_HAS_REF, _REF = 5, 6  # the object's place where the fingers took it (3 values)
+_LOST = 9  # thumb's and index's time off the object (2 values)
+_PREV_SLIP, _PEAK, _SLIP, _MAX_SLIP, _TRUE_ONSET, _EVENTS, _DETECTED = range(11, 18)
+_FAILED, _EVENT_X = 18, 19  # 0 while no failure is scored, 1 crushed, 2 dropped, 3 unstable
+_ACC = 20
+# What update_metrics returns: the failure scored this tick.
+NO_EVENT, CRUSHED, DROPPED_TABLE, DROPPED_AWAY, LOST_THUMB, LOST_INDEX = range(6)
+_FAILED_AS = {CRUSHED: 1.0, DROPPED_TABLE: 2.0, DROPPED_AWAY: 2.0, LOST_THUMB: 3.0, LOST_INDEX: 3.0}
+
+
+@kernel
+def update_metrics(
+    acc: np.ndarray,
+    counters: np.ndarray,
+    expected: np.ndarray,
+    cfg: np.ndarray,
+    sd: np.ndarray,
+    obs_f: np.ndarray,
+    obs_b: np.ndarray,
+    target: np.ndarray,
+    t: float,
+    held: bool,
+) -> int:
+    """One tick of a trial's metrics from the truth in sensordata (sim.tick's layout).
+
+    Args:
+        acc: the accumulators (layout above), updated.
+        counters, expected: the contact counters (count_contacts).
+        cfg: dt, crush force (NaN: does not break), free space (0/1), palm allowed (0/1).
+        obs_f, obs_b: the observation's floats and flags (controllers.interface.OBS_FLOATS:
+            force_ref_n, force_n, drive_pos, drive_ref; OBS_FLAGS: sensed_active,
+            drive_active, slip).
+        target: the inner loop's target (Command.drive_target).
+        held: only the fingers hold the object (the scene has let go).
+    Returns:
+        the failure scored this tick (NO_EVENT, CRUSHED, ...); acc[_EVENT_X] its figure.
+    """
+    dt, crush, free_space = cfg[0], cfg[1], cfg[2] > 0.0
+    count_contacts(
+        counters,
+        expected,
+        cfg[3] > 0.0,
+        sd[TIPS:FOUND:TIP_STRIDE],
+        sd[FOUND : FOUND + 5],
+        sd[PALM],
+        dt,
+    )
+    peak = 0.0
+    for k in range(3):
+        fn = sd[TIPS + k * TIP_STRIDE + 1]
+        if fn > peak:
+            peak = fn
+    if peak > acc[_PEAK]:
+        acc[_PEAK] = peak
+    event = NO_EVENT
+    if crush == crush and peak > crush and acc[_FAILED] != 1.0:
+        acc[_FAILED], acc[_EVENT_X], event = 1.0, peak, CRUSHED
+    if not held:
+        return event
+    pos = sd[OBJ_POS.start : OBJ_POS.stop]
+    if acc[_HAS_REF] == 0.0:
+        acc[_HAS_REF] = 1.0
+        acc[_REF : _REF + 3] = pos
+    # Seed 000 Table 7: |f_d - f| over the grasp's sensed tips, |x_ds - x_s| over its sliders.
+    err, n = 0.0, 0
+    for k in range(3):
+        if obs_b[k]:
+            err += abs(obs_f[k] - obs_f[3 + k])
+            n += 1
+    if n:
+        acc[_F_ERR] += err / n
+    pos_err, track_err, n = 0.0, 0.0, 0
+    for i in range(5):
+        if obs_b[3 + i] and i != THUMB_AA:
+            pos_err += abs(obs_f[11 + i] - obs_f[6 + i])
+            track_err += abs(target[i] - obs_f[6 + i])
+            n += 1
+    if n:
+        acc[_POS_ERR] += pos_err / n
+        acc[_TRACK_ERR] += track_err / n
+    acc[_AA_ERR] += abs(obs_f[11 + THUMB_AA] - obs_f[6 + THUMB_AA])
+    acc[_N] += 1.0
+    if free_space:
+        return event
+    dx, dy, dz = pos[0] - acc[_REF], pos[1] - acc[_REF + 1], pos[2] - acc[_REF + 2]
+    slip = math.sqrt(dx**2 + dy**2 + dz**2)
+    acc[_SLIP] = slip
+    if slip > acc[_MAX_SLIP]:
+        acc[_MAX_SLIP] = slip
+    if acc[_TRUE_ONSET] != acc[_TRUE_ONSET]:  # NaN: no true slip yet
+        for k in range(3):
+            o = TIPS + k * TIP_STRIDE
+            speed = math.hypot(sd[o + 5], sd[o + 6]) if sd[o] > 0.0 else 0.0
+            if obs_b[k] and speed > TRUE_SLIP_SPEED_MPS:
+                acc[_TRUE_ONSET] = t
+    detected = False
+    for k in range(3):
+        detected = detected or (obs_b[8 + k] and obs_b[k])
+    if detected and acc[_PREV_SLIP] == 0.0:
+        acc[_EVENTS] += 1.0
+        if acc[_DETECTED] != acc[_DETECTED]:
+            acc[_DETECTED] = t
+    acc[_PREV_SLIP] = 1.0 if detected else 0.0
+    if acc[_FAILED] == 1.0 or acc[_FAILED] == 2.0:  # dropped or crushed: nothing more
+        return event
+    if slip > DROP_DISTANCE_M or sd[FLOOR] > 0.0:
+        acc[_FAILED], acc[_EVENT_X] = 2.0, slip
+        return DROPPED_TABLE if sd[FLOOR] > 0.0 else DROPPED_AWAY
+    # Thumb and index pads (tips 0 and 1): lost contact for longer than CONTACT_LOSS_S.
+    for k in range(2):
+        if sd[TIPS + k * TIP_STRIDE] > 0.0 or not obs_b[k]:
+            acc[_LOST + k] = 0.0
+            continue
+        acc[_LOST + k] += dt
+        if acc[_LOST + k] >= CONTACT_LOSS_S and acc[_FAILED] == 0.0:
+            acc[_FAILED], event = 3.0, LOST_THUMB + k
+    return event
+
+
 class MetricsRecorder:
-    """Accumulates one trial's metrics tick by tick.
+    """Accumulates one trial's metrics tick by tick (update_metrics, one compiled call).
 
     Args:
         grasp_fingers: fingers that should touch the object (seed 000 eqs. 5-6 counters).
@@ -125,103 +274,76 @@ class MetricsRecorder:
         self.free_space = free_space
         self.crush = crush_force_n
         self.contacts = ContactCounters(grasp_fingers)
-        self._force_err_sum = 0.0
-        self._pos_err_sum = 0.0
-        self._aa_err_sum = 0.0
-        self._track_err_sum = 0.0
-        self._n = 0
-        self._ref_pos: tuple[float, float, float] | None = None
-        self._lost_s = [0.0, 0.0]  # thumb, index
-        self._prev_slip = False
-        self.m = TrialMetrics(outcome="free" if free_space else "held")
-        self.elapsed_s = 0.0
+        crush = math.nan if crush_force_n is None else crush_force_n
+        self._cfg = np.array([dt, crush, float(free_space), float(self.contacts.palm_allowed)])
+        self.acc = np.zeros(_ACC)
+        self.acc[[_TRUE_ONSET, _DETECTED]] = math.nan
+        self._m = TrialMetrics(outcome="free" if free_space else "held")
 
-    def update(self, t: float, truth: Truth, obs: Observation, cmd: Command, held: bool) -> None:
-        """One tick. held: the weld has been released and only the fingers hold the object.
+    @property
+    def elapsed_s(self) -> float:
+        return self.contacts.elapsed_s
 
-        Scalar Python: it runs every 0.5 ms tick, where numpy's per-call cost dominated."""
-        dt = self.dt
-        self.elapsed_s += dt
-        self.contacts.update(truth.tip_contact, truth.finger_contact, truth.palm_contact, dt)
-        m = self.m
-        peak = max(truth.normal_n)
-        if peak > m.peak_force_n:
-            m.peak_force_n = peak
-        if self.crush is not None and peak > self.crush and m.outcome != "crushed":
-            self._fail(
-                "crushed",
-                f"normal force {peak:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s",
+    @property
+    def slip_distance_m(self) -> float:
+        """The object's distance from where the fingers took it, m."""
+        return float(self.acc[_SLIP])
+
+    @property
+    def m(self) -> TrialMetrics:
+        """The metrics so far (outcome, peak force, slip, detections); finish() completes
+        the means and the contact cost."""
+        a, m = self.acc.tolist(), self._m
+        m.peak_force_n = a[_PEAK]
+        m.slip_distance_m = a[_SLIP]
+        m.max_slip_distance_m = a[_MAX_SLIP]
+        m.true_slip_onset_s = None if math.isnan(a[_TRUE_ONSET]) else a[_TRUE_ONSET]
+        m.slip_detected_s = None if math.isnan(a[_DETECTED]) else a[_DETECTED]
+        m.slip_events = int(a[_EVENTS])
+        return m
+
+    def update(self, t: float, sd: np.ndarray, obs: Observation, cmd: Command, held: bool) -> None:
+        """One tick. sd: the world's sensordata (World.sensordata, or Truth.sensordata()
+        for a hand-made truth); held: the weld has been released and only the fingers
+        hold the object."""
+        c, f, b = self.contacts, obs.floats, obs.flags
+        event = update_metrics(
+            self.acc, c.state, c.expected, self._cfg, sd, f, b, cmd.drive_target, t, held
+        )
+        if event != NO_EVENT:
+            self._score(event, t)
+
+    def _score(self, event: int, t: float) -> None:
+        x = float(self.acc[_EVENT_X])
+        if event == CRUSHED:
+            reason = (
+                f"normal force {x:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s"
             )
-        if not held:
-            return
-        pos = truth.object_pos_palm_m
-        if self._ref_pos is None:
-            self._ref_pos = pos
-        act = obs.sensed_active.tolist()
-        f_err = [
-            abs(r - f)
-            for r, f, a in zip(obs.force_ref_n.tolist(), obs.force_n.tolist(), act, strict=True)
-            if a
-        ]
-        if f_err:
-            self._force_err_sum += sum(f_err) / len(f_err)
-        x_s, x_ds = obs.drive_pos.tolist(), obs.drive_ref.tolist()
-        target = cmd.drive_target.tolist()
-        sliders = [i for i, a in enumerate(obs.drive_active.tolist()) if a and i != THUMB_AA]
-        if sliders:
-            self._pos_err_sum += sum(abs(x_ds[i] - x_s[i]) for i in sliders) / len(sliders)
-            self._track_err_sum += sum(abs(target[i] - x_s[i]) for i in sliders) / len(sliders)
-        self._aa_err_sum += abs(x_ds[THUMB_AA] - x_s[THUMB_AA])
-        self._n += 1
-        if self.free_space:
-            return
-        r0 = self._ref_pos
-        slip = math.sqrt((pos[0] - r0[0]) ** 2 + (pos[1] - r0[1]) ** 2 + (pos[2] - r0[2]) ** 2)
-        m.slip_distance_m = slip
-        if slip > m.max_slip_distance_m:
-            m.max_slip_distance_m = slip
-        if m.true_slip_onset_s is None and any(
-            v > TRUE_SLIP_SPEED_MPS
-            for v, a in zip(truth.slip_speed_mps[:N_SENSED], act, strict=True)
-            if a
-        ):
-            m.true_slip_onset_s = t
-        detected = any(s and a for s, a in zip(obs.slip.tolist(), act, strict=True))
-        if detected and not self._prev_slip:
-            m.slip_events += 1
-            if m.slip_detected_s is None:
-                m.slip_detected_s = t
-        self._prev_slip = detected
-        if m.outcome in ("dropped", "crushed"):
-            return
-        if slip > DROP_DISTANCE_M or truth.floor_contact:
-            where = "the table" if truth.floor_contact else f"{slip * 1000:.0f} mm from the grip"
+            self._fail("crushed", reason)
+        elif event in (DROPPED_TABLE, DROPPED_AWAY):
+            where = "the table" if event == DROPPED_TABLE else f"{x * 1000:.0f} mm from the grip"
             self._fail("dropped", f"object fell to {where} at t={t:.3f} s")
-            return
-        # Thumb and index pads (tips 0 and 1): lost contact for longer than CONTACT_LOSS_S.
-        for k, name in ((0, "thumb"), (1, "index")):
-            if truth.tip_contact[k] or not act[k]:
-                self._lost_s[k] = 0.0
-                continue
-            self._lost_s[k] += dt
-            if self._lost_s[k] >= CONTACT_LOSS_S and m.outcome == "held":
-                self._fail("unstable", f"lost {name} contact at t={t - CONTACT_LOSS_S:.3f} s")
+        else:
+            name = "thumb" if event == LOST_THUMB else "index"
+            self._fail("unstable", f"lost {name} contact at t={t - CONTACT_LOSS_S:.3f} s")
 
     def _fail(self, outcome: str, reason: str) -> None:
-        self.m.outcome = outcome
-        self.m.failure_reason = reason
+        self._m.outcome = outcome
+        self._m.failure_reason = reason
 
     def finish(self) -> TrialMetrics:
-        n = max(self._n, 1)
-        self.m.mean_force_error_n = self._force_err_sum / n
-        self.m.mean_position_error_m = self._pos_err_sum / n
-        self.m.mean_thumb_aa_error_rad = self._aa_err_sum / n
-        self.m.mean_tracking_error_m = self._track_err_sum / n
+        a = self.acc.tolist()
+        m = self.m
+        n = max(a[_N], 1.0)
+        m.mean_force_error_n = a[_F_ERR] / n
+        m.mean_position_error_m = a[_POS_ERR] / n
+        m.mean_thumb_aa_error_rad = a[_AA_ERR] / n
+        m.mean_tracking_error_m = a[_TRACK_ERR] / n
         # Eq. 5: J_max = n_max * tc_max; eq. 6: J = sum of the counters; cost J_d = J_max - J
         # (eq. 2).
-        self.m.contact_j_max = self.contacts.j_max
-        self.m.contact_j = self.contacts.j
-        self.m.contact_cost = self.contacts.cost
+        m.contact_j_max = self.contacts.j_max
+        m.contact_j = self.contacts.j
+        m.contact_cost = self.contacts.cost
         for k in (
             "slip_distance_m",
             "max_slip_distance_m",
@@ -234,7 +356,7 @@ class MetricsRecorder:
             "contact_j",
             "contact_j_max",
         ):
-            v = getattr(self.m, k)
+            v = getattr(m, k)
             if not math.isfinite(v):
                 raise ValueError(f"metric {k} is not finite")
-        return self.m
+        return m

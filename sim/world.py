@@ -72,6 +72,20 @@ class Truth:
     floor_contact: bool
     object_pos_palm_m: tuple[float, float, float]
 
+    def sensordata(self) -> np.ndarray:
+        """This truth in sensordata's layout (sim.tick), as the metrics read it: for a truth
+        made by hand (the tick reads the world's own sensordata)."""
+        sd = np.zeros(OBJ_POS.stop)
+        for k in range(N_SENSED):
+            o = TIPS + k * TIP_STRIDE
+            sd[o] = float(self.tip_contact[k])
+            sd[o + 1 : o + 3] = self.normal_n[k], self.tangential_n[k]
+            sd[o + 5] = self.slip_speed_mps[k]
+        sd[FOUND : FOUND + len(self.finger_contact)] = self.finger_contact
+        sd[PALM], sd[FLOOR] = self.palm_contact, self.floor_contact
+        sd[OBJ_POS] = self.object_pos_palm_m
+        return sd
+
 
 class World:
     """One scene stepped at the 2 kHz control rate (0.5 ms, one step per tick).

@@ -34,7 +34,7 @@ def test_position_error_is_over_the_sliders_and_thumb_aa_on_its_own() -> None:
     obs.force_n[:] = [0.7, 0.6, 0.5]  # errors 0.3, 0.1, 0 N
     obs.slip_force_n[:] = [2.0, 2.0, 2.0]  # slip prevention's raise is not the desired force
     for _ in range(10):
-        rec.update(0.0, TRUTH, obs, cmd, held=True)
+        rec.update(0.0, TRUTH.sensordata(), obs, cmd, held=True)
     m = rec.finish()
     assert m.mean_position_error_m == pytest.approx(0.002)  # (1 + 2 + 3) / 3 mm
     assert m.mean_thumb_aa_error_rad == pytest.approx(0.1)
@@ -42,5 +42,5 @@ def test_position_error_is_over_the_sliders_and_thumb_aa_on_its_own() -> None:
     assert m.mean_force_error_n == pytest.approx(0.4 / 3)
     # Ring and little (inactive) and the closing phase do not count.
     rec2 = MetricsRecorder(("thumb", "index", "middle"), None, 0.0005)
-    rec2.update(0.0, TRUTH, obs, cmd, held=False)
+    rec2.update(0.0, TRUTH.sensordata(), obs, cmd, held=False)
     assert rec2.finish().mean_position_error_m == 0.0

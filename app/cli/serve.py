@@ -28,7 +28,11 @@ def add_commands(sub: Any) -> None:
         help="folder for the experiments run from the lab (default: a temporary folder)",
     )
 
-    b = sub.add_parser("bench", help="microseconds per step: bare mj_step against the full loop")
+    b = sub.add_parser(
+        "bench",
+        help="microseconds per step (MuJoCo's step against the full loop) and Table 6 trials "
+        "per minute",
+    )
     b.set_defaults(run=run_bench)
     b.add_argument("--steps", type=ranged(100, 1_000_000, integer=True), default=4000)
     b.add_argument(
@@ -38,6 +42,11 @@ def add_commands(sub: Any) -> None:
     )
     b.add_argument(
         "--duration", type=ranged(1.0, 3600.0, "s"), default=10.0, help="--live: measured s"
+    )
+    b.add_argument(
+        "--no-table",
+        action="store_true",
+        help="skip the 72 Table 6 trials on all cores (trials_per_min)",
     )
     b.add_argument("--json", action="store_true")
 
@@ -64,7 +73,7 @@ def run_bench(args: argparse.Namespace) -> int:
     else:
         from grasplab.app.batch.bench import bench
 
-        result = dict(bench(args.steps))
+        result = dict(bench(args.steps, trials=not args.no_table))
     if args.json:
         print(json.dumps(result))
         return 0
