@@ -87,24 +87,71 @@ class Observation:
     # Static friction of each drive (N on sliders, N m on thumb A/A): a position loop of
     # stiffness k_p stops up to stiction / k_p short of its target.
     drive_stiction: np.ndarray = field(default_factory=lambda: _zeros(N_DOA))
-    # The signals a trial's metrics read every tick, as views into two buffers (OBS_FLOATS,
-    # OBS_FLAGS) so that the world's compiled metrics take them in two arrays.
+    # Every array above is a view into one of two buffers, floats and flags (OBS_FLOATS,
+    # OBS_FLAGS), so that a compiled kernel takes the whole observation in two arguments.
     floats: np.ndarray = field(init=False, repr=False, compare=False)
     flags: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for buf, names, dtype in (("floats", OBS_FLOATS, float), ("flags", OBS_FLAGS, bool)):
-            parts = [np.asarray(getattr(self, n), dtype=dtype) for n in names]
-            setattr(self, buf, np.concatenate(parts))
+            parts = [np.asarray(getattr(self, n), dtype=dtype) for n, _ in names]
+            setattr(self, buf, np.concatenate([p.ravel() for p in parts]))
             o = 0
-            for n, p in zip(names, parts, strict=True):
-                setattr(self, n, getattr(self, buf)[o : o + p.size])
+            for (n, _), p in zip(names, parts, strict=True):
+                setattr(self, n, getattr(self, buf)[o : o + p.size].reshape(p.shape))
                 o += p.size
 
 
-# Observation's fields in its floats and flags buffers, in this order (sim.metrics).
-OBS_FLOATS = ("force_ref_n", "force_n", "drive_pos", "drive_ref")
-OBS_FLAGS = ("sensed_active", "drive_active", "slip")
+# Observation's arrays in its floats and flags buffers, in this order, with their sizes.
+OBS_FLOATS = (
+    ("force_ref_n", N_SENSED),
+    ("force_n", N_SENSED),
+    ("drive_pos", N_DOA),
+    ("drive_ref", N_DOA),
+    ("drive_vel", N_DOA),
+    ("slip_pos_m", N_DOA),
+    ("slip_force_n", N_SENSED),
+    ("gravity_drive", N_DOA),
+    ("elastic_drive", N_DOA),
+    ("tip_to_drive", N_SENSED),
+    ("drive_min", N_DOA),
+    ("drive_max", N_DOA),
+    ("drive_compliance_m_per_n", N_DOA),
+    ("drive_stiction", N_DOA),
+    ("tip_pos_palm_m", 3 * N_SENSED),
+    ("tip_normal_palm", 3 * N_SENSED),
+)
+OBS_FLAGS = (("sensed_active", N_SENSED), ("drive_active", N_DOA), ("slip", N_SENSED))
+
+
+def _offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
+    out, o = [], 0
+    for _, n in fields:
+        out.append(o)
+        o += n
+    return tuple(out)
+
+
+# Where each array starts in the buffers: the kernels' names for them (compile-time constants).
+(
+    O_FORCE_REF,
+    O_FORCE,
+    O_POS,
+    O_REF,
+    O_VEL,
+    O_SLIP_POS,
+    O_SLIP_FORCE,
+    O_GRAVITY,
+    O_ELASTIC,
+    O_TIP_TO_DRIVE,
+    O_MIN,
+    O_MAX,
+    O_COMPLIANCE,
+    O_STICTION,
+    O_TIP_POS,
+    O_TIP_NORMAL,
+) = _offsets(OBS_FLOATS)
+O_SENSED_ACTIVE, O_DRIVE_ACTIVE, O_SLIP = _offsets(OBS_FLAGS)
 
 
 @dataclass

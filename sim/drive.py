@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from grasplab.sim.jit import kernel
+from grasplab.controllers.jit import kernel
 
 ENCODER_COUNTS = 255  # the IH2 reports 0 (open) .. 255 (closed) over the travel
 

@@ -7,9 +7,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.interface import THUMB_AA, Command, Observation
+from grasplab.controllers.interface import (
+    O_DRIVE_ACTIVE,
+    O_FORCE,
+    O_FORCE_REF,
+    O_POS,
+    O_REF,
+    O_SENSED_ACTIVE,
+    O_SLIP,
+    THUMB_AA,
+    Command,
+    Observation,
+)
+from grasplab.controllers.jit import kernel
 from grasplab.sim.hand import FINGER_NAMES
-from grasplab.sim.jit import kernel
 from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS
 
 DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
@@ -162,9 +173,8 @@ def update_metrics(
         acc: the accumulators (layout above), updated.
         counters, expected: the contact counters (count_contacts).
         cfg: dt, crush force (NaN: does not break), free space (0/1), palm allowed (0/1).
-        obs_f, obs_b: the observation's floats and flags (controllers.interface.OBS_FLOATS:
-            force_ref_n, force_n, drive_pos, drive_ref; OBS_FLAGS: sensed_active,
-            drive_active, slip).
+        obs_f, obs_b: the observation's floats and flags (controllers.interface.OBS_FLOATS,
+            OBS_FLAGS).
         target: the inner loop's target (Command.drive_target).
         held: only the fingers hold the object (the scene has let go).
     Returns:
@@ -197,23 +207,25 @@ def update_metrics(
         acc[_HAS_REF] = 1.0
         acc[_REF : _REF + 3] = pos
     # Seed 000 Table 7: |f_d - f| over the grasp's sensed tips, |x_ds - x_s| over its sliders.
+    sensed, f_d, f = obs_b[O_SENSED_ACTIVE:], obs_f[O_FORCE_REF:], obs_f[O_FORCE:]
+    x_s, x_ds, drives = obs_f[O_POS:], obs_f[O_REF:], obs_b[O_DRIVE_ACTIVE:]
     err, n = 0.0, 0
     for k in range(3):
-        if obs_b[k]:
-            err += abs(obs_f[k] - obs_f[3 + k])
+        if sensed[k]:
+            err += abs(f_d[k] - f[k])
             n += 1
     if n:
         acc[_F_ERR] += err / n
     pos_err, track_err, n = 0.0, 0.0, 0
     for i in range(5):
-        if obs_b[3 + i] and i != THUMB_AA:
-            pos_err += abs(obs_f[11 + i] - obs_f[6 + i])
-            track_err += abs(target[i] - obs_f[6 + i])
+        if drives[i] and i != THUMB_AA:
+            pos_err += abs(x_ds[i] - x_s[i])
+            track_err += abs(target[i] - x_s[i])
             n += 1
     if n:
         acc[_POS_ERR] += pos_err / n
         acc[_TRACK_ERR] += track_err / n
-    acc[_AA_ERR] += abs(obs_f[11 + THUMB_AA] - obs_f[6 + THUMB_AA])
+    acc[_AA_ERR] += abs(x_ds[THUMB_AA] - x_s[THUMB_AA])
     acc[_N] += 1.0
     if free_space:
         return event
@@ -226,11 +238,11 @@ def update_metrics(
         for k in range(3):
             o = TIPS + k * TIP_STRIDE
             speed = math.hypot(sd[o + 5], sd[o + 6]) if sd[o] > 0.0 else 0.0
-            if obs_b[k] and speed > TRUE_SLIP_SPEED_MPS:
+            if sensed[k] and speed > TRUE_SLIP_SPEED_MPS:
                 acc[_TRUE_ONSET] = t
     detected = False
     for k in range(3):
-        detected = detected or (obs_b[8 + k] and obs_b[k])
+        detected = detected or (obs_b[O_SLIP + k] and sensed[k])
     if detected and acc[_PREV_SLIP] == 0.0:
         acc[_EVENTS] += 1.0
         if acc[_DETECTED] != acc[_DETECTED]:
@@ -243,7 +255,7 @@ def update_metrics(
         return DROPPED_TABLE if sd[FLOOR] > 0.0 else DROPPED_AWAY
     # Thumb and index pads (tips 0 and 1): lost contact for longer than CONTACT_LOSS_S.
     for k in range(2):
-        if sd[TIPS + k * TIP_STRIDE] > 0.0 or not obs_b[k]:
+        if sd[TIPS + k * TIP_STRIDE] > 0.0 or not sensed[k]:
             acc[_LOST + k] = 0.0
             continue
         acc[_LOST + k] += dt

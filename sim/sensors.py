@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.sim.jit import kernel
+from grasplab.controllers.jit import kernel
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from grasplab.controllers.jit import kernel
 from grasplab.sim.drive import assist_force, encoder_reading
-from grasplab.sim.jit import kernel
 from grasplab.sim.sensors import fsr_read
 
 # Layout of sensordata, as written by sim.scene._sensors_xml.
