@@ -18,7 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Observation
+from grasplab.controllers.interface import (
+    N_DOA,
+    N_SENSED,
+    O_SENSED_ACTIVE,
+    O_SLIP,
+    O_SLIP_FORCE,
+    O_SLIP_POS,
+    SENSED_DOA,
+    Observation,
+)
+from grasplab.controllers.jit import kernel
 from grasplab.controllers.spec import choice, param
 
 INDEX_TIP = 1  # the index among the sensed fingertips (thumb, index, middle)
@@ -128,72 +138,96 @@ class SlipParams:
 
 
 class SlipDetector:
-    """Binary slip signal per sensed fingertip from its force reading."""
+    """Binary slip signal per sensed fingertip from its force reading (detect_slip)."""
 
     def __init__(self, params: SlipParams, dt: float) -> None:
-        self.params = params
         self.dt = dt
+        self.set_params(params)
         self.reset()
 
     def reset(self) -> None:
-        # Plain lists, not arrays: three channels at 2 kHz, where numpy's per-call cost
-        # was most of the update (grasplab bench).
-        self._x_prev = [0.0] * N_SENSED
-        self._hp = [0.0] * N_SENSED
-        self._lp = [0.0] * N_SENSED
-        self._hold = [0.0] * N_SENSED
-        self.band = [0.0] * N_SENSED
+        self._state = np.zeros(_DETECTOR_STATE)
         self.slip = np.zeros(N_SENSED, dtype=bool)
-        self._primed = False
-        self._contact_s = 0.0
-        self.armed = False
 
     def rearm(self) -> None:
         """Start the arming time again: the grasp is changing hands (the scene lets go of
         the object), and the load shifting onto the fingers is not a slip."""
-        self.armed = False
-        self._contact_s = 0.0
+        self._state[_ARMED] = 0.0
+        self._state[_CONTACT_S] = 0.0
+
+    @property
+    def armed(self) -> bool:
+        return bool(self._state[_ARMED])
+
+    @property
+    def band(self) -> list[float]:
+        """The rectified band of each fingertip, N (what the threshold is compared with)."""
+        return self._state[_BAND : _BAND + N_SENSED].tolist()
 
     def set_params(self, params: SlipParams) -> None:
-        self.params = params
+        self.params = p = params
+        # First-order high-pass y[k] = a (y[k-1] + x[k] - x[k-1]), a = RC / (RC + dt); a
+        # first-order low-pass after it, b = dt / (RC_lp + dt).
+        rc = 1.0 / (2.0 * math.pi * p.highpass_hz)
+        a = rc / (rc + self.dt)
+        b = self.dt / (1.0 / (2.0 * math.pi * p.lowpass_hz) + self.dt)
+        self._p = np.array(
+            [a, b, p.threshold_n, p.hold_s, p.arm_s, p.contact_n, p.rise_weight, self.dt]
+        )
 
     def update(self, force_n: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Advance one sample; returns the binary slip signal (True while slipping)."""
-        p, dt = self.params, self.dt
-        f = force_n.tolist()
-        act = active.tolist()
-        if not self._primed:
-            self._x_prev = list(f)
-            self._primed = True
-        # First-order high-pass y[k] = a (y[k-1] + x[k] - x[k-1]), a = RC / (RC + dt).
-        rc = 1.0 / (2.0 * math.pi * p.highpass_hz)
-        a = rc / (rc + dt)
-        # First-order low-pass after it: b = dt / (RC_lp + dt).
-        b = dt / (1.0 / (2.0 * math.pi * p.lowpass_hz) + dt)
-        # Armed once the grasp has formed (the contact transient is not a slip), and it stays
-        # armed: a slip that unloads a fingertip is exactly what it must report.
-        if not self.armed:
-            touching = all(x > p.contact_n or not on for x, on in zip(f, act, strict=True))
-            touching = touching and any(act)
-            self._contact_s = self._contact_s + dt if touching else 0.0
-            self.armed = self._contact_s >= p.arm_s
-        hp, lp, hold, band, prev = self._hp, self._lp, self._hold, self.band, self._x_prev
-        out = []
-        for k in range(N_SENSED):
-            hp[k] = a * (hp[k] + f[k] - prev[k])
-            lp[k] += b * (hp[k] - lp[k])
-            # Rectification. A slip shows as a fall of the normal force (the literature seed
-            # 000 builds on); a rise is mostly the grip tightening, often by this very
-            # detector's answer, which full-wave rectification would take for a new slip.
-            y = lp[k]
-            band[k] = -y if y < 0.0 else p.rise_weight * y
-            if band[k] > p.threshold_n and act[k] and self.armed:
-                hold[k] = p.hold_s
-            hold[k] -= dt
-            out.append(hold[k] > 0.0)
-        self._x_prev = f
-        self.slip[:] = out
+        detect_slip(self._state, self._p, force_n, active, self.slip)
         return self.slip
+
+
+# The detector's state, one float array: last readings, high-pass, low-pass, hold timers,
+# rectified band (three each), then primed, time in contact, armed.
+_X_PREV, _HP, _LP, _HOLD, _BAND = 0, 3, 6, 9, 12
+_PRIMED, _CONTACT_S, _ARMED = 15, 16, 17
+_DETECTOR_STATE = 18
+
+
+@kernel
+def detect_slip(
+    state: np.ndarray, p: np.ndarray, force: np.ndarray, active: np.ndarray, slip: np.ndarray
+) -> None:
+    """One sample of the detector: high-pass, low-pass, rectify, threshold, hold.
+
+    p: the high-pass and low-pass factors a and b, threshold, hold_s, arm_s, contact_n,
+    rise_weight, dt (SlipDetector.set_params)."""
+    a, b, threshold, hold_s, arm_s = p[0], p[1], p[2], p[3], p[4]
+    contact_n, rise_weight, dt = p[5], p[6], p[7]
+    prev, hp, lp = state[_X_PREV:_HP], state[_HP:_LP], state[_LP:_HOLD]
+    hold, band = state[_HOLD:_BAND], state[_BAND:_PRIMED]
+    if state[_PRIMED] == 0.0:
+        prev[:] = force
+        state[_PRIMED] = 1.0
+    # Armed once the grasp has formed (the contact transient is not a slip), and it stays
+    # armed: a slip that unloads a fingertip is exactly what it must report.
+    if state[_ARMED] == 0.0:
+        touching, any_active = True, False
+        for k in range(3):
+            if active[k]:
+                any_active = True
+                touching = touching and force[k] > contact_n
+        touching = touching and any_active
+        state[_CONTACT_S] = state[_CONTACT_S] + dt if touching else 0.0
+        state[_ARMED] = 1.0 if state[_CONTACT_S] >= arm_s else 0.0
+    armed = state[_ARMED] > 0.0
+    for k in range(3):
+        hp[k] = a * (hp[k] + force[k] - prev[k])
+        lp[k] += b * (hp[k] - lp[k])
+        # Rectification. A slip shows as a fall of the normal force (the literature seed
+        # 000 builds on); a rise is mostly the grip tightening, often by this very
+        # detector's answer, which full-wave rectification would take for a new slip.
+        y = lp[k]
+        band[k] = -y if y < 0.0 else rise_weight * y
+        if band[k] > threshold and active[k] and armed:
+            hold[k] = hold_s
+        hold[k] -= dt
+        slip[k] = hold[k] > 0.0
+        prev[k] = force[k]
 
 
 class SlipLayer:
@@ -215,43 +249,83 @@ class SlipLayer:
     """
 
     def __init__(self, params: SlipParams) -> None:
+        self._state = np.zeros(1)
         self.params = params
         self.reset()
 
-    def reset(self) -> None:
-        self.e_s = 0.0  # e_s: slip integral, seed 000 eq. 10, m
+    @property
+    def params(self) -> SlipParams:
+        return self._params
 
-    @staticmethod
-    def _shares(drives: str, active: list[bool]) -> list[tuple[int, float]]:
-        """(sensed tip, share of e_s) for each tightened tip. Seed 000 tightens the index
-        alone. Tightening the whole grasp keeps it in balance: the thumb takes e_s and each
-        of the n fingers opposing it e_s / n (seed 001 eq. 8's split of a grip strength), so
-        the raise squeezes the object instead of pushing it toward the thumb."""
-        if drives == "index":
-            return [(INDEX_TIP, 1.0)] if active[INDEX_TIP] else []
-        fingers = [k for k in range(1, N_SENSED) if active[k]]
-        out = [(0, 1.0)] if active[0] else []
-        n = len(fingers)
-        return out + [(k, 1.0 / n if active[0] else 1.0) for k in fingers]
+    @params.setter
+    def params(self, p: SlipParams) -> None:
+        self._params = p
+        by_index = (float(p.watch == "index"), float(p.drives == "index"))
+        self._p = np.array([p.rate_mps, p.max_m, p.force_gain_n_per_m, *by_index])
+
+    @property
+    def e_s(self) -> float:
+        """e_s: slip integral, seed 000 eq. 10, m."""
+        return float(self._state[0])
+
+    @e_s.setter
+    def e_s(self, value: float) -> None:
+        self._state[0] = value
+
+    def reset(self) -> None:
+        self.e_s = 0.0
 
     def update(self, obs: Observation, enabled: bool, slip_input: str, dt: float) -> float:
         """Advance e_s one tick and write it into obs.slip_pos_m or obs.slip_force_n."""
-        p = self.params
-        active = obs.sensed_active.tolist()
-        slip = obs.slip.tolist()
-        if not enabled:
-            self.e_s = 0.0
-        else:
-            tips = [INDEX_TIP] if p.watch == "index" else range(N_SENSED)
-            if any(slip[k] and active[k] for k in tips):
-                self.e_s = min(self.e_s + p.rate_mps * dt, p.max_m)
-        pos, force = obs.slip_pos_m, obs.slip_force_n
-        pos[:] = 0.0
-        force[:] = 0.0
-        if self.e_s > 0.0:
-            for k, w in self._shares(p.drives, active):
-                if slip_input == "force":
-                    force[k] = w * p.force_gain_n_per_m * self.e_s
-                else:
-                    pos[SENSED_DOA[k]] = w * self.e_s
-        return self.e_s
+        to_force = slip_input == "force"
+        return slip_integral(self._state, self._p, obs.floats, obs.flags, enabled, to_force, dt)
+
+
+@kernel
+def slip_integral(
+    state: np.ndarray,
+    p: np.ndarray,
+    obs_f: np.ndarray,
+    obs_b: np.ndarray,
+    enabled: bool,
+    to_force: bool,
+    dt: float,
+) -> float:
+    """One tick of SlipLayer: e_s (state[0]) and its shares into the observation's slip_pos_m
+    or slip_force_n. p: rate_mps, max_m, force_gain_n_per_m, watch the index alone (0/1),
+    tighten the index alone (0/1).
+
+    The shares: seed 000 tightens the index alone. Tightening the whole grasp keeps it in
+    balance: the thumb takes e_s and each of the n fingers opposing it e_s / n (seed 001 eq.
+    8's split of a grip strength), so the raise squeezes the object instead of pushing it
+    toward the thumb."""
+    rate, max_m, gain, watch_index, drives_index = p[0], p[1], p[2], p[3] > 0.0, p[4] > 0.0
+    active, slip = obs_b[O_SENSED_ACTIVE:], obs_b[O_SLIP:]
+    e_s = state[0]
+    if not enabled:
+        e_s = 0.0
+    else:
+        hit = False
+        for k in range(N_SENSED):
+            if (k == INDEX_TIP or not watch_index) and slip[k] and active[k]:
+                hit = True
+        if hit:
+            e_s = min(e_s + rate * dt, max_m)
+    state[0] = e_s
+    pos = obs_f[O_SLIP_POS : O_SLIP_POS + N_DOA]
+    force = obs_f[O_SLIP_FORCE : O_SLIP_FORCE + N_SENSED]
+    pos[:] = 0.0
+    force[:] = 0.0
+    if e_s > 0.0:
+        fingers = 0
+        for k in range(1, N_SENSED):
+            fingers += 1 if active[k] else 0
+        for k in range(N_SENSED):
+            if not active[k] or (drives_index and k != INDEX_TIP):
+                continue
+            w = 1.0 if drives_index or k == 0 or not active[0] else 1.0 / fingers
+            if to_force:
+                force[k] = w * gain * e_s
+            else:
+                pos[SENSED_DOA[k]] = w * e_s
+    return e_s
