@@ -7,6 +7,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from grasplab.controllers.jit import kernel
+
 # Degrees of actuation, in the order of seed 000 Fig. 5 (oscillators N1..N5).
 DOA_NAMES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
 N_DOA = len(DOA_NAMES)
@@ -232,10 +234,12 @@ class Law:
 Controller = Law  # the name the rest of the code types a running law with
 
 
+@kernel
 def clamp(x: float, lim: float) -> float:
     return lim if x > lim else -lim if x < -lim else x
 
 
+@kernel
 def force_correction(
     integral: float, rest: float, e_int: float, kfi: float, lim: float, dt: float
 ) -> tuple[float, float]:
@@ -257,6 +261,15 @@ def add_tip_loads(
     for k in range(N_SENSED):
         if active[k]:
             forces[SENSED_DOA[k]] += obs.tip_to_drive[k] * tip_force[k]
+
+
+@kernel
+def add_tip_loads_to(forces: np.ndarray, obs_f: np.ndarray, obs_b: np.ndarray) -> None:
+    """add_tip_loads with the sensed forces, on the observation's buffers."""
+    tip_to_drive, force = obs_f[O_TIP_TO_DRIVE:], obs_f[O_FORCE:]
+    for k in range(N_SENSED):
+        if obs_b[O_SENSED_ACTIVE + k]:
+            forces[SENSED_DOA[k]] += tip_to_drive[k] * force[k]
 
 
 def numeric_state(state: dict[str, object]) -> dict[str, object]:

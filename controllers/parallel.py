@@ -4,16 +4,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from grasplab.controllers.interface import (
+    N_DOA,
     N_SENSED,
+    O_FORCE,
+    O_FORCE_REF,
+    O_SENSED_ACTIVE,
+    O_SLIP_POS,
     SENSED_DOA,
     Command,
     Law,
     Observation,
-    add_tip_loads,
+    add_tip_loads_to,
     force_correction,
 )
-from grasplab.controllers.pd import SliderPdParams, grasp_positions
+from grasplab.controllers.jit import kernel
+from grasplab.controllers.pd import SliderPdParams, grasp_positions, grasp_targets, pd_forces
 from grasplab.controllers.spec import choice, dead_zone, integral_deadband, param
 
 
@@ -108,9 +116,20 @@ class ParallelController(Law):
     params: ParallelParams
 
     def reset(self) -> None:
-        self.force_integral = [0.0] * N_SENSED  # int (f_d - f) dt, N s
-        self.x_fs = [0.0] * N_SENSED  # x_fs, m
+        # The force loops: int (f_d - f) dt per sensed tip (N s), then x_fs per tip (m).
+        self._loop = np.zeros(2 * N_SENSED)
+        self._packed_for: ParallelParams | None = None
         self._cmd = Command()
+
+    @property
+    def force_integral(self) -> list[float]:
+        """int (f_d - f) dt per sensed tip, N s."""
+        return self._loop[:N_SENSED].tolist()
+
+    @property
+    def x_fs(self) -> list[float]:
+        """x_fs of eq. 8 per sensed tip, m."""
+        return self._loop[N_SENSED:].tolist()
 
     def handover(self, obs: Observation, last: Command) -> None:
         """Take over a live grasp from another law without a jump: seed the force integral
@@ -125,48 +144,90 @@ class ParallelController(Law):
             x = last.drive_target[doa] - x_ds[doa] - obs.slip_pos_m[doa]
             x = max(-lim, min(lim, float(x)))
             err = float(obs.force_ref_n[k] - obs.force_n[k])
-            self.force_integral[k] = (x - kfp * err) / kfi
-            self.x_fs[k] = x
+            self._loop[k] = (x - kfp * err) / kfi  # the force integral
+            self._loop[N_SENSED + k] = x  # x_fs
 
     def state(self) -> dict[str, object]:
         """The law's internal state, for the live readouts."""
-        return {"x_fs_m": list(self.x_fs), "force_integral_ns": list(self.force_integral)}
+        return {"x_fs_m": self.x_fs, "force_integral_ns": self.force_integral}
 
     def step(self, obs: Observation, dt: float) -> Command:
-        # Scalar Python on lists: at 2 kHz, numpy's per-call cost on 3- and 5-element arrays
-        # was most of the step (grasplab bench).
         p = self.params
-        active = obs.sensed_active.tolist()
-        force = obs.force_n.tolist()
-        slip_pos = obs.slip_pos_m.tolist()
-        x_ds = grasp_positions(obs, p.closure_offset_m, p.grip_squeeze, p.kp_n_per_m)
-        target = [r + s for r, s in zip(x_ds, slip_pos, strict=True)]
-        kfp, kfi, lim = p.kfp_m_per_n, p.kfi_m_per_ns, p.xfs_max_m
-        integral, x_fs = self.force_integral, self.x_fs
-        refs = obs.force_ref_n.tolist()
-        errs = [r - f for r, f, a in zip(refs, force, active, strict=True) if a]
-        common = sum(errs) / len(errs) if errs else 0.0
-        w = p.integral_common
-        integrate = p.integral_on_slip == "run" or not any(slip_pos)
-        for k, ref in enumerate(refs):
-            if not active[k]:
-                x_fs[k] = 0.0
-                continue
-            err = ref - force[k]
-            # What the integral sees: the finger's own error (seed 000) blended with the
-            # grasp's mean error. Per-finger integrals also integrate the opposing fingers'
-            # disagreement, which moves the grasp as a whole (the object drifts toward one
-            # side at constant grip force); the mean error only tightens or loosens the grip.
-            e_int = (1.0 - w) * err + w * common
-            e_int = dead_zone(e_int, p.integral_deadband_n)
-            # Eq. 8 with conditional integration: the integral stops while x_fs is saturated
-            # (and, with integral_on_slip "hold", once a slip has been answered).
-            integral[k], x_fs[k] = force_correction(
-                integral[k], kfp * err, e_int if integrate else 0.0, kfi, lim, dt
-            )
-            target[SENSED_DOA[k]] += x_fs[k]
-        f = p.drive_forces(obs, target)
-        add_tip_loads(f, obs, force, active)
-        self._cmd.drive_force[:] = f
-        self._cmd.drive_target[:] = target
-        return self._cmd
+        if p is not self._packed_for:
+            self._packed = _pack(p)
+            self._packed_for = p
+        cmd = self._cmd
+        parallel_step(
+            obs.floats, obs.flags, self._packed, self._loop, dt, cmd.drive_force, cmd.drive_target
+        )
+        return cmd
+
+
+def _pack(p: ParallelParams) -> np.ndarray:
+    """The gains in parallel_step's order."""
+    return np.array(
+        [
+            p.kp_n_per_m,
+            p.kd_ns_per_m,
+            p.aa_kp_nm_per_rad,
+            p.aa_kd_nms_per_rad,
+            p.kfp_m_per_n,
+            p.kfi_m_per_ns,
+            p.xfs_max_m,
+            p.closure_offset_m,
+            p.grip_squeeze,
+            p.integral_common,
+            p.integral_deadband_n,
+            float(p.integral_on_slip == "run"),
+        ]
+    )
+
+
+@kernel
+def parallel_step(
+    obs_f: np.ndarray,
+    obs_b: np.ndarray,
+    p: np.ndarray,
+    loop: np.ndarray,
+    dt: float,
+    force_out: np.ndarray,
+    target: np.ndarray,
+) -> None:
+    """One tick of eq. 10 with eq. 8's x_fs (ParallelController). loop: the force integrals
+    int (f_d - f) dt (N s), then x_fs (m), per sensed tip; p: _pack's gains."""
+    kp, kd, aa_kp, aa_kd, kfp, kfi, lim = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    offset, squeeze, w, deadband, run_on_slip = p[7], p[8], p[9], p[10], p[11] > 0.0
+    integral, x_fs = loop[:N_SENSED], loop[N_SENSED:]
+    active, force, refs = obs_b[O_SENSED_ACTIVE:], obs_f[O_FORCE:], obs_f[O_FORCE_REF:]
+    # x_ds + e_s: the planned positions and slip prevention's additional position error.
+    grasp_targets(obs_f, obs_b, offset, squeeze, kp, target)
+    slipping = False
+    for i in range(N_DOA):
+        e_s = obs_f[O_SLIP_POS + i]
+        target[i] += e_s
+        slipping = slipping or e_s != 0.0
+    errs, n = 0.0, 0
+    for k in range(N_SENSED):
+        if active[k]:
+            errs += refs[k] - force[k]
+            n += 1
+    common = errs / n if n else 0.0
+    integrate = run_on_slip or not slipping
+    for k in range(N_SENSED):
+        if not active[k]:
+            x_fs[k] = 0.0
+            continue
+        err = refs[k] - force[k]
+        # What the integral sees: the finger's own error (seed 000) blended with the grasp's
+        # mean error. Per-finger integrals also integrate the opposing fingers' disagreement,
+        # which moves the grasp as a whole (the object drifts toward one side at constant
+        # grip force); the mean error only tightens or loosens the grip.
+        e_int = dead_zone((1.0 - w) * err + w * common, deadband)
+        # Eq. 8 with conditional integration: the integral stops while x_fs is saturated
+        # (and, with integral_on_slip "hold", once a slip has been answered).
+        integral[k], x_fs[k] = force_correction(
+            integral[k], kfp * err, e_int if integrate else 0.0, kfi, lim, dt
+        )
+        target[SENSED_DOA[k]] += x_fs[k]
+    pd_forces(obs_f, target, kp, kd, aa_kp, aa_kd, force_out)
+    add_tip_loads_to(force_out, obs_f, obs_b)

@@ -4,7 +4,31 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import SENSED_DOA, THUMB_AA, Command, Law, Observation
+import numpy as np
+
+from grasplab.controllers.interface import (
+    N_DOA,
+    N_SENSED,
+    O_COMPLIANCE,
+    O_DRIVE_ACTIVE,
+    O_ELASTIC,
+    O_FORCE_REF,
+    O_GRAVITY,
+    O_MAX,
+    O_POS,
+    O_REF,
+    O_SENSED_ACTIVE,
+    O_SLIP_POS,
+    O_STICTION,
+    O_TIP_TO_DRIVE,
+    O_VEL,
+    SENSED_DOA,
+    THUMB_AA,
+    Command,
+    Law,
+    Observation,
+)
+from grasplab.controllers.jit import kernel
 from grasplab.controllers.spec import param
 
 ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
@@ -82,9 +106,25 @@ def pd_drive_forces(
     aa_kp: float,
     aa_kd: float,
 ) -> list[float]:
+    """pd_forces for a target given as a list; the drive forces as a list."""
+    out = np.zeros(N_DOA)
+    pd_forces(obs.floats, np.array(target, dtype=float), kp, kd, aa_kp, aa_kd, out)
+    return out.tolist()
+
+
+@kernel
+def pd_forces(
+    obs_f: np.ndarray,
+    target: np.ndarray,
+    kp: float,
+    kd: float,
+    aa_kp: float,
+    aa_kd: float,
+    out: np.ndarray,
+) -> None:
     """Slider force T_g + T_e - k_d dx_s + k_p (target - x_s) (the position part of seed 000
     eq. 10) plus the drive's static-friction compensation; the thumb A/A hinge gets its own
-    PD torque.
+    PD torque. obs_f: the observation's floats (controllers.interface.OBS_FLOATS).
 
     The compensation ramps up to (T_s - k_p c) as the error grows to one encoder count c, so
     that an error of one count breaks the drive free whatever k_p is: the position loop
@@ -93,27 +133,36 @@ def pd_drive_forces(
     seed 000's k_p, and a force loop's integrator winds up in that dead band until the drive
     jumps (stick-slip). The thumb A/A hinge (0.4 N m, a 0.1 rad band at its 4 N m/rad) gets
     the same over one count of its range."""
-    x = obs.drive_pos.tolist()
-    v = obs.drive_vel.tolist()
-    top = obs.drive_max.tolist()
-    stiction = obs.drive_stiction.tolist()
-    out = [
-        g + e - kd * vi + kp * (t - xi)
-        for g, e, vi, t, xi in zip(
-            obs.gravity_drive.tolist(), obs.elastic_drive.tolist(), v, target, x, strict=True
-        )
-    ]
+    x, v = obs_f[O_POS:], obs_f[O_VEL:]
+    gravity, elastic = obs_f[O_GRAVITY:], obs_f[O_ELASTIC:]
+    top, stiction = obs_f[O_MAX:], obs_f[O_STICTION:]
+    for i in range(N_DOA):
+        out[i] = gravity[i] + elastic[i] - kd * v[i] + kp * (target[i] - x[i])
     out[THUMB_AA] = aa_kp * (target[THUMB_AA] - x[THUMB_AA]) - aa_kd * v[THUMB_AA]
-    for i, (t, xi, hi, ts) in enumerate(zip(target, x, top, stiction, strict=True)):
-        count = hi / ENCODER_COUNTS
-        comp = ts - (aa_kp if i == THUMB_AA else kp) * count
+    for i in range(N_DOA):
+        count = top[i] / ENCODER_COUNTS
+        comp = stiction[i] - (aa_kp if i == THUMB_AA else kp) * count
         if comp > 0.0 and count > 0.0:
-            r = (t - xi) / count
+            r = (target[i] - x[i]) / count
             out[i] += comp * (1.0 if r > 1.0 else -1.0 if r < -1.0 else r)
-    return out
 
 
 def grasp_positions(obs: Observation, offset_m: float, squeeze: float, kp: float) -> list[float]:
+    """grasp_targets as a list."""
+    out = np.zeros(N_DOA)
+    grasp_targets(obs.floats, obs.flags, offset_m, squeeze, kp, out)
+    return out.tolist()
+
+
+@kernel
+def grasp_targets(
+    obs_f: np.ndarray,
+    obs_b: np.ndarray,
+    offset_m: float,
+    squeeze: float,
+    kp: float,
+    out: np.ndarray,
+) -> None:
     """Predetermined slider positions that grasp the object (seed 000: "planned thanks to a
     priori knowledge of the object size and position"), from the hand's model: each active
     sensed drive's planned touch position x_ds, plus the share squeeze of what the grasp
@@ -125,24 +174,24 @@ def grasp_positions(obs: Observation, offset_m: float, squeeze: float, kp: float
       stiction / kp short of its target.
 
     Thumb A/A, ring and little and drives at rest keep x_ds plus the offset."""
-    ref = obs.drive_ref.tolist()
-    out = list(ref)
-    on = obs.drive_active.tolist()
-    for d, r in enumerate(ref):
-        if on[d] and r > 0.0 and d != THUMB_AA:
-            out[d] = r + offset_m
+    ref, on = obs_f[O_REF:], obs_b[O_DRIVE_ACTIVE:]
+    for d in range(N_DOA):
+        out[d] = ref[d]
+        if on[d] and ref[d] > 0.0 and d != THUMB_AA:
+            out[d] = ref[d] + offset_m
     if squeeze == 0.0:
-        return out
-    load = obs.gravity_drive.tolist()
-    spring = obs.elastic_drive.tolist()
-    for k, d in enumerate(SENSED_DOA):
-        if not (obs.sensed_active[k] and ref[d] > 0.0):
+        return
+    load, spring = obs_f[O_GRAVITY:], obs_f[O_ELASTIC:]
+    f_d, tip_to_drive = obs_f[O_FORCE_REF:], obs_f[O_TIP_TO_DRIVE:]
+    compliance, stiction = obs_f[O_COMPLIANCE:], obs_f[O_STICTION:]
+    for k in range(N_SENSED):
+        d = SENSED_DOA[k]
+        if not (obs_b[O_SENSED_ACTIVE + k] and ref[d] > 0.0):
             continue
-        tension = max(spring[d] + load[d] + float(obs.force_ref_n[k] * obs.tip_to_drive[k]), 0.0)
-        stretch = tension * float(obs.drive_compliance_m_per_n[d])
-        band = float(obs.drive_stiction[d]) / kp if kp > 0.0 else 0.0
+        tension = max(spring[d] + load[d] + f_d[k] * tip_to_drive[k], 0.0)
+        stretch = tension * compliance[d]
+        band = stiction[d] / kp if kp > 0.0 else 0.0
         out[d] += squeeze * (stretch + band)
-    return out
 
 
 class PdController(Law):
@@ -157,8 +206,17 @@ class PdController(Law):
 
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
-        t = grasp_positions(obs, p.closure_offset_m, p.grip_squeeze, p.kp_n_per_m)
-        t = [x + s for x, s in zip(t, obs.slip_pos_m.tolist(), strict=True)]
-        self._cmd.drive_force[:] = p.drive_forces(obs, t)
-        self._cmd.drive_target[:] = t
+        target = self._cmd.drive_target
+        offset, squeeze = p.closure_offset_m, p.grip_squeeze
+        grasp_targets(obs.floats, obs.flags, offset, squeeze, p.kp_n_per_m, target)
+        target += obs.floats[O_SLIP_POS : O_SLIP_POS + N_DOA]
+        pd_forces(
+            obs.floats,
+            target,
+            p.kp_n_per_m,
+            p.kd_ns_per_m,
+            p.aa_kp_nm_per_rad,
+            p.aa_kd_nms_per_rad,
+            self._cmd.drive_force,
+        )
         return self._cmd

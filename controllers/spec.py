@@ -15,6 +15,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from grasplab.controllers.jit import kernel
+
 
 class ParamError(ValueError):
     """A parameter value that is unknown, non-finite or out of range; the message names it."""
@@ -207,6 +209,7 @@ def integral_deadband(default: float = 0.05, *, note: str = "") -> Any:
     return param(default, lo=0.0, hi=2.0, unit="N", doc=doc, label="integral dead band")
 
 
+@kernel
 def dead_zone(x: float, width: float) -> float:
     """x shrunk toward zero by width (zero inside +-width): what an integrator on a quantised
     drive should see, or it hunts between encoder counts."""
