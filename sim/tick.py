@@ -1,10 +1,18 @@
-"""The world's per-tick kernels: the hand's sensors from MuJoCo's sensordata, the drives'
-friction into qfrc_applied. One compiled call each, no allocation (sim.jit)."""
+"""The world's per-tick kernels: the hand's sensors from MuJoCo's sensordata, the model
+terms, the drives' friction into qfrc_applied. One compiled call each, no allocation
+(controllers.jit)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from grasplab.controllers.interface import (
+    O_ELASTIC,
+    O_GRAVITY,
+    O_TIP_NORMAL,
+    O_TIP_POS,
+    O_TIP_TO_DRIVE,
+)
 from grasplab.controllers.jit import kernel
 from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.sensors import fsr_read
@@ -93,3 +101,55 @@ def true_normals(sd: np.ndarray, out: np.ndarray) -> None:
     for k in range(3):
         fn = sd[TIPS + k * TIP_STRIDE + 1]
         out[k] = fn if fn > 0.0 else 0.0
+
+
+@kernel
+def model_terms(
+    obs_f: np.ndarray,
+    w_bias: np.ndarray,
+    qfrc_bias: np.ndarray,
+    w_spring: np.ndarray,
+    spring_q: np.ndarray,
+    jac: np.ndarray,
+    w_tip: np.ndarray,
+    tip_xmat: np.ndarray,
+    tip_xpos: np.ndarray,
+    palm_xmat: np.ndarray,
+    palm_xpos: np.ndarray,
+) -> None:
+    """The hand's model terms into the observation's floats (World._model_terms): gravity
+    T_g and spring T_e at slider level (w_bias qfrc_bias, w_spring (qpos - qpos_spring)),
+    each sensed pad's J^T n on its slider, and the pads' centres and outward normals in the
+    palm frame.
+
+    Args:
+        jac: each pad site's translational Jacobian (3 x 3 x nv, from mj_jacSite).
+        tip_xmat, tip_xpos: the pad sites' orientations (3 x 9) and positions (3 x 3).
+        palm_xmat, palm_xpos: the palm body's orientation (9) and position (3).
+    """
+    gravity, elastic = obs_f[O_GRAVITY:], obs_f[O_ELASTIC:]
+    for i in range(w_bias.shape[0]):
+        g, e = 0.0, 0.0
+        for j in range(w_bias.shape[1]):
+            g += w_bias[i, j] * qfrc_bias[j]
+        for j in range(w_spring.shape[1]):
+            e += w_spring[i, j] * spring_q[j]
+        gravity[i], elastic[i] = g, e
+    for k in range(3):
+        # Outward pad normal is the site's -z axis (the third column of its frame).
+        n0, n1, n2 = -tip_xmat[k, 2], -tip_xmat[k, 5], -tip_xmat[k, 8]
+        # J^T n projected on the slider: n . (J w_tip).
+        s = 0.0
+        for r, n in ((0, n0), (1, n1), (2, n2)):
+            jw = 0.0
+            for j in range(jac.shape[2]):
+                jw += jac[k, r, j] * w_tip[k, j]
+            s += n * jw
+        obs_f[O_TIP_TO_DRIVE + k] = s
+        d0 = tip_xpos[k, 0] - palm_xpos[0]
+        d1 = tip_xpos[k, 1] - palm_xpos[1]
+        d2 = tip_xpos[k, 2] - palm_xpos[2]
+        for c in range(3):  # R_palm^T (p - p_palm), R_palm^T n
+            r0, r1, r2 = palm_xmat[c], palm_xmat[3 + c], palm_xmat[6 + c]
+            obs_f[O_TIP_POS + 3 * k + c] = r0 * d0 + r1 * d1 + r2 * d2
+            obs_f[O_TIP_NORMAL + 3 * k + c] = r0 * n0 + r1 * n1 + r2 * n2

@@ -23,6 +23,7 @@ from grasplab.sim.tick import (
     TIP_STRIDE,
     TIPS,
     drive_friction,
+    model_terms,
     sense_hand,
     true_normals,
 )
@@ -109,6 +110,7 @@ class World:
         aa_lo, aa_hi = m.jnt_range[m.joint("thumb_aa").id]
         self._aa_lo, self._aa_span = float(aa_lo), float(aa_hi - aa_lo)
         self._tip_sites = [m.site(f"{f}_tip").id for f in ("thumb", "index", "middle")]
+        self._tip_site_ids = np.array(self._tip_sites)
         self._obj_body = m.body("object").id
         self._palm_body = m.body("palm").id
         self._weld = m.equality("hold").id
@@ -121,7 +123,8 @@ class World:
         self._finger_qadr = {f: [int(m.jnt_qposadr[j]) for j in js] for f, js in fingers.items()}
         self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
         self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
-        self._jac = np.zeros((3, m.nv))
+        self._jacs = np.zeros((3, 3, m.nv))  # each pad site's translational Jacobian
+        self._spring_q = np.zeros(m.nq)
         self._model_maps()
         self._geometry = hand_geometry(cfg.hand)
         self._drive_lo = self.drive_range()[0]
@@ -250,18 +253,23 @@ class World:
         """Gravity T_g and spring T_e at slider level, and the tip-force-to-slider map
         (the J^T f_a term of seed 000 eq. 10), from the hand's kinematic model."""
         m, d = self.model, self.data
-        np.matmul(self._w_bias, d.qfrc_bias, out=obs.gravity_drive)
-        np.matmul(self._w_spring, d.qpos - m.qpos_spring, out=obs.elastic_drive)
-        xmat = d.site_xmat
-        palm = self._palm_body
-        r_palm = d.xmat[palm].reshape(3, 3)
         for k, site in enumerate(self._tip_sites):
-            mujoco.mj_jacSite(m, d, self._jac, None, site)
-            # Outward pad normal is the site's -z axis; J^T n projected on the slider.
-            n_out = -xmat[site, 2::3]
-            obs.tip_to_drive[k] = float(n_out @ (self._jac @ self._w_tip[k]))
-            obs.tip_pos_palm_m[k] = r_palm.T @ (d.site_xpos[site] - d.xpos[palm])
-            obs.tip_normal_palm[k] = r_palm.T @ n_out
+            mujoco.mj_jacSite(m, d, self._jacs[k], None, site)
+        np.subtract(d.qpos, m.qpos_spring, out=self._spring_q)
+        sites, palm = self._tip_site_ids, self._palm_body
+        model_terms(
+            obs.floats,
+            self._w_bias,
+            d.qfrc_bias,
+            self._w_spring,
+            self._spring_q,
+            self._jacs,
+            self._w_tip,
+            d.site_xmat[sites],
+            d.site_xpos[sites],
+            d.xmat[palm],
+            d.xpos[palm],
+        )
         obs.drive_min[:] = 0.0
         obs.drive_min[3] = self._aa_lo
         obs.drive_max[:] = self._travel
