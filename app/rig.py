@@ -194,6 +194,7 @@ class Rig:
             maxlen=round(STEADY_WINDOW_S / (_STEADY_EVERY * self.world.dt)) + 1
         )
         self._protocol: list[Perturbation] = []
+        self._ramped = False  # the ramp has reached x_ds (drive_ref holds it)
 
     @property
     def truth(self) -> Truth:
@@ -209,6 +210,7 @@ class Rig:
             self.x_ds = np.array(self.references.fixed_x_ds, dtype=float)
         else:
             self.x_ds = self._plan_inputs()
+        self._ramped = False
         self._drive_lo, self._drive_hi = self.world.drive_range()
 
     def set_controller(self, controller: Controller) -> None:
@@ -304,10 +306,12 @@ class Rig:
             drive_references(cpg, t, self._drive_lo, self._drive_hi, obs.drive_ref)
         elif self.reference_profile == "fold":  # seed 003 Fig. 5: a fold-line trajectory
             np.multiply(self.x_ds, fold_line(t), out=obs.drive_ref)
-        else:
+            self._ramped = False
+        elif not self._ramped:  # the ramp to x_ds, which then stays
             ramp = min(t / CLOSE_RAMP_S, 1.0)
             np.multiply(self.x_ds, ramp, out=obs.drive_ref)
             obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
+            self._ramped = t >= CLOSE_RAMP_S
         if self.force_profile.kind != "constant":
             f = self.force_profile.factor(t - self.release_delay_s)
             for k in range(N_SENSED):
@@ -316,7 +320,7 @@ class Rig:
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)
         if world.released:
-            obs.slip[:] = self.detector.update(obs.force_n, obs.sensed_active)
+            self.detector.update(obs.force_n, obs.sensed_active, out=obs.slip)
         # While the scene holds the object nothing can slip: the detector starts at the release.
         self.slip.update(obs, self.slip_enabled, self.controller.slip_input, world.dt)
         self.cmd = self.controller.step(obs, world.dt)

@@ -4,6 +4,8 @@ terms, the drives' friction into qfrc_applied. One compiled call each, no alloca
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from grasplab.controllers.interface import (
@@ -41,6 +43,7 @@ def sense_hand(
     cal: np.ndarray,
     fsr: np.ndarray,
     noise: np.ndarray,
+    noise_i: int,
     t: float,
     dt: float,
     drive_pos: np.ndarray,
@@ -61,7 +64,7 @@ def sense_hand(
         cal: the three calibrations' rows (FsrParams.table()).
         fsr: noise_v, threshold, range, the cap's lag factor dt / (lag + dt), each bridge's
             offset (V), each offset's drift (V/s).
-        noise: this tick's three standard-normal draws.
+        noise, noise_i: a table of standard-normal draws (three a row) and this tick's row.
         t: the time of the reading, s.
     """
     inv_dt = 1.0 / dt
@@ -76,15 +79,24 @@ def sense_hand(
         fn = sd[TIPS + k * TIP_STRIDE + 1]
         state[10 + k] += a * ((fn if fn > 0.0 else 0.0) - state[10 + k])
         offset = fsr[4 + k] + fsr[7 + k] * t
-        force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], state[10 + k], noise[k], offset)
+        draw = noise[noise_i, k]
+        force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], state[10 + k], draw, offset)
 
 
 @kernel
-def drive_friction(
-    qvel: np.ndarray, dofs: np.ndarray, friction: np.ndarray, qfrc: np.ndarray
+def actuate_drives(
+    drive_force: np.ndarray,
+    ctrl: np.ndarray,
+    qvel: np.ndarray,
+    dofs: np.ndarray,
+    friction: np.ndarray,
+    qfrc: np.ndarray,
 ) -> None:
-    """The moving part of seed 003 eq. 19 on each drive's dof (sim.drive.assist_force);
-    friction rows (T_s, T_c, alpha): the sliders', then the thumb A/A hinge's (drive 3)."""
+    """The motor forces to the drives' actuators (ctrl's first five), and the moving part of
+    seed 003 eq. 19 on each drive's dof (sim.drive.assist_force); friction rows (T_s, T_c,
+    alpha): the sliders', then the thumb A/A hinge's (drive 3)."""
+    for i in range(5):
+        ctrl[i] = drive_force[i]
     for i in range(5):
         dof = dofs[i]
         v = qvel[dof]
@@ -109,13 +121,16 @@ def model_terms(
     w_bias: np.ndarray,
     qfrc_bias: np.ndarray,
     w_spring: np.ndarray,
-    spring_q: np.ndarray,
+    qpos: np.ndarray,
+    qpos_spring: np.ndarray,
     jac: np.ndarray,
     w_tip: np.ndarray,
-    tip_xmat: np.ndarray,
-    tip_xpos: np.ndarray,
-    palm_xmat: np.ndarray,
-    palm_xpos: np.ndarray,
+    tip_sites: np.ndarray,
+    site_xmat: np.ndarray,
+    site_xpos: np.ndarray,
+    palm: int,
+    xmat: np.ndarray,
+    xpos: np.ndarray,
 ) -> None:
     """The hand's model terms into the observation's floats (World._model_terms): gravity
     T_g and spring T_e at slider level (w_bias qfrc_bias, w_spring (qpos - qpos_spring)),
@@ -124,8 +139,8 @@ def model_terms(
 
     Args:
         jac: each pad site's translational Jacobian (3 x 3 x nv, from mj_jacSite).
-        tip_xmat, tip_xpos: the pad sites' orientations (3 x 9) and positions (3 x 3).
-        palm_xmat, palm_xpos: the palm body's orientation (9) and position (3).
+        tip_sites: the pad sites' ids; site_xmat, site_xpos: MjData's.
+        palm: the palm body's id; xmat, xpos: MjData's.
     """
     gravity, elastic = obs_f[O_GRAVITY:], obs_f[O_ELASTIC:]
     for i in range(w_bias.shape[0]):
@@ -133,11 +148,13 @@ def model_terms(
         for j in range(w_bias.shape[1]):
             g += w_bias[i, j] * qfrc_bias[j]
         for j in range(w_spring.shape[1]):
-            e += w_spring[i, j] * spring_q[j]
+            e += w_spring[i, j] * (qpos[j] - qpos_spring[j])
         gravity[i], elastic[i] = g, e
+    r_palm, p_palm = xmat[palm], xpos[palm]
     for k in range(3):
+        site = tip_sites[k]
         # Outward pad normal is the site's -z axis (the third column of its frame).
-        n0, n1, n2 = -tip_xmat[k, 2], -tip_xmat[k, 5], -tip_xmat[k, 8]
+        n0, n1, n2 = -site_xmat[site, 2], -site_xmat[site, 5], -site_xmat[site, 8]
         # J^T n projected on the slider: n . (J w_tip).
         s = 0.0
         for r, n in ((0, n0), (1, n1), (2, n2)):
@@ -146,10 +163,35 @@ def model_terms(
                 jw += jac[k, r, j] * w_tip[k, j]
             s += n * jw
         obs_f[O_TIP_TO_DRIVE + k] = s
-        d0 = tip_xpos[k, 0] - palm_xpos[0]
-        d1 = tip_xpos[k, 1] - palm_xpos[1]
-        d2 = tip_xpos[k, 2] - palm_xpos[2]
+        d0 = site_xpos[site, 0] - p_palm[0]
+        d1 = site_xpos[site, 1] - p_palm[1]
+        d2 = site_xpos[site, 2] - p_palm[2]
         for c in range(3):  # R_palm^T (p - p_palm), R_palm^T n
-            r0, r1, r2 = palm_xmat[c], palm_xmat[3 + c], palm_xmat[6 + c]
+            r0, r1, r2 = r_palm[c], r_palm[3 + c], r_palm[6 + c]
             obs_f[O_TIP_POS + 3 * k + c] = r0 * d0 + r1 * d1 + r2 * d2
             obs_f[O_TIP_NORMAL + 3 * k + c] = r0 * n0 + r1 * n1 + r2 * n2
+
+
+NAN_STATE, RUNAWAY = 100, 101  # state_check's codes past the warnings'
+
+
+@kernel
+def state_check(
+    qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, watched: np.ndarray, vmax: float
+) -> int:
+    """0 for a healthy state; else 1 + the index in watched of a MuJoCo warning that has
+    fired (MuJoCo resets a bad state itself and counts it there), NAN_STATE, or RUNAWAY
+    (some |qvel| over vmax)."""
+    for i in range(watched.shape[0]):
+        if warnings[watched[i]] > 0:
+            return i + 1
+    for x in qpos:
+        if not math.isfinite(x):
+            return NAN_STATE
+    for v in qvel:
+        if not math.isfinite(v):
+            return NAN_STATE
+    for v in qvel:
+        if abs(v) > vmax:
+            return RUNAWAY
+    return 0

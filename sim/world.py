@@ -17,14 +17,16 @@ from grasplab.sim.sensors import FsrParams
 from grasplab.sim.tick import (
     FLOOR,
     FOUND,
+    NAN_STATE,
     OBJ_POS,
     PALM,
     SENSE_STATE,
     TIP_STRIDE,
     TIPS,
-    drive_friction,
+    actuate_drives,
     model_terms,
     sense_hand,
+    state_check,
     true_normals,
 )
 
@@ -36,6 +38,8 @@ _DIVERGENCE_WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQVEL, "a bad velocity (NaN or huge)"),
     (mujoco.mjtWarning.mjWARN_BADQPOS, "a bad position (NaN or huge)"),
 )
+_WARNING_IDS = np.array([int(w) for w, _ in _DIVERGENCE_WARNINGS])
+_RUNAWAY_QVEL = 1e3  # |qvel| past this (m/s, rad/s) is a runaway
 
 
 def hand_geometry(hand: HandParams) -> HandGeometry:
@@ -124,7 +128,7 @@ class World:
         self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
         self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
         self._jacs = np.zeros((3, 3, m.nv))  # each pad site's translational Jacobian
-        self._spring_q = np.zeros(m.nq)
+        self._constants_in: Observation | None = None  # the observation that has them
         self._model_maps()
         self._geometry = hand_geometry(cfg.hand)
         self._drive_lo = self.drive_range()[0]
@@ -145,6 +149,7 @@ class World:
         self._drive_dofs = np.array(self._drive_dof, dtype=np.int64)
         # Views into MjData's buffers: they stay valid for the life of self.data.
         self._sd = self.data.sensordata
+        self._warnings = self.data.warning.number  # MuJoCo's warning counters
         self._qvel = self.data.qvel
         self._qfrc = self.data.qfrc_applied
         self._ctrl = self.data.ctrl
@@ -222,7 +227,8 @@ class World:
             self._drive_span,
             self._fsr_cal,
             self._fsr_row,
-            self._noise[self._noise_i],
+            self._noise,
+            self._noise_i,
             self.time_s,
             self.dt,
             obs.drive_pos,
@@ -255,21 +261,27 @@ class World:
         m, d = self.model, self.data
         for k, site in enumerate(self._tip_sites):
             mujoco.mj_jacSite(m, d, self._jacs[k], None, site)
-        np.subtract(d.qpos, m.qpos_spring, out=self._spring_q)
-        sites, palm = self._tip_site_ids, self._palm_body
         model_terms(
             obs.floats,
             self._w_bias,
             d.qfrc_bias,
             self._w_spring,
-            self._spring_q,
+            d.qpos,
+            m.qpos_spring,
             self._jacs,
             self._w_tip,
-            d.site_xmat[sites],
-            d.site_xpos[sites],
-            d.xmat[palm],
-            d.xpos[palm],
+            self._tip_site_ids,
+            d.site_xmat,
+            d.site_xpos,
+            self._palm_body,
+            d.xmat,
+            d.xpos,
         )
+        if obs is not self._constants_in:  # what the hand knows of its build: once
+            self._constants(obs)
+
+    def _constants(self, obs: Observation) -> None:
+        """The drives' ranges, compliance and stiction and the hand's geometry into obs."""
         obs.drive_min[:] = 0.0
         obs.drive_min[3] = self._aa_lo
         obs.drive_max[:] = self._travel
@@ -280,13 +292,14 @@ class World:
         obs.drive_compliance_m_per_n[3] = 0.0
         obs.drive_stiction[:] = hand.friction.static_n
         obs.drive_stiction[3] = hand.friction.aa_static_nm
+        self._constants_in = obs
 
     # --- actuation and stepping ------------------------------------------------------------
 
     def actuate(self, cmd: Command) -> None:
         """Motor forces to the actuators; the moving part of eq. 19 friction to the drives."""
-        self._ctrl[:N_DOA] = cmd.drive_force
-        drive_friction(self._qvel, self._drive_dofs, self._friction, self._qfrc)
+        f = self._friction
+        actuate_drives(cmd.drive_force, self._ctrl, self._qvel, self._drive_dofs, f, self._qfrc)
 
     def step(self) -> None:
         """Advance one tick: perturbations, mj_step, divergence check every 10 ms."""
@@ -299,16 +312,17 @@ class World:
             self.check_divergence()
 
     def check_divergence(self) -> None:
-        d = self.data
         # MuJoCo resets the state itself on a NaN or huge qpos/qvel (and warns): count that
         # as a divergence too, or the run would go on from qpos0 as if nothing happened.
-        for w, what in _DIVERGENCE_WARNINGS:
-            if d.warning[w].number:
-                raise DivergenceError(f"MuJoCo reported {what} at t={self.time_s:.4f} s")
-        if not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
-            raise DivergenceError(f"NaN in the state at t={self.time_s:.4f} s")
-        if float(np.abs(d.qvel).max()) > 1e3:
-            raise DivergenceError(f"runaway velocity at t={self.time_s:.4f} s")
+        d = self.data
+        code = state_check(d.qpos, d.qvel, self._warnings, _WARNING_IDS, _RUNAWAY_QVEL)
+        if code == 0:
+            return
+        t = f"at t={self.time_s:.4f} s"
+        if code <= len(_DIVERGENCE_WARNINGS):
+            raise DivergenceError(f"MuJoCo reported {_DIVERGENCE_WARNINGS[code - 1][1]} {t}")
+        what = "NaN in the state" if code == NAN_STATE else "runaway velocity"
+        raise DivergenceError(f"{what} {t}")
 
     def _apply_perturbations(self) -> None:
         t = self.time_s
