@@ -43,7 +43,7 @@ def cache_dir() -> Path:
     return (base if root else base / "grasplab" / "kernels") / _code_hash()
 
 
-numba.config.CACHE_DIR = str(cache_dir())  # read when a kernel is made
+setattr(numba.config, "CACHE_DIR", str(cache_dir()))  # read when a kernel is made
 
 
 def kernel(f: F) -> F:
