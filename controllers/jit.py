@@ -14,6 +14,7 @@ meets a stale kernel.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from collections.abc import Callable
@@ -25,7 +26,10 @@ import numba
 F = TypeVar("F", bound=Callable[..., object])
 
 
-def _code_hash() -> str:
+@functools.cache
+def code_hash() -> str:
+    """A hash of the code of controllers/ and sim/ (what compiled kernels and cached grasp
+    plans depend on)."""
     here = Path(__file__).resolve().parent  # controllers/
     h = hashlib.sha256()
     for folder in (here, here.parent / "sim"):
@@ -35,15 +39,17 @@ def _code_hash() -> str:
     return h.hexdigest()[:16]
 
 
-def cache_dir() -> Path:
-    """Where the compiled kernels of this code are kept ($GRASPLAB_KERNEL_CACHE, else the
-    user's cache folder), one subfolder per version of the code."""
-    root = os.environ.get("GRASPLAB_KERNEL_CACHE")
-    base = Path(root) if root else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    return (base if root else base / "grasplab" / "kernels") / _code_hash()
+def cache_dir(what: str) -> Path:
+    """Where this version of the code keeps what it computed once (`kernels`, `plans`):
+    $GRASPLAB_CACHE/WHAT/HASH, by default under the user's cache folder."""
+    root = os.environ.get("GRASPLAB_CACHE")
+    if root is None:
+        root = str(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "grasplab")
+    return Path(root) / what / code_hash()
 
 
-setattr(numba.config, "CACHE_DIR", str(cache_dir()))  # read when a kernel is made
+# numba reads it when a kernel is made.
+numba.config.CACHE_DIR = str(cache_dir("kernels"))  # type: ignore[attr-defined]
 
 
 def kernel(f: F) -> F:

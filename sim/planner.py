@@ -4,15 +4,21 @@ x_ds start from; seed 000 Table 3's slider positions)."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import hashlib
 import itertools
+import json
 import math
+import os
+from pathlib import Path
 
 import mujoco
 import numpy as np
 from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
+from grasplab.controllers.jit import cache_dir
 from grasplab.sim.hand import FINGER_NAMES, HandParams
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError, scene_xml
@@ -160,6 +166,50 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
 
 @functools.cache
 def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
+    """Place the object where the grasp's fingertips meet its sides (_solve_plan), once per
+    object, grasp, hand and version of the code: a plan takes 16 SLSQP starts (1-3 s), so
+    it is kept on disk (controllers.jit.cache_dir) for every later process and worker.
+
+    Raises:
+        SceneError: the hand cannot reach both sides of the object.
+    """
+    key = f"{object_name}|{grasp}|{OBJECTS[object_name]!r}|{hand!r}"
+    path = cache_dir("plans") / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
+    try:
+        saved = json.loads(path.read_text())
+    except (OSError, ValueError):
+        saved = None
+    if saved is not None and saved.get("key") == key:
+        if "error" in saved:
+            raise SceneError(saved["error"])
+        return _plan_from(saved["plan"])
+    try:
+        plan = _solve_plan(object_name, grasp, hand)
+        entry: dict[str, object] = {"key": key, "plan": dataclasses.asdict(plan)}
+    except SceneError as e:
+        _write_atomic(path, json.dumps({"key": key, "error": str(e)}))
+        raise
+    _write_atomic(path, json.dumps(entry))
+    return plan
+
+
+def _plan_from(d: dict[str, object]) -> GraspPlan:
+    """A GraspPlan from its JSON (lists back to tuples; floats round-trip exactly)."""
+    return GraspPlan(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})  # type: ignore[arg-type]
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file and a rename: parallel workers never see half a plan."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only cache folder: plan again next time
+
+
+def _solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     """Place the object where the grasp's fingertips meet its sides.
 
     For bi- and tri-digital grasps, solve for the finger curl, thumb curl and thumb A/A angle

@@ -181,7 +181,8 @@ class World:
         # Last encoder readings, filtered velocities, force through each cap's lag.
         self._sense_state = np.zeros(SENSE_STATE)
         self._perturbations: list[Perturbation] = []
-        self._probe_origin: np.ndarray | None = None
+        self._probe_origin: np.ndarray | None = None  # where the push started
+        self._probe_u = np.zeros(3)  # and the unit direction it moves along
         self.probe_travel_m = 0.0
         self.released = False
         self.time_s = 0.0
@@ -347,12 +348,12 @@ class World:
 
     def _push(self, p: ProbePush, t: float) -> bool:
         """Move the mocap probe; True while the push is still going on."""
-        u0 = np.array(DIRECTIONS[p.direction])
-        a = np.array([u0[1], u0[2], u0[0]]) if abs(u0[2]) < 0.9 else np.array([1.0, 0, 0])
-        b = np.cross(u0, a)
-        u = u0 + math.tan(p.tilt_rad[0]) * a + math.tan(p.tilt_rad[1]) * b
-        u /= float(np.linalg.norm(u))
         if self._probe_origin is None:
+            u0 = np.array(DIRECTIONS[p.direction])
+            a = np.array([u0[1], u0[2], u0[0]]) if abs(u0[2]) < 0.9 else np.array([1.0, 0, 0])
+            b = np.cross(u0, a)
+            u = u0 + math.tan(p.tilt_rad[0]) * a + math.tan(p.tilt_rad[1]) * b
+            u /= float(np.linalg.norm(u))
             # Start gap_m short of the object's face along u, offset across it.
             o = self.cfg.obj
             ext = abs(u0[0]) * o.half_extent(0) + abs(u0[1]) * o.half_extent(1)
@@ -360,7 +361,7 @@ class World:
             centre = self.data.xpos[self._obj_body]
             start = centre - u * (ext + PROBE_RADIUS_M + p.gap_m)
             start = start + p.offset_m[0] * a + p.offset_m[1] * b
-            self._probe_origin = start
+            self._probe_origin, self._probe_u = start, u
             quat = np.zeros(4)
             # Probe shaft along -u behind its tip: rotate local +z onto -u.
             mujoco.mju_quatZ2Vec(quat, -u)
@@ -371,7 +372,9 @@ class World:
             self.probe_travel_m = 0.0
             return False
         self.probe_travel_m = p.travel(t)
-        self.data.mocap_pos[self._probe_mocap] = self._probe_origin + u * self.probe_travel_m
+        self.data.mocap_pos[self._probe_mocap] = (
+            self._probe_origin + self._probe_u * self.probe_travel_m
+        )
         return True
 
     # --- ground truth ----------------------------------------------------------------------
