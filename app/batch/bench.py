@@ -22,31 +22,40 @@ TABLE6 = "seed000-table6"
 TABLE6_TRIAL = TrialSpec(object="cup", grasp="tri", preset="seed000", speed_mps=0.04)
 
 
-def bench(steps: int, trials: bool = True) -> dict[str, float]:
+def bench(steps: int, trials: bool = True, repeats: int = 5) -> dict[str, float]:
     """Time the full tick loop on the holding scene and MuJoCo's own timer of the mj_step
     calls inside it (the same steps on the same trajectory: a bare mj_step loop would step
-    the grasp without its controller, another trajectory); then a Table 6 trial's wall time
-    and, unless trials is False, the 72 trials of Table 6 on all cores."""
+    the grasp without its controller, another trajectory), `repeats` times `steps` ticks,
+    and report the median repeat (a shared machine's noise moves single runs by 20-40 %);
+    then a Table 6 trial's wall time and, unless trials is False, the 72 trials of Table 6
+    on all cores."""
     rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
     while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
         rig.tick()
-    d = rig.world.data
-    timer = d.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
-    timer.duration, timer.number = 0.0, 0
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        rig.tick()
-    loop = (time.perf_counter() - t0) / steps
-    step = timer.duration / max(timer.number, 1)  # s: the Python bindings time in seconds
+    timer = rig.world.data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
+    runs = []
+    for _ in range(repeats):
+        timer.duration, timer.number = 0.0, 0
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            rig.tick()
+        loop = (time.perf_counter() - t0) / steps
+        runs.append((loop, timer.duration / max(timer.number, 1)))  # the timer counts in s
+    loop, step = sorted(runs)[len(runs) // 2]
     out = {
         "mj_step_us": step * 1e6,
         "loop_us": loop * 1e6,
         "ratio": loop / step,
         "rtf": rig.world.dt / loop,
+        "loop_us_min": min(r[0] for r in runs) * 1e6,
+        "loop_us_max": max(r[0] for r in runs) * 1e6,
     }
-    t0 = time.perf_counter()
-    run_trial(TABLE6_TRIAL)
-    out["trial_s"] = time.perf_counter() - t0
+    walls = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run_trial(TABLE6_TRIAL)
+        walls.append(time.perf_counter() - t0)
+    out["trial_s"] = sorted(walls)[1]
     if trials:
         out |= table6_throughput()
     return out
