@@ -7,6 +7,7 @@ rate. All traffic goes to 127.0.0.1 and is bounded by the duration.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import socket
 import subprocess
@@ -90,6 +91,22 @@ class _ViewerClient(threading.Thread):
             self.error = f"{type(e).__name__}: {e}"
 
 
+def _viewers(url: str, n: int, stop: Any, out: Any) -> None:
+    """n viewer clients in a process of their own (decoding 50 frames a second each would
+    otherwise hold the measuring process's GIL and count as API latency); their frame times
+    (perf_counter: the system's monotonic clock, the same in every process), bytes and
+    errors go to out once stop is set."""
+    done = threading.Event()
+    clients = [_ViewerClient(url, done) for _ in range(n)]
+    for v in clients:
+        v.start()
+    stop.wait()
+    done.set()
+    for v in clients:
+        v.join(2.0)
+    out.put([(v.frames, v.bytes, v.error) for v in clients])
+
+
 def _api_load(
     url: str, rate_hz: float, duration_s: float, latencies: list[float], errors: list[str]
 ) -> None:
@@ -150,16 +167,17 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
                 log.seek(0)
                 raise RuntimeError(f"grasplab serve did not start:\n{log.read()}")
             time.sleep(0.2)
-        stop = threading.Event()
-        clients = [_ViewerClient(f"ws://127.0.0.1:{viser_port}", stop) for _ in range(viewers)]
-        for v in clients:
-            v.start()
+        mp = multiprocessing.get_context("spawn")
+        stop, out = mp.Event(), mp.Queue()
+        viewer_proc = mp.Process(
+            target=_viewers, args=(f"ws://127.0.0.1:{viser_port}", viewers, stop, out)
+        )
+        viewer_proc.start()
         time.sleep(WARMUP_S)  # the grasp forms, the viewers get the scene and their panels
         s0 = httpx.get(f"{url}/api/state").json()
         rss0 = rss_mb(proc.pid)
         rss_per_min: list[float] = []
         w0 = time.perf_counter()
-        frames0 = [len(v.frames) for v in clients]
         latencies: list[float] = []
         errors: list[str] = []
         lags: list[float] = []
@@ -175,16 +193,15 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         w1 = time.perf_counter()
         s1 = httpx.get(f"{url}/api/state").json()
         rss1 = rss_mb(proc.pid)
-        frames1 = [len(v.frames) for v in clients]
         stop.set()
-        for v in clients:
-            v.join(2.0)
+        seen: list[tuple[list[float], int, str]] = out.get(timeout=30.0)
+        viewer_proc.join(10.0)
     finally:
         proc.terminate()
         proc.wait(10.0)
         log.close()
     lat = np.array(latencies) * 1e3
-    fps = [(b - a) / (w1 - w0) for a, b in zip(frames0, frames1, strict=True)]
+    fps = [sum(w0 <= t <= w1 for t in frames) / (w1 - w0) for frames, _, _ in seen]
     return {
         "duration_s": round(w1 - w0, 2),
         "engine_rtf": (s1["time_s"] - s0["time_s"]) / (w1 - w0),
@@ -201,10 +218,10 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         "api_p50_ms": float(np.percentile(lat, 50)),
         "api_p95_ms": float(np.percentile(lat, 95)),
         "api_errors": len(errors),
-        "pose_fps": min(fps),
+        "pose_fps": min(fps, default=0.0),
         "pose_fps_per_viewer": fps,
-        "viewer_kbps": [v.bytes / 1024 / (w1 - w0 + WARMUP_S) for v in clients],
-        "viewer_errors": [v.error for v in clients if v.error],
+        "viewer_kbps": [b / 1024 / (w1 - w0 + WARMUP_S) for _, b, _ in seen],
+        "viewer_errors": [e for _, _, e in seen if e],
         "server_rss_start_mb": round(rss0, 1),
         "server_rss_end_mb": round(rss1, 1),
         "server_rss_growth_pct": round(100.0 * (rss1 - rss0) / rss0, 2),

@@ -3,6 +3,7 @@ the engine thread to apply it at the start of its next tick (also while paused).
 
 from __future__ import annotations
 
+import asyncio
 import queue
 import threading
 from collections.abc import Callable
@@ -31,6 +32,7 @@ class EngineControls:
     lab: LiveLab
     trace: LawTrace
     _queue: queue.Queue[Job]
+    _wake: threading.Event  # set with each job: the pacing sleep ends for it
     _lock: threading.Lock
     _recorded: list[np.ndarray]
 
@@ -55,20 +57,47 @@ class EngineControls:
         if not self.running:
             raise EngineError("the engine is not running")
         self._queue.put((job, prepared, fut))
+        self._wake.set()
         try:
             return fut.result(COMMAND_TIMEOUT_S)
         except TimeoutError:
             fut.cancel()  # not applied later behind the caller's back
             raise EngineError(f"the engine did not answer within {COMMAND_TIMEOUT_S:g} s") from None
 
+    async def submit_async(self, cmd: c.Command) -> Any:
+        """submit() for an event loop: the loop goes on while the engine applies cmd (no
+        thread parked on the answer)."""
+        cmd.check()
+        fut: Future[Any] = Future()
+        if not self.running:
+            raise EngineError("the engine is not running")
+        self._queue.put((cmd, None, fut))
+        self._wake.set()
+        try:
+            return await asyncio.wait_for(asyncio.wrap_future(fut), COMMAND_TIMEOUT_S)
+        except TimeoutError:
+            fut.cancel()
+            raise EngineError(f"the engine did not answer within {COMMAND_TIMEOUT_S:g} s") from None
+
+    def _params_command(self, overrides: dict[str, object], replace: bool) -> c.SetParams:
+        # Checked here against the law running now (a bad value fails at once, naming the
+        # field); applied on the engine thread to the law running then.
+        replace_params(CONTROLLERS[self.lab.controller_name].params_type(), overrides)
+        return c.SetParams(dict(overrides), replace)
+
     def set_params(
         self, overrides: dict[str, object], replace: bool = False
     ) -> dict[str, ParamValue]:
         """Change gains of the running law (replace: the others go back to default)."""
-        # Checked here against the law running now (a bad value fails at once, naming the
-        # field); applied on the engine thread to the law running then.
-        replace_params(CONTROLLERS[self.lab.controller_name].params_type(), overrides)
-        result: dict[str, ParamValue] = self.submit(c.SetParams(dict(overrides), replace))
+        result: dict[str, ParamValue] = self.submit(self._params_command(overrides, replace))
+        return result
+
+    async def set_params_async(
+        self, overrides: dict[str, object], replace: bool = False
+    ) -> dict[str, ParamValue]:
+        """set_params() for an event loop."""
+        cmd = self._params_command(overrides, replace)
+        result: dict[str, ParamValue] = await self.submit_async(cmd)
         return result
 
     def set_controller(self, name: str) -> str:

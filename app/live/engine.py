@@ -69,6 +69,7 @@ class Engine(EngineControls):
         self.trace = LawTrace(int(TELEMETRY_S / PUBLISH_PERIOD_S))
         self.quality = QualityWorker()
         self._queue: queue.Queue[Job] = queue.Queue()
+        self._wake = threading.Event()
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -212,7 +213,18 @@ class Engine(EngineControls):
                 self._health.dropped += int(behind * self._speed / dt)
                 next_wall = now
             elif behind < 0:
-                time.sleep(-behind)
+                self._pace(next_wall)
+
+    def _pace(self, until: float) -> None:
+        """Sleep until the schedule's next tick, answering commands that arrive meanwhile
+        at once (between ticks: the world does not move) instead of at the next chunk."""
+        while True:
+            left = until - time.perf_counter()
+            if left <= 0.0:
+                return
+            if self._wake.wait(left):
+                self._wake.clear()
+                self._drain()
 
     def _run_chunk(self, n: int) -> int:
         rows, lab = self._chunk, self.lab

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 from typing import Any
 
 from fastapi import APIRouter, Request, Response
@@ -98,7 +97,7 @@ def router(lab: Lab) -> APIRouter:
     def get_params() -> dict[str, ParamValue]:
         return engine.snapshot().settings.params
 
-    async def _set(request: Request, variants: dict[str, Any], replace: bool) -> Any:
+    async def _set(request: Request, variants: dict[str, Any], replace: bool) -> Response:
         running = engine.snapshot().settings.controller
         values, other = _for_running_law(running, variants, await read_json(request))
         if values is None:
@@ -107,26 +106,26 @@ def router(lab: Lab) -> APIRouter:
                 f"switch to {other} first"
             )
         values = {k: v for k, v in values.items() if v is not None}
-        return await asyncio.to_thread(engine.set_params, values, replace)
+        return json_response(await engine.set_params_async(values, replace))
 
     @r.put(
         "/api/controller/params",
         responses=CONFLICT,
         openapi_extra=body_of(models.CONTROLLER_PARAMS),
     )
-    async def put_params(request: Request) -> dict[str, ParamValue]:
+    async def put_params(request: Request) -> Response:
         """Replace every gain of the running law (omitted ones take their default); 409 for
         another law's parameters."""
-        result: dict[str, ParamValue] = await _set(request, models.CONTROLLER_PARAMS, True)
+        result: Response = await _set(request, models.CONTROLLER_PARAMS, True)
         return result
 
     @r.patch(
         "/api/controller/params", responses=CONFLICT, openapi_extra=body_of(models.CONTROLLER_PATCH)
     )
-    async def patch_params(request: Request) -> dict[str, ParamValue]:
+    async def patch_params(request: Request) -> Response:
         """Change some gains of the running law at the start of the next tick; 409 for
         another law's parameters."""
-        result: dict[str, ParamValue] = await _set(request, models.CONTROLLER_PATCH, False)
+        result: Response = await _set(request, models.CONTROLLER_PATCH, False)
         return result
 
     return r

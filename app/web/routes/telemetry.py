@@ -31,7 +31,7 @@ def router(lab: Lab) -> APIRouter:
     engine = lab.engine
 
     @r.get("/api/telemetry", responses=CSV_AND_JSON | error_responses(422, 503))
-    def get_telemetry(
+    async def get_telemetry(
         since: float = Query(-1.0, description="simulated time, s; rows after it"),
         every: int = Query(1, ge=1, le=10000, description="every n-th row (2 kHz rows)"),
         max_rows: int = Query(20000, ge=1, le=TELEMETRY_MAX_ROWS),
