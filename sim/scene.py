@@ -216,7 +216,12 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     return f"""
 <mujoco model="grasplab_{o.name}_{cfg.grasp}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0005" integrator="implicitfast" cone="elliptic"
+  <!-- Newton at tolerance 1e-8: the loosest at which a hold's forces converge (4 mN from
+       1e-10; 1e-6 moves them 0.9 N and takes more iterations a step, not fewer); a step
+       takes 2.5-2.8 iterations on average, at most 26, so the cap of 100 never binds. The
+       convex collision's 35 iterations end on their tolerance: 20 give the same depths to
+       2 nm, and no measurable time (the curves: app.batch.bench.convergence). -->
+  <option timestep="0.0005" integrator="implicitfast" cone="elliptic" tolerance="1e-8"
           impratio="{cfg.impratio:g}" noslip_iterations="{cfg.noslip_iterations}"/>
   <visual><global offwidth="640" offheight="480"/></visual>
   <worldbody>

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.rig import Rig
@@ -75,3 +76,86 @@ def table6_throughput(workers: int | None = None) -> dict[str, float]:
         wall = time.perf_counter() - t0
     count = int(results["trials"])
     return {"table6_trials": count, "table6_s": wall, "trials_per_min": 60.0 * count / wall}
+
+
+# The settings the convergence curve compares: the Newton solver's tolerance, and the
+# iterations of the convex collision (GJK/EPA) that finds capsule-cylinder and capsule-
+# ellipsoid contacts.
+TOLERANCES = (1e-10, 1e-8, 1e-6, 1e-4)
+CCD_ITERATIONS = (10, 15, 20, 35)
+CURVE_TRIALS = {
+    "cup-push": TrialSpec(object="cup", grasp="tri", preset="seed000", speed_mps=0.04),
+    "egg-hold": TrialSpec(object="egg", grasp="bi", preset="seed000", pushes=0),
+}
+
+
+def convergence() -> dict[str, list[dict[str, object]]]:
+    """The curves behind the solver settings (sim.scene): per trial and solver tolerance,
+    the Newton iterations a step took (mean, max), the wall time, the outcome and how far
+    the true normal forces moved from the tightest tolerance's; per convex-collision
+    iteration count, the largest contact-depth error against 200 iterations at 1e-12 over
+    a closing and held grasp."""
+    from grasplab.app.batch.trial import build_rig
+    from grasplab.app.rig import COL
+
+    forces = [COL[f"true_normal_{f}_n"] for f in ("thumb", "index", "middle")]
+    solver: list[dict[str, object]] = []
+    for name, spec in CURVE_TRIALS.items():
+        reference: np.ndarray | None = None
+        for tol in TOLERANCES:
+            rig, _, pert = build_rig(spec)
+            rig.world.model.opt.tolerance = tol
+            rig.reset()
+            rig.after_release(pert)
+            end = max([5.0] + [p.end_s + 2.0 for p in pert])
+            iters, rows, row = [], [], np.zeros(len(COL))
+            t0 = time.perf_counter()
+            while rig.world.time_s < end + rig.release_delay_s:
+                rig.tick()
+                iters.append(int(rig.world.data.solver_niter[0]))
+                rig.write_row(row)
+                rows.append(row[forces].copy())
+            wall = time.perf_counter() - t0
+            trace = np.array(rows)
+            if reference is None:
+                reference = trace
+            n = min(len(trace), len(reference))
+            solver.append(
+                {
+                    "trial": name,
+                    "tolerance": tol,
+                    "iterations_mean": float(np.mean(iters)),
+                    "iterations_max": int(np.max(iters)),
+                    "wall_s": wall,
+                    "outcome": rig.recorder.finish().outcome,
+                    "force_change_max_n": float(np.abs(trace[:n] - reference[:n]).max()),
+                }
+            )
+    return {"solver": solver, "collision": _ccd_curve()}
+
+
+def _ccd_curve() -> list[dict[str, object]]:
+    out: list[dict[str, object]] = []
+    for obj, grasp in (("cup", "tri"), ("egg", "bi"), ("highlighter", "bi")):
+        rig = Rig(World(SceneConfig(obj, grasp)), make_controller("parallel"))
+        m, d = rig.world.model, rig.world.data
+        errs: dict[int, float] = dict.fromkeys(CCD_ITERATIONS, 0.0)
+        while rig.world.time_s < 3.0:
+            rig.tick()
+            if rig.world.tick_count % 50:
+                continue
+            m.opt.ccd_iterations, m.opt.ccd_tolerance = 200, 1e-12
+            mujoco.mj_collision(m, d)
+            ref = {(c.geom1, c.geom2): c.dist for c in d.contact[: d.ncon]}
+            for it in CCD_ITERATIONS:
+                m.opt.ccd_iterations, m.opt.ccd_tolerance = it, 1e-6
+                mujoco.mj_collision(m, d)
+                got = {(c.geom1, c.geom2): c.dist for c in d.contact[: d.ncon]}
+                for pair, dist in ref.items():
+                    err = abs(got[pair] - dist) if pair in got else float("inf")
+                    errs[it] = max(errs[it], err)
+            m.opt.ccd_iterations, m.opt.ccd_tolerance = 35, 1e-6
+            mujoco.mj_forward(m, d)
+        for k, v in errs.items():
+            out.append({"object": obj, "ccd_iterations": k, "depth_error_max_m": v})
+    return out

@@ -44,6 +44,11 @@ def add_commands(sub: Any) -> None:
         "--duration", type=ranged(1.0, 3600.0, "s"), default=10.0, help="--live: measured s"
     )
     b.add_argument(
+        "--convergence",
+        action="store_true",
+        help="the solver-tolerance and collision-iteration curves behind the physics settings",
+    )
+    b.add_argument(
         "--no-table",
         action="store_true",
         help="skip the 72 Table 6 trials on all cores (trials_per_min)",
@@ -65,11 +70,27 @@ def run_serve(args: argparse.Namespace) -> int:
     )
 
 
+def _fmt(v: object) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
 def run_bench(args: argparse.Namespace) -> int:
     if args.live:
         from grasplab.app.batch.bench_live import bench_live
 
         result: dict[str, Any] = bench_live(args.duration)
+    elif args.convergence:
+        from grasplab.app.batch.bench import convergence
+
+        curves = convergence()
+        if args.json:
+            print(json.dumps(curves))
+            return 0
+        for name, rows in curves.items():
+            print(f"{name}:")
+            for row in rows:
+                print("  " + "  ".join(f"{k}={_fmt(v)}" for k, v in row.items()))
+        return 0
     else:
         from grasplab.app.batch.bench import bench
 
