@@ -23,7 +23,7 @@ from grasplab.controllers.interface import (
     Controller,
     Observation,
 )
-from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams
+from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.objects import OBJECTS
@@ -319,10 +319,9 @@ class Rig:
         world.sense(obs)
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)
-        if world.released:
-            self.detector.update(obs.force_n, obs.sensed_active, out=obs.slip)
         # While the scene holds the object nothing can slip: the detector starts at the release.
-        self.slip.update(obs, self.slip_enabled, self.controller.slip_input, world.dt)
+        detect, law_input = world.released, self.controller.slip_input
+        slip_prevention(self.detector, self.slip, obs, detect, self.slip_enabled, law_input)
         self.cmd = self.controller.step(obs, world.dt)
         world.actuate(self.cmd)
         world.step()
