@@ -27,7 +27,7 @@ from websockets.sync.client import connect
 # A pose frame: one websocket frame carrying scene motion (body poses only go out for the
 # bodies that moved; the contact force arrows go out every frame).
 POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")
-WARMUP_S = 5.0
+WARMUP_S = 3.0  # after the viewers are served: longer than the engine's 2 s lag window
 
 
 def _free_port() -> int:
@@ -91,15 +91,20 @@ class _ViewerClient(threading.Thread):
             self.error = f"{type(e).__name__}: {e}"
 
 
-def _viewers(url: str, n: int, stop: Any, out: Any) -> None:
+def _viewers(url: str, n: int, ready: Any, stop: Any, out: Any) -> None:
     """n viewer clients in a process of their own (decoding 50 frames a second each would
     otherwise hold the measuring process's GIL and count as API latency); their frame times
     (perf_counter: the system's monotonic clock, the same in every process), bytes and
-    errors go to out once stop is set."""
+    errors go to out once stop is set; ready is set once every client has its first pose
+    frame."""
     done = threading.Event()
     clients = [_ViewerClient(url, done) for _ in range(n)]
     for v in clients:
         v.start()
+    deadline = time.monotonic() + 60.0
+    while not all(v.frames or v.error for v in clients) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    ready.set()
     stop.wait()
     done.set()
     for v in clients:
@@ -168,11 +173,16 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
                 raise RuntimeError(f"grasplab serve did not start:\n{log.read()}")
             time.sleep(0.2)
         mp = multiprocessing.get_context("spawn")
-        stop, out = mp.Event(), mp.Queue()
+        ready, stop, out = mp.Event(), mp.Event(), mp.Queue()
         viewer_proc = mp.Process(
-            target=_viewers, args=(f"ws://127.0.0.1:{viser_port}", viewers, stop, out)
+            target=_viewers, args=(f"ws://127.0.0.1:{viser_port}", viewers, ready, stop, out)
         )
         viewer_proc.start()
+        ready.wait(60.0)
+        # The viewers are connected and served: the engine's 2 s lag window then leaves
+        # their connection behind (a browser's connect costs the engine tens of ms once:
+        # connect_stall_ms below).
+        connect_lag = httpx.get(f"{url}/api/state").json()["health"]["tick_lag_max_ms"]
         time.sleep(WARMUP_S)  # the grasp forms, the viewers get the scene and their panels
         s0 = httpx.get(f"{url}/api/state").json()
         rss0 = rss_mb(proc.pid)
@@ -213,6 +223,7 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
             else [round(max(lags[i : i + 60]), 1) for i in range(0, len(lags), 60)]
         ),
         "dropped_ticks": s1["health"]["dropped_ticks"] - s0["health"]["dropped_ticks"],
+        "connect_stall_ms": connect_lag,
         "api_requests": len(latencies),
         "api_rate_hz": len(latencies) / (w1 - w0),
         "api_p50_ms": float(np.percentile(lat, 50)),

@@ -134,6 +134,21 @@ def add_law_chart(client: viser.ClientHandle, key: str, dims: int) -> viser.GuiU
     )
 
 
+TAB_ICONS = (viser.Icon.CHART_LINE, viser.Icon.CHART_DOTS, viser.Icon.SCHOOL)
+
+
+def load_tab_icons() -> None:
+    """Read the tabs' icons now. viser reads an icon from its 4,000-entry zip on first use (90
+    ms each, cached after): done on a browser's first connect, that stalled the engine thread
+    for 150 ms (grasplab bench --live's tick lag)."""
+    try:
+        from viser._icons import svg_from_icon  # viser's cached reader (not public API)
+    except ImportError:
+        return
+    for icon in TAB_ICONS:
+        svg_from_icon(icon)
+
+
 class ChartPanel:
     """One browser's charts, in a panel docked at the left of the 3D view rather than in
     the control panel: the live charts in the first tab (with the time window), one entry of
@@ -143,9 +158,10 @@ class ChartPanel:
         self.client = client
         gui = client.gui
         self.panel = gui.add_panel()
-        self.live_tab = self.panel.add_tab("Live charts", viser.Icon.CHART_LINE)
-        self.law_tab = self.panel.add_tab("Law state", viser.Icon.CHART_DOTS)
-        self.learn_tab = self.panel.add_tab("Learning", viser.Icon.SCHOOL)
+        live, law, learn = TAB_ICONS
+        self.live_tab = self.panel.add_tab("Live charts", live)
+        self.law_tab = self.panel.add_tab("Law state", law)
+        self.learn_tab = self.panel.add_tab("Learning", learn)
         with self.learn_tab:
             self.learn_chart = client.gui.add_uplot(
                 data=(np.zeros(2, dtype=np.float32), np.zeros(2, dtype=np.float32)),

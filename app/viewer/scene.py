@@ -18,12 +18,13 @@ import viser
 
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
-from grasplab.app.viewer.charts import PlotSet
+from grasplab.app.viewer.charts import PlotSet, load_tab_icons
 from grasplab.app.viewer.panels import Panel
 
 log = logging.getLogger("grasplab.viewer")
 
 POSE_HZ = 40.0
+CAPSULE_COUNT = (16, 8)
 PLOT_HZ = 10.0
 GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
@@ -50,7 +51,10 @@ def _mesh(geom_type: int, size: np.ndarray) -> trimesh.Trimesh | None:
     if geom_type == t.mjGEOM_CYLINDER:
         return trimesh.creation.cylinder(radius=float(size[0]), height=2.0 * float(size[1]))
     if geom_type == t.mjGEOM_CAPSULE:
-        return trimesh.creation.capsule(height=2.0 * float(size[1]), radius=float(size[0]))
+        # 16 segments round, 8 along each cap: trimesh's default 32 x 32 sends 16 times the
+        # triangles (2 MB of scene for a 9 mm finger) to every browser that connects.
+        h, r = 2.0 * float(size[1]), float(size[0])
+        return trimesh.creation.capsule(height=h, radius=r, count=CAPSULE_COUNT)
     return None
 
 
@@ -94,6 +98,7 @@ class Viewer:
         self._thread: threading.Thread | None = None
         self.frames_published = 0
         self.plots = PlotSet(engine)
+        load_tab_icons()
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
