@@ -253,19 +253,11 @@ def force_correction(
     return integral, clamp(rest + kfi * integral, lim)
 
 
-def add_tip_loads(
-    forces: list[float], obs: Observation, tip_force: list[float], active: list[bool]
-) -> None:
-    """Add J^T f_a to each sensed finger's drive force: the slider force that balances the
-    fingertip force (seed 000 eq. 10's last term, mapped onto the slider)."""
-    for k in range(N_SENSED):
-        if active[k]:
-            forces[SENSED_DOA[k]] += obs.tip_to_drive[k] * tip_force[k]
-
-
 @kernel
-def add_tip_loads_to(forces: np.ndarray, obs_f: np.ndarray, obs_b: np.ndarray) -> None:
-    """add_tip_loads with the sensed forces, on the observation's buffers."""
+def add_tip_loads(forces: np.ndarray, obs_f: np.ndarray, obs_b: np.ndarray) -> None:
+    """Add J^T f_a to each active sensed finger's drive force: the slider force that balances
+    its measured fingertip force (seed 000 eq. 10's last term, mapped onto the slider).
+    obs_f, obs_b: the observation's floats and flags."""
     tip_to_drive, force = obs_f[O_TIP_TO_DRIVE:], obs_f[O_FORCE:]
     for k in range(N_SENSED):
         if obs_b[O_SENSED_ACTIVE + k]:

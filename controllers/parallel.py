@@ -17,7 +17,7 @@ from grasplab.controllers.interface import (
     Command,
     Law,
     Observation,
-    add_tip_loads_to,
+    add_tip_loads,
     force_correction,
 )
 from grasplab.controllers.jit import kernel
@@ -230,4 +230,4 @@ def parallel_step(
         )
         target[SENSED_DOA[k]] += x_fs[k]
     pd_forces(obs_f, target, kp, kd, aa_kp, aa_kd, force_out)
-    add_tip_loads_to(force_out, obs_f, obs_b)
+    add_tip_loads(force_out, obs_f, obs_b)

@@ -176,14 +176,11 @@ class SlipDetector:
             [a, b, p.threshold_n, p.hold_s, p.arm_s, p.contact_n, p.rise_weight, self.dt]
         )
 
-    def update(
-        self, force_n: np.ndarray, active: np.ndarray, out: np.ndarray | None = None
-    ) -> np.ndarray:
-        """Advance one sample; returns the binary slip signal (True while slipping), in out
-        if given (the observation's slip), else in self.slip."""
-        slip = self.slip if out is None else out
-        detect_slip(self._state, self._p, force_n, active, slip)
-        return slip
+    def update(self, force_n: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Advance one sample; returns the binary slip signal (True while slipping). The
+        tick runs it with e_s in one call instead (slip_prevention)."""
+        detect_slip(self._state, self._p, force_n, active, self.slip)
+        return self.slip
 
 
 # The detector's state, one float array: last readings, high-pass, low-pass, hold timers,

@@ -151,7 +151,6 @@ _FAILED, _EVENT_X = 18, 19  # 0 while no failure is scored, 1 crushed, 2 dropped
 _ACC = 20
 # What update_metrics returns: the failure scored this tick.
 NO_EVENT, CRUSHED, DROPPED_TABLE, DROPPED_AWAY, LOST_THUMB, LOST_INDEX = range(6)
-_FAILED_AS = {CRUSHED: 1.0, DROPPED_TABLE: 2.0, DROPPED_AWAY: 2.0, LOST_THUMB: 3.0, LOST_INDEX: 3.0}
 
 
 @kernel

@@ -19,18 +19,17 @@ from grasplab.controllers.jit import kernel
 from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.sensors import fsr_read
 
-# Layout of sensordata, as written by sim.scene._sensors_xml.
-POS, VEL, TIPS = slice(0, 5), slice(5, 10), 10
+# Layout of sensordata, as written by sim.scene._sensors_xml: the five drives' positions
+# (0-4) and velocities (5-9), then per sensed pad:
+TIPS = 10
 TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
-FOUND = TIPS + 3 * TIP_STRIDE
+FOUND = TIPS + 3 * TIP_STRIDE  # then each finger's contact, the palm's, the floor's
 PALM, FLOOR = FOUND + 5, FOUND + 6
-OBJ_POS = slice(FLOOR + 1, FLOOR + 4)
-OBJ_QUAT = slice(FLOOR + 4, FLOOR + 8)
+OBJ_POS = slice(FLOOR + 1, FLOOR + 4)  # then the object's orientation (4)
 
 # The sensor model's state, one float array: last encoder readings, filtered velocities,
 # the force through each cap's lag.
-ENC_PREV, VEL_F, CAP = slice(0, 5), slice(5, 10), slice(10, 13)
-SENSE_STATE = 13
+ENC_PREV, VEL_F, CAP, SENSE_STATE = 0, 5, 10, 13
 VEL_BETA = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms): the firmware's 40 Hz velocity low-pass
 
 
@@ -67,20 +66,21 @@ def sense_hand(
         noise, noise_i: a table of standard-normal draws (three a row) and this tick's row.
         t: the time of the reading, s.
     """
+    prev, vel, cap = state[ENC_PREV:VEL_F], state[VEL_F:CAP], state[CAP:SENSE_STATE]
     inv_dt = 1.0 / dt
     for i in range(5):
         x = encoder_reading(sd[i], lo[i], span[i])
-        state[5 + i] += VEL_BETA * ((x - state[i]) * inv_dt - state[5 + i])
-        state[i] = x
+        vel[i] += VEL_BETA * ((x - prev[i]) * inv_dt - vel[i])
+        prev[i] = x
         drive_pos[i] = x
-        drive_vel[i] = state[5 + i]
+        drive_vel[i] = vel[i]
     a = fsr[3]
     for k in range(3):
         fn = sd[TIPS + k * TIP_STRIDE + 1]
-        state[10 + k] += a * ((fn if fn > 0.0 else 0.0) - state[10 + k])
+        cap[k] += a * ((fn if fn > 0.0 else 0.0) - cap[k])
         offset = fsr[4 + k] + fsr[7 + k] * t
         draw = noise[noise_i, k]
-        force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], state[10 + k], draw, offset)
+        force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], cap[k], draw, offset)
 
 
 @kernel

@@ -109,12 +109,11 @@ class World:
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
         m = self.model
-        self._drive_dof = [int(m.jnt_dofadr[m.joint(j).id]) for j in DRIVE_JOINTS]
+        self._drive_dofs = np.array([int(m.jnt_dofadr[m.joint(j).id]) for j in DRIVE_JOINTS])
         self._travel = cfg.hand.slider_travel_m
         aa_lo, aa_hi = m.jnt_range[m.joint("thumb_aa").id]
         self._aa_lo, self._aa_span = float(aa_lo), float(aa_hi - aa_lo)
-        self._tip_sites = [m.site(f"{f}_tip").id for f in ("thumb", "index", "middle")]
-        self._tip_site_ids = np.array(self._tip_sites)
+        self._tip_sites = np.array([m.site(f"{f}_tip").id for f in ("thumb", "index", "middle")])
         self._obj_body = m.body("object").id
         self._palm_body = m.body("palm").id
         self._weld = m.equality("hold").id
@@ -146,7 +145,6 @@ class World:
                 [fr.aa_static_nm, fr.aa_coulomb_nm, fr.aa_alpha_s_per_rad],
             ]
         )
-        self._drive_dofs = np.array(self._drive_dof, dtype=np.int64)
         # Views into MjData's buffers: they stay valid for the life of self.data.
         self._sd = self.data.sensordata
         self._warnings = self.data.warning.number  # MuJoCo's warning counters
@@ -163,7 +161,7 @@ class World:
     @property
     def tip_site_ids(self) -> list[int]:
         """Site ids of the thumb, index and middle fingertip pads."""
-        return list(self._tip_sites)
+        return self._tip_sites.tolist()
 
     # --- lifecycle -------------------------------------------------------------------------
 
@@ -271,7 +269,7 @@ class World:
             m.qpos_spring,
             self._jacs,
             self._w_tip,
-            self._tip_site_ids,
+            self._tip_sites,
             d.site_xmat,
             d.site_xpos,
             self._palm_body,

@@ -11,8 +11,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.app.rig import Rig
+from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial, trial_duration_s
+from grasplab.app.rig import COL, Rig
 from grasplab.controllers import make_controller
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World
@@ -95,9 +95,6 @@ def convergence() -> dict[str, list[dict[str, object]]]:
     the true normal forces moved from the tightest tolerance's; per convex-collision
     iteration count, the largest contact-depth error against 200 iterations at 1e-12 over
     a closing and held grasp."""
-    from grasplab.app.batch.trial import build_rig
-    from grasplab.app.rig import COL
-
     forces = [COL[f"true_normal_{f}_n"] for f in ("thumb", "index", "middle")]
     solver: list[dict[str, object]] = []
     for name, spec in CURVE_TRIALS.items():
@@ -107,7 +104,7 @@ def convergence() -> dict[str, list[dict[str, object]]]:
             rig.world.model.opt.tolerance = tol
             rig.reset()
             rig.after_release(pert)
-            end = max([5.0] + [p.end_s + 2.0 for p in pert])
+            end = trial_duration_s(spec, pert)
             iters, rows, row = [], [], np.zeros(len(COL))
             t0 = time.perf_counter()
             while rig.world.time_s < end + rig.release_delay_s:

@@ -331,6 +331,13 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
     return rig, var, pert
 
 
+def trial_duration_s(spec: TrialSpec, pert: list[Perturbation]) -> float:
+    """The trial's length for a release at RELEASE_S: the spec's, else 2 s past the last
+    perturbation's end and at least 5 s."""
+    last_end = max((p.end_s for p in pert), default=RELEASE_S)
+    return spec.duration_s or max(5.0, last_end + 2.0)
+
+
 def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     """Run one trial as fast as the machine allows. Same spec and seed, same result.
 
@@ -342,8 +349,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     start = world.truth()  # the reset scene: the open hand, the object where it starts
     rig.recorder.m.start_contact = any(start.finger_contact) or start.palm_contact
     rig.after_release(pert)
-    last_end = max((p.end_s for p in pert), default=RELEASE_S)
-    duration = spec.duration_s or max(5.0, last_end + 2.0)
+    duration = trial_duration_s(spec, pert)
     n_max = round((duration + rig.release_delay_s) / world.dt)
     series = np.zeros((n_max, len(SERIES_COLUMNS))) if record else None
     law_rows: list[tuple[float, dict[str, object]]] = []

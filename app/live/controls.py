@@ -52,32 +52,38 @@ class EngineControls:
         cmd.check()
         return self._wait(cmd, prepared)
 
-    def _wait(self, job: c.Command | Callable[[Rig], Any], prepared: World | None) -> Any:
+    def _enqueue(
+        self, job: c.Command | Callable[[Rig], Any], prepared: World | None
+    ) -> Future[Any]:
+        """Queue job for the engine thread and end its pacing sleep; the answer's future."""
         fut: Future[Any] = Future()
         if not self.running:
             raise EngineError("the engine is not running")
         self._queue.put((job, prepared, fut))
         self._wake.set()
+        return fut
+
+    @staticmethod
+    def _no_answer(fut: Future[Any]) -> EngineError:
+        fut.cancel()  # not applied later behind the caller's back
+        return EngineError(f"the engine did not answer within {COMMAND_TIMEOUT_S:g} s")
+
+    def _wait(self, job: c.Command | Callable[[Rig], Any], prepared: World | None) -> Any:
+        fut = self._enqueue(job, prepared)
         try:
             return fut.result(COMMAND_TIMEOUT_S)
         except TimeoutError:
-            fut.cancel()  # not applied later behind the caller's back
-            raise EngineError(f"the engine did not answer within {COMMAND_TIMEOUT_S:g} s") from None
+            raise self._no_answer(fut) from None
 
     async def submit_async(self, cmd: c.Command) -> Any:
         """submit() for an event loop: the loop goes on while the engine applies cmd (no
         thread parked on the answer)."""
         cmd.check()
-        fut: Future[Any] = Future()
-        if not self.running:
-            raise EngineError("the engine is not running")
-        self._queue.put((cmd, None, fut))
-        self._wake.set()
+        fut = self._enqueue(cmd, None)
         try:
             return await asyncio.wait_for(asyncio.wrap_future(fut), COMMAND_TIMEOUT_S)
         except TimeoutError:
-            fut.cancel()
-            raise EngineError(f"the engine did not answer within {COMMAND_TIMEOUT_S:g} s") from None
+            raise self._no_answer(fut) from None
 
     def _params_command(self, overrides: dict[str, object], replace: bool) -> c.SetParams:
         # Checked here against the law running now (a bad value fails at once, naming the

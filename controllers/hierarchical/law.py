@@ -194,9 +194,8 @@ class HierarchicalController(Law):
         target = obs.drive_ref.tolist()
         self._force_loops(refs, force, active, obs.drive_pos.tolist(), target, dt)
         target[THUMB_AA] += self._aa_offset
-        f = p.drive_forces(obs, target)
-        add_tip_loads(f, obs, force, active)
-        self._cmd.drive_force[:] = f
+        self._cmd.drive_force[:] = p.drive_forces(obs, target)
+        add_tip_loads(self._cmd.drive_force, obs.floats, obs.flags)
         self._cmd.drive_target[:] = target
         return self._cmd
 

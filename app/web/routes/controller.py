@@ -116,8 +116,7 @@ def router(lab: Lab) -> APIRouter:
     async def put_params(request: Request) -> Response:
         """Replace every gain of the running law (omitted ones take their default); 409 for
         another law's parameters."""
-        result: Response = await _set(request, models.CONTROLLER_PARAMS, True)
-        return result
+        return await _set(request, models.CONTROLLER_PARAMS, True)
 
     @r.patch(
         "/api/controller/params", responses=CONFLICT, openapi_extra=body_of(models.CONTROLLER_PATCH)
@@ -125,7 +124,6 @@ def router(lab: Lab) -> APIRouter:
     async def patch_params(request: Request) -> Response:
         """Change some gains of the running law at the start of the next tick; 409 for
         another law's parameters."""
-        result: Response = await _set(request, models.CONTROLLER_PATCH, False)
-        return result
+        return await _set(request, models.CONTROLLER_PATCH, False)
 
     return r
