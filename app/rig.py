@@ -356,7 +356,7 @@ def planned_x_ds(plan: GraspPlan, hand: HandParams) -> tuple[float, ...]:
 def references_from(object_name: str, grasp: str, hand: HandParams) -> References:
     """Another object's planned slider positions, used as fixed references (seed 000 Table
     3: the PD control with the plastic cup's predetermined positions on other objects)."""
-    from grasplab.sim.planner import plan_grasp
+    from grasplab.sim.plans import plan_grasp
 
     plan = plan_grasp(object_name, grasp, hand)
     return References(fixed_x_ds=planned_x_ds(plan, hand), source=f"{object_name}'s positions")

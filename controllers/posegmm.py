@@ -61,13 +61,16 @@ class PoseModel:
         if self.weights.shape != (m,) or self.covariances.shape != (m, d, d):
             raise ValueError("pose model: weights, means and covariances disagree in shape")
         nr = len(self.controllable)
-        s_qq = self.covariances[:, nr:, nr:]
-        inv_qq = np.linalg.inv(s_qq)
+        # Plain float arithmetic, no LAPACK or BLAS (whose last digits differ between CPUs):
+        # the model answers the same on every machine.
+        inv_qq, logdet_qq = _inverses(self.covariances[:, nr:, nr:])
+        inv, logdet = _inverses(self.covariances)
+        gain = np.sum(self.covariances[:, :nr, nr:, None] * inv_qq[:, None, :, :], axis=2)
         object.__setattr__(self, "_inv_qq", inv_qq)
-        object.__setattr__(self, "_logdet_qq", np.linalg.slogdet(s_qq)[1])
-        object.__setattr__(self, "_gain", self.covariances[:, :nr, nr:] @ inv_qq)
-        object.__setattr__(self, "_inv", np.linalg.inv(self.covariances))
-        object.__setattr__(self, "_logdet", np.linalg.slogdet(self.covariances)[1])
+        object.__setattr__(self, "_logdet_qq", logdet_qq)
+        object.__setattr__(self, "_gain", gain)
+        object.__setattr__(self, "_inv", inv)
+        object.__setattr__(self, "_logdet", logdet)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -85,10 +88,10 @@ class PoseModel:
         features: a relative stability score, comparable between poses of one model)."""
         z = self.normalise(np.asarray(g, dtype=float))
         diff = z[None, :] - self.means
-        maha = np.einsum("ki,kij,kj->k", diff, self._inv, diff)
+        maha = _quadratic(diff, self._inv)
         d = z.shape[0]
         logn = -0.5 * (maha + self._logdet + d * math.log(2.0 * math.pi))
-        return float(_logsumexp(np.log(self.weights) + logn))
+        return float(_logsumexp(_log(self.weights) + logn))
 
     def regress(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         """R* = E[R | Q = q, Omega] in closed form (GMR, seed 001 sec. II-D, refs [8] [9]):
@@ -100,11 +103,11 @@ class PoseModel:
         nr = len(self.controllable)
         zq = (np.asarray(q, dtype=float) - self.offset[nr:]) / self.scale[nr:]
         dq = zq[None, :] - self.means[:, nr:]
-        maha = np.einsum("ki,kij,kj->k", dq, self._inv_qq, dq)
-        logh = np.log(self.weights) - 0.5 * (maha + self._logdet_qq)
-        h = np.exp(logh - _logsumexp(logh))
-        cond = self.means[:, :nr] + np.einsum("kij,kj->ki", self._gain, dq)
-        zr = h @ cond
+        maha = _quadratic(dq, self._inv_qq)
+        logh = _log(self.weights) - 0.5 * (maha + self._logdet_qq)
+        h = np.array([math.exp(v) for v in (logh - _logsumexp(logh)).tolist()])
+        cond = self.means[:, :nr] + np.sum(self._gain * dq[:, None, :], axis=2)
+        zr = np.sum(h[:, None] * cond, axis=0)
         return zr * self.scale[:nr] + self.offset[:nr]
 
     def query_sigma(self, q: Sequence[float] | np.ndarray) -> float:
@@ -113,7 +116,7 @@ class PoseModel:
         nr = len(self.controllable)
         zq = (np.asarray(q, dtype=float) - self.offset[nr:]) / self.scale[nr:]
         dq = zq[None, :] - self.means[:, nr:]
-        maha = np.einsum("ki,kij,kj->k", dq, self._inv_qq, dq)
+        maha = _quadratic(dq, self._inv_qq)
         return float(np.sqrt(np.min(maha)))
 
     def to_dict(self) -> dict[str, object]:
@@ -183,7 +186,42 @@ def _names(v: object) -> tuple[str, ...]:
 
 def _logsumexp(x: np.ndarray) -> float:
     top = float(np.max(x))
-    return top + math.log(float(np.sum(np.exp(x - top))))
+    return top + math.log(sum(math.exp(v - top) for v in x.tolist()))
+
+
+def _log(x: np.ndarray) -> np.ndarray:
+    """log element by element by libm (numpy's vectorised log takes other code paths, and
+    digits, on CPUs with AVX-512)."""
+    return np.array([math.log(v) for v in x.tolist()])
+
+
+def _quadratic(d: np.ndarray, inv: np.ndarray) -> np.ndarray:
+    """d_k^T A_k d_k per component k, by products and sums in a fixed order (no BLAS)."""
+    return np.sum(np.sum(d[:, :, None] * inv, axis=1) * d, axis=1)
+
+
+def _inverses(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse and log |det| of each matrix a[k] (small, positive definite) by Gauss-Jordan
+    elimination with partial pivoting, in plain float arithmetic."""
+    inv = np.empty_like(a, dtype=float)
+    logdet = np.empty(a.shape[0])
+    n = a.shape[1]
+    for k, mat in enumerate(a.tolist()):
+        rows = [row + [1.0 if i == j else 0.0 for j in range(n)] for i, row in enumerate(mat)]
+        total = 0.0
+        for col in range(n):
+            piv = max(range(col, n), key=lambda r: abs(rows[r][col]))
+            rows[col], rows[piv] = rows[piv], rows[col]
+            p = rows[col][col]
+            total += math.log(abs(p))
+            rows[col] = [v / p for v in rows[col]]
+            for r in range(n):
+                f = rows[r][col]
+                if r != col and f != 0.0:
+                    rows[r] = [v - f * w for v, w in zip(rows[r], rows[col], strict=True)]
+        inv[k] = [row[n:] for row in rows]
+        logdet[k] = total
+    return inv, logdet
 
 
 def normalisation(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -241,10 +279,18 @@ def fit_pose_model(
     model = PoseModel(
         controllable=tuple(controllable),
         object_features=tuple(object_features),
-        weights=np.asarray(best.weights_, dtype=float),
-        means=np.asarray(best.means_, dtype=float),
-        covariances=np.asarray(best.covariances_, dtype=float),
+        weights=_kept(best.weights_),
+        means=_kept(best.means_),
+        covariances=_kept(best.covariances_),
         offset=offset,
         scale=scale,
     )
     return model, bic
+
+
+def _kept(a: np.ndarray) -> np.ndarray:
+    """A fitted array to 9 significant digits: scikit-learn's EM runs on the CPU's BLAS
+    kernel, and its last digits differ between machines; rounded, the model is the same
+    unless a value falls within that difference of a rounding boundary."""
+    flat = [float(f"{v:.9g}") for v in np.asarray(a, dtype=float).ravel().tolist()]
+    return np.array(flat).reshape(np.shape(a))

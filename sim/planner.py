@@ -4,21 +4,14 @@ x_ds start from; seed 000 Table 3's slider positions)."""
 
 from __future__ import annotations
 
-import dataclasses
-import functools
-import hashlib
 import itertools
-import json
 import math
-import os
-from pathlib import Path
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
-from scipy.optimize import minimize
-from threadpoolctl import threadpool_limits
+from scipy.optimize import minimize, root
 
-from grasplab.controllers.jit import cache_dir
 from grasplab.sim.hand import FINGER_NAMES, HandParams
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError, scene_xml
@@ -32,6 +25,14 @@ PALM_GAP_M = 0.0002
 # Contact places the planner may use: the pad's palmar face (0.15-1) and its tip cap up to
 # 0.8 rad from the palmar face (a pen is pinched between the tips).
 PAD_REACH = 1.8
+
+# The solvers' settings: the pads on the object to 1e-12 rad of the curls; the contact
+# places to 1e-7 of a pad's length (3 nm).
+_ROOT = {"xtol": 1e-12}
+_NELDER_MEAD = {"xatol": 1e-7, "fatol": 1e-13, "maxiter": 400}
+# A plan's angles (rad) and contact places (pad lengths) are kept to 6 decimals: 1e-6 rad
+# moves a fingertip by 0.1 um, a thousandth of an encoder count (0.1 mm).
+PLAN_DECIMALS = 6
 
 
 def _pad_points(
@@ -48,7 +49,7 @@ def _pad_points(
     Returns:
         array (3, 2, 3): [finger, (point, normal), xyz].
     """
-    a, b, aa = x[0], x[1], x[2]
+    a, b, aa = float(x[0]), float(x[1]), float(x[2])
     s_thumb, s_finger = (x[3], x[4]) if len(x) > 3 else (0.7, 0.7)
     for f, q in (("index", a), ("middle", a), ("thumb", b)):
         d.joint(f"{f}_mcp").qpos = q
@@ -56,7 +57,7 @@ def _pad_points(
     d.joint("thumb_aa").qpos = aa
     mujoco.mj_kinematics(m, d)
     palm = d.body("palm")
-    rot = palm.xmat.reshape(3, 3)
+    rot = palm.xmat
     out = np.empty((3, 2, 3))
     for i, f in enumerate(("thumb", "index", "middle")):
         body = d.body(f"{f}_dist")
@@ -66,13 +67,42 @@ def _pad_points(
         u = s_thumb if f == "thumb" else s_finger
         # u <= 1: on the palmar face at u * length; beyond 1: round the tip's cap, the
         # normal turned (u - 1) rad from the palmar face toward the tip.
-        s, psi = (u, 0.0) if u <= 1.0 else (1.0, u - 1.0)
-        n_local = np.array([math.sin(psi), 0.0, -math.cos(psi)])
-        brot = body.xmat.reshape(3, 3)
-        point = body.xpos + brot @ (np.array([s * length, 0.0, 0.0]) + radius * n_local)
-        out[i, 0] = rot.T @ (point - palm.xpos)
-        out[i, 1] = rot.T @ (brot @ n_local)
+        s, psi = (float(u), 0.0) if u <= 1.0 else (1.0, float(u) - 1.0)
+        n_local = (math.sin(psi), 0.0, -math.cos(psi))
+        brot = body.xmat
+        local = (s * length + radius * n_local[0], 0.0, radius * n_local[2])
+        point = _add(body.xpos, _rotate(brot, local))
+        out[i, 0] = _rotate_back(rot, _sub(point, palm.xpos))
+        out[i, 1] = _rotate_back(rot, _rotate(brot, n_local))
     return out
+
+
+# The planner's vector arithmetic in plain floats: numpy's @ and dot run on the CPU's BLAS
+# kernel, whose last digits differ between machines (and an optimiser amplifies them).
+Vec3 = tuple[float, float, float]
+Vec = Sequence[float] | np.ndarray  # a 3-vector, or MuJoCo's 9 numbers of a rotation
+
+
+def _dot(a: Vec, b: Vec) -> float:
+    return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
+
+
+def _rotate(xmat: Vec, v: Vec) -> Vec3:
+    """R v for MuJoCo's row-major 3x3 xmat."""
+    return (_dot(xmat[0:3], v), _dot(xmat[3:6], v), _dot(xmat[6:9], v))
+
+
+def _rotate_back(xmat: Vec, v: Vec) -> Vec3:
+    """R^T v for MuJoCo's row-major 3x3 xmat."""
+    return (_dot(xmat[0::3], v), _dot(xmat[1::3], v), _dot(xmat[2::3], v))
+
+
+def _add(a: Vec, b: Vec) -> Vec3:
+    return (float(a[0]) + float(b[0]), float(a[1]) + float(b[1]), float(a[2]) + float(b[2]))
+
+
+def _sub(a: Vec, b: Vec) -> Vec3:
+    return (float(a[0]) - float(b[0]), float(a[1]) - float(b[1]), float(a[2]) - float(b[2]))
 
 
 _NON_PAD = ("index_prox_geom", "middle_prox_geom", "thumb_prox_geom", "thumb_meta", "palm_geom")
@@ -90,7 +120,7 @@ def _pads_touch_first(
     for frac in (0.6, 0.8, 1.0):
         _pad_points(m, d, c, [x[0] * frac, x[1] * frac, x[2]])
         palm = d.body("palm")
-        d.qpos[qadr : qadr + 3] = palm.xpos + palm.xmat.reshape(3, 3) @ centre_palm
+        d.qpos[qadr : qadr + 3] = _add(palm.xpos, _rotate(palm.xmat, centre_palm))
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         mujoco.mj_kinematics(m, d)
         for g in geoms:
@@ -164,52 +194,7 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     )
 
 
-@functools.cache
-def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
-    """Place the object where the grasp's fingertips meet its sides (_solve_plan), once per
-    object, grasp, hand and version of the code: a plan takes 16 SLSQP starts (1-3 s), so
-    it is kept on disk (controllers.jit.cache_dir) for every later process and worker.
-
-    Raises:
-        SceneError: the hand cannot reach both sides of the object.
-    """
-    key = f"{object_name}|{grasp}|{OBJECTS[object_name]!r}|{hand!r}"
-    path = cache_dir("plans") / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.json"
-    try:
-        saved = json.loads(path.read_text())
-    except (OSError, ValueError):
-        saved = None
-    if saved is not None and saved.get("key") == key:
-        if "error" in saved:
-            raise SceneError(saved["error"])
-        return _plan_from(saved["plan"])
-    try:
-        plan = _solve_plan(object_name, grasp, hand)
-        entry: dict[str, object] = {"key": key, "plan": dataclasses.asdict(plan)}
-    except SceneError as e:
-        _write_atomic(path, json.dumps({"key": key, "error": str(e)}))
-        raise
-    _write_atomic(path, json.dumps(entry))
-    return plan
-
-
-def _plan_from(d: dict[str, object]) -> GraspPlan:
-    """A GraspPlan from its JSON (lists back to tuples; floats round-trip exactly)."""
-    return GraspPlan(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})  # type: ignore[arg-type]
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file and a rename: parallel workers never see half a plan."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
-    except OSError:
-        pass  # a read-only cache folder: plan again next time
-
-
-def _solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
+def solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     """Place the object where the grasp's fingertips meet its sides.
 
     For bi- and tri-digital grasps, solve for the finger curl, thumb curl and thumb A/A angle
@@ -244,47 +229,80 @@ def _solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
         """Cosine between the pad normals, -1 when antipodal: a pinch whose normal forces
         cancel needs friction only for the weight, any tilt squeezes it toward the palm."""
         tips = _pad_points(m, d, c, x)
-        return float(tips[0, 1] @ tips[1, 1])
+        return _dot(tips[0, 1], tips[1, 1])
 
-    # Several starts: the pads can meet near the palm or far from it; keep the solutions
-    # that clear the palm and take the one whose pad normals oppose best.
-    best: tuple[float, np.ndarray, np.ndarray] | None = None
+    # Two levels, each on library code that runs the same arithmetic on every machine
+    # (SLSQP, used before, runs on the CPU's BLAS kernel and from some starts reached other
+    # optima on other kernels): for contact places u on the pads, MINPACK's hybrid Powell
+    # root (no BLAS) puts both pads on the object; Nelder-Mead over u (no BLAS) seeks the
+    # best opposition. Several starts: the pads can meet near the palm or far from it.
+    curls = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0)]
+
+    def touch(u: np.ndarray, start: tuple[float, float, float]) -> np.ndarray | None:
+        """x with contact places u whose pads touch both sides; None if none near start
+        lies within the joints' ranges."""
+        sol = root(lambda q: placement(np.concatenate([q, u])), start, method="hybr", options=_ROOT)
+        x = np.concatenate([sol.x, u])
+        if not sol.success or float(np.max(np.abs(placement(x)))) > 1e-9:
+            return None
+        if any(not lo <= float(v) <= hi for v, (lo, hi) in zip(sol.x, curls, strict=True)):
+            return None
+        return x
+
+    best: tuple[float, np.ndarray] | None = None
     clear = -hand.palm_half_m[2] - 0.002
-    bounds = [(0.0, 1.65), (0.0, 1.65), (-0.17, 1.0), (0.15, PAD_REACH), (0.15, PAD_REACH)]
-    # Starts on the pads' faces and on their tip caps (the objective has a kink between).
-    # One BLAS thread: SLSQP's linear algebra sums in a thread-count-dependent order, and the
-    # plan (so every trial) must be the same in this process, a worker or a Ray task.
+    # Starts on the pads' faces and on their tip caps (the objective has a kink between);
+    # starts whose first touch is the same (the same branch of the solution) run once.
+    seen: set[tuple[float, ...]] = set()
     for a0, b0, u0 in itertools.product((0.3, 0.7, 1.1, 1.5), (0.3, 0.7, 1.1, 1.5), (0.6, 1.3)):
-        with threadpool_limits(limits=1):
-            sol = minimize(
-                opposition,
-                x0=[a0, b0, 0.1, u0, u0],
-                method="SLSQP",
-                bounds=bounds,
-                constraints=[{"type": "eq", "fun": placement}],
-                options={"maxiter": 200, "ftol": 1e-9},
-            )
-        if np.max(np.abs(placement(sol.x))) > 1e-4:
+        first = touch(np.array([u0, u0]), (a0, b0, 0.1))
+        if first is None:
             continue
-        centre = centres(sol.x).mean(axis=0)
+        branch = tuple(round(float(v), 6) for v in first)
+        if branch in seen:
+            continue
+        seen.add(branch)
+        # Each root starts from the last touch found: the search follows the branch.
+        last = [(float(first[0]), float(first[1]), float(first[2]))]
+
+        def cost(u: np.ndarray, last: list[tuple[float, float, float]] = last) -> float:
+            x = touch(u, last[0])
+            if x is None:
+                return 2.0  # worse than any cosine
+            last[0] = (float(x[0]), float(x[1]), float(x[2]))
+            return opposition(x)
+
+        res = minimize(
+            cost,
+            x0=[u0, u0],
+            method="Nelder-Mead",
+            bounds=[(0.15, PAD_REACH)] * 2,
+            options=_NELDER_MEAD,
+        )
+        x = touch(np.asarray(res.x, dtype=float), last[0])
+        if x is None:
+            continue
+        thumb, index = centres(x)
+        centre = 0.5 * (thumb + index)
         centre[1] = target_y
-        if centre[2] + half > clear:
+        if centre[2] + half > clear or not _pads_touch_first(m, d, c, x, centre):
             continue
-        if not _pads_touch_first(m, d, c, sol.x, centre):
-            continue
-        score = opposition(sol.x)
+        score = opposition(x)
         if best is None or score < best[0]:
-            best = (score, sol.x.copy(), centre)
+            best = (score, x)
     if best is None:
         raise SceneError(f"grasp: the hand cannot reach both sides of the {object_name} ({grasp})")
-    score, x, centre = best
-    pos = (float(centre[0]), target_y, float(centre[2]))
+    # The plan to PLAN_DECIMALS, its place recomputed from there by the same arithmetic.
+    plan_x = np.array([round(float(v), PLAN_DECIMALS) + 0.0 for v in best[1]])  # no -0.0
+    thumb, index = centres(plan_x)
+    score = opposition(plan_x)
+    a, b, aa, u_thumb, u_finger = plan_x.tolist()
     return GraspPlan(
-        pos,
-        float(x[2]),
+        (0.5 * float(thumb[0] + index[0]), target_y, 0.5 * float(thumb[2] + index[2])),
+        aa,
         fingers,
-        float(x[0]),
-        float(x[1]),
-        contact_u=(float(x[3]), float(x[4])),
-        opposition_deg=math.degrees(math.acos(max(-1.0, min(1.0, score)))),
+        a,
+        b,
+        contact_u=(u_thumb, u_finger),
+        opposition_deg=round(math.degrees(math.acos(max(-1.0, min(1.0, score)))), 6),
     )

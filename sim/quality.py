@@ -75,8 +75,14 @@ def _tangents(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors that complete n to a right-handed orthonormal frame."""
     a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = np.cross(n, a)
-    t1 /= np.linalg.norm(t1)
+    t1 /= _norm(t1)
     return t1, np.cross(n, t1)
+
+
+def _norm(v: np.ndarray) -> float:
+    """|v| of a 3-vector by plain float arithmetic (np.linalg.norm runs on the CPU's BLAS
+    kernel, whose last digit differs between machines)."""
+    return math.sqrt(float(v[0]) ** 2 + float(v[1]) ** 2 + float(v[2]) ** 2)
 
 
 def primitive_wrenches(
@@ -108,12 +114,16 @@ def primitive_wrenches(
         raise ValueError(f"edges: {edges} must be at least 3")
     if not torque_scale > 0.0:
         raise ValueError(f"torque_scale: {torque_scale!r} must be > 0")
-    angles = 2.0 * math.pi * np.arange(edges) / edges
+    # The edges' cosines and sines by libm, element by element: numpy's vectorised cos and
+    # sin take other code paths (and digits) on CPUs with AVX-512.
+    angles = [2.0 * math.pi * j / edges for j in range(edges)]
+    cos_a = np.array([math.cos(a) for a in angles])
+    sin_a = np.array([math.sin(a) for a in angles])
     rows = []
     for pi, ni, mi in zip(p, nrm, mus, strict=True):
-        n = ni / np.linalg.norm(ni)
+        n = ni / _norm(ni)
         t1, t2 = _tangents(n)
-        f = n + mi * (np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2))
+        f = n + mi * (np.outer(cos_a, t1) + np.outer(sin_a, t2))
         tau = np.cross(pi - np.asarray(centre, dtype=float), f) / torque_scale
         rows.append(np.hstack([f, tau]))
     return np.vstack(rows) if rows else np.zeros((0, 6))
@@ -163,7 +173,7 @@ def object_radius(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: in
     geoms = np.flatnonzero(model.geom_bodyid == object_body_id)
     if len(geoms) == 0:
         raise ValueError(f"body {object_body_id} has no geoms")
-    return float(max(np.linalg.norm(data.geom_xpos[g] - com) + model.geom_rbound[g] for g in geoms))
+    return float(max(_norm(data.geom_xpos[g] - com) + model.geom_rbound[g] for g in geoms))
 
 
 def grasp_quality(

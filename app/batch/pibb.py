@@ -3,6 +3,8 @@ mean to their soft-max weighted average."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
@@ -30,15 +32,22 @@ def sample(
 def weights(costs: np.ndarray | list[float], temperature: float = TEMPERATURE) -> np.ndarray:
     """Eq. 3: p_k = exp(-J_k / lambda) / sum_k exp(-J_k / lambda). (Shifting every cost by
     the least one leaves the ratios unchanged and keeps the exponentials finite.)"""
-    c = np.asarray(costs, dtype=float)
-    e = np.exp(-(c - c.min()) / temperature)
-    p: np.ndarray = e / e.sum()
-    return p
+    # math.exp element by element and a sum in order: numpy's vectorised exp and BLAS take
+    # other code paths (and digits) on other CPUs, and a learning run compounds them.
+    c = [float(x) for x in costs]
+    least = min(c)
+    e = [math.exp(-(x - least) / temperature) for x in c]
+    total = sum(e)
+    return np.array([x / total for x in e])
 
 
 def update(
     samples: np.ndarray, costs: np.ndarray | list[float], temperature: float = TEMPERATURE
 ) -> np.ndarray:
     """Eq. 4: the new mean, sum_k p_k mu_k."""
-    new: np.ndarray = weights(costs, temperature) @ samples
+    p = weights(costs, temperature).tolist()
+    s = np.asarray(samples, dtype=float)
+    new = np.zeros(s.shape[1])
+    for pk, mu_k in zip(p, s, strict=True):  # in order, without BLAS's kernel (see weights)
+        new += pk * mu_k
     return new
