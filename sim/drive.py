@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from grasplab.controllers.fixedmath import exp
 from grasplab.controllers.jit import kernel
 
 ENCODER_COUNTS = 255  # the IH2 reports 0 (open) .. 255 (closed) over the travel
@@ -40,13 +41,13 @@ def friction_force(t_s: float, t_c: float, alpha: float, v: float) -> float:
     """Seed 003 eq. 19, the full friction opposing motion at speed v (zero at rest)."""
     if v == 0.0:
         return 0.0
-    return math.copysign(t_c + (t_s - t_c) * math.exp(-alpha * abs(v)), v)
+    return math.copysign(t_c + (t_s - t_c) * exp(-alpha * abs(v)), v)
 
 
 @kernel
 def assist_force(t_s: float, t_c: float, alpha: float, v: float) -> float:
     """Force that, added to a constant frictionloss T_s, leaves eq. 19 while moving."""
-    return math.copysign((t_s - t_c) * (1.0 - math.exp(-alpha * abs(v))), v)
+    return math.copysign((t_s - t_c) * (1.0 - exp(-alpha * abs(v))), v)
 
 
 def encoder_counts(pos_m: float, travel_m: float) -> int:

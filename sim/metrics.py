@@ -236,7 +236,7 @@ def update_metrics(
     if acc[_TRUE_ONSET] != acc[_TRUE_ONSET]:  # NaN: no true slip yet
         for k in range(3):
             o = TIPS + k * TIP_STRIDE
-            speed = math.hypot(sd[o + 5], sd[o + 6]) if sd[o] > 0.0 else 0.0
+            speed = math.sqrt(sd[o + 5] ** 2 + sd[o + 6] ** 2) if sd[o] > 0.0 else 0.0
             if sensed[k] and speed > TRUE_SLIP_SPEED_MPS:
                 acc[_TRUE_ONSET] = t
     detected = False

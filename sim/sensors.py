@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from grasplab.controllers.fixedmath import log10, pow10
 from grasplab.controllers.jit import kernel
 
 
@@ -45,7 +45,7 @@ def fsr_voltage(cal: np.ndarray, force_n: float) -> float:
     a, b, c, d, r_w = cal[0], cal[1], cal[2], cal[3], cal[4]
     if force_n <= 0.0:
         return c / r_w - d
-    return c / (r_w + 10.0 ** (a * math.log10(force_n) + b)) - d
+    return c / (r_w + pow10(a * log10(force_n) + b)) - d
 
 
 @kernel
@@ -56,7 +56,7 @@ def fsr_force(cal: np.ndarray, voltage_v: float) -> float:
     denom = c / (voltage_v + d) - r_w if voltage_v + d > 0 else 0.0
     if denom <= 0.0:
         return 0.0
-    return 10.0 ** ((math.log10(denom) - b) / a)
+    return pow10((log10(denom) - b) / a)
 
 
 @kernel
