@@ -26,8 +26,8 @@ PALM_GAP_M = 0.0002
 # 0.8 rad from the palmar face (a pen is pinched between the tips).
 PAD_REACH = 1.8
 
-# The solvers' settings: the pads on the object to 1e-12 rad of the curls; the contact
-# places to 1e-7 of a pad's length (3 nm).
+# The solvers' settings: MINPACK's relative tolerance on the curls, 1e-12; Nelder-Mead's on
+# the contact places, 1e-7 of a pad's length (3 nm).
 _ROOT = {"xtol": 1e-12}
 _NELDER_MEAD = {"xatol": 1e-7, "fatol": 1e-13, "maxiter": 400}
 # A plan's angles (rad) and contact places (pad lengths) are kept to 6 decimals: 1e-6 rad

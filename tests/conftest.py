@@ -48,18 +48,21 @@ def start_server(token: str | None = None) -> Served:
     log = tempfile.NamedTemporaryFile("w+", prefix="grasplab-", suffix=".log", delete=False)  # noqa: SIM115
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True, env=env)
     url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60.0
+    # Served once the engine runs: on a fresh cache its first ticks compile the kernels
+    # (20-30 s on this 2-core machine), and a command sent before then would time out.
+    deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             raise RuntimeError(f"grasplab serve exited with {proc.returncode}:\n{_read(log.name)}")
         try:
-            if httpx.get(f"{url}/api/state", timeout=1.0).status_code == 200:
+            r = httpx.get(f"{url}/api/state", timeout=1.0)
+            if r.status_code == 200 and r.json()["time_s"] > 0.1:
                 return Served(url, f"http://127.0.0.1:{viser_port}", proc, token, log.name)
         except httpx.HTTPError:
             pass
         time.sleep(0.2)
     proc.kill()
-    raise RuntimeError("grasplab serve did not answer within 60 s")
+    raise RuntimeError(f"grasplab serve's engine did not run within 120 s:\n{_read(log.name)}")
 
 
 def stop_server(s: Served) -> str:

@@ -224,18 +224,8 @@ def _hold(obj: str) -> tuple[Rig, HybridController]:
     return rig, c
 
 
-EGG_SQUEEZED_OUT = pytest.mark.xfail(
-    strict=True,
-    reason="the egg tri pinch sits off the equator (index 8 mm above, middle 6.5 mm below): "
-    "after the release it slides, the middle loses contact and the force row closes every "
-    "slider 5 mm, the thumb at 8.5 N against a 3.9 N sum (README, Table 6's egg). It held "
-    "only by the luck of two BLAS threads in the planner (a 1e-7 change of the plan flips "
-    "it); the planner runs on one now",
-)
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("obj", ["cup", pytest.param("egg", marks=EGG_SQUEEZED_OUT)])
+@pytest.mark.parametrize("obj", ["cup", "egg"])
 def test_hybrid_law_holds_cup_and_egg_for_3_s_after_release(obj: str) -> None:
     rig, c = _hold(obj)
     m = rig.recorder.m

@@ -21,10 +21,10 @@ def test_a_trial_takes_its_references_from_a_cpg_or_another_object() -> None:
     planner = run_trial(TrialSpec(**pd))  # type: ignore[arg-type]
     cup = run_trial(TrialSpec(references_from="cup", **pd))  # type: ignore[arg-type]
     assert planner.references == "planner" and cup.references == "cup's positions"
-    # The cup's positions are the larger object's: its thumb stops 6 mm further open than
+    # The cup's positions are the larger object's: its fingers stop 5 mm further open than
     # the 3.4 cm cylinder's touch position, short of it, and the cylinder falls (Table 3).
-    thumb = 2  # drives: index, middle, thumb F/E, thumb A/A, ring/little
-    assert cup.drive_pos_m[thumb] < planner.drive_pos_m[thumb] - 0.003
+    index = 0  # drives: index, middle, thumb F/E, thumb A/A, ring/little
+    assert cup.drive_pos_m[index] < planner.drive_pos_m[index] - 0.003
     assert (planner.metrics.outcome, cup.metrics.outcome) == ("held", "dropped")
     cpg = run_trial(TrialSpec(cpg="cup-tri", **base))  # type: ignore[arg-type]
     assert cpg.references == "cpg:cup-tri"
