@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 from scipy.optimize import minimize, root
 
+from grasplab.sim import vec3
 from grasplab.sim.hand import FINGER_NAMES, HandParams
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError, scene_xml
@@ -71,38 +71,10 @@ def _pad_points(
         n_local = (math.sin(psi), 0.0, -math.cos(psi))
         brot = body.xmat
         local = (s * length + radius * n_local[0], 0.0, radius * n_local[2])
-        point = _add(body.xpos, _rotate(brot, local))
-        out[i, 0] = _rotate_back(rot, _sub(point, palm.xpos))
-        out[i, 1] = _rotate_back(rot, _rotate(brot, n_local))
+        point = vec3.add(body.xpos, vec3.rotate(brot, local))
+        out[i, 0] = vec3.rotate_back(rot, vec3.sub(point, palm.xpos))
+        out[i, 1] = vec3.rotate_back(rot, vec3.rotate(brot, n_local))
     return out
-
-
-# The planner's vector arithmetic in plain floats: numpy's @ and dot run on the CPU's BLAS
-# kernel, whose last digits differ between machines (and an optimiser amplifies them).
-Vec3 = tuple[float, float, float]
-Vec = Sequence[float] | np.ndarray  # a 3-vector, or MuJoCo's 9 numbers of a rotation
-
-
-def _dot(a: Vec, b: Vec) -> float:
-    return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
-
-
-def _rotate(xmat: Vec, v: Vec) -> Vec3:
-    """R v for MuJoCo's row-major 3x3 xmat."""
-    return (_dot(xmat[0:3], v), _dot(xmat[3:6], v), _dot(xmat[6:9], v))
-
-
-def _rotate_back(xmat: Vec, v: Vec) -> Vec3:
-    """R^T v for MuJoCo's row-major 3x3 xmat."""
-    return (_dot(xmat[0::3], v), _dot(xmat[1::3], v), _dot(xmat[2::3], v))
-
-
-def _add(a: Vec, b: Vec) -> Vec3:
-    return (float(a[0]) + float(b[0]), float(a[1]) + float(b[1]), float(a[2]) + float(b[2]))
-
-
-def _sub(a: Vec, b: Vec) -> Vec3:
-    return (float(a[0]) - float(b[0]), float(a[1]) - float(b[1]), float(a[2]) - float(b[2]))
 
 
 _NON_PAD = ("index_prox_geom", "middle_prox_geom", "thumb_prox_geom", "thumb_meta", "palm_geom")
@@ -120,7 +92,7 @@ def _pads_touch_first(
     for frac in (0.6, 0.8, 1.0):
         _pad_points(m, d, c, [x[0] * frac, x[1] * frac, x[2]])
         palm = d.body("palm")
-        d.qpos[qadr : qadr + 3] = _add(palm.xpos, _rotate(palm.xmat, centre_palm))
+        d.qpos[qadr : qadr + 3] = vec3.add(palm.xpos, vec3.rotate(palm.xmat, centre_palm))
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         mujoco.mj_kinematics(m, d)
         for g in geoms:
@@ -229,7 +201,7 @@ def solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
         """Cosine between the pad normals, -1 when antipodal: a pinch whose normal forces
         cancel needs friction only for the weight, any tilt squeezes it toward the palm."""
         tips = _pad_points(m, d, c, x)
-        return _dot(tips[0, 1], tips[1, 1])
+        return vec3.dot(tips[0, 1], tips[1, 1])
 
     # Two levels, each on library code that runs the same arithmetic on every machine
     # (SLSQP, used before, runs on the CPU's BLAS kernel and from some starts reached other

@@ -16,9 +16,9 @@ from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.planner import solve_plan
 from grasplab.sim.scene import GraspPlan, SceneError
 
-# The catalogue's plans (`grasplab plans --write` computes them): SLSQP's last digits depend
-# on the CPU's BLAS kernel (sim.planner.PLAN_DECIMALS), so the plans that trials and
-# experiments use are data, not the result of a solve on the machine at hand.
+# The catalogue's plans (`grasplab plans --write` computes them): data, the same on every
+# machine, where a solve on the machine at hand still rests on its libm (README
+# "Reproducibility": 5 of 33 plans differ with glibc's FMA builds masked).
 SHIPPED = Path(__file__).with_name("plans.json")
 # Bump when the planner's method changes (the hand's and objects' parameters are in the key).
 PLANNER_VERSION = 2
@@ -44,7 +44,7 @@ def shipped() -> dict[str, dict[str, object]]:
 @functools.cache
 def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     """The grasp's plan (sim.planner.solve_plan): shipped for the catalogue's objects and
-    hand; otherwise solved once (16 SLSQP starts, 1-3 s) and kept on disk
+    hand; otherwise solved once (0.7-2 s) and kept on disk
     (controllers.jit.cache_dir) for every later process and worker.
 
     Raises:

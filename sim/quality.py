@@ -23,6 +23,8 @@ import mujoco
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from grasplab.sim import vec3
+
 # The origin counts as inside the hull when it is this far from every facet, relative to
 # the largest wrench; below it, the grasp sits on the boundary (not force closure).
 _INSIDE_TOL = 1e-9
@@ -75,14 +77,8 @@ def _tangents(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors that complete n to a right-handed orthonormal frame."""
     a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = np.cross(n, a)
-    t1 /= _norm(t1)
+    t1 /= vec3.norm(t1)
     return t1, np.cross(n, t1)
-
-
-def _norm(v: np.ndarray) -> float:
-    """|v| of a 3-vector by plain float arithmetic (np.linalg.norm runs on the CPU's BLAS
-    kernel, whose last digit differs between machines)."""
-    return math.sqrt(float(v[0]) ** 2 + float(v[1]) ** 2 + float(v[2]) ** 2)
 
 
 def primitive_wrenches(
@@ -121,7 +117,7 @@ def primitive_wrenches(
     sin_a = np.array([math.sin(a) for a in angles])
     rows = []
     for pi, ni, mi in zip(p, nrm, mus, strict=True):
-        n = ni / _norm(ni)
+        n = ni / vec3.norm(ni)
         t1, t2 = _tangents(n)
         f = n + mi * (np.outer(cos_a, t1) + np.outer(sin_a, t2))
         tau = np.cross(pi - np.asarray(centre, dtype=float), f) / torque_scale
@@ -173,7 +169,7 @@ def object_radius(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: in
     geoms = np.flatnonzero(model.geom_bodyid == object_body_id)
     if len(geoms) == 0:
         raise ValueError(f"body {object_body_id} has no geoms")
-    return float(max(_norm(data.geom_xpos[g] - com) + model.geom_rbound[g] for g in geoms))
+    return float(max(vec3.norm(data.geom_xpos[g] - com) + model.geom_rbound[g] for g in geoms))
 
 
 def grasp_quality(

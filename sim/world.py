@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 
 from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
+from grasplab.sim import vec3
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.plans import plan_grasp
@@ -351,9 +352,7 @@ class World:
             a = np.array([u0[1], u0[2], u0[0]]) if abs(u0[2]) < 0.9 else np.array([1.0, 0, 0])
             b = np.cross(u0, a)
             u = u0 + math.tan(p.tilt_rad[0]) * a + math.tan(p.tilt_rad[1]) * b
-            # |u| by plain float arithmetic: np.linalg.norm runs on the CPU's BLAS kernel,
-            # whose last digit differs between machines (and a push is chaotic).
-            u /= math.sqrt(float(u[0]) ** 2 + float(u[1]) ** 2 + float(u[2]) ** 2)
+            u /= vec3.norm(u)  # not np.linalg.norm: BLAS's digits differ by CPU (sim.vec3)
             # Start gap_m short of the object's face along u, offset across it.
             o = self.cfg.obj
             ext = abs(u0[0]) * o.half_extent(0) + abs(u0[1]) * o.half_extent(1)

@@ -35,7 +35,7 @@ from grasplab.sim.sensors import FsrParams
 
 REFERENCE = json.loads((Path(__file__).parent / "data" / "reference.json").read_text())
 RECORDED = f"recorded with {REFERENCE['versions']}, this is {fp.versions()}"
-ALPHA = 0.01  # a difference is real below this p
+ALPHA = 0.01  # a difference is real below this p (assumed: 1 % per comparison, 4-13 a test)
 # What the hand resolves: a quarter of the FSR's discrimination threshold (0.2 N), and one
 # encoder count of a slider (25 mm over 255 counts) for positions and slip distances.
 FORCE_RESOLUTION_N = FsrParams().threshold_n / 4
@@ -94,8 +94,7 @@ def test_the_first_ticks_of_a_trial_as_recorded(name: str) -> None:
         now = s[c][: fp.FIRST_TICKS : every]
         bad = np.flatnonzero(now != np.array(before))
         assert not bad.size, f"{c} departs at t = {s['time_s'][bad[0] * every]:.3f} s; {RECORDED}"
-    first = fp.digest({k: v[: fp.FIRST_TICKS] for k, v in s.items()})
-    assert first == ref["first_ticks"], RECORDED
+    assert fp.first_ticks_digest(s) == ref["first_ticks"], RECORDED
 
 
 def test_a_trial_in_a_worker_process_is_the_one_run_here() -> None:
@@ -112,9 +111,9 @@ def _differs(now: list[float], before: list[float], resolution: float) -> str | 
     gap = abs(float(np.mean(now)) - float(np.mean(before)))
     if gap <= resolution:
         return None
-    p = float(ttest_ind(now, before, equal_var=False).pvalue)
-    if not p < ALPHA:  # nan (no spread in either) counts as real
-        return None if p == p else f"means {np.mean(now):.4g} and {np.mean(before):.4g}"
+    p = float(ttest_ind(now, before, equal_var=False).pvalue)  # nan: no spread in either
+    if p >= ALPHA:
+        return None
     return f"means {np.mean(now):.4g} and {np.mean(before):.4g}, p = {p:.2g}"
 
 

@@ -82,7 +82,12 @@ def fingerprint(seeds: int = 1) -> dict[str, object]:
     return {"versions": versions(), "mujoco": digest(fixed_control_run()), "trials": trials}
 
 
+def first_ticks_digest(series: Mapping[str, np.ndarray]) -> str:
+    """The digest of a trial's first FIRST_TICKS ticks."""
+    return digest({k: v[:FIRST_TICKS] for k, v in series.items()})
+
+
 def trial_digests(name: str, seed: int = 0) -> dict[str, str]:
     """A reference trial's digests: its first FIRST_TICKS ticks and the whole trial."""
     s = trial_series(name, seed)
-    return {"first_ticks": digest({k: v[:FIRST_TICKS] for k, v in s.items()}), "whole": digest(s)}
+    return {"first_ticks": first_ticks_digest(s), "whole": digest(s)}

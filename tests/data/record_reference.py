@@ -43,7 +43,7 @@ def main() -> None:
         ]
         trials[name] = {
             "spec": fields,
-            "first_ticks": fp.digest({k: v[: fp.FIRST_TICKS] for k, v in s.items()}),
+            "first_ticks": fp.first_ticks_digest(s),
             "whole": fp.digest(s),
             "checkpoints": {
                 c: s[c][: fp.FIRST_TICKS : CHECKPOINT_EVERY].tolist() for c in CHECKPOINT_COLUMNS
