@@ -37,8 +37,13 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
                 str(MAX_TIME_S),
                 "--seed",
                 "1",
+                # One worker: hypothesis describes its filter lambdas with ast.parse, and
+                # CPython 3.11's AST constructor keeps its recursion depth in state shared
+                # between threads (python/cpython gh-106905), so two worker threads can fail
+                # the run with "SystemError: AST constructor recursion depth mismatch", as CI
+                # did once: an error in the tool, not in the API.
                 "--workers",
-                "2",
+                "1",
                 "--request-timeout",
                 "30",
                 # A scene change plans the new grasp in the request (sim.planner: a multi-start
