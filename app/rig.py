@@ -23,6 +23,7 @@ from grasplab.controllers.interface import (
     Controller,
     Observation,
 )
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
@@ -45,7 +46,15 @@ _STEADY_EVERY = 10  # ticks between samples of the steadiness window
 GRAVITY = 9.81
 # Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
 RING_SQUEEZE_M = 0.001
-DEFAULT_SAFETY = 1.6
+# Table 6's and Table I's grip: seed 000 chose its references "appositely ... quite low"
+# (S000:L317) without giving them; seed 001 gives none for Table I.
+DEFAULT_SAFETY = declare(
+    "trial.safety_factor",
+    1.6,
+    "x m g / mu",
+    assumed("'appositely chosen quite low' (seed 000), no value: 1.6 times the least grip"),
+    uses=Uses(field="safety_factor"),
+)
 
 SENSED = ("thumb", "index", "middle")
 DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
@@ -82,7 +91,13 @@ FORCE_PROFILES = ("constant", "step", "sine")
 REFERENCE_PROFILES = ("ramp", "fold")
 # Seed 003 Fig. 5's fold line, as (time s, share of the planned positions): the fingers close
 # and open along straight segments, turning at each point.
-FOLD_LINE = ((0.0, 0.0), (1.0, 1.0), (2.0, 0.4), (3.0, 1.0), (4.0, 0.4), (5.0, 0.7))
+FOLD_LINE = declare(
+    "seed003.fold_line",
+    ((0.0, 0.0), (1.0, 1.0), (2.0, 0.4), (3.0, 1.0), (4.0, 0.4), (5.0, 0.7)),
+    "(s, share)",
+    assumed("seed 003 Fig. 5 draws a fold line without numbers; corners 1 s apart"),
+    uses=Uses(when=("fold",)),
+)
 
 
 def fold_line(t: float) -> float:

@@ -39,6 +39,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from grasplab.controllers.interface import N_DOA
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.spec import param
 
 CONVERGENCE_PER_S = 20.0  # a of the amplitude and centre dynamics
@@ -141,13 +142,24 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
     return np.array([i.min for i in infos]), np.array([i.max for i in infos])
 
 
+# The theta that puts a drive at the end of its range: Table 5's C values lie in [0, 2]; the
+# paper gives no map from theta to slider millimetres (S000 eq. 1 and Table 5).
+THETA_FULL = declare(
+    "cpg.theta_full_range",
+    2.0,
+    "theta",
+    assumed("seed 000 gives no map from theta to the slider; Table 5's C lie in [0, 2]"),
+    uses=Uses(when=("cpg",)),
+)
+
+
 def drive_references(
     params: CpgParams, t: float, lo: np.ndarray, hi: np.ndarray, out: np.ndarray
 ) -> None:
     """x_ds(t) in the drives' order: theta mapped onto each drive's range, clipped."""
     th = params.theta(t)
     for i in range(N_DOA):
-        x = lo[i] + (hi[i] - lo[i]) * 0.5 * th[i]
+        x = lo[i] + (hi[i] - lo[i]) * th[i] / THETA_FULL
         out[i] = lo[i] if x < lo[i] else hi[i] if x > hi[i] else x
 
 

@@ -30,6 +30,7 @@ from grasplab.controllers.interface import (
     Observation,
 )
 from grasplab.controllers.jit import kernel
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.spec import choice, param
 
 INDEX_TIP = 1  # the index among the sensed fingertips (thumb, index, middle)
@@ -108,7 +109,13 @@ class SlipParams:
         label="drives that e_s tightens",
     )
     rate_mps: float = param(
-        0.05,
+        declare(
+            "slip.e_s_rate",
+            0.05,
+            "m/s",
+            assumed("seed 000 eq. 10 gives no rate for e_s"),
+            uses=Uses(when=("slip",)),
+        ),
         lo=0.0,
         hi=0.5,
         unit="m/s",
@@ -118,7 +125,13 @@ class SlipParams:
         label="growth rate of e_s",
     )
     max_m: float = param(
-        0.003,
+        declare(
+            "slip.e_s_limit",
+            0.003,
+            "m",
+            assumed("seed 000 gives no bound on e_s"),
+            uses=Uses(when=("slip",)),
+        ),
         lo=0.0,
         hi=0.025,
         unit="m",

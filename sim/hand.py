@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.sim.drive import DriveFriction
 
 # Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.
@@ -65,18 +66,38 @@ class HandParams:
     thumb_aa_range_deg: tuple[float, float] = (-10.0, 60.0)
     mcp_range_deg: float = 95.0
     pip_range_deg: float = 100.0
-    pulley_mcp_m: float = 0.008
+    pulley_mcp_m: float = declare(
+        "hand.pulley_r1",
+        0.008,
+        "m",
+        assumed("seed 000 eq. 9 names r1 but gives no value; an IH2-sized MCP pulley"),
+    )
     """r1, MCP pulley radius (seed 000 eq. 9), m."""
-    pulley_pip_m: float = 0.006
+    pulley_pip_m: float = declare(
+        "hand.pulley_r2",
+        0.006,
+        "m",
+        assumed("seed 000 eq. 9 names r2 but gives no value; smaller than r1, as in the IH2"),
+    )
     """r2, PIP pulley radius (seed 000 eq. 9), m."""
     spring_per_pulley_nm_per_rad_m: float = 2.5
     """K: MCP spring stiffness per metre of pulley radius, k1 = K r1, N m/rad/m."""
-    pip_curl_ratio: float = 0.3
+    pip_curl_ratio: float = declare(
+        "hand.pip_curl_ratio",
+        0.3,
+        "",
+        assumed("the free closure path q2 = c q1 is not given; MCP leads, as a pinch does"),
+    )
     """c: the unloaded finger closes along q2 = c q1 (MCP leads, as a pinching finger does,
     so the pads meet low and facing each other)."""
     spring_preload_rad: float = 0.5
     """Spring rest angle beyond full extension: preload torque k_i * this at q = 0, rad."""
-    slider_travel_m: float = 0.025
+    slider_travel_m: float = declare(
+        "hand.slider_travel",
+        0.025,
+        "m",
+        assumed("seed 000 gives encoder counts (0-255), not millimetres; Table 3's 20 mm fits"),
+    )
     """Slider travel from fully open (encoder 0) to fully closed (encoder 255), m."""
     slider_mass_kg: float = 1.0
     """Motor and lead-screw inertia reflected onto the slider, kg."""
@@ -85,7 +106,12 @@ class HandParams:
     the motor limit it sets the top closing speed (about 0.12 m/s), N s/m."""
     motor_force_max_n: float = 250.0
     friction: DriveFriction = field(default_factory=DriveFriction)
-    cable_stiffness_n_per_m: float = 20000.0
+    cable_stiffness_n_per_m: float = declare(
+        "hand.cap_tendon_stiffness",
+        20000.0,
+        "N/m",
+        assumed("the silicone caps' and tendons' stiffness is not given; about 3 N/mm at a tip"),
+    )
     """Series compliance of tendon and silicone cap, lumped into a spring between the
     slider and the tendon's end (about 3 N/mm at the fingertip), N/m."""
     cable_damping_ns_per_m: float = 30.0
@@ -111,7 +137,13 @@ class HandParams:
     """Distal pad (the contact capsule) radius over its phalanx's."""
     palm_mass_kg: float = 0.35
     pad_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
-    wrist_kp_nm_per_rad: float = 400.0
+    wrist_kp_nm_per_rad: float = declare(
+        "hand.wrist_kp",
+        400.0,
+        "N m/rad",
+        assumed("seed 001's wrist servo is not given; stiff enough to follow the 5 deg sine"),
+        uses=Uses(when=("shake",)),
+    )
     wrist_kv_nms: float = 8.0
 
     @property
@@ -119,6 +151,18 @@ class HandParams:
         """Slider travel per radian of MCP flexion on the free closure path (seed 000 eq. 9
         with q2 = c q1: x_s = (r1 + c r2) q1), m/rad."""
         return self.pulley_mcp_m + self.pulley_pip_m * self.pip_curl_ratio
+
+
+# Seed 001 shakes "one of the wrist joints" (S001:L206) without saying which: the hinge about
+# the palm's y axis, world z with the hand on its side (the fidelity audit's control runs held
+# the tennis ball about either axis).
+WRIST_AXIS: tuple[float, float, float] = declare(
+    "hand.wrist_axis",
+    (0.0, 1.0, 0.0),
+    "palm frame",
+    assumed("seed 001 shakes 'one of the wrist joints' without naming it; the palm's y axis"),
+    uses=Uses(when=("shake",)),
+)
 
 
 def _v(x: tuple[float, ...] | list[float]) -> str:
@@ -229,7 +273,7 @@ def hand_body_xml(
     <geom name="forearm_geom" type="capsule" fromto="-0.20 0 0 -0.07 0 0" size="0.025"
           contype="0" conaffinity="0" rgba="0.55 0.55 0.6 1" mass="0.5"/>
     <body name="hand" pos="-0.045 0 0">
-      <joint name="wrist" type="hinge" axis="0 1 0" range="-0.5 0.5" damping="0.05"/>
+      <joint name="wrist" type="hinge" axis="{_v(WRIST_AXIS)}" range="-0.5 0.5" damping="0.05"/>
       <body name="palm" pos="{hx} 0 0">
         <geom name="palm_geom" type="box" size="{hx} {hy} {hz}" mass="{p.palm_mass_kg}"
               {col} condim="4" friction="{_v(p.pad_friction)}" priority="1"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from grasplab.controllers.register import Source, Uses, assumed, declare, paper
+
 
 @dataclass(frozen=True)
 class ObjectSpec:
@@ -71,3 +73,90 @@ OBJECTS: dict[str, ObjectSpec] = {
 }
 
 GRASPS = ("bi", "tri", "power")
+
+
+# Where each object's numbers come from (the register, controllers.register): size, mass,
+# friction, and where set the crush force and the compliance. Every catalogue object needs
+# all of its entries here, or importing this module fails.
+_FRICTION = assumed("no paper gives it; silicone caps on plastic, shell or cloth, 0.4-0.9")
+_S000_MASSES = "seed 000 sec. 'Experimental results': masses 'around 60 g (egg), 50 g (cup), 10 g'"
+OBJECT_SOURCES: dict[str, dict[str, Source]] = {
+    "cup": {
+        "size_m": paper("seed 000 sec. 'Training results': 7 cm diameter (the height assumed)"),
+        "mass_kg": paper(_S000_MASSES),
+        "friction": _FRICTION,
+        "crush_force_n": assumed("a thin plastic cup dents at about 15 N at one contact"),
+    },
+    "highlighter": {
+        "size_m": assumed("not given; a common highlighter, 17 mm across, 12 cm long"),
+        "mass_kg": paper(_S000_MASSES),
+        "friction": _FRICTION,
+    },
+    "egg": {
+        "size_m": assumed("not given; a hen's egg, 42 x 56 mm"),
+        "mass_kg": paper(_S000_MASSES),
+        "friction": _FRICTION,
+        "crush_force_n": assumed("a hen's egg cracks at about 25-30 N between two small pads"),
+    },
+    "cylinder80": {
+        "size_m": paper("seed 000 sec. 'Experimental results': 8 cm diameter (height assumed)"),
+        "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
+        "friction": _FRICTION,
+    },
+    "cylinder34": {
+        "size_m": paper("seed 000: 3.4 cm diameter (height assumed)"),
+        "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
+        "friction": _FRICTION,
+    },
+    "cylinder20": {
+        "size_m": paper("seed 000: 2 cm diameter (height assumed)"),
+        "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
+        "friction": _FRICTION,
+    },
+    "tennis-ball": {
+        "size_m": assumed("not given; the ITF's 67 mm ball"),
+        "mass_kg": assumed("not given; the ITF's 58 g ball"),
+        "friction": _FRICTION,
+    },
+    "bottle": {
+        "size_m": assumed("not given by seed 001 or 002; a half-litre bottle"),
+        "mass_kg": assumed("not given; a half-full half-litre bottle"),
+        "friction": assumed("not given; seed 001 calls it slippery: the catalogue's lowest"),
+    },
+    "orange": {
+        "size_m": paper("seed 002 sec. VII-D: a sphere of 85 mm diameter"),
+        "mass_kg": assumed("not given; an 85 mm orange"),
+        "friction": _FRICTION,
+    },
+    "octopus": {
+        "size_m": assumed("not given; a palm-sized plush toy"),
+        "mass_kg": assumed("not given; a plush toy"),
+        "friction": assumed("not given; cloth on silicone grips well"),
+        "compliance": assumed("not given; a plush toy gives about 12 mm under a few newtons"),
+    },
+    "sponge": {
+        "size_m": assumed("not given; a kitchen sponge"),
+        "mass_kg": assumed("not given; a kitchen sponge"),
+        "friction": assumed("not given; foam on silicone grips well"),
+        "compliance": assumed("not given; foam gives about 15 mm under a few newtons"),
+    },
+}
+_UNITS = {"size_m": "m", "mass_kg": "kg", "friction": "", "crush_force_n": "N"}
+_UNITS["compliance"] = "s, m"
+
+
+def _declare_objects() -> None:
+    """Each object's values into the register; an object without a source for one of them
+    (or a source for a value it has not) is refused here, at import."""
+    for name, o in OBJECTS.items():
+        sources = OBJECT_SOURCES.get(name, {})
+        for key, unit in _UNITS.items():
+            value = getattr(o, key)
+            if value is None:
+                if key in sources:
+                    raise TypeError(f"object {name!r}: a source for {key}, which it has not")
+                continue
+            declare(f"object.{name}.{key}", value, unit, sources.get(key), uses=Uses((name,)))
+
+
+_declare_objects()

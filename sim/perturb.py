@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.spec import ParamError, choice, integer, param, replace_params, vector
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
@@ -41,7 +42,13 @@ class ProbePush:
     direction: str = "down"
     offset_m: tuple[float, float] = (0.0, 0.0)
     tilt_rad: tuple[float, float] = (0.0, 0.0)
-    gap_m: float = 0.002
+    gap_m: float = declare(
+        "probe.start_gap",
+        0.002,
+        "m",
+        assumed("seed 000 gives the 1 cm stroke, not where the probe starts; 2 mm short"),
+        uses=Uses(when=("push",)),
+    )
     dwell_s: float = 0.1
 
     @property

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.sim.hand import (
     FINGER_NAMES,
     HandParams,
@@ -159,11 +160,42 @@ def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, floa
     )
 
 
+# A rigid object's contacts (the cup, the egg, the cylinders): stiff, as DESIGN.md measured to
+# hold a friction grasp; none of the papers gives the objects' or the caps' stiffness.
+RIGID_CONTACT_S = declare(
+    "scene.rigid_contact_timeconst",
+    0.004,
+    "s",
+    assumed("DESIGN.md's setting measured to hold a friction grasp; the cup is not compliant"),
+)
+RIGID_CONTACT_DEPTH_M = declare(
+    "scene.rigid_contact_width",
+    0.001,
+    "m",
+    assumed("DESIGN.md's solimp width; the silicone caps' give is not given"),
+)
+# The probe: seed 000's "thin, cylindrical probe" on a KUKA arm whose control mode is not given.
+PROBE_FRICTION = declare(
+    "probe.friction",
+    0.2,
+    "",
+    assumed("not given; a smooth metal or plastic probe tip"),
+    uses=Uses(when=("push",)),
+)
+PROBE_CONTACT_S = declare(
+    "probe.contact_timeconst",
+    0.02,
+    "s",
+    assumed("the arm's stiffness is not given; MuJoCo's default, about 3 N/mm on the egg"),
+    uses=Uses(when=("push",)),
+)
+
+
 def _object_geom_xml(o: ObjectSpec, friction: float, mass_kg: float) -> str:
     size = " ".join(f"{s:.6g}" for s in o.size_m)
     condim = 6 if o.rolls else 4
     # The object's contact parameters rule its contacts (priority 2 over the pads' 1).
-    solref, solimp = "0.004 1", "0.95 0.99 0.001"
+    solref, solimp = f"{RIGID_CONTACT_S:.6g} 1", f"0.95 0.99 {RIGID_CONTACT_DEPTH_M:.6g}"
     if o.compliance is not None:  # a soft object: contacts that yield over its depth
         tc, depth = o.compliance
         solref, solimp = f"{tc:.6g} 1", f"0.2 0.95 {depth:.6g}"
@@ -241,7 +273,8 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     <body name="probe" mocap="true" pos="0.3 0.3 0.05">
       <geom name="probe_geom" type="capsule" fromto="0 0 0 0 0 0.08" size="{PROBE_RADIUS_M}"
             contype="{PROBE_CONTYPE}" conaffinity="{OBJ_CONTYPE}" rgba="0.2 0.4 0.9 1"
-            condim="3" friction="0.2 0.005 0.0001" priority="3"/>
+            condim="3" friction="{PROBE_FRICTION} 0.005 0.0001" priority="3"
+            solref="{PROBE_CONTACT_S:.6g} 1"/>
     </body>
   </worldbody>
   <tendon>{hand_tendons_xml(p)}

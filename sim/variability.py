@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.spec import ParamInfo, param, param_infos
 
 LEVELS = ("none", "default")
@@ -112,6 +113,12 @@ class Variability:
         label="push onset delay",
     )
 
+
+_PUSH = ("probe_offset_mm", "probe_angle_deg", "onset_s")  # the probe's sources
+for _info in param_infos(Variability):  # each source's magnitude, with its reason
+    _when = ("variability", "push") if _info.name in _PUSH else ("variability",)
+    _uses = Uses(kinds=("trials",), when=_when)  # a learning rollout varies nothing
+    declare(f"variability.{_info.name}", _info.default, _info.unit, assumed(_info.doc), uses=_uses)
 
 NONE = Variability(**{i.name: 0.0 for i in param_infos(Variability)})
 DEFAULT = Variability()

@@ -30,12 +30,19 @@ from grasplab.app.rig import References, Rig
 from grasplab.controllers import CONTROLLERS, make_controller
 from grasplab.controllers.cpg import NAMES, CpgParams, bounds, load_cpg
 from grasplab.controllers.presets import get_preset
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import ParamError, replace_params
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import DivergenceError, World
 
-ROLLOUT_S = 3.0
+ROLLOUT_S = declare(
+    "learning.rollout_length",
+    3.0,
+    "s",
+    assumed("seed 000 ties tc_max to the trial's length without giving it; 3 s grasps settle"),
+    uses=Uses(kinds=("learning",)),
+)
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000"
 FORMAT = "grasplab-cpg-learning-2"  # 2: eq. 3 on counter steps

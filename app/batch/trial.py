@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.rig import (
+    DEFAULT_SAFETY,
     FORCE_PROFILES,
     REFERENCE_PROFILES,
     RELEASE_S,
@@ -24,6 +25,7 @@ from grasplab.controllers import CONTROLLERS, Controller, make_controller
 from grasplab.controllers.cpg import load_cpg
 from grasplab.controllers.interface import numeric_state
 from grasplab.controllers.presets import get_preset
+from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import (
     ParamError,
@@ -58,6 +60,7 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "duration_s": (RELEASE_S + 0.1, 120.0, "s", False),
     "force_ref_n": (0.0, 20.0, "N", False),
     "safety_factor": (0.5, 20.0, "", False),
+    "friction_scale": (0.2, 5.0, "", False),
     "offset_m": (-0.03, 0.03, "m", False),
     "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
     "force_step_scale": (0.0, 5.0, "", False),
@@ -83,12 +86,33 @@ class TrialSpec:
     distance_m: float = 0.01
     pushes: int = 1
     seed: int = 0
-    direction: str = "down"
-    push_onset_s: float = 2.0
-    push_interval_s: float = 1.5
+    direction: str = declare(
+        "trial.direction",
+        "down",
+        "",
+        assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
+        uses=Uses(field="direction", when=("push",)),
+    )
+    push_onset_s: float = declare(
+        "trial.push_onset",
+        2.0,
+        "s",
+        assumed("seed 000: 'as soon as the forces reached a steady state'; 1 s after release"),
+        uses=Uses(field="push_onset_s", when=("push",)),
+    )
+    push_interval_s: float = declare(
+        "trial.push_interval",
+        1.5,
+        "s",
+        assumed("seed 000 gives two pushes, not the time between them; the grip settles in 1 s"),
+        uses=Uses(field="push_interval_s", when=("push",)),
+    )
     duration_s: float | None = None
     force_ref_n: tuple[float, float, float] | None = None
-    safety_factor: float = 1.6
+    safety_factor: float = DEFAULT_SAFETY
+    # The object's friction as a multiple of the catalogue's, for a scan of the friction no
+    # paper gives: the grip's references keep the catalogue's (the law does not know it).
+    friction_scale: float = 1.0
     shake: bool = False
     variability: str = "default"
     start: str = "weld"
@@ -296,7 +320,7 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         cfg = SceneConfig(
             spec.object,
             spec.grasp,
-            friction_scale=var.friction_scale,
+            friction_scale=var.friction_scale * spec.friction_scale,
             offset_m=offset,  # type: ignore[arg-type]
             yaw_deg=var.yaw_deg,
             tilt_deg=var.tilt_deg,

@@ -25,10 +25,25 @@ def add_commands(sub: Any) -> None:
     r.set_defaults(run=run_experiment)
     r.add_argument("name", metavar="NAME|FILE|all", help="a shipped name, a TOML file, or all")
     _run_options(r)
+    ag = esub.add_parser(
+        "agreement",
+        help="every cell with a paper value of a run folder: sim, paper, test, p, verdict",
+    )
+    ag.set_defaults(run=run_agreement)
+    ag.add_argument("folder", metavar="DIR", help="a `run all` folder or one experiment's")
+    ag.add_argument("--json", action="store_true", help='{"cells": [...], "agrees", "differs"}')
     for alias, target in ALIASES.items():
         a = esub.add_parser(alias, help=f"the same as: run {target} --resume")
         a.set_defaults(run=run_experiment, name=target, alias=alias)
         _run_options(a)
+
+    asm = sub.add_parser(
+        "assumptions",
+        help="every value the lab uses where a paper is silent, with its source and users",
+    )
+    asm.set_defaults(run=run_assumptions)
+    asm.add_argument("--json", action="store_true", help="a list of objects")
+    asm.add_argument("--markdown", action="store_true", help="the README's table")
 
     lr = sub.add_parser("learn", help="learn a high-level policy in the sim")
     lsub = lr.add_subparsers(dest="what", required=True, parser_class=type(lr))
@@ -80,6 +95,14 @@ def _run_options(p: argparse.ArgumentParser) -> None:
         help="change one setting of the experiment, e.g. trial.preset=lab-parallel, seeds=3, "
         "rows[0].trial.object=cylinder80 (repeatable)",
     )
+    p.add_argument(
+        "--scan",
+        action="append",
+        default=[],
+        metavar="PATH=V1,V2,...",
+        help="run the experiment once per value of a setting (paths as --set takes them, "
+        "e.g. trial.safety_factor=1.3,2.0); the report shows each value beside the paper",
+    )
     p.add_argument("--json", action="store_true", help="print results.json on stdout")
 
 
@@ -124,12 +147,17 @@ def run_experiment(args: argparse.Namespace) -> int:
 
     from grasplab.app.experiments import runner
     from grasplab.app.experiments.report import write_index
-    from grasplab.app.experiments.spec import catalogue, load_with
+    from grasplab.app.experiments.spec import catalogue, load_with, parse_scan, scanned
     from grasplab.controllers.spec import ParamError
 
     names = list(catalogue()) if args.name == "all" else [args.name]
     try:
         exps = [load_with(n, args.set) for n in names]
+        scans = tuple(parse_scan(x) for x in args.scan)
+        for exp in exps:  # every value checked before anything runs
+            for sc in scans:
+                for v in sc.values:
+                    scanned(exp, sc, v)
     except ParamError as e:
         return fail(str(e))
     base = Path(args.out) if args.out else Path("grasplab-results")
@@ -160,15 +188,19 @@ def run_experiment(args: argparse.Namespace) -> int:
                 resume=resume,
                 on_trial=on_trial,
                 learned=learned,
+                scans=scans,
             )
         except ParamError as e:
             return fail(str(e))
         finally:
             bar.close()
         all_results[exp.name] = results
-        index.append((exp.name, f"{exp.paper}: {exp.figure}", f"{exp.name}/report.html"))
+        totals = results["agreement"]
+        index.append((exp.name, f"{exp.paper}: {exp.figure}", f"{exp.name}/report.html", totals))
         if not args.json:
             print(runner.format_results(exp, results))
+            if results.get("scans"):
+                print(runner.format_scans(exp, results))
             print(f"report: {out / 'report.html'}\n")
     if args.name == "all":
         write_index(base / "index.html", index)
@@ -179,6 +211,76 @@ def run_experiment(args: argparse.Namespace) -> int:
             print(json.dumps({"rows": runner.table3_rows(all_results[exps[0].name])}))
         else:
             print(json.dumps(all_results if args.name == "all" else all_results[exps[0].name]))
+    return 0
+
+
+def run_agreement(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from grasplab.app.experiments.runner import judge_folder
+    from grasplab.controllers.spec import ParamError
+
+    folder = Path(args.folder)
+    if not folder.is_dir():
+        return fail(f"DIR: no folder {args.folder!r}")
+    try:
+        judged = judge_folder(folder)
+    except ParamError as e:
+        return fail(str(e))
+    cells = [c for j in judged for c in j["cells"]]
+    claims = [{"experiment": j["experiment"], **c} for j in judged for c in j["claims"]]
+    count = {v: sum(c["verdict"] == v for c in cells) for v in ("agrees", "differs", "untested")}
+    if args.json:
+        print(json.dumps({"cells": cells, **count, "claims": claims}))
+        return 0
+    head = ("experiment", "cell", "metric", "sim", "paper", "test", "p", "verdict")
+    rows = [
+        (
+            c["experiment"],
+            f"{c['row']} / {c['column']}" if c["column"] != "all" else c["row"],
+            c["metric"],
+            c["sim"],
+            c["paper"],
+            c["test"],
+            "-" if c["p"] is None else f"{c['p']:.2g}",
+            c["verdict"],
+        )
+        for c in cells
+    ]
+    widths = [max(len(str(r[k])) for r in (head, *rows)) for k in range(len(head))]
+    widths[1] = min(widths[1], 48)
+    for r in (head, *rows):
+        print("  ".join(str(x)[: widths[k]].ljust(widths[k]) for k, x in enumerate(r)).rstrip())
+    print(
+        f"\n{len(cells)} cells with a paper value: {count['agrees']} agree, "
+        f"{count['differs']} differ, {count['untested']} untested (differs: p < 0.05)"
+    )
+    if claims:
+        print("\nclaims (one-sided; holds: p < 0.05)")
+        for c in claims:
+            verdict = {True: "holds", False: "does not hold", None: "untested"}[c["holds"]]
+            p = "" if c["p"] is None else f", p = {c['p']:.2g}"
+            print(f"  {c['experiment']}: {c['name']}: {verdict}{p} ({c['test']})")
+        held = sum(c["holds"] is True for c in claims)
+        print(f"{held} of {len(claims)} claims hold")
+    return 0
+
+
+def run_assumptions(args: argparse.Namespace) -> int:
+    from grasplab.app.experiments.assumptions import markdown, register_rows
+
+    rows = register_rows()
+    if args.json:
+        print(json.dumps(rows))
+    elif args.markdown:
+        print(markdown(rows))
+    else:
+        width = max(len(r["name"]) for r in rows)
+        for r in rows:
+            value = json.dumps(r["value"])
+            print(f"{r['name']:{width}s}  {value} {r['unit']}".rstrip())
+            print(f"{'':{width}s}  {r['source']}: {r['why']}")
+            print(f"{'':{width}s}  used by: {', '.join(r['experiments']) or '(none shipped)'}")
     return 0
 
 

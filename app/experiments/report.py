@@ -243,16 +243,20 @@ def write_report(path: Path, exp: Experiment, results: dict[str, Any], cache: Ca
     path.write_text(render(exp, results, cache))
 
 
-def write_index(path: Path, runs: list[tuple[str, str, str]]) -> None:
-    """The `run all` page: (name, paper and figure, report path relative to the index)."""
+def write_index(path: Path, runs: list[tuple[str, str, str, dict[str, Any]]]) -> None:
+    """The `run all` page: (name, paper and figure, report path relative to the index, the
+    agreement totals) per experiment."""
     rows = "".join(
         f"<tr><td class='label'><a href='{html.escape(href)}'>{html.escape(name)}</a></td>"
-        f"<td class='label'>{html.escape(what)}</td></tr>"
-        for name, what, href in runs
+        f"<td class='label'>{html.escape(what)}</td>"
+        f"<td class='agrees'>{t.get('agrees', 0)}</td><td class='differs'>{t.get('differs', 0)}"
+        f"</td><td>{t.get('untested', 0)}</td></tr>"
+        for name, what, href, t in runs
     )
     path.write_text(
         "<!doctype html><html><head><meta charset='utf-8'><title>grasplab experiments</title>"
         f"<style>{STYLE}</style></head><body><h1>grasplab experiments</h1>"
-        f"<table><tr><th class='label'>experiment</th><th class='label'>paper</th></tr>{rows}"
+        "<table><tr><th class='label'>experiment</th><th class='label'>paper</th><th>agree</th>"
+        f"<th>differ</th><th>untested</th></tr>{rows}"
         "</table></body></html>"
     )

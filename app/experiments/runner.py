@@ -13,15 +13,12 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import functools
-import hashlib
 import json
 import math
 import multiprocessing
 import os
 import tempfile
 import time
-import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -30,114 +27,26 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning_jobs import LearningSpec, learn_spec
-from grasplab.app.batch.pose_learning import train
-from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.app.experiments import BACKENDS
-from grasplab.app.experiments.spec import LEARNED, CellJob, Experiment, Metric, PosesSpec
-from grasplab.app.experiments.values import FAILURES, WALL, series_values, trial_values
+from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.experiments import BACKENDS, agreement
+from grasplab.app.experiments.spec import (
+    LEARNED,
+    CellJob,
+    Experiment,
+    Metric,
+    PosesSpec,
+    Scan,
+    scanned,
+)
+from grasplab.app.experiments.tasks import Task, execute, spec_dict, trial_key, version
+from grasplab.app.experiments.values import FAILURES, WALL, trial_values
 from grasplab.controllers.spec import ParamError
 
 FORMAT = "grasplab-experiment-1"
 TRIALS_DIR = "trials"
 TRACES_DIR = "traces"
 LEARNED_DIR = "learned"
-
-
-@functools.cache
-def version() -> str:
-    """The lab's version and a hash of its code and data (every .py and .toml of the
-    package): the cache key's part that a change to the simulation, a law or a catalogue
-    entry changes, version bump or not."""
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as pkg_version
-
-    try:
-        v = pkg_version("grasplab")
-    except PackageNotFoundError:  # a checkout used in place without an install
-        v = "0"
-    root = Path(__file__).resolve().parents[2]  # the package root (app/, sim/, ...)
-    h = hashlib.sha256()
-    for folder in ("app", "sim", "controllers"):
-        for path in sorted((root / folder).rglob("*")):
-            if path.suffix in (".py", ".toml") and "__pycache__" not in path.parts:
-                h.update(str(path.relative_to(root)).encode())
-                h.update(path.read_bytes())
-    return f"{v}+{h.hexdigest()[:10]}"
-
-
-def spec_dict(spec: TrialSpec | LearningSpec | PosesSpec) -> dict[str, Any]:
-    """The spec as JSON-ready data (tuples as lists), the same for the same spec."""
-    d = dataclasses.asdict(spec)
-    if isinstance(spec, TrialSpec):
-        d["controller_params"] = dict(spec.controller_params)
-        d["slip_params"] = dict(spec.slip_params)
-    out: dict[str, Any] = json.loads(json.dumps(d))
-    return out
-
-
-def _hash(d: dict[str, Any]) -> str:
-    text = json.dumps({**d, "version": version()}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:20]
-
-
-def trial_key(spec: TrialSpec | LearningSpec | PosesSpec) -> str:
-    """The cache key: a hash of the spec (a learned reference by its run's key) and the
-    lab's version."""
-    kind = {LearningSpec: "learn", PosesSpec: "poses"}.get(type(spec), "spec")
-    return _hash({kind: spec_dict(spec)})
-
-
-@dataclass(frozen=True)
-class Task:
-    """What a worker needs for one run: a trial, or a learning run (its learned references
-    resolved to files)."""
-
-    key: str
-    spec: TrialSpec | LearningSpec | PosesSpec
-    series_values: tuple[str, ...] = ()
-    trace: bool = False
-    out: str | None = None  # where a pose model is saved
-
-
-def _error_result(e: Exception) -> dict[str, Any]:
-    last = traceback.format_exception_only(type(e), e)[-1].strip()
-    return {"outcome": "error", "failure_reason": f"error: {last}"}
-
-
-def execute(task: Task) -> dict[str, Any]:
-    """Run one trial or learning run (in a worker process or a Ray task). A run that raises
-    is an entry with outcome "error" and its reason, not an exception: one bad run does not
-    stop the experiment."""
-    t0 = time.perf_counter()
-    trace = None
-    values: dict[str, float] = {}
-    spec = task.spec
-    try:
-        if isinstance(spec, PosesSpec):
-            assert task.out is not None
-            Path(task.out).parent.mkdir(parents=True, exist_ok=True)
-            summary = train(task.out, seeds=tuple(range(spec.seeds)), workers=1)
-            result = {**json.loads(json.dumps(summary, default=str)), "outcome": "done"}
-        elif isinstance(spec, LearningSpec):
-            result = {**learn_spec(spec).to_dict(), "outcome": "done"}
-        else:
-            r = run_trial(spec, record=bool(task.series_values) or task.trace)
-            result = r.to_dict()
-            values = series_values(list(task.series_values), r.series, result)
-            if task.trace and r.series is not None:
-                trace = {k: np.asarray(v, dtype=np.float32) for k, v in r.series.items()}
-    except Exception as e:  # reported as a failed run with its reason
-        result = _error_result(e)
-        values = {n: math.nan for n in task.series_values}
-    return {
-        "key": task.key,
-        "spec": spec_dict(spec),
-        "result": result,
-        "series_values": values,
-        "wall_s": time.perf_counter() - t0,
-        "trace": trace,
-    }
 
 
 class Cache:
@@ -316,11 +225,14 @@ def run(
     stop: Callable[[], bool] = lambda: False,
     executor: Executor | None = None,
     learned: Path | None = None,
+    scans: tuple[Scan, ...] = (),
 ) -> dict[str, Any]:
     """Run the experiment into `out` and write its results, trials table and report.
     learned: where learning runs' files go (default out/learned; `run all` shares one).
     executor: where the local backend's trials run (the lab's workers); else a process pool
     of `workers` (none for one: in this process). stop: asked after each trial.
+    scans: settings to run at several values besides the experiment's own [[scan]] tables
+    (the base run's results carry them under "scans", each claim's verdict per value).
 
     Raises:
         ParamError: a bad backend, or an output folder holding another run's trials
@@ -335,9 +247,11 @@ def run(
             "them, or choose another folder"
         )
     out.mkdir(parents=True, exist_ok=True)
-    jobs = exp.jobs()
     entries: dict[str, dict[str, Any]] = {}
-    progress = Progress(0, len(exp.learn) + len(jobs), 0, 0)
+    total = len(exp.learn) + exp.trial_count
+    for sc in (*exp.scans, *scans):
+        total += sum(len(v.learn) + v.trial_count for v in (scanned(exp, sc, x) for x in sc.values))
+    progress = Progress(0, total, 0, 0)
     t0 = time.perf_counter()
     ran = 0
 
@@ -385,25 +299,36 @@ def run(
                 f"stopped: {progress.done} of {progress.total} runs done; resume to finish"
             )
 
-    # The [[learn]] runs first, in waves: a run starting from another's parameters waits.
-    keys: dict[str, str] = {}
-    pending = list(exp.learn)
-    while pending:
-        wave = [p for p in pending if _ref(_init(p.spec)) in (None, *keys)]
-        tasks = [_resolved(p.spec, keys, cache) for p in wave]
+    def variant(v: Experiment) -> tuple[dict[str, Any], list[CellJob], list[Task], dict[str, str]]:
+        """Run one setting of the experiment (its [[learn]] runs, then its cells)."""
+        # The [[learn]] runs first, in waves: a run starting from another's parameters waits.
+        keys: dict[str, str] = {}
+        pending = list(v.learn)
+        while pending:
+            wave = [p for p in pending if _ref(_init(p.spec)) in (None, *keys)]
+            tasks = [_resolved(p.spec, keys, cache) for p in wave]
+            stage(tasks)
+            for p, t in zip(wave, tasks, strict=True):
+                keys[p.name] = t.key
+            pending = [p for p in pending if p.name not in keys]
+        traced = v.traced()
+        needs = tuple(v.series_values())
+        v_jobs = v.jobs()
+        tasks = [
+            _resolved(j.spec, keys, cache, needs, (j.row, j.column, j.repetition) in traced)
+            for j in v_jobs
+        ]
         stage(tasks)
-        for p, t in zip(wave, tasks, strict=True):
-            keys[p.name] = t.key
-        pending = [p for p in pending if p.name not in keys]
-    traced = exp.traced()
-    needs = tuple(exp.series_values())
-    tasks = [
-        _resolved(j.spec, keys, cache, needs, (j.row, j.column, j.repetition) in traced)
-        for j in jobs
-    ]
-    stage(tasks)
+        return aggregate(v, v_jobs, tasks, entries), v_jobs, tasks, keys
+
+    results, jobs, tasks, keys = variant(exp)
+    scan_runs = []
+    for sc in (*exp.scans, *scans):  # each value of each scanned setting, the cache shared
+        per_value = [variant(scanned(exp, sc, value))[0] for value in sc.values]
+        scan_runs.append((sc, per_value))
     wall = time.perf_counter() - t0
-    results = aggregate(exp, jobs, tasks, entries)
+    if scan_runs:
+        add_scans(results, scan_runs)
     results["learned"] = {name: key for name, key in keys.items()}
     results["run"] = {
         "backend": backend,
@@ -527,6 +452,8 @@ def aggregate(
         by_cell.setdefault((job.row, job.column), []).append(values)
         outcomes.setdefault((job.row, job.column), []).append(e["result"]["outcome"])
         keys.setdefault((job.row, job.column), []).append(task.key)
+    values = metric_values(exp, by_cell)
+    judged, claims = agreement.evaluate(exp, values)
     cells = []
     for i, row in enumerate(exp.rows):
         for j, col in enumerate(exp.columns):
@@ -537,6 +464,9 @@ def aggregate(
                 s = _stats(m, [v.get(m.of, math.nan) for v in kept])
                 paper = m.paper[i][j] if m.paper is not None else None
                 s["paper"] = None if paper is None else {"mean": paper[0], "sd": paper[1]}
+                s["paper"] = s["paper"] and {**s["paper"], "n": exp.paper_trials(m, i, j)}
+                if (i, j) in judged:
+                    s["agreement"] = judged[i, j][m.name]
                 metrics[m.name] = s
             cells.append(
                 {
@@ -574,7 +504,50 @@ def aggregate(
             for m in exp.metrics
         ],
         "cells": cells,
+        "claims": claims,
+        "agreement": {"alpha": agreement.ALPHA, **agreement.totals(cells)},
     }
+
+
+def metric_values(
+    exp: Experiment, by_cell: dict[tuple[int, int], list[dict[str, float]]]
+) -> agreement.CellValues:
+    """Each cell's trial values per metric: `where` applied, scaled, the missing dropped."""
+    out: agreement.CellValues = {}
+    for cell, vals in by_cell.items():
+        out[cell] = {}
+        for m in exp.metrics:
+            kept = [v for v in vals if m.where is None or v.get(m.where) == 1.0]
+            xs = (v.get(m.of, math.nan) for v in kept)
+            out[cell][m.name] = [x * m.scale for x in xs if math.isfinite(x)]
+    return out
+
+
+def add_scans(results: dict[str, Any], runs: list[tuple[Scan, list[dict[str, Any]]]]) -> None:
+    """The scans into the base run's results: per scan its values' cells, claims and
+    totals; per claim whether it holds for every value, and for which."""
+    results["scans"] = [
+        {
+            "path": sc.path,
+            "values": list(sc.values),
+            "cells": [r["cells"] for r in per],
+            "claims": [r["claims"] for r in per],
+            "agreement": [r["agreement"] for r in per],
+        }
+        for sc, per in runs
+    ]
+    for k, c in enumerate(results["claims"]):
+        c["per_value"] = [
+            {
+                "path": sc.path,
+                "value": v,
+                "holds": r["claims"][k]["holds"],
+                "p": r["claims"][k]["p"],
+            }
+            for sc, per in runs
+            for v, r in zip(sc.values, per, strict=True)
+        ]
+        c["holds_for_every_value"] = all(x["holds"] for x in c["per_value"])
 
 
 def write_trials_csv(
@@ -610,13 +583,21 @@ def _csv_num(x: float) -> str:
 
 
 def format_results(exp: Experiment, results: dict[str, Any]) -> str:
-    """Each metric's table as text, "sim mean +- SD / paper" per cell."""
+    """Each metric's table as text, "sim mean +- SD / paper [verdict p]" per cell, then the
+    claims (per scanned value where the run has scans)."""
+    from grasplab.app.experiments.labels import mean_sd
 
     def cell(s: dict[str, Any] | None) -> str:
         if s is None or s.get("mean") is None:
             return "-"
-        text = f"{s['mean']:.3g}"
-        return text + (f" +- {s['sd']:.2g}" if s.get("sd") is not None else "")
+        return mean_sd(s["mean"], s.get("sd"))
+
+    def judged(s: dict[str, Any]) -> str:
+        a = s.get("agreement")
+        if a is None or a["verdict"] == "no paper value":
+            return ""
+        p = "" if a["p"] is None else f" p={a['p']:.2g}"
+        return f" [{a['verdict']}{p}]"
 
     cells = {(c["row"], c["column"]): c["metrics"] for c in results["cells"]}
     lines = [f"{exp.name}: {exp.paper}, {exp.figure} ({results['trials']} trials)"]
@@ -628,6 +609,139 @@ def format_results(exp: Experiment, results: dict[str, Any]) -> str:
             parts = []
             for j in range(len(exp.columns)):
                 s = cells[i, j][m.name]
-                parts.append(cell(s) + (f" / {cell(s['paper'])}" if s["paper"] else ""))
+                paper = f" / {cell(s['paper'])}{judged(s)}" if s["paper"] else judged(s)
+                parts.append(cell(s) + paper)
             lines.append(f"{row.label:{width}s} | " + " | ".join(parts))
+    lines += format_claims(results)
+    t = results.get("agreement")
+    if t:
+        lines.append(
+            f"\nagreement (p < {t['alpha']} differs): {t['agrees']} agree, {t['differs']} "
+            f"differ, {t['untested']} untested"
+        )
     return "\n".join(lines)
+
+
+def format_claims(results: dict[str, Any]) -> list[str]:
+    """The claims, each with its verdict and p, and its verdict per scanned value."""
+    claims = results.get("claims") or []
+    if not claims:
+        return []
+    lines = ["", "claims (one-sided, holds at p < 0.05)"]
+    for c in claims:
+        p = "" if c["p"] is None else f", p = {c['p']:.2g}"
+        verdict = {True: "holds", False: "does not hold", None: "untested"}[c["holds"]]
+        lines.append(f"  {c['name']}: {verdict}{p} ({c['test']})")
+        for v in c.get("per_value", []):
+            vp = "" if v["p"] is None else f", p = {v['p']:.2g}"
+            held = {True: "holds", False: "does not hold", None: "untested"}[v["holds"]]
+            lines.append(f"    {v['path']} = {v['value']}: {held}{vp}")
+    return lines
+
+
+def format_scans(exp: Experiment, results: dict[str, Any]) -> str:
+    """Each scan: per value, each metric cell with a paper value, sim / paper [verdict]."""
+    from grasplab.app.experiments.labels import mean_sd
+
+    lines: list[str] = []
+    for sc in results.get("scans", []):
+        lines += ["", f"scan of {sc['path']}: {', '.join(map(str, sc['values']))}"]
+        for m in exp.metrics:
+            lines.append(f"  {m.title}")
+            for i, row in enumerate(exp.rows):
+                for j, col in enumerate(exp.columns):
+                    parts = []
+                    for v, cells in zip(sc["values"], sc["cells"], strict=True):
+                        c = next(x for x in cells if (x["row"], x["column"]) == (i, j))
+                        s = c["metrics"][m.name]
+                        a = s.get("agreement") or {}
+                        text = "-" if s["mean"] is None else mean_sd(s["mean"], s["sd"])
+                        mark = {"agrees": "", "differs": " *"}.get(a.get("verdict", ""), "")
+                        parts.append(f"{v}: {text}{mark}")
+                    lines.append(f"    {row.label}, {col.label}: " + "; ".join(parts))
+    if lines:
+        lines.append("  (* differs from the paper at p < 0.05)")
+    return "\n".join(lines)
+
+
+def read_trials_csv(path: Path) -> dict[tuple[int, int], list[dict[str, float]]]:
+    """trials.csv's values per cell (empty fields as NaN): what the cells were judged on."""
+    out: dict[tuple[int, int], list[dict[str, float]]] = {}
+    fixed = {"row", "column", "row_label", "column_label", "repetition", "seed", "key"}
+    fixed |= {"outcome", "failure_reason"}
+    with path.open(newline="") as fh:
+        for r in csv.DictReader(fh):
+            values = {k: float(v) if v != "" else math.nan for k, v in r.items() if k not in fixed}
+            out.setdefault((int(r["row"]), int(r["column"])), []).append(values)
+    return out
+
+
+def judge_folder(folder: Path) -> list[dict[str, Any]]:
+    """Every cell with a paper value and every claim of the experiment folders under folder
+    (a `run all` folder, or one experiment's), judged again from their trials.csv.
+
+    The declarations used are the shipped experiment's as it is now where the folder holds
+    one of the catalogue's (same name, same rows and columns): the paper values, their n and
+    the claims are the lab's record of the paper, which a run made before they were declared
+    does not carry. Otherwise the folder's own results.json declares them.
+
+    Raises:
+        ParamError: no results.json under folder.
+    """
+    from grasplab.app.experiments.labels import mean_sd
+    from grasplab.app.experiments.spec import catalogue, load, parse
+
+    if (folder / "results.json").is_file():
+        dirs = [folder]
+    else:
+        dirs = sorted(d for d in folder.iterdir() if (d / "results.json").is_file())
+    if not dirs:
+        raise ParamError(f"folder: no results.json in {str(folder)!r} or its folders")
+    out = []
+    for d in dirs:
+        results = json.loads((d / "results.json").read_text())
+        exp = parse(results["experiment"], d.name)
+        if results["name"] in catalogue():
+            shipped = load(results["name"])
+            same = [r.label for r in shipped.rows] == [r.label for r in exp.rows] and [
+                c.label for c in shipped.columns
+            ] == [c.label for c in exp.columns]
+            exp = shipped if same else exp
+        values = metric_values(exp, read_trials_csv(d / "trials.csv"))
+        judged, claims = agreement.evaluate(exp, values)
+        cells = []
+        for (i, j), per in sorted(judged.items()):
+            for m in exp.metrics:
+                a = per[m.name]
+                if a["verdict"] == "no paper value":
+                    continue
+                xs = values.get((i, j), {}).get(m.name, [])
+                paper = m.paper[i][j] if m.paper is not None else None
+                if a["test"] == "fisher":
+                    sim, ref = f"{a['sim'][0]}/{a['sim'][1]}", f"{a['paper'][0]}/{a['paper'][1]}"
+                else:
+                    mean = sum(xs) / len(xs) if xs else None
+                    sd = None
+                    if len(xs) > 1 and mean is not None:
+                        sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
+                    sim = "-" if mean is None else mean_sd(mean, sd)
+                    ref = "-" if paper is None else mean_sd(paper[0], paper[1])
+                cells.append(
+                    {
+                        "experiment": exp.name,
+                        "row": exp.rows[i].label,
+                        "column": exp.columns[j].label,
+                        "metric": m.name,
+                        "label": m.title,
+                        "sim": sim,
+                        "paper": ref,
+                        "n": len(xs),
+                        "paper_n": exp.paper_trials(m, i, j),
+                        "test": a["test"],
+                        "p": a["p"],
+                        "verdict": a["verdict"],
+                        "why": a.get("assumed", ""),
+                    }
+                )
+        out.append({"experiment": exp.name, "cells": cells, "claims": claims})
+    return out

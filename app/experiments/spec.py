@@ -45,6 +45,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import fnmatch
+import json
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -56,6 +57,8 @@ from grasplab.app.batch.trial import LAW_PREFIX, TrialSpec
 from grasplab.app.experiments import ALIASES
 from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS
+from grasplab.controllers.register import KINDS as SOURCE_KINDS
+from grasplab.controllers.register import Source
 from grasplab.controllers.spec import ParamError
 
 STATS = ("mean", "percent", "count")
@@ -67,7 +70,9 @@ LEARNED = "@learned/"  # a [[learn]] run's parameters: a trial's cpg, a learning
 _TUPLE_FIELDS = ("force_ref_n", "offset_m")
 _MERGED = ("controller_params", "slip_params")
 _TOP: tuple[str, ...] = ("name", "paper", "figure", "measures", "seeds", "trial", "rows")
-_TOP += ("columns", "metrics", "plots", "kind", "learn", "skip")
+_TOP += ("columns", "metrics", "plots", "kind", "learn", "skip", "paper_n", "claims", "scan")
+_TOP += ("extends", "assumptions")
+EXPECT = ("less", "greater")  # a claim's direction: the first selection's values below the other's
 CATALOGUE = "catalogue"  # the package folder of the papers' experiments
 
 
@@ -78,6 +83,7 @@ class Axis:
     label: str
     trial: dict[str, Any]
     vary: dict[str, list[Any]] = field(default_factory=dict)
+    paper_n: int | None = None  # the paper's trials per cell in this row or column
 
 
 @dataclass(frozen=True)
@@ -91,10 +97,62 @@ class Metric:
     # The paper's value per cell (rows x columns): (mean, sd or None), or None where it has
     # none.
     paper: tuple[tuple[tuple[float, float | None] | None, ...], ...] | None = None
+    # The paper's trials behind each cell's value (rows x columns; None: see the row, the
+    # column, the experiment), and `agreement = "none"` with why for values that cannot be
+    # compared (another simulator's cost units, another machine's wall time).
+    paper_n: tuple[tuple[int | None, ...], ...] | None = None
+    compare: bool = True
+    why: str = ""
 
     @property
     def title(self) -> str:
         return self.label or self.name
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Cells of a metric a claim pools: rows and columns (None: all of them)."""
+
+    metric: str
+    rows: tuple[int, ...] | None = None
+    columns: tuple[int, ...] | None = None
+
+    def cells(self, shape: tuple[int, int]) -> list[tuple[int, int]]:
+        rows = range(shape[0]) if self.rows is None else self.rows
+        cols = range(shape[1]) if self.columns is None else self.columns
+        return [(i, j) for i in rows for j in cols]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A conclusion of the paper as a one-sided comparison: `a`'s values are `expect`
+    (less or greater) than `b`'s, or than the value `than`."""
+
+    name: str
+    expect: str
+    a: Selection
+    b: Selection | None = None
+    than: float | None = None
+    text: str = ""  # the paper's words
+
+
+@dataclass(frozen=True)
+class Scan:
+    """An unstated value run at several settings: `path` as --set takes it."""
+
+    path: str
+    values: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Declared:
+    """An unstated value that lives in the experiment file (a grid's spacing, a start
+    pose): its register entry (controllers.register)."""
+
+    name: str
+    value: Any
+    unit: str
+    source: Source
 
 
 @dataclass(frozen=True)
@@ -165,6 +223,27 @@ class Experiment:
     kind: str = "trials"
     learn: tuple[Prepared, ...] = ()
     skip: frozenset[tuple[int, int]] = frozenset()  # cells not run (the paper has none)
+    paper_n: int | None = None  # the paper's trials per cell, unless a row, column or cell says
+    claims: tuple[Claim, ...] = ()
+    scans: tuple[Scan, ...] = ()
+    assumptions: tuple[Declared, ...] = ()
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.rows), len(self.columns))
+
+    def paper_trials(self, metric: Metric, i: int, j: int) -> int | None:
+        """The paper's n behind metric's cell (i, j): the cell's, else the row's, the
+        column's, the experiment's; None where nothing declares it."""
+        if metric.paper_n is not None and metric.paper_n[i][j] is not None:
+            return metric.paper_n[i][j]
+        for n in (self.rows[i].paper_n, self.columns[j].paper_n, self.paper_n):
+            if n is not None:
+                return n
+        return None
+
+    def metric(self, name: str) -> Metric:
+        return next(m for m in self.metrics if m.name == name)
 
     @property
     def trial_count(self) -> int:
@@ -369,7 +448,7 @@ def _trial_settings(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) 
 
 
 def _axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
-    _keys(d, where, ("label", "trial", "vary"), ("label",))
+    _keys(d, where, ("label", "trial", "vary", "paper_n"), ("label",))
     trial = _trial_settings(d.get("trial", {}), f"{where}.trial", fields)
     vary = d.get("vary", {})
     if not isinstance(vary, dict):
@@ -383,7 +462,16 @@ def _axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
             raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
         for k, v in enumerate(values):
             _check_type(path, v, f"{where}.vary.{path}[{k}]")
-    return Axis(str(d["label"]), trial, dict(vary))
+    n = _count_or_none(d.get("paper_n"), f"{where}.paper_n")
+    return Axis(str(d["label"]), trial, dict(vary), n)
+
+
+def _count_or_none(v: Any, where: str) -> int | None:
+    if v is None or v == "":
+        return None
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 100000:
+        raise ParamError(f"{where}: expected a count of trials in [1, 100000], got {v!r}")
+    return v
 
 
 def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
@@ -403,7 +491,8 @@ def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
 
 
 def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") -> Metric:
-    allowed_keys = ("name", "of", "stat", "label", "scale", "where", "paper")
+    allowed_keys = ("name", "of", "stat", "label", "scale", "where", "paper", "paper_n")
+    allowed_keys += ("agreement", "why")
     _keys(d, where, allowed_keys, ("name", "of"))
     values = LEARNING_VALUES if kind == "learning" else VALUES
     for key in ("of", "where"):
@@ -428,6 +517,12 @@ def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") ->
     scale = d.get("scale", 1.0)
     if isinstance(scale, bool) or not isinstance(scale, int | float) or scale == 0:
         raise ParamError(f"{where}.scale: expected a non-zero number")
+    paper_n = _paper_n(d.get("paper_n"), f"{where}.paper_n", shape)
+    compare = d.get("agreement", "test")
+    if compare not in ("test", "none"):
+        raise ParamError(f"{where}.agreement: unknown {compare!r}; allowed: test, none")
+    if compare == "none" and not str(d.get("why", "")).strip():
+        raise ParamError(f'{where}.why: required with agreement = "none" (why not compared)')
     return Metric(
         str(d["name"]),
         str(d["of"]),
@@ -436,6 +531,26 @@ def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") ->
         float(scale),
         d.get("where"),
         paper,
+        paper_n,
+        compare == "test",
+        str(d.get("why", "")),
+    )
+
+
+def _paper_n(
+    v: Any, where: str, shape: tuple[int, int]
+) -> tuple[tuple[int | None, ...], ...] | None:
+    """A metric's paper n: one count for every cell, or rows x columns of counts ("": none)."""
+    if v is None:
+        return None
+    if not isinstance(v, list):
+        n = _count_or_none(v, where)
+        return tuple((n,) * shape[1] for _ in range(shape[0]))
+    if len(v) != shape[0] or not all(isinstance(r, list) and len(r) == shape[1] for r in v):
+        raise ParamError(f"{where}: expected a count, or {shape[0]} rows of {shape[1]} counts")
+    return tuple(
+        tuple(_count_or_none(x, f"{where}[{i}][{j}]") for j, x in enumerate(r))
+        for i, r in enumerate(v)
     )
 
 
@@ -521,6 +636,14 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
     )
     if kind == "learning" and any(p.kind == "traces" for p in plots):
         raise ParamError(f"{where}.plots: a learning experiment draws bars and costs, no traces")
+    claims = _claims(declared.get("claims", []), f"{where}.claims", metrics, shape)
+    scans = tuple(
+        _scan(x, f"{where}.scan[{k}]") for k, x in enumerate(_tables(declared, "scan", where))
+    )
+    assumptions = tuple(
+        _declared(x, f"{where}.assumptions[{k}]")
+        for k, x in enumerate(_tables(declared, "assumptions", where))
+    )
     exp = Experiment(
         name=str(declared["name"]),
         paper=str(declared.get("paper", "")),
@@ -536,9 +659,141 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         kind=kind,
         learn=learn,
         skip=skip,
+        paper_n=_count_or_none(declared.get("paper_n"), f"{where}.paper_n"),
+        claims=claims,
+        scans=scans,
+        assumptions=assumptions,
     )
+    for sc in scans:  # each scanned value must make a valid experiment
+        for v in sc.values:
+            parse(_without_scans(override(declared, scan_assignment(sc.path, v))), where)
     exp.jobs()  # every trial checked now, before anything runs
     return exp
+
+
+def _tables(declared: dict[str, Any], key: str, where: str) -> list[Any]:
+    out = declared.get(key, [])
+    if not isinstance(out, list):
+        raise ParamError(f"{where}.{key}: expected [[{key}]] tables")
+    return out
+
+
+def _indexes(v: Any, where: str, n: int) -> tuple[int, ...] | None:
+    if v is None:
+        return None
+    items = v if isinstance(v, list) else [v]
+    if not items or not all(isinstance(x, int) and not isinstance(x, bool) for x in items):
+        raise ParamError(f"{where}: expected an index or a list of indexes")
+    for x in items:
+        if not 0 <= x < n:
+            raise ParamError(f"{where}: {x} is out of range; allowed [0, {n - 1}]")
+    return tuple(items)
+
+
+def _selection(
+    d: Any, where: str, metric: str, names: list[str], shape: tuple[int, int]
+) -> Selection:
+    _keys(d, where, ("metric", "rows", "columns"))
+    name = d.get("metric", metric)
+    if name not in names:
+        raise ParamError(f"{where}.metric: unknown {name!r}; allowed: {', '.join(names)}")
+    rows = _indexes(d.get("rows"), f"{where}.rows", shape[0])
+    cols = _indexes(d.get("columns"), f"{where}.columns", shape[1])
+    return Selection(str(name), rows, cols)
+
+
+def _claims(
+    entries: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]
+) -> tuple[Claim, ...]:
+    if not isinstance(entries, list):
+        raise ParamError(f"{where}: expected [[claims]] tables")
+    names = [m.name for m in metrics]
+    out = []
+    for k, d in enumerate(entries):
+        at = f"{where}[{k}]"
+        _keys(
+            d, at, ("name", "metric", "expect", "a", "b", "than", "text"), ("name", "expect", "a")
+        )
+        if d["expect"] not in EXPECT:
+            raise ParamError(f"{at}.expect: unknown {d['expect']!r}; allowed: {', '.join(EXPECT)}")
+        if ("b" in d) == ("than" in d):
+            raise ParamError(f"{at}: give b (cells to compare with) or than (a value), one of them")
+        metric = d.get("metric", names[0])
+        a = _selection(d["a"], f"{at}.a", metric, names, shape)
+        b = _selection(d["b"], f"{at}.b", metric, names, shape) if "b" in d else None
+        than = d.get("than")
+        if than is not None and not _is_number(than):
+            raise ParamError(f"{at}.than: expected a number, got {than!r}")
+        if any(c.name == d["name"] for c in out):
+            raise ParamError(f"{at}.name: {d['name']!r} is declared twice")
+        out.append(
+            Claim(
+                str(d["name"]),
+                d["expect"],
+                a,
+                b,
+                None if than is None else float(than),
+                str(d.get("text", "")),
+            )
+        )
+    return tuple(out)
+
+
+def _scan(d: Any, where: str) -> Scan:
+    _keys(d, where, ("path", "values"), ("path", "values"))
+    values = d["values"]
+    if not isinstance(d["path"], str) or not d["path"]:
+        raise ParamError(f"{where}.path: expected a setting's path, e.g. trial.safety_factor")
+    if not isinstance(values, list) or len(values) < 2:
+        raise ParamError(f"{where}.values: expected a list of at least two values")
+    return Scan(d["path"], tuple(values))
+
+
+def _declared(d: Any, where: str) -> Declared:
+    _keys(
+        d, where, ("name", "value", "unit", "source", "text"), ("name", "value", "source", "text")
+    )
+    if d["source"] not in SOURCE_KINDS:
+        allowed = ", ".join(SOURCE_KINDS)
+        raise ParamError(f"{where}.source: unknown {d['source']!r}; allowed: {allowed}")
+    try:
+        source = Source(d["source"], str(d["text"]))
+    except TypeError as e:
+        raise ParamError(f"{where}.text: {e}") from None
+    return Declared(str(d["name"]), d["value"], str(d.get("unit", "")), source)
+
+
+def scan_assignment(path: str, value: Any) -> str:
+    """The --set assignment of one scanned value (a JSON literal is a TOML one here)."""
+    return f"{path}={json.dumps(value)}"
+
+
+def _without_scans(declared: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in declared.items() if k != "scan"}
+
+
+def scanned(exp: Experiment, scan: Scan, value: Any) -> Experiment:
+    """The experiment with the scan's path set to value (and no scans of its own)."""
+    declared = _without_scans(override(exp.declared, scan_assignment(scan.path, value)))
+    return parse(declared, f"{exp.name} ({scan.path} = {value!r})")
+
+
+def parse_scan(text: str) -> Scan:
+    """A command line's `PATH=V1,V2,...` (each value in TOML syntax, a bare word a string).
+
+    Raises:
+        ParamError: no `=`, or fewer than two values.
+    """
+    path, eq, rest = text.partition("=")
+    if not eq or not path:
+        raise ParamError(f"scan: {text!r} is not PATH=V1,V2,...")
+    values: list[Any] = []
+    for item in rest.split(","):
+        try:
+            values.append(tomllib.loads(f"v = {item}")["v"])
+        except tomllib.TOMLDecodeError:
+            values.append(item)
+    return _scan({"path": path, "values": values}, "scan")
 
 
 def _skip(d: Any, where: str, shape: tuple[int, int]) -> frozenset[tuple[int, int]]:
@@ -583,10 +838,25 @@ def load(ref: str) -> Experiment:
         declared = tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise ParamError(f"experiment: cannot read {str(path)!r}: {e}") from None
+    declared = _extended(declared, path.name, names)
     exp = parse(declared, path.name)
     if path == names.get(name) and exp.name != name:
         raise ParamError(f"{path.name}: name {exp.name!r} differs from the file's")
     return exp
+
+
+def _extended(declared: dict[str, Any], where: str, names: dict[str, Path]) -> dict[str, Any]:
+    """A file with `extends = "NAME"`: the shipped experiment NAME's tables, then this file's
+    (a sensitivity experiment is its base with [[scan]] tables and a name of its own)."""
+    base = declared.get("extends")
+    if base is None:
+        return declared
+    if base not in names:
+        raise ParamError(f"{where}.extends: unknown {base!r}; allowed: {', '.join(names)}")
+    parent = tomllib.loads(names[base].read_text())
+    if "extends" in parent:
+        raise ParamError(f"{where}.extends: {base!r} extends another experiment itself")
+    return {**parent, **{k: v for k, v in declared.items() if k != "extends"}}
 
 
 def override(declared: dict[str, Any], assignment: str) -> dict[str, Any]:
