@@ -54,6 +54,7 @@ DEFAULT_SAFETY = declare(
     "x m g / mu",
     assumed("'appositely chosen quite low' (seed 000), no value: 1.6 times the least grip"),
     uses=Uses(field="safety_factor"),
+    scan=(1.2, 1.6, 2.4),  # from just above the least grip friction allows to half as much again
 )
 
 SENSED = ("thumb", "index", "middle")

@@ -82,6 +82,7 @@ class Entry:
     source: Source
     uses: Uses
     doc: str = ""
+    scan: tuple[Any, ...] = ()  # other plausible values, for a sensitivity scan
 
 
 REGISTER: dict[str, Entry] = {}
@@ -95,8 +96,10 @@ def declare(
     *,
     uses: Uses | None = None,
     doc: str = "",
+    scan: tuple[Any, ...] = (),
 ) -> Any:
-    """Register `value` under `name` with its source and return it.
+    """Register `value` under `name` with its source and return it. scan: the values a
+    sensitivity experiment runs (`[[scan]] register = NAME`), the declared one among them.
 
     Raises:
         TypeError: no source (or not a Source), or the name declared twice.
@@ -106,9 +109,11 @@ def declare(
             f"register entry {name!r}: no source; declare it with paper(where), "
             "assumed(why) or calibrated(to)"
         )
+    if scan and value not in scan:
+        raise TypeError(f"register entry {name!r}: its scan {scan} leaves out its value")
     if name in REGISTER and REGISTER[name].value != value:
         raise TypeError(f"register entry {name!r} is declared twice")
-    REGISTER[name] = Entry(name, value, unit, source, uses or Uses(), doc)
+    REGISTER[name] = Entry(name, value, unit, source, uses or Uses(), doc, tuple(scan))
     return value
 
 

@@ -92,6 +92,7 @@ class TrialSpec:
         "",
         assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
         uses=Uses(field="direction", when=("push",)),
+        scan=("down", "up", "forward"),  # along the grip's friction, against it, across
     )
     push_onset_s: float = declare(
         "trial.push_onset",
@@ -112,7 +113,14 @@ class TrialSpec:
     safety_factor: float = DEFAULT_SAFETY
     # The object's friction as a multiple of the catalogue's, for a scan of the friction no
     # paper gives: the grip's references keep the catalogue's (the law does not know it).
-    friction_scale: float = 1.0
+    friction_scale: float = declare(
+        "trial.friction_scale",
+        1.0,
+        "x catalogue",
+        assumed("no paper gives a friction; the catalogue's as they are"),
+        uses=Uses(field="friction_scale"),
+        scan=(0.7, 1.0, 1.4),  # silicone on plastic or shell: dry and clean to dusty or damp
+    )
     shake: bool = False
     variability: str = "default"
     start: str = "weld"

@@ -583,13 +583,15 @@ def _csv_num(x: float) -> str:
 
 
 def format_results(exp: Experiment, results: dict[str, Any]) -> str:
-    """Each metric's table as text, "sim mean +- SD / paper [verdict p]" per cell, then the
-    claims (per scanned value where the run has scans)."""
-    from grasplab.app.experiments.labels import mean_sd
+    """Each metric's table as text, "sim mean +- SD / paper [verdict p]" per cell (a rate
+    or a count with k/n), then the claims (per scanned value where the run has scans)."""
+    from grasplab.app.experiments.labels import mean_sd, sig
 
     def cell(s: dict[str, Any] | None) -> str:
         if s is None or s.get("mean") is None:
             return "-"
+        if m.stat in ("percent", "count"):
+            return sig(s["mean"])
         return mean_sd(s["mean"], s.get("sd"))
 
     def judged(s: dict[str, Any]) -> str:
@@ -609,8 +611,14 @@ def format_results(exp: Experiment, results: dict[str, Any]) -> str:
             parts = []
             for j in range(len(exp.columns)):
                 s = cells[i, j][m.name]
-                paper = f" / {cell(s['paper'])}{judged(s)}" if s["paper"] else judged(s)
-                parts.append(cell(s) + paper)
+                a = s.get("agreement") or {}
+                if "sim" in a:  # a rate or a count: k of n on both sides
+                    sim = f"{cell(s)} ({a['sim'][0]}/{a['sim'][1]})"
+                    ref = f"{cell(s['paper'])} ({a['paper'][0]}/{a['paper'][1]})"
+                else:
+                    sim, ref = cell(s), cell(s["paper"])
+                paper = f" / {ref}{judged(s)}" if s["paper"] else judged(s)
+                parts.append(sim + paper)
             lines.append(f"{row.label:{width}s} | " + " | ".join(parts))
     lines += format_claims(results)
     t = results.get("agreement")

@@ -740,7 +740,21 @@ def _claims(
 
 
 def _scan(d: Any, where: str) -> Scan:
-    _keys(d, where, ("path", "values"), ("path", "values"))
+    """A scan: `path` and `values`, or `register = NAME`: the register entry's scan values
+    (controllers.register), where the range is justified once."""
+    _keys(d, where, ("path", "values", "register"), ("path",))
+    if ("values" in d) == ("register" in d):
+        raise ParamError(f"{where}: give values or register (an entry's scan), one of them")
+    if "register" in d:
+        from grasplab.controllers.register import entries
+
+        known = {e.name: e for e in entries() if e.scan}
+        if d["register"] not in known:
+            allowed = ", ".join(known)
+            raise ParamError(
+                f"{where}.register: no scan declared for {d['register']!r}; allowed: {allowed}"
+            )
+        d = {**d, "values": list(known[d["register"]].scan)}
     values = d["values"]
     if not isinstance(d["path"], str) or not d["path"]:
         raise ParamError(f"{where}.path: expected a setting's path, e.g. trial.safety_factor")
