@@ -89,8 +89,11 @@ def _text(v: Any) -> str:
 def markdown(rows: list[dict[str, Any]]) -> str:
     """The register as the README's table (the README's copy is checked against this)."""
     out = ["| name | value | unit | source | why | experiments |", "|---|---|---|---|---|---|"]
+    every = len(catalogue())
     for r in rows:
         exps = ", ".join(r["experiments"]) or "(none shipped)"
+        if len(r["experiments"]) == every:
+            exps = "all"
         cells = (r["name"], _text(r["value"]), r["unit"], r["source"], r["why"], exps)
         out.append("| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |")
     return "\n".join(out)

@@ -801,12 +801,10 @@ def parse_scan(text: str) -> Scan:
     path, eq, rest = text.partition("=")
     if not eq or not path:
         raise ParamError(f"scan: {text!r} is not PATH=V1,V2,...")
-    values: list[Any] = []
-    for item in rest.split(","):
-        try:
-            values.append(tomllib.loads(f"v = {item}")["v"])
-        except tomllib.TOMLDecodeError:
-            values.append(item)
+    try:  # a TOML array's items: numbers, quoted strings, lists
+        values: list[Any] = tomllib.loads(f"v = [{rest}]")["v"]
+    except tomllib.TOMLDecodeError:  # bare words: down,up,forward
+        values = [item.strip() for item in rest.split(",")]
     return _scan({"path": path, "values": values}, "scan")
 
 

@@ -1,0 +1,265 @@
+"""Whether the sim agrees with a paper: the tests' numbers against hand-worked values, the
+verdict threshold, claims under a scan, `experiment agreement`, and the assumption register."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+from scipy import stats
+
+from grasplab.app.experiments import agreement, runner
+from grasplab.app.experiments.assumptions import markdown, register_rows
+from grasplab.app.experiments.labels import human, mean_sd
+from grasplab.app.experiments.spec import Metric, catalogue, load, parse, parse_scan
+from grasplab.controllers.register import REGISTER, assumed, declare
+from grasplab.controllers.spec import ParamError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_fisher_p_matches_the_hypergeometric_sums_worked_by_hand() -> None:
+    # Seed 000 Table 6's cup without slip control, 3 failures of 6 in the sim against the
+    # paper's 83 % of 6 (5 of 6): margins 8 and 4 of 12; P(k) = C(8, k) C(4, 6 - k) / C(12, 6)
+    # = 28, 224, 420, 224, 28 over 924 for k = 2..6; the two-sided p sums the k no likelier
+    # than the observed k = 3: (28 + 224 + 224 + 28) / 924 = 6/11.
+    assert agreement.fisher_p(3, 6, 5, 6) == pytest.approx(504 / 924, rel=1e-12)
+    # The egg (tri) with slip control: 6 of 6 against 0 of 6, only the two extremes: 2/924.
+    assert agreement.fisher_p(6, 6, 0, 6) == pytest.approx(2 / 924, rel=1e-12)
+    # One-sided "less": the first rate lower; P(k <= 3) = (28 + 224) / 924.
+    assert agreement.fisher_p(3, 6, 5, 6, "less") == pytest.approx(252 / 924, rel=1e-12)
+
+
+def test_welch_p_from_summary_statistics_matches_the_formula_worked_by_hand() -> None:
+    # 0.5 +- 0.1 (n 6) against 0.3 +- 0.05 (n 6): se^2 = 0.01/6 + 0.0025/6, t = 0.2 / se
+    # = 4.3818, Welch-Satterthwaite df = se^4 / ((0.01/6)^2/5 + (0.0025/6)^2/5) = 7.3529.
+    se2 = 0.01 / 6 + 0.0025 / 6
+    t = 0.2 / math.sqrt(se2)
+    df = se2**2 / ((0.01 / 6) ** 2 / 5 + (0.0025 / 6) ** 2 / 5)
+    assert t == pytest.approx(4.3818, abs=1e-4)
+    assert df == pytest.approx(7.3529, abs=1e-4)
+    p = agreement.welch_p(0.5, 0.1, 6, 0.3, 0.05, 6)
+    assert p == pytest.approx(2 * stats.t.sf(t, df), rel=1e-9)
+    assert 0.002 < p < 0.004  # t tables: t = 4.38 on 7.35 df lies between p = 0.002 and 0.004
+    # A paper value without an SD is taken as exact: the one-sample t-test of the trials.
+    xs = [0.52, 0.55, 0.47, 0.50]
+    m = Metric("e", "mean_force_error_n")
+    a = agreement.cell(m, xs, (0.3, None), None)
+    assert a["test"] == "welch"
+    assert a["p"] == pytest.approx(stats.ttest_1samp(xs, 0.3).pvalue, rel=1e-9)
+
+
+def test_the_verdict_threshold_is_p_below_alpha_declared_once() -> None:
+    assert agreement.ALPHA == 0.05
+    assert agreement.verdict(0.0499) == "differs"
+    assert agreement.verdict(0.05) == "agrees"
+    assert agreement.verdict(0.55) == "agrees"
+    assert agreement.verdict(None) == "untested"
+
+
+def test_cells_pick_their_test_and_say_why_when_untested() -> None:
+    rate = Metric("failure_pct", "failed", "percent")
+    a = agreement.cell(rate, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0], (83.0, None), 6)
+    assert (a["test"], a["sim"], a["paper"]) == ("fisher", [3, 6], [5, 6])
+    assert a["verdict"] == "agrees" and a["p"] == pytest.approx(6 / 11)
+    held = Metric("held", "held", "count")
+    b = agreement.cell(held, [1.0] * 20, (11.0, None), 20)  # seed 001 Table I's baseline
+    assert b["test"] == "fisher" and b["verdict"] == "differs" and b["p"] < 0.002
+    assert agreement.cell(rate, [1.0], (83.0, None), None)["assumed"] == (
+        "the paper's n is not declared"
+    )
+    assert agreement.cell(Metric("e", "epsilon"), [0.1], (0.2, 0.1), 5)["verdict"] == "untested"
+    none = Metric("c", "contact_cost", compare=False, why="another simulator's units")
+    assert agreement.cell(none, [1.0, 2.0], (3.0, None), None)["assumed"] == (
+        "another simulator's units"
+    )
+    assert agreement.cell(rate, [0.0], None, 6)["verdict"] == "no paper value"
+
+
+def test_claims_and_scans_are_checked_where_declared() -> None:
+    exp = load("seed000-table6")
+    declared = copy.deepcopy(exp.declared)
+    declared["claims"] = [{"name": "x", "expect": "lower", "a": {"columns": 1}, "than": 1}]
+    with pytest.raises(ParamError, match=r"claims\[0\]\.expect: unknown 'lower'; allowed: less"):
+        parse(declared, "t")
+    declared["claims"] = [{"name": "x", "expect": "less", "a": {"columns": 7}, "than": 1}]
+    with pytest.raises(ParamError, match=r"claims\[0\]\.a\.columns: 7 is out of range"):
+        parse(declared, "t")
+    declared["claims"] = [{"name": "x", "expect": "less", "a": {"columns": 1}}]
+    with pytest.raises(ParamError, match="give b .* or than"):
+        parse(declared, "t")
+    with pytest.raises(ParamError, match=r"scan\.values: expected a list of at least two"):
+        parse_scan("trial.safety_factor=1.3")
+    del declared["claims"]
+    declared["scan"] = [{"path": "trial.safety_factor", "values": [1.3, 99.0]}]
+    with pytest.raises(ParamError, match="safety_factor: 99 is out of range"):
+        parse(declared, "t")
+    declared.pop("scan")
+    declared["metrics"][0] = {**declared["metrics"][0], "agreement": "none"}
+    with pytest.raises(ParamError, match=r"metrics\[0\]\.why: required"):
+        parse(declared, "t")
+
+
+# A claim that holds for one scanned value only: seed 000's law regulates the thumb at its
+# reference, so with the references at 4/2/2 N the grip's peak is above 4 N; at 0.5/0.3/0.3 N
+# it is the closing squeeze's (under 2 N on this hand, issue 21). "Over 3 N" lies between.
+SCAN: dict[str, Any] = {
+    "name": "scan-test",
+    "seeds": 3,
+    "trial": {"preset": "seed000", "object": "cup", "grasp": "tri", "pushes": 0},
+    "rows": [{"label": "cup (tri)", "trial": {"slip": False, "duration_s": 2.5}}],
+    "metrics": [{"name": "peak_force_n", "of": "peak_force_n", "label": "peak force (N)"}],
+    "claims": [
+        {"name": "the grip peaks over 3 N", "expect": "greater", "a": {}, "than": 3.0},
+    ],
+}
+
+
+@pytest.fixture(scope="module")
+def scanned_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    out = tmp_path_factory.mktemp("scan")
+    exp = parse(SCAN, "scan-test")
+    scans = (parse_scan("trial.force_ref_n=[0.5, 0.3, 0.3],[4.0, 2.0, 2.0]"),)
+    return out, runner.run(exp, out, workers=2, scans=scans)
+
+
+def test_a_claim_holds_for_one_scanned_value_only(
+    scanned_run: tuple[Path, dict[str, Any]],
+) -> None:
+    _, results = scanned_run
+    (claim,) = results["claims"]
+    per = {json.dumps(v["value"]): v["holds"] for v in claim["per_value"]}
+    assert per == {"[0.5, 0.3, 0.3]": False, "[4.0, 2.0, 2.0]": True}
+    assert claim["holds_for_every_value"] is False
+    (sc,) = results["scans"]
+    assert sc["path"] == "trial.force_ref_n" and len(sc["cells"]) == 2
+    peaks = [cells[0]["metrics"]["peak_force_n"]["mean"] for cells in sc["cells"]]
+    assert peaks[0] < 3.0 < 4.0 < peaks[1]
+    # The cell has no paper number: the claim about it is its direction test, per value too.
+    verdicts = [c[0]["metrics"]["peak_force_n"]["agreement"]["verdict"] for c in sc["cells"]]
+    assert verdicts == ["differs", "agrees"]
+    assert [c[0]["metrics"]["peak_force_n"]["agreement"]["test"] for c in sc["cells"]] == [
+        "direction",
+        "direction",
+    ]
+
+
+def test_experiment_agreement_lists_every_judged_cell(
+    scanned_run: tuple[Path, dict[str, Any]],
+) -> None:
+    out, results = scanned_run
+    p = subprocess.run(
+        [sys.executable, "-m", "grasplab.app.cli", "experiment", "agreement", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    (cell,) = d["cells"]
+    assert cell["test"] == "direction" and cell["metric"] == "peak_force_n"
+    base = results["cells"][0]["metrics"]["peak_force_n"]["agreement"]
+    assert (cell["verdict"], cell["p"]) == (base["verdict"], base["p"])
+    assert d["agrees"] + d["differs"] + d["untested"] == 1
+    bad = subprocess.run(
+        [sys.executable, "-m", "grasplab.app.cli", "experiment", "agreement", str(out / "no")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "DIR: no folder" in bad.stderr
+
+
+def test_a_register_entry_without_a_source_is_refused_at_import(tmp_path: Path) -> None:
+    with pytest.raises(TypeError, match="no source"):
+        declare("test.unsourced", 1.0, "m")
+    module = tmp_path / "declares_badly.py"
+    module.write_text(
+        "from grasplab.controllers.register import declare\nGAP = declare('test.gap', 0.002, 'm')\n"
+    )
+    p = subprocess.run(
+        [sys.executable, "-c", "import declares_badly"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode != 0 and "TypeError: register entry 'test.gap': no source" in p.stderr
+    assert declare("test.sourced", 2.0, "m", assumed("a test")) == 2.0
+    REGISTER.pop("test.sourced")
+
+
+def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> None:
+    rows = register_rows()
+    names = {r["name"] for r in rows}
+    for needed in (
+        "trial.safety_factor",
+        "trial.direction",
+        "trial.friction_scale",
+        "probe.start_gap",
+        "probe.contact_timeconst",
+        "hand.pulley_r1",
+        "hand.pulley_r2",
+        "hand.cap_tendon_stiffness",
+        "hand.wrist_axis",
+        "cpg.theta_full_range",
+        "learning.rollout_length",
+        "seed003.fold_line",
+        "seed002-table1.grid_origin",
+        "object.egg.friction",
+        "object.cup.mass_kg",
+    ):
+        assert needed in names, needed
+    for r in rows:
+        assert r["source"] in ("paper", "assumed", "calibrated") and r["why"].strip(), r
+    by = {r["name"]: r for r in rows}
+    assert set(by["probe.start_gap"]["experiments"]) == {
+        "seed000-table6",
+        "seed000-table6-sensitivity",
+    }
+    assert "seed001-table1" in by["hand.wrist_axis"]["experiments"]
+    assert by["cpg.theta_full_range"]["experiments"][:3] == [
+        "seed000-table2",
+        "seed000-table3",
+        "seed000-table4",
+    ]
+
+
+def test_the_readme_tables_come_from_the_register() -> None:
+    readme = (ROOT / "README.md").read_text()
+    assert markdown(register_rows()) in readme, (
+        "README's table of unstated values differs from the register: "
+        "paste `grasplab assumptions --markdown`"
+    )
+    by = {r["name"]: r["value"] for r in register_rows()}
+    r1, r2 = by["hand.pulley_r1"] * 1000, by["hand.pulley_r2"] * 1000
+    assert f"r1 = {r1:g} mm (MCP), r2 = {r2:g} mm (PIP)" in readme
+
+
+def test_the_sensitivity_experiments_scan_the_registers_ranges() -> None:
+    by = {r["name"]: r for r in register_rows()}
+    for name in ("seed000-table6-sensitivity", "seed001-table1-sensitivity"):
+        assert name in catalogue()
+        exp = load(name)
+        paths = {s.path for s in exp.scans}
+        assert {"trial.safety_factor", "trial.friction_scale"} <= paths
+        for s in exp.scans:
+            entry = REGISTER[s.path]
+            assert s.values == entry.scan and entry.value in s.values
+            assert by[s.path]["source"] == "assumed"
+    assert "trial.direction" in {s.path for s in load("seed000-table6-sensitivity").scans}
+
+
+def test_reports_write_numbers_and_names_for_readers() -> None:
+    assert mean_sd(160.0, 220.4) == "160 +- 220"
+    assert mean_sd(0.3912, 0.052) == "0.391 +- 0.052"
+    assert mean_sd(2.7, 0.1) == "2.70 +- 0.10"
+    assert human("force_thumb_n") == "thumb force (N)"
+    assert human("force_ref_index_n") == "index force reference (N)"
+    assert human("pos_thumb_aa") == "thumb A/A angle (rad)"
