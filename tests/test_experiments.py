@@ -161,7 +161,7 @@ def test_the_report_holds_each_table_and_its_plots_and_needs_no_network(tmp_path
     # Nothing fetched: every link is to an element of the page itself (the SVGs' glyphs).
     assert not re.search(r"""(?:src|href)\s*=\s*["'](?!#)""", page) and "@import" not in page
     cup = res["cells"][0]["metrics"]["held_pct"]
-    assert cup["n"] == 2 and cup["paper"] == {"mean": 100.0, "sd": None}
+    assert cup["n"] == 2 and cup["paper"] == {"mean": 100.0, "sd": None, "n": None}
     rows = list(csv.DictReader((tmp_path / "trials.csv").open()))
     assert [r["seed"] for r in rows] == ["0", "1", "0", "1"]
     assert {r["row_label"] for r in rows} == {"cup", "highlighter"}

@@ -64,7 +64,7 @@ def test_a_posted_experiment_runs_in_the_workers_and_serves_its_report(lab: Lab)
     assert (done["done"], done["failed"]) == (2, 0)
     cells = done["results"]["cells"]
     assert [c["row_label"] for c in cells] == ["cup", "highlighter"]
-    assert cells[0]["metrics"]["held_pct"]["paper"] == {"mean": 100.0, "sd": None}
+    assert cells[0]["metrics"]["held_pct"]["paper"] == {"mean": 100.0, "sd": None, "n": None}
     page = lab.experiment_report(job["id"])
     assert page.startswith("<!doctype html>") and "<svg" in page and "held_pct" in page
     listed = {e["id"]: e for e in lab.experiments()}

@@ -124,6 +124,7 @@ def run_list(args: argparse.Namespace) -> int:
                 "measures": exp.measures,
                 "kind": exp.kind,
                 "trials": exp.trial_count,
+                "scan_trials": exp.scan_trial_count(),
                 "learning_runs": len(exp.learn),
             }
         )
@@ -134,6 +135,8 @@ def run_list(args: argparse.Namespace) -> int:
         what = "learning runs" if r["kind"] == "learning" else "trials"
         if r["kind"] == "trials" and r["learning_runs"]:
             what = f"trials + {r['learning_runs']} learning"
+        if r["scan_trials"]:
+            what += f" + {r['scan_trials']} scanned"
         print(f"{r['name']:18s} {r['trials']:5d} {what:22s} {r['paper']}: {r['figure']}")
         print(f"{'':18s} {r['measures']}")
     return 0

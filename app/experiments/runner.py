@@ -248,9 +248,9 @@ def run(
         )
     out.mkdir(parents=True, exist_ok=True)
     entries: dict[str, dict[str, Any]] = {}
-    total = len(exp.learn) + exp.trial_count
+    total = len(exp.learn) + exp.trial_count  # an upper bound: runs shared count once
     for sc in (*exp.scans, *scans):
-        total += sum(len(v.learn) + v.trial_count for v in (scanned(exp, sc, x) for x in sc.values))
+        total += sum(len(exp.learn) + scanned(exp, sc, x).trial_count for x in sc.values)
     progress = Progress(0, total, 0, 0)
     t0 = time.perf_counter()
     ran = 0
@@ -452,8 +452,7 @@ def aggregate(
         by_cell.setdefault((job.row, job.column), []).append(values)
         outcomes.setdefault((job.row, job.column), []).append(e["result"]["outcome"])
         keys.setdefault((job.row, job.column), []).append(task.key)
-    values = metric_values(exp, by_cell)
-    judged, claims = agreement.evaluate(exp, values)
+    judged, claims = agreement.evaluate(exp, metric_values(exp, by_cell))
     cells = []
     for i, row in enumerate(exp.rows):
         for j, col in enumerate(exp.columns):

@@ -228,6 +228,10 @@ class Experiment:
     scans: tuple[Scan, ...] = ()
     assumptions: tuple[Declared, ...] = ()
 
+    def scan_trial_count(self) -> int:
+        """The trials of the scanned values (some shared with the base run's)."""
+        return sum(scanned(self, sc, v).trial_count for sc in self.scans for v in sc.values)
+
     @property
     def shape(self) -> tuple[int, int]:
         return (len(self.rows), len(self.columns))
@@ -491,8 +495,8 @@ def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
 
 
 def _metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") -> Metric:
-    allowed_keys = ("name", "of", "stat", "label", "scale", "where", "paper", "paper_n")
-    allowed_keys += ("agreement", "why")
+    allowed_keys: tuple[str, ...] = ("name", "of", "stat", "label", "scale", "where", "paper")
+    allowed_keys += ("paper_n", "agreement", "why")
     _keys(d, where, allowed_keys, ("name", "of"))
     values = LEARNING_VALUES if kind == "learning" else VALUES
     for key in ("of", "where"):
@@ -708,7 +712,7 @@ def _claims(
     if not isinstance(entries, list):
         raise ParamError(f"{where}: expected [[claims]] tables")
     names = [m.name for m in metrics]
-    out = []
+    out: list[Claim] = []
     for k, d in enumerate(entries):
         at = f"{where}[{k}]"
         _keys(

@@ -31,8 +31,8 @@ from grasplab.app.experiments.spec import PosesSpec
 from grasplab.app.experiments.values import series_values
 
 # What a trial's result depends on, relative to the package root.
-TRIAL_CODE = ("sim", "controllers", "app/batch", "app/rig.py", "app/experiments/values.py")
-TRIAL_CODE += ("app/experiments/tasks.py",)
+TRIAL_CODE: tuple[str, ...] = ("sim", "controllers", "app/batch", "app/rig.py")
+TRIAL_CODE += ("app/experiments/values.py", "app/experiments/tasks.py")
 _CODE_SUFFIXES = (".py", ".toml", ".json")
 
 

@@ -68,9 +68,10 @@ def router(lab: Lab) -> APIRouter:
                 429, f"experiments: {len(busy)} queued or running; allowed {MAX_QUEUED} at once"
             )
         exp = load(body["name"]) if "name" in body else parse(body["spec"], "spec")
-        if exp.trial_count > MAX_TRIALS:
+        count = exp.trial_count + exp.scan_trial_count()  # a scan runs the table per value
+        if count > MAX_TRIALS:
             raise ParamError(
-                f"spec: {exp.trial_count} trials is too many for the lab; allowed up to "
+                f"spec: {count} trials is too many for the lab; allowed up to "
                 f"{MAX_TRIALS} (run larger ones with grasplab experiment run)"
             )
         return lab.experiments.submit(exp).to_dict()
