@@ -240,6 +240,8 @@ def test_the_readme_tables_come_from_the_register() -> None:
     by = {r["name"]: r["value"] for r in register_rows()}
     r1, r2 = by["hand.pulley_r1"] * 1000, by["hand.pulley_r2"] * 1000
     assert f"r1 = {r1:g} mm (MCP), r2 = {r2:g} mm (PIP)" in readme
+    assert f"{by['hand.slider_travel'] * 1000:g} mm travel" in readme
+    assert f"{by['hand.cap_tendon_stiffness'] / 1000:g} kN/m series spring" in readme
 
 
 def test_the_sensitivity_experiments_scan_the_registers_ranges() -> None:
