@@ -22,7 +22,20 @@ from grasplab.controllers.interface import (
 )
 from grasplab.controllers.jit import kernel
 from grasplab.controllers.pd import SliderPdParams, grasp_positions, grasp_targets, pd_forces
-from grasplab.controllers.spec import choice, dead_zone, integral_deadband, param
+from grasplab.controllers.register import Source, assumed, paper
+from grasplab.controllers.spec import (
+    choice,
+    dead_zone,
+    integral_deadband,
+    param,
+    register_params,
+)
+
+
+def lab(why: str) -> Source:
+    """A default of the lab's own parallel law (preset lab-parallel); the seed000 preset
+    sets the paper's."""
+    return assumed(f"this project's parallel law (lab-parallel; seed000 sets the paper's): {why}")
 
 
 @dataclass(frozen=True)
@@ -35,6 +48,7 @@ class ParallelParams(SliderPdParams):
         doc="k_fp, outer PI force loop proportional gain (seed 000: 50,000, read as 5e-4 m/N; "
         "see the seed000 preset)",
         label="force proportional gain k_fp",
+        source=lab("k_fp K = 1.2 at the hand's 3 N/mm"),
     )
     kfi_m_per_ns: float = param(
         0.02,
@@ -44,6 +58,7 @@ class ParallelParams(SliderPdParams):
         doc="k_fi, outer PI force loop integral gain (seed 000: 1,000, read as 1e-5 m/(N s): "
         "k_fi / k_fp = 0.02 1/s)",
         label="force integral gain k_fi",
+        source=lab("k_fi / k_fp = 50 1/s, an integral that regulates within a trial"),
     )
     xfs_max_m: float = param(
         0.008,
@@ -52,6 +67,10 @@ class ParallelParams(SliderPdParams):
         unit="m",
         doc="limit of the force loop's correction x_fs",
         label="limit of force correction x_fs",
+        source=assumed(
+            "seed 000 bounds nothing: a third of the slider's travel, about 24 N of "
+            "fingertip force at 3 N/mm"
+        ),
     )
     closure_offset_m: float = param(
         0.0,
@@ -63,6 +82,7 @@ class ParallelParams(SliderPdParams):
         "the learned and the predetermined cup positions agree to 0.5 mm); 0: the touch "
         "positions, and the force loop closes the rest",
         label="closure offset of x_ds",
+        source=lab("x_ds at the touch positions; the force loop closes the rest"),
     )
     grip_squeeze: float = param(
         0.0,
@@ -72,6 +92,7 @@ class ParallelParams(SliderPdParams):
         doc="x_ds past the touch point by this share of what the force references cost in "
         "slider travel (the tendon's stretch and the stiction band, as the pd law's)",
         label="grip squeeze share of x_ds",
+        source=lab("no squeeze in x_ds; the force loop closes it"),
     )
     integral_common: float = param(
         0.0,
@@ -83,8 +104,11 @@ class ParallelParams(SliderPdParams):
         "which stops opposing integrals from pushing the object to one side when sensor "
         "offsets disagree by more than the dead band)",
         label="integral share of mean error",
+        source=paper("seed 000 eq. 8: one force loop per finger on its own error"),
     )
-    integral_deadband_n: float = integral_deadband(note=" (seed 000: none)")
+    integral_deadband_n: float = integral_deadband(
+        note=" (seed 000: none)", source=lab("0.05 N, a sixth of an encoder count's force")
+    )
     integral_on_slip: str = choice(
         "hold",
         ("hold", "run"),
@@ -92,7 +116,11 @@ class ParallelParams(SliderPdParams):
         "on (seed 000: the loop keeps regulating, Fig. 10) or hold, so that a fast integral "
         "does not take back the tightening (this project's extension)",
         label="force integral once e_s > 0",
+        source=lab("hold, so that a fast integral keeps slip prevention's tightening"),
     )
+
+
+register_params("parallel", ParallelParams, laws=("parallel",), skip=SliderPdParams)
 
 
 class ParallelController(Law):

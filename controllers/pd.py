@@ -29,7 +29,8 @@ from grasplab.controllers.interface import (
     Observation,
 )
 from grasplab.controllers.jit import kernel
-from grasplab.controllers.spec import param
+from grasplab.controllers.register import assumed, paper
+from grasplab.controllers.spec import param, register_params
 
 ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
 
@@ -46,6 +47,9 @@ class SliderPdParams:
         unit="N/m",
         doc="k_p, slider position gain (seed 000: 210,000)",
         label="position gain k_p",
+        source=paper(
+            "seed 000, 'Experimental setup': k_p = 210,000, read as N/m; every law's drives"
+        ),
     )
     kd_ns_per_m: float = param(
         1000.0,
@@ -54,12 +58,30 @@ class SliderPdParams:
         unit="N s/m",
         doc="k_d, slider velocity gain (seed 000: 1000)",
         label="velocity gain k_d",
+        source=paper(
+            "seed 000, 'Experimental setup': k_d = 1000, read as N s/m; every law's drives"
+        ),
     )
     aa_kp_nm_per_rad: float = param(
-        4.0, lo=0.0, hi=50.0, unit="N m/rad", doc="thumb A/A gain", label="thumb A/A position gain"
+        4.0,
+        lo=0.0,
+        hi=50.0,
+        unit="N m/rad",
+        doc="thumb A/A gain",
+        label="thumb A/A position gain",
+        source=assumed(
+            "no paper closes the thumb's rotation in a loop of its own: stiff enough "
+            "to hold its angle against the grasp's forces"
+        ),
     )
     aa_kd_nms_per_rad: float = param(
-        0.08, lo=0.0, hi=5.0, unit="N m s/rad", doc="thumb A/A damping", label="thumb A/A damping"
+        0.08,
+        lo=0.0,
+        hi=5.0,
+        unit="N m s/rad",
+        doc="thumb A/A damping",
+        label="thumb A/A damping",
+        source=assumed("k_d / k_p = 20 ms on the thumb's rotation: no ringing, no paper value"),
     )
 
     def drive_forces(self, obs: Observation, target: list[float]) -> list[float]:
@@ -84,6 +106,10 @@ class PdParams(SliderPdParams):
         doc="fixed squeeze past the planned touch point: half the placement tolerance (sim."
         "variability), so that the fingers reach an object that sits off the plan",
         label="closure offset past touch",
+        source=assumed(
+            "half the +-2 mm placement tolerance; seed 000's predetermined positions "
+            "are 'planned thanks to a priori knowledge of the object' without numbers"
+        ),
     )
     grip_squeeze: float = param(
         1.0,
@@ -95,7 +121,15 @@ class PdParams(SliderPdParams):
         "positions (seed 000: positions 'planned thanks to a priori knowledge of the "
         "object'); 0: the touch positions and the offset alone",
         label="grip squeeze share",
+        source=assumed(
+            "all of the references' slider cost, so the PD's positions grasp with "
+            "about the force the parallel law asks for (Table 3: both succeed)"
+        ),
     )
+
+
+register_params("slider_pd", SliderPdParams)
+register_params("pd", PdParams, laws=("pd",), skip=SliderPdParams)
 
 
 def pd_drive_forces(

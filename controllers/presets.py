@@ -34,8 +34,10 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.register import KINDS, Source, Uses, declare
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, ParamValue, replace_params
+from grasplab.controllers.spec import ParamError, ParamValue, param_infos, replace_params
 
 # Printed units of the seed 000 force gains, m/N per unit (see the module docstring).
 SEED000_FORCE_GAIN_UNIT = 1e-8
@@ -51,6 +53,7 @@ class Preset:
     description: str
     params: dict[str, ParamValue] = field(default_factory=dict)
     slip: dict[str, ParamValue] = field(default_factory=dict)
+    sources: dict[str, Source] = field(default_factory=dict)  # by name; slip.NAME for slip's
 
     def law_params(self, params_type: type) -> Any:
         """The law's parameters: defaults with this preset's overrides."""
@@ -70,22 +73,62 @@ class Preset:
         }
 
 
-def _load() -> dict[str, Preset]:
-    text = resources.files(__package__).joinpath("presets.toml").read_text()
+def _source(preset: str, name: str, text: object) -> Source:
+    """ "kind: text" from a preset's sources table as a register Source."""
+    kind, _, why = str(text).partition(":")
+    if kind.strip() not in KINDS:
+        raise TypeError(
+            f"preset {preset}: sources.{name} {text!r} does not start with one of "
+            + ", ".join(f"'{k}:'" for k in KINDS)
+        )
+    return Source(kind.strip(), why.strip())
+
+
+def load_presets(text: str) -> dict[str, Preset]:
+    """Presets from TOML text (the shipped ones: presets.toml); each value they set must
+    name its source.
+
+    Raises:
+        TypeError: a value without a source, or a source without a value.
+    """
     out: dict[str, Preset] = {}
     for name, body in tomllib.loads(text).items():
+        params, slip = dict(body.get("params", {})), dict(body.get("slip", {}))
+        sources = {k: _source(name, k, v) for k, v in body.get("sources", {}).items()}
+        values = list(params) + [f"slip.{k}" for k in slip]
+        if missing := [k for k in values if k not in sources]:
+            raise TypeError(f"preset {name}: no source for {', '.join(missing)} ([{name}.sources])")
+        if extra := [k for k in sources if k not in values]:
+            raise TypeError(
+                f"preset {name}: sources for values it does not set: {', '.join(extra)}"
+            )
         out[name] = Preset(
             name=name,
             law=str(body["law"]),
             source=str(body["source"]),
             description=str(body["description"]),
-            params=dict(body.get("params", {})),
-            slip=dict(body.get("slip", {})),
+            params=params,
+            slip=slip,
+            sources=sources,
         )
     return out
 
 
-PRESETS: dict[str, Preset] = _load()
+def _declare(presets: dict[str, Preset]) -> None:
+    """Each preset's values in the assumption register as preset.NAME.PARAM."""
+    for p in presets.values():
+        units = {i.name: i.unit for i in param_infos(CONTROLLERS[p.law].params_type)}
+        slip_units = {f"slip.{i.name}": i.unit for i in param_infos(SlipParams)}
+        values = dict(p.params) | {f"slip.{k}": v for k, v in p.slip.items()}
+        for key, value in values.items():
+            when = ("slip",) if key.startswith("slip.") else ()
+            unit = (units | slip_units)[key]
+            uses = Uses(presets=(p.name,), param=key, when=when)
+            declare(f"preset.{p.name}.{key}", value, unit, p.sources[key], uses=uses)
+
+
+PRESETS = load_presets(resources.files(__package__).joinpath("presets.toml").read_text())
+_declare(PRESETS)
 
 
 def get_preset(name: str) -> Preset:

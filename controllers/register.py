@@ -18,7 +18,8 @@ can name the experiments that use it: a trial uses an entry when its object is a
 `objects`, its law among `laws`, its experiment's kind among `kinds` (all of them where a
 tuple is empty) and it has all that `when` names (a learning run's rollouts are CPG grasps
 with nothing else); `field` names the TrialSpec field whose default it is (a trial that sets another
-value does not rest on it).
+value does not rest on it), `param` the law parameter (controllers.spec.register_params: every
+law's parameters are entries, and a preset's values too, controllers.presets).
 """
 
 from __future__ import annotations
@@ -69,6 +70,10 @@ class Uses:
     laws: tuple[str, ...] = ()
     kinds: tuple[str, ...] = ("trials", "learning")
     field: str | None = None  # the TrialSpec field it is the default of
+    # The law parameter it is the default of (slip.NAME: slip prevention's); a trial whose
+    # preset or own params set that parameter does not rest on it.
+    param: str | None = None
+    presets: tuple[str, ...] = ()  # only trials that run one of these presets
     # Only trials with all of: probe pushes ("push"), a wrist "shake", CPG references ("cpg"),
     # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability".
     when: tuple[str, ...] = ()
@@ -119,6 +124,13 @@ def declare(
 
 # The modules that declare entries: importing them fills the register.
 DECLARING = (
+    "grasplab.controllers.pd",
+    "grasplab.controllers.parallel",
+    "grasplab.controllers.threshold",
+    "grasplab.controllers.hierarchical.params",
+    "grasplab.controllers.hybrid.params",
+    "grasplab.controllers.impedance.params",
+    "grasplab.controllers.presets",
     "grasplab.sim.hand",
     "grasplab.sim.objects",
     "grasplab.sim.scene",

@@ -30,9 +30,15 @@ from grasplab.controllers.interface import (
     Observation,
 )
 from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import Uses, assumed, declare
-from grasplab.controllers.spec import choice, param
+from grasplab.controllers.register import assumed, paper
+from grasplab.controllers.spec import choice, param, register_params
 
+# Seed 000: "after preprocessing and rectification, a threshold mechanism has been adopted to
+# extract a binary slip signal", with no corners, threshold or hold.
+DETECTOR = assumed(
+    "seed 000 gives no numbers for its slip filter and threshold: set to pass the probe's slip "
+    "transients and not the grip's loading"
+)
 INDEX_TIP = 1  # the index among the sensed fingertips (thumb, index, middle)
 # How a law takes e_s: as a slider position error (seed 000 eq. 10) or as a raise of its
 # force references (the laws that regulate force; see SlipLayer).
@@ -48,6 +54,7 @@ class SlipParams:
         unit="Hz",
         doc="high-pass corner: slower force changes are grip",
         label="high-pass corner",
+        source=DETECTOR,
     )
     lowpass_hz: float = param(
         60.0,
@@ -56,6 +63,7 @@ class SlipParams:
         unit="Hz",
         doc="low-pass corner: faster content is noise",
         label="low-pass corner",
+        source=DETECTOR,
     )
     threshold_n: float = param(
         0.04,
@@ -64,6 +72,7 @@ class SlipParams:
         unit="N",
         doc="rectified band level that counts as slip",
         label="slip threshold",
+        source=DETECTOR,
     )
     hold_s: float = param(
         0.03,
@@ -72,6 +81,7 @@ class SlipParams:
         unit="s",
         doc="minimum length of a slip pulse",
         label="slip pulse hold",
+        source=DETECTOR,
     )
     arm_s: float = param(
         0.3,
@@ -80,9 +90,19 @@ class SlipParams:
         unit="s",
         doc="all grasp fingertips in contact this long to arm",
         label="contact time to arm",
+        source=assumed(
+            "0.3 s of contact before a change of force counts as slip: the grasp's loading is not "
+            "one"
+        ),
     )
     contact_n: float = param(
-        0.2, lo=0.0, hi=5.0, unit="N", doc="force that counts as contact", label="contact force"
+        0.2,
+        lo=0.0,
+        hi=5.0,
+        unit="N",
+        doc="force that counts as contact",
+        label="contact force",
+        source=paper("seed 000, 'Tactile sensing': the FSR's discrimination threshold of 0.2 N"),
     )
     rise_weight: float = param(
         0.0,
@@ -91,6 +111,9 @@ class SlipParams:
         unit="",
         doc="weight of force rises against drops in the rectified band (1: full-wave)",
         label="weight of force rises",
+        source=assumed(
+            "half-wave: a slip shows as a drop of the normal force (seed 000's Introduction)"
+        ),
     )
     # The slip integral e_s (seed 000 eq. 10) and where it goes.
     watch: str = choice(
@@ -100,6 +123,9 @@ class SlipParams:
         "finger, on which the slippage prevention algorithm is computed') or any sensed tip "
         "of the grasp (this project's extension)",
         label="tips that drive e_s",
+        source=assumed(
+            "this project's extension, any sensed tip; the seed000 preset sets the paper's index"
+        ),
     )
     drives: str = choice(
         "grasp",
@@ -107,15 +133,13 @@ class SlipParams:
         doc="drives that e_s tightens: the index slider (seed 000: the 'middle finger does not "
         "modify its action') or every sensed drive of the grasp (this project's extension)",
         label="drives that e_s tightens",
+        source=assumed(
+            "this project's extension, every sensed drive; the seed000 preset sets the paper's "
+            "index"
+        ),
     )
     rate_mps: float = param(
-        declare(
-            "slip.e_s_rate",
-            0.05,
-            "m/s",
-            assumed("seed 000 eq. 10 gives no rate for e_s"),
-            uses=Uses(when=("slip",)),
-        ),
+        0.05,
         lo=0.0,
         hi=0.5,
         unit="m/s",
@@ -123,21 +147,19 @@ class SlipParams:
         "under half the slider's top speed, so that one 30 ms pulse tightens 1.5 mm before "
         "a probe at 2-4 cm/s has dragged the object off the pads' few millimetres of contact",
         label="growth rate of e_s",
+        source=assumed(
+            "seed 000 eq. 10 gives no rate for e_s: 5 cm/s, under half the slider's top speed"
+        ),
     )
     max_m: float = param(
-        declare(
-            "slip.e_s_limit",
-            0.003,
-            "m",
-            assumed("seed 000 gives no bound on e_s"),
-            uses=Uses(when=("slip",)),
-        ),
+        0.003,
         lo=0.0,
         hi=0.025,
         unit="m",
         doc="limit of e_s: two pulses' worth, about 9 N of extra fingertip force at the hand's "
         "3 N/mm (3.6 N behind seed 000's proportional force loop)",
         label="limit of e_s",
+        source=assumed("seed 000 gives no bound on e_s: two pulses' worth, about 9 N at 3 N/mm"),
     )
     force_gain_n_per_m: float = param(
         1000.0,
@@ -148,7 +170,14 @@ class SlipParams:
         "reference per metre of e_s (1000: about what e_s buys through seed 000's position "
         "loop, the hand's 3 N/mm at the fingertip over 1 + k_fp K = 2.5)",
         label="force reference gain of e_s",
+        source=assumed("what e_s buys through seed 000's position loop: 3 N/mm over 1 + k_fp K"),
     )
+
+
+register_params("slip", SlipParams, when=("slip",))
+
+
+register_params("slip", SlipParams, when=("slip",))
 
 
 class SlipDetector:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from grasplab.controllers.jit import kernel
+from grasplab.controllers.register import Source, Uses, assumed, declare
 
 
 class ParamError(ValueError):
@@ -41,6 +42,7 @@ class ParamInfo:
     kind: str = "number"
     label: str = ""
     length: int = 0  # vectors: how many numbers
+    source: Source | None = None  # where the default comes from (controllers.register)
 
     @property
     def allowed(self) -> str:
@@ -67,44 +69,76 @@ def _field(default: Any, meta: dict[str, Any]) -> Any:
     return dataclasses.field(default=default, metadata=meta)
 
 
-def param(default: float, *, lo: float, hi: float, unit: str, doc: str, label: str = "") -> Any:
-    """Declare a number in [lo, hi]."""
+def param(
+    default: float,
+    *,
+    lo: float,
+    hi: float,
+    unit: str,
+    doc: str,
+    label: str = "",
+    source: Source | None = None,
+) -> Any:
+    """Declare a number in [lo, hi]; source: where its default comes from (the register)."""
     if not lo <= default <= hi:
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
-    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label}
+    meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "source": source}
     return _field(default, meta)
 
 
-def integer(default: int, *, lo: int, hi: int, unit: str, doc: str, label: str = "") -> Any:
+def integer(
+    default: int,
+    *,
+    lo: int,
+    hi: int,
+    unit: str,
+    doc: str,
+    label: str = "",
+    source: Source | None = None,
+) -> Any:
     """Declare a whole number in [lo, hi]."""
     if not lo <= default <= hi:
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
     meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "kind": "integer"}
-    return _field(default, meta)
+    return _field(default, meta | {"source": source})
 
 
-def switch(default: bool, *, doc: str, label: str = "") -> Any:
+def switch(default: bool, *, doc: str, label: str = "", source: Source | None = None) -> Any:
     """Declare an on/off setting (a checkbox)."""
     meta = {"unit": "", "min": 0.0, "max": 1.0, "doc": doc, "label": label, "kind": "switch"}
-    return _field(bool(default), meta)
+    return _field(bool(default), meta | {"source": source})
 
 
-def choice(default: str, options: tuple[str, ...], *, doc: str, label: str = "") -> Any:
+def choice(
+    default: str,
+    options: tuple[str, ...],
+    *,
+    doc: str,
+    label: str = "",
+    source: Source | None = None,
+) -> Any:
     """Declare a field that takes one of a few named values."""
     if default not in options:
         raise ValueError(f"default {default!r} not in {options}")
     meta = {"unit": "", "min": 0.0, "max": float(len(options) - 1), "doc": doc, "label": label}
-    return _field(default, meta | {"choices": options, "kind": "choice"})
+    return _field(default, meta | {"choices": options, "kind": "choice", "source": source})
 
 
 def vector(
-    default: tuple[float, ...], *, lo: float, hi: float, unit: str, doc: str, label: str = ""
+    default: tuple[float, ...],
+    *,
+    lo: float,
+    hi: float,
+    unit: str,
+    doc: str,
+    label: str = "",
+    source: Source | None = None,
 ) -> Any:
     """Declare a fixed-length list of numbers, each in [lo, hi]."""
     if not all(lo <= v <= hi for v in default):
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
     meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "kind": "vector"}
-    return _field(default, meta | {"length": len(default)})
+    return _field(default, meta | {"length": len(default), "source": source})
 
 
 def param_infos(cls: type) -> tuple[ParamInfo, ...]:
@@ -130,6 +164,7 @@ def param_infos(cls: type) -> tuple[ParamInfo, ...]:
                 kind=kind,
                 label=md.get("label", ""),
                 length=md.get("length", 0),
+                source=md.get("source"),
             )
         )
     return tuple(infos)
@@ -200,13 +235,53 @@ def check_range(
     return float(v)
 
 
-def integral_deadband(default: float = 0.05, *, note: str = "") -> Any:
+DEADBAND_SOURCE = assumed(
+    "a sixth of the force one encoder count moves a fingertip by (about 0.3 N); no paper has a "
+    "dead band"
+)
+
+
+def integral_deadband(
+    default: float = 0.05, *, note: str = "", source: Source = DEADBAND_SOURCE
+) -> Any:
     """Declare the dead band of a force integral: errors under it are not integrated."""
     doc = (
         "force errors under this do not feed the integral: one encoder count moves a "
         "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts" + note
     )
-    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc, label="integral dead band")
+    label = "integral dead band"
+    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc, label=label, source=source)
+
+
+def register_params(
+    prefix: str,
+    cls: type,
+    *,
+    laws: tuple[str, ...] = (),
+    when: tuple[str, ...] = (),
+    skip: type | None = None,
+) -> None:
+    """Put every parameter of a params dataclass in the assumption register as PREFIX.NAME,
+    with its default, unit and source: used by the trials of `laws` that do not set the
+    parameter themselves (by their preset or their own params). The fields of `skip`, a base
+    class registered under its own prefix, are left out where the default is the base's.
+    Slip prevention's parameters (prefix "slip") are named slip.NAME in Uses.param.
+
+    Raises:
+        TypeError: a parameter without a source.
+    """
+    inherited = {i.name: i.default for i in param_infos(skip)} if skip is not None else {}
+    for info in param_infos(cls):
+        if info.name in inherited and inherited[info.name] == info.default:
+            continue
+        if info.source is None:
+            raise TypeError(
+                f"{cls.__name__}.{info.name}: no source; declare it with "
+                "source=paper(where), assumed(why) or calibrated(to)"
+            )
+        field = f"slip.{info.name}" if prefix == "slip" else info.name
+        uses = Uses(laws=laws, when=when, param=field)
+        declare(f"{prefix}.{info.name}", info.default, info.unit, info.source, uses=uses)
 
 
 @kernel

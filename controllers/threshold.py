@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.spec import param
+from grasplab.controllers.register import assumed, paper
+from grasplab.controllers.spec import param, register_params
 
 
 @dataclass(frozen=True)
@@ -18,6 +19,10 @@ class ThresholdParams(SliderPdParams):
         unit="m/s",
         doc="constant closing speed of each slider target",
         label="closing speed",
+        source=assumed(
+            "seed 001 says 'constant speed' without a value: 2 cm/s, half a second "
+            "over the fingers' travel, as seed 000's 'around 0.5 s'"
+        ),
     )
     grip_n: float = param(
         0.0,
@@ -26,7 +31,14 @@ class ThresholdParams(SliderPdParams):
         unit="N",
         doc="x: stop the thumb at x, index and middle at x/2; 0: at the grasp's force references",
         label="grip strength x",
+        source=paper(
+            "seed 001 sec. III-B: x on the thumb, x/2 on index and middle; 0 takes the "
+            "grasp's own references"
+        ),
     )
+
+
+register_params("threshold", ThresholdParams, laws=("threshold",), skip=SliderPdParams)
 
 
 def thresholds(grip_n: float, n_fingers: int) -> tuple[float, float]:

@@ -8,6 +8,7 @@ import json
 import math
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,8 +19,11 @@ from grasplab.app.experiments import agreement, runner
 from grasplab.app.experiments.assumptions import markdown, register_rows
 from grasplab.app.experiments.labels import human, mean_sd
 from grasplab.app.experiments.spec import Metric, catalogue, load, parse, parse_scan
-from grasplab.controllers.register import REGISTER, assumed, declare
-from grasplab.controllers.spec import ParamError
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import PRESETS, load_presets
+from grasplab.controllers.register import REGISTER, assumed, declare, entries
+from grasplab.controllers.slip import SlipParams
+from grasplab.controllers.spec import ParamError, param, param_infos, register_params
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -193,6 +197,49 @@ def test_a_register_entry_without_a_source_is_refused_at_import(tmp_path: Path) 
     assert p.returncode != 0 and "TypeError: register entry 'test.gap': no source" in p.stderr
     assert declare("test.sourced", 2.0, "m", assumed("a test")) == 2.0
     REGISTER.pop("test.sourced")
+
+
+def test_every_law_parameter_and_preset_value_names_its_source() -> None:
+    names = {e.name for e in entries()}
+    for law in CONTROLLERS.values():
+        for info in param_infos(law.params_type):
+            assert info.source is not None, (law.name, info.name)
+            assert f"{law.name}.{info.name}" in names or f"slider_pd.{info.name}" in names
+    assert {f"slip.{i.name}" for i in param_infos(SlipParams)} <= names
+    for preset in PRESETS.values():
+        for key in list(preset.params) + [f"slip.{k}" for k in preset.slip]:
+            assert f"preset.{preset.name}.{key}" in names
+
+    @dataclass(frozen=True)
+    class Unsourced:
+        gain: float = param(1.0, lo=0.0, hi=2.0, unit="", doc="a gain")
+
+    with pytest.raises(TypeError, match=r"Unsourced.gain: no source"):
+        register_params("test-law", Unsourced)
+    toml = 'x = {law = "pd", source = "s", description = "d", params = {kp_n_per_m = 1.0}}\n'
+    with pytest.raises(TypeError, match=r"preset x: no source for kp_n_per_m"):
+        load_presets(toml)
+    toml_bad = toml.replace("}}", '}, sources = {kp_n_per_m = "guessed: why"}}')
+    with pytest.raises(TypeError, match=r"does not start with one of 'paper:'"):
+        load_presets(toml_bad)
+
+
+def test_a_trial_rests_on_its_presets_value_or_else_its_laws_default() -> None:
+    by = {r["name"]: r for r in register_rows()}
+    # The published seed 000 gain, not the lab's own, is what Table 6 runs.
+    assert "seed000-table6" in by["preset.seed000.kfp_m_per_n"]["experiments"]
+    assert "seed000-table6" not in by["parallel.kfp_m_per_n"]["experiments"]
+    # Seed 001 prints no gains: its experiments run the hierarchical law's hand-set ones.
+    assert by["hierarchical.kfp_m_per_n"]["source"] == "assumed"
+    assert "seed001-table1" in by["hierarchical.kfp_m_per_n"]["experiments"]
+    # Slip prevention's values only where slip prevention runs: not in the seed 003 figures.
+    assert "seed003-fig6" not in by["slip.rate_mps"]["experiments"]
+    assert "seed000-table6" in by["slip.rate_mps"]["experiments"]
+    # seed000-table3 sets the parallel law's squeeze to 0 itself: not the preset's value.
+    assert "seed000-table3" in by["preset.seed000.kfp_m_per_n"]["experiments"]
+    assert "seed000-table3" in by["pd.closure_offset_m"]["experiments"]  # its PD rows
+    assert "seed000-table3" not in by["preset.seed000.closure_offset_m"]["experiments"]
+    assert "seed000-table6" in by["preset.seed000.closure_offset_m"]["experiments"]
 
 
 def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> None:

@@ -45,6 +45,8 @@ ROLLOUT_S = declare(
 )
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000"
+# x_ds is the CPG's alone: no squeeze past it (the seed000 preset's positions are the PD's).
+ROLLOUT_PARAMS = {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
 FORMAT = "grasplab-cpg-learning-2"  # 2: eq. 3 on counter steps
 
 
@@ -52,9 +54,7 @@ def rollout_law() -> tuple[Any, SlipParams]:
     """Seed 000's parallel law as published, x_ds as the CPG gives it."""
     preset = get_preset(LAW_PRESET)
     law = CONTROLLERS[preset.law]
-    params = replace_params(
-        preset.law_params(law.params_type), {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
-    )
+    params = replace_params(preset.law_params(law.params_type), ROLLOUT_PARAMS)
     return make_controller(preset.law, params), preset.slip_params()
 
 

@@ -3,42 +3,85 @@ that rest on each entry, and the entries the experiment files declare themselves
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
+from grasplab.app.batch.learning import LAW_PRESET, ROLLOUT_PARAMS
 from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TrialSpec
 from grasplab.app.experiments.spec import Experiment, catalogue, load
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.presets import get_preset
 from grasplab.controllers.register import Entry, entries
+from grasplab.controllers.spec import param_infos
 
-LEARNING_LAW = "parallel"  # a learning rollout's law (app.batch.learning: the seed000 preset)
+
+@dataclass(frozen=True)
+class _Profile:
+    """What decides whether a job rests on an entry; an experiment's jobs, deduplicated."""
+
+    learning: bool
+    object: str
+    law: str
+    preset: str | None
+    own: frozenset[str]  # the parameters it sets itself (slip.NAME: slip prevention's)
+    has: frozenset[str]  # what Uses.when can ask for
+    fields: tuple[tuple[str, Any], ...]  # the TrialSpec fields that entries are defaults of
 
 
-def _uses(entry: Entry, exp: Experiment) -> bool:
-    u = entry.uses
-    if exp.kind not in u.kinds:
-        return False
+def _profiles(exp: Experiment, field_names: tuple[str, ...]) -> set[_Profile]:
+    out = set()
     for job in exp.jobs():
         spec = job.spec
         if isinstance(spec, LearningSpec):
-            obj, law = spec.object, LEARNING_LAW
-            ok = u.field is None and set(u.when) <= {"cpg"}
-        else:
-            assert isinstance(spec, TrialSpec)
-            obj, law = spec.object, spec.law
-            has = {
-                "push": spec.pushes > 0 and spec.distance_m > 0,
-                "shake": spec.shake,
-                "cpg": spec.cpg is not None,
-                "fold": spec.reference_profile == "fold",
-                "slip": spec.slip,
-                "variability": spec.variability != "none",
-            }
-            ok = all(has[w] for w in u.when)
-            if u.field is not None:
-                ok = ok and getattr(spec, u.field) == entry.value
-        if ok and (not u.objects or obj in u.objects) and (not u.laws or law in u.laws):
-            return True
-    return False
+            law = get_preset(LAW_PRESET).law
+            own = frozenset(ROLLOUT_PARAMS)
+            out.add(_Profile(True, spec.object, law, LAW_PRESET, own, frozenset({"cpg"}), ()))
+            continue
+        assert isinstance(spec, TrialSpec)
+        has = {
+            "push": spec.pushes > 0 and spec.distance_m > 0,
+            "shake": spec.shake,
+            "cpg": spec.cpg is not None,
+            "fold": spec.reference_profile == "fold",
+            "slip": spec.slip,
+            "variability": spec.variability != "none",
+        }
+        own = frozenset(spec.controller_params) | {f"slip.{k}" for k in spec.slip_params}
+        fields = tuple((f, getattr(spec, f)) for f in field_names)
+        flags = frozenset(k for k, v in has.items() if v)
+        out.add(_Profile(False, spec.object, spec.law, spec.preset, own, flags, fields))
+    return out
+
+
+def _sets(law: str, preset: str | None) -> tuple[set[str], set[str]]:
+    """The law's parameter names, and those its preset sets (slip.NAME for slip's)."""
+    names = {i.name for i in param_infos(CONTROLLERS[law].params_type)}
+    if preset is None:
+        return names, set()
+    p = get_preset(preset)
+    return names, set(p.params) | {f"slip.{k}" for k in p.slip}
+
+
+def _rests_on(entry: Entry, job: _Profile) -> bool:
+    """Whether a job runs the entry's value: a preset's entry when it runs that preset, a
+    law's default when neither its preset nor the job itself sets the parameter."""
+    u = entry.uses
+    if job.learning and (u.field is not None or not set(u.when) <= {"cpg"}):
+        return False
+    if not set(u.when) <= job.has:
+        return False
+    if u.field is not None and dict(job.fields)[u.field] != entry.value:
+        return False
+    if u.presets and job.preset not in u.presets:
+        return False
+    if u.param is not None:
+        names, by_preset = _sets(job.law, job.preset)
+        if u.param in job.own or (not u.presets and u.param in by_preset):
+            return False
+        if not u.param.startswith("slip.") and u.param not in names:
+            return False
+    return (not u.objects or job.object in u.objects) and (not u.laws or job.law in u.laws)
 
 
 def _value(v: Any) -> Any:
@@ -52,6 +95,13 @@ def register_rows() -> list[dict[str, Any]]:
     """Every entry: name, value, unit, source (kind), why (the source's text) and the
     shipped experiments that use it; the experiment files' own entries after the code's."""
     exps = [load(n) for n in catalogue()]
+    every = entries()
+    field_names = tuple(sorted({e.uses.field for e in every if e.uses.field is not None}))
+    jobs = {x.name: _profiles(x, field_names) for x in exps}
+
+    def uses(e: Entry, x: Experiment) -> bool:
+        return x.kind in e.uses.kinds and any(_rests_on(e, j) for j in jobs[x.name])
+
     rows = [
         {
             "name": e.name,
@@ -59,9 +109,9 @@ def register_rows() -> list[dict[str, Any]]:
             "unit": e.unit,
             "source": e.source.kind,
             "why": e.source.text,
-            "experiments": [x.name for x in exps if _uses(e, x)],
+            "experiments": [x.name for x in exps if uses(e, x)],
         }
-        for e in entries()
+        for e in every
     ]
     for x in exps:
         for d in x.assumptions:

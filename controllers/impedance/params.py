@@ -5,7 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.spec import param
+from grasplab.controllers.register import assumed
+from grasplab.controllers.spec import param, register_params
+
+# Seed 003 gives the laws (eqs. 2-34) and no numbers for them: every gain below is set here.
+FUZZY = assumed("seed 003's fuzzy observer has no printed membership functions: set by hand")
+TSM = assumed("seed 003 prints no c, beta or delta: tuned for 0.5 ms ticks and an 8-bit encoder")
+PRIOR = assumed("seed 003 prints no initial estimates: of the drive model's order, T_c from 0")
+ADAPT = assumed(
+    "seed 003 prints no eta_1-eta_4: each estimate settles within about a second of motion"
+)
 
 # Projection bounds of a-hat and b-hat as multiples of their initial values, a standard
 # addition to eqs. 31-34 (projection onto a range that holds the true value never raises the
@@ -24,10 +33,27 @@ ACC_TAU_S = 0.005  # low-pass of the reference acceleration of u_c (eq. 30's r''
 class ImpedanceParams(SliderPdParams):
     # Impedance layer, eqs. 2-16, in slider form: fingertip force (N) against slider metres.
     kt_n_per_m: float = param(
-        3000.0, lo=100.0, hi=1e5, unit="N/m", doc="k_t, stiffness (eq. 2)", label="stiffness k_t"
+        3000.0,
+        lo=100.0,
+        hi=1e5,
+        unit="N/m",
+        doc="k_t, stiffness (eq. 2)",
+        label="stiffness k_t",
+        source=assumed(
+            "seed 003 prints no k_t: the fingertip's own 3 N/mm, so the impedance neither fights "
+            "nor lags the contact"
+        ),
     )
     bt_ns_per_m: float = param(
-        150.0, lo=1.0, hi=1e4, unit="N s/m", doc="b_t, damping (eq. 2)", label="damping b_t"
+        150.0,
+        lo=1.0,
+        hi=1e4,
+        unit="N s/m",
+        doc="b_t, damping (eq. 2)",
+        label="damping b_t",
+        source=assumed(
+            "b_t / k_t = 50 ms, the time constant eq. 12 gives the force error; no paper value"
+        ),
     )
     eta_w: float = param(
         0.01,
@@ -36,6 +62,10 @@ class ImpedanceParams(SliderPdParams):
         unit="",
         doc="eta, gain of w(t) (eq. 16)",
         label="adaptation gain eta of w(t)",
+        source=assumed(
+            "seed 003 prints no eta of eq. 16: w(t) gains a hundredth of the force error over b_t "
+            "a tick"
+        ),
     )
     w_common: float = param(
         1.0,
@@ -44,6 +74,10 @@ class ImpedanceParams(SliderPdParams):
         unit="",
         doc="share of the grasp's mean force error in w(t) (0: each finger's own, as seed 003)",
         label="mean-error share of w(t)",
+        source=assumed(
+            "this project's impedance law: w(t) on the grasp's mean error (the seed003 preset "
+            "sets the paper's 0)"
+        ),
     )
     approach_m: float = param(
         0.001,
@@ -52,6 +86,7 @@ class ImpedanceParams(SliderPdParams):
         unit="m",
         doc="free-space reference past the touch point",
         label="free-space reach past touch",
+        source=assumed("1 mm past the planned touch, as the pd law's closure offset"),
     )
     ke0_n_per_m: float = param(
         1500.0,
@@ -60,6 +95,10 @@ class ImpedanceParams(SliderPdParams):
         unit="N/m",
         doc="prior environment stiffness k_e (eq. 8)",
         label="prior environment stiffness k_e",
+        source=assumed(
+            "half the fingertip stiffness: a soft prior that eq. 8's fit replaces as the contact "
+            "loads"
+        ),
     )
     ke_tau_s: float = param(
         0.05,
@@ -68,6 +107,7 @@ class ImpedanceParams(SliderPdParams):
         unit="s",
         doc="memory of the k_e fit while loading (eq. 8)",
         label="memory of the k_e fit",
+        source=assumed("50 ms of memory, a few force-sensor lags"),
     )
     # Fuzzy mode observer: force relative to its reference, slider speed.
     rho_light: float = param(
@@ -77,6 +117,7 @@ class ImpedanceParams(SliderPdParams):
         unit="",
         doc="f/f_r that is fully 'light'",
         label="force ratio fully 'light'",
+        source=FUZZY,
     )
     rho_firm: float = param(
         0.7,
@@ -85,6 +126,7 @@ class ImpedanceParams(SliderPdParams):
         unit="",
         doc="f/f_r from which it is 'firm'",
         label="force ratio fully 'firm'",
+        source=FUZZY,
     )
     v_still_mps: float = param(
         0.005,
@@ -93,6 +135,7 @@ class ImpedanceParams(SliderPdParams):
         unit="m/s",
         doc="slider speed under which the drive is 'still'",
         label="speed under which 'still'",
+        source=FUZZY,
     )
     v_moving_mps: float = param(
         0.02,
@@ -101,6 +144,7 @@ class ImpedanceParams(SliderPdParams):
         unit="m/s",
         doc="slider speed over which it is 'moving'",
         label="speed over which 'moving'",
+        source=FUZZY,
     )
     # Adaptive terminal sliding mode position loop, eqs. 21-34, tuned for 0.5 ms ticks and an
     # 8-bit encoder (one count, 0.098 mm, moves s = c e^(3/5) by about 0.03 m/s):
@@ -118,15 +162,34 @@ class ImpedanceParams(SliderPdParams):
         unit="m^(1-q/p)/s",
         doc="c, sliding surface gain (eq. 21)",
         label="sliding surface gain c",
+        source=TSM,
     )
     p_tsm: float = param(
-        5.0, lo=1.0, hi=15.0, unit="", doc="p, odd, q < p (eq. 21)", label="surface exponent p"
+        5.0,
+        lo=1.0,
+        hi=15.0,
+        unit="",
+        doc="p, odd, q < p (eq. 21)",
+        label="surface exponent p",
+        source=assumed("the smallest odd pair with q < p < 2q that eq. 21 allows: p = 5, q = 3"),
     )
     q_tsm: float = param(
-        3.0, lo=1.0, hi=15.0, unit="", doc="q, odd, q < p (eq. 21)", label="surface exponent q"
+        3.0,
+        lo=1.0,
+        hi=15.0,
+        unit="",
+        doc="q, odd, q < p (eq. 21)",
+        label="surface exponent q",
+        source=assumed("the smallest odd pair with q < p < 2q that eq. 21 allows: p = 5, q = 3"),
     )
     beta_per_s: float = param(
-        1500.0, lo=0.0, hi=1e5, unit="1/s", doc="beta of u_c (eq. 30)", label="reaching gain beta"
+        1500.0,
+        lo=0.0,
+        hi=1e5,
+        unit="1/s",
+        doc="beta of u_c (eq. 30)",
+        label="reaching gain beta",
+        source=TSM,
     )
     delta_mps: float = param(
         0.03,
@@ -135,6 +198,7 @@ class ImpedanceParams(SliderPdParams):
         unit="m/s",
         doc="delta, boundary layer of s (eq. 25)",
         label="boundary layer delta",
+        source=TSM,
     )
     v_eps_mps: float = param(
         0.005,
@@ -143,6 +207,10 @@ class ImpedanceParams(SliderPdParams):
         unit="m/s",
         doc="speed that saturates sgn(x') (eqs. 24, 33)",
         label="speed that saturates sgn",
+        source=assumed(
+            "a quarter of the boundary layer: sgn(x') of eqs. 24 and 33 saturated under an "
+            "encoder step's noise"
+        ),
     )
     a0_ns_per_m: float = param(
         -2000.0,
@@ -151,12 +219,25 @@ class ImpedanceParams(SliderPdParams):
         unit="N s/m",
         doc="initial a-hat, drive damping (eq. 20)",
         label="initial a-hat",
+        source=PRIOR,
     )
     b0_kg: float = param(
-        1.0, lo=0.01, hi=20.0, unit="kg", doc="initial b-hat, drive mass", label="initial b-hat"
+        1.0,
+        lo=0.01,
+        hi=20.0,
+        unit="kg",
+        doc="initial b-hat, drive mass",
+        label="initial b-hat",
+        source=PRIOR,
     )
     tc0_n: float = param(
-        0.0, lo=0.0, hi=200.0, unit="N", doc="initial T_c-hat (eq. 19)", label="initial T_c-hat"
+        0.0,
+        lo=0.0,
+        hi=200.0,
+        unit="N",
+        doc="initial T_c-hat (eq. 19)",
+        label="initial T_c-hat",
+        source=PRIOR,
     )
     tfm0_n: float = param(
         20.0,
@@ -165,6 +246,7 @@ class ImpedanceParams(SliderPdParams):
         unit="N",
         doc="initial T_fm-hat: eq. 23's bound T_s - T_c",
         label="initial T_fm-hat",
+        source=PRIOR,
     )
     eta1: float = param(
         1e6,
@@ -173,6 +255,7 @@ class ImpedanceParams(SliderPdParams):
         unit="N s^2/m^3",
         doc="eta_1 of a-hat (eq. 31)",
         label="adaptation gain eta_1 of a-hat",
+        source=ADAPT,
     )
     eta2: float = param(
         1.0,
@@ -181,6 +264,7 @@ class ImpedanceParams(SliderPdParams):
         unit="kg s^2/m^2",
         doc="eta_2 of b-hat (eq. 32)",
         label="adaptation gain eta_2 of b-hat",
+        source=ADAPT,
     )
     eta3: float = param(
         5e4,
@@ -189,6 +273,7 @@ class ImpedanceParams(SliderPdParams):
         unit="N/m",
         doc="eta_3 of T_c-hat (eq. 33)",
         label="adaptation gain eta_3 of T_c-hat",
+        source=ADAPT,
     )
     eta4: float = param(
         200.0,
@@ -197,6 +282,7 @@ class ImpedanceParams(SliderPdParams):
         unit="N/m",
         doc="eta_4 of T_fm-hat (eq. 34)",
         label="adaptation gain eta_4 of T_fm-hat",
+        source=ADAPT,
     )
     t_max_n: float = param(
         60.0,
@@ -205,8 +291,18 @@ class ImpedanceParams(SliderPdParams):
         unit="N",
         doc="projection bound of T_c-hat and T_fm-hat",
         label="bound of T_c-hat and T_fm-hat",
+        source=assumed("the drive model's 60 N of stiction bounds the friction estimates"),
     )
     u_max_n: float = param(
-        250.0, lo=1.0, hi=250.0, unit="N", doc="motor force limit", label="motor force limit"
+        250.0,
+        lo=1.0,
+        hi=250.0,
+        unit="N",
+        doc="motor force limit",
+        label="motor force limit",
+        source=assumed("the drive model's 250 N force limit (sim.hand)"),
     )
     # Plain PD for the drives without a fingertip sensor (ring/little, thumb A/A).
+
+
+register_params("impedance", ImpedanceParams, laws=("impedance",), skip=SliderPdParams)
