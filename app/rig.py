@@ -53,7 +53,7 @@ DEFAULT_SAFETY = declare(
     1.6,
     "x m g / mu",
     assumed("'appositely chosen quite low' (seed 000), no value: 1.6 times the least grip"),
-    uses=Uses(field="safety_factor"),
+    uses=Uses(field="safety_factor", unless=("force_ref_n",)),
     scan=(1.2, 1.6, 2.4),  # from just above the least grip friction allows to half as much again
 )
 

@@ -70,6 +70,9 @@ class Uses:
     laws: tuple[str, ...] = ()
     kinds: tuple[str, ...] = ("trials", "learning")
     field: str | None = None  # the TrialSpec field it is the default of
+    # TrialSpec fields that, when a trial sets them, replace the entry (the safety factor
+    # only makes the default references: a trial that gives its own does not rest on it).
+    unless: tuple[str, ...] = ()
     # The law parameter it is the default of (slip.NAME: slip prevention's); a trial whose
     # preset or own params set that parameter does not rest on it.
     param: str | None = None
@@ -116,9 +119,10 @@ def declare(
         )
     if scan and value not in scan:
         raise TypeError(f"register entry {name!r}: its scan {scan} leaves out its value")
-    if name in REGISTER and REGISTER[name].value != value:
+    entry = Entry(name, value, unit, source, uses or Uses(), doc, tuple(scan))
+    if name in REGISTER and REGISTER[name] != entry:  # the same one again: a module reloaded
         raise TypeError(f"register entry {name!r} is declared twice")
-    REGISTER[name] = Entry(name, value, unit, source, uses or Uses(), doc, tuple(scan))
+    REGISTER[name] = entry
     return value
 
 

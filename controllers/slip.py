@@ -177,9 +177,6 @@ class SlipParams:
 register_params("slip", SlipParams, when=("slip",))
 
 
-register_params("slip", SlipParams, when=("slip",))
-
-
 class SlipDetector:
     """Binary slip signal per sensed fingertip from its force reading (detect_slip)."""
 

@@ -18,7 +18,14 @@ from scipy import stats
 from grasplab.app.experiments import agreement, runner
 from grasplab.app.experiments.assumptions import markdown, register_rows
 from grasplab.app.experiments.labels import human, mean_sd
-from grasplab.app.experiments.spec import Metric, catalogue, load, parse, parse_scan
+from grasplab.app.experiments.spec import (
+    Metric,
+    catalogue,
+    check_scan,
+    load,
+    parse,
+    parse_scan,
+)
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS, load_presets
 from grasplab.controllers.register import REGISTER, assumed, declare, entries
@@ -57,6 +64,14 @@ def test_welch_p_from_summary_statistics_matches_the_formula_worked_by_hand() ->
     a = agreement.cell(m, xs, (0.3, None), None)
     assert a["test"] == "welch"
     assert a["p"] == pytest.approx(stats.ttest_1samp(xs, 0.3).pvalue, rel=1e-9)
+    # With the paper's SD and n (Table 7's form): the sim 2 +- 1 (n 3) against 2.5 +- 0.5
+    # (n 6): se^2 = 1/3 + 0.25/6 = 0.375, t = -0.5 / sqrt(0.375) = -0.8165,
+    # df = 0.375^2 / ((1/3)^2 / 2 + (0.25/6)^2 / 5) = 2.5155.
+    b = agreement.cell(m, [1.0, 2.0, 3.0], (2.5, 0.5), 6)
+    df = 0.375**2 / ((1 / 3) ** 2 / 2 + (0.25 / 6) ** 2 / 5)
+    assert df == pytest.approx(2.5155, abs=1e-4)
+    assert b["test"] == "welch" and b["paper_n"] == 6
+    assert b["p"] == pytest.approx(2 * stats.t.sf(0.5 / math.sqrt(0.375), df), rel=1e-9)
 
 
 def test_the_verdict_threshold_is_p_below_alpha_declared_once() -> None:
@@ -104,6 +119,15 @@ def test_claims_and_scans_are_checked_where_declared() -> None:
     declared["scan"] = [{"path": "trial.safety_factor", "values": [1.3, 99.0]}]
     with pytest.raises(ParamError, match="safety_factor: 99 is out of range"):
         parse(declared, "t")
+    # A scan that changes no trial would make a claim look robust to a value it never saw.
+    declared["scan"] = [{"path": "trial.slip", "values": [True, False]}]  # every column sets it
+    with pytest.raises(ParamError, match=r"scan\[0\]\.path: trial\.slip changes no trial"):
+        parse(declared, "t")
+    closure = load("seed002-closure")  # gives its force references: no safety factor used
+    with pytest.raises(ParamError, match=r"trial\.safety_factor changes no trial"):
+        check_scan(closure, parse_scan("trial.safety_factor=1.3,2.0"))
+    sens = load("seed000-table6-sensitivity")  # each scan's declared value is the base run's
+    assert sens.scan_trial_count() == 72 * sum(len(sc.values) - 1 for sc in sens.scans)
     declared.pop("scan")
     declared["metrics"][0] = {**declared["metrics"][0], "agreement": "none"}
     with pytest.raises(ParamError, match=r"metrics\[0\]\.why: required"):
@@ -141,6 +165,7 @@ def test_a_claim_holds_for_one_scanned_value_only(
     per = {json.dumps(v["value"]): v["holds"] for v in claim["per_value"]}
     assert per == {"[0.5, 0.3, 0.3]": False, "[4.0, 2.0, 2.0]": True}
     assert claim["holds_for_every_value"] is False
+    assert claim["holds_for"] == [{"path": "trial.force_ref_n", "value": [4.0, 2.0, 2.0]}]
     (sc,) = results["scans"]
     assert sc["path"] == "trial.force_ref_n" and len(sc["cells"]) == 2
     peaks = [cells[0]["metrics"]["peak_force_n"]["mean"] for cells in sc["cells"]]
@@ -152,6 +177,38 @@ def test_a_claim_holds_for_one_scanned_value_only(
         "direction",
         "direction",
     ]
+
+
+def test_a_claim_is_tested_both_ways_holds_contradicted_or_inconclusive() -> None:
+    two = {
+        **SCAN,
+        "rows": [{"label": "a"}, {"label": "b"}],
+        "claims": [
+            {"name": "a under b", "expect": "less", "a": {"rows": 0}, "b": {"rows": 1}},
+            {"name": "a over b", "expect": "greater", "a": {"rows": 0}, "b": {"rows": 1}},
+            {"name": "a over 3", "expect": "greater", "a": {"rows": 0}, "than": 3.0},
+        ],
+    }
+    exp = parse(two, "two")
+    low = {(0, 0): {"peak_force_n": [1.0, 1.1, 0.9]}, (1, 0): {"peak_force_n": [2.0, 2.1, 1.9]}}
+    under, over, above = (agreement.claim(exp, c, low) for c in exp.claims)
+    assert (under["verdict"], under["holds"], under["test"]) == ("holds", True, "welch")
+    assert (over["verdict"], over["holds"]) == ("contradicted", False)
+    assert over["p_opposite"] == pytest.approx(under["p"])
+    assert above["verdict"] == "contradicted" and above["test"] == "t (one sample)"
+    # Too few and too spread to tell either way: not evidence against the paper.
+    noisy = {(0, 0): {"peak_force_n": [1.0, 4.0, 2.0]}, (1, 0): {"peak_force_n": [3.0, 1.5, 2.5]}}
+    under = agreement.claim(exp, exp.claims[0], noisy)
+    assert under["verdict"] == "inconclusive" and under["holds"] is None
+    assert agreement.claim_verdict(0.2, 0.8) == "inconclusive"
+    assert agreement.claim_verdict(0.01, 0.99) == "holds"
+    assert agreement.claim_verdict(0.99, 0.01) == "contradicted"
+    # A count over 1 a trial is not a rate: untested with the reason, not a crash.
+    rate = {**two, "metrics": [{"name": "n", "of": "peak_force_n", "stat": "count"}]}
+    rate["claims"] = [{"name": "fewer", "expect": "less", "a": {"rows": 0}, "b": {"rows": 1}}]
+    exp = parse(rate, "rate")
+    r = agreement.claim(exp, exp.claims[0], {(0, 0): {"n": [3.0]}, (1, 0): {"n": [1.0]}})
+    assert r["verdict"] == "untested" and "not rates" in r["why"]
 
 
 def test_experiment_agreement_lists_every_judged_cell(
@@ -271,6 +328,10 @@ def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> No
         "seed000-table6-sensitivity",
     }
     assert "seed001-table1" in by["hand.wrist_axis"]["experiments"]
+    # The safety factor makes the default references: not used where a trial gives its own,
+    # used by the learning rollouts, which take the defaults.
+    assert "seed002-table1" not in by["trial.safety_factor"]["experiments"]
+    assert "seed000-table2" in by["trial.safety_factor"]["experiments"]
     assert by["cpg.theta_full_range"]["experiments"][:3] == [
         "seed000-table2",
         "seed000-table3",

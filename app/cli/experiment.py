@@ -220,7 +220,8 @@ def run_experiment(args: argparse.Namespace) -> int:
 def run_agreement(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from grasplab.app.experiments.runner import judge_folder
+    from grasplab.app.experiments.agreement import ALPHA, CLAIM_VERDICTS
+    from grasplab.app.experiments.runner import claims_heading, judge_folder
     from grasplab.controllers.spec import ParamError
 
     folder = Path(args.folder)
@@ -232,7 +233,8 @@ def run_agreement(args: argparse.Namespace) -> int:
         return fail(str(e))
     cells = [c for j in judged for c in j["cells"]]
     claims = [{"experiment": j["experiment"], **c} for j in judged for c in j["claims"]]
-    count = {v: sum(c["verdict"] == v for c in cells) for v in ("agrees", "differs", "untested")}
+    verdicts = ("agrees", "differs", "inconclusive", "untested")
+    count = {v: sum(c["verdict"] == v for c in cells) for v in verdicts}
     if args.json:
         print(json.dumps({"cells": cells, **count, "claims": claims}))
         return 0
@@ -254,18 +256,20 @@ def run_agreement(args: argparse.Namespace) -> int:
     widths[1] = min(widths[1], 48)
     for r in (head, *rows):
         print("  ".join(str(x)[: widths[k]].ljust(widths[k]) for k, x in enumerate(r)).rstrip())
+    direction = sum(c["test"] == "direction" for c in cells)
     print(
-        f"\n{len(cells)} cells with a paper value: {count['agrees']} agree, "
-        f"{count['differs']} differ, {count['untested']} untested (differs: p < 0.05)"
+        f"\n{len(cells)} cells judged ({len(cells) - direction} against a paper value, "
+        f"{direction} against a claim's direction): {count['agrees']} agree, "
+        f"{count['differs']} differ, {count['inconclusive']} inconclusive, "
+        f"{count['untested']} untested (differs: p < {ALPHA})"
     )
     if claims:
-        print("\nclaims (one-sided; holds: p < 0.05)")
+        print("\n" + claims_heading())
         for c in claims:
-            verdict = {True: "holds", False: "does not hold", None: "untested"}[c["holds"]]
             p = "" if c["p"] is None else f", p = {c['p']:.2g}"
-            print(f"  {c['experiment']}: {c['name']}: {verdict}{p} ({c['test']})")
-        held = sum(c["holds"] is True for c in claims)
-        print(f"{held} of {len(claims)} claims hold")
+            print(f"  {c['experiment']}: {c['name']}: {c['verdict']}{p} ({c['test']})")
+        held = {v: sum(c["verdict"] == v for c in claims) for v in CLAIM_VERDICTS}
+        print(f"{len(claims)} claims: " + ", ".join(f"{n} {v}" for v, n in held.items()))
     return 0
 
 

@@ -14,11 +14,14 @@ counts and what the paper gives:
 - none: not tested, with the reason (one sim trial, no paper n, a value in another
   simulator's units).
 
-A cell differs when p < ALPHA and agrees otherwise; for a direction test, it agrees when
-the sim shows the paper's direction (p < ALPHA). A claim holds when its one-sided test gives
-p < ALPHA: Fisher's exact test on the pooled counts of its two selections (a rate or a
-count), Welch's t-test on their pooled trials (a mean), or against a value the binomial test
-(a rate) or the one-sample t-test (a mean).
+A cell differs when p < ALPHA and agrees otherwise. A claim is tested one-sided both ways:
+it holds when the sim shows the paper's direction (p < ALPHA), is contradicted when it shows
+the opposite one (p < ALPHA the other way), and is inconclusive when it shows neither (too
+few trials to tell: not evidence against the paper). The tests: Fisher's exact test on the
+pooled counts of its two selections (a rate or a count; pooling assumes one rate across the
+pooled cells), Welch's t-test on their pooled trials (a mean), or against a value the
+binomial test (a rate) or the one-sample t-test (a mean). A direction cell takes its claim's
+verdict: agrees (holds), differs (contradicted) or inconclusive.
 """
 
 from __future__ import annotations
@@ -31,7 +34,9 @@ from scipy import stats
 from grasplab.app.experiments.spec import Claim, Experiment, Metric, Selection
 
 ALPHA = 0.05  # the verdicts' threshold, declared once
-VERDICTS = ("agrees", "differs", "no paper value", "untested")
+VERDICTS = ("agrees", "differs", "inconclusive", "no paper value", "untested")
+CLAIM_VERDICTS = ("holds", "contradicted", "inconclusive", "untested")
+_OPPOSITE = {"less": "greater", "greater": "less"}
 TESTS = ("fisher", "welch", "direction", "none")
 
 CellValues = dict[tuple[int, int], dict[str, list[float]]]  # cell -> metric -> trial values
@@ -128,41 +133,69 @@ def _pooled(sel: Selection, values: CellValues, shape: tuple[int, int]) -> list[
     return out
 
 
+def claim_verdict(p: float | None, p_opposite: float | None) -> str:
+    """holds (p < ALPHA), contradicted (the opposite direction at p < ALPHA), inconclusive
+    (neither), untested (no p)."""
+    if p is None or p_opposite is None:
+        return "untested"
+    if p < ALPHA:
+        return "holds"
+    return "contradicted" if p_opposite < ALPHA else "inconclusive"
+
+
+def _directions(test: Any, alt: str) -> tuple[float, float]:
+    """A one-sided test's p in the claimed direction and in the opposite one."""
+    return float(test(alt)), float(test(_OPPOSITE[alt]))
+
+
 def claim(exp: Experiment, c: Claim, values: CellValues) -> dict[str, Any]:
-    """A claim's one-sided test over the pooled trials of its selections."""
+    """A claim's one-sided tests (both ways) over the pooled trials of its selections."""
     metric = exp.metric(c.a.metric)
     a = _pooled(c.a, values, exp.shape)
     out: dict[str, Any] = {"name": c.name, "expect": c.expect, "text": c.text}
+
+    def untested(why: str) -> dict[str, Any]:
+        return {**out, "holds": None, "verdict": "untested", "p": None, "test": "none", "why": why}
+
     alt = c.expect
     if not a:
-        return {**out, "holds": None, "p": None, "test": "none", "why": "no trials"}
+        return untested("no trials")
     rate = metric.stat in ("percent", "count")
     if c.b is None:
         assert c.than is not None
         if rate:
-            n = len(a)
-            k = _count(metric, a)
+            n, k = len(a), _count(metric, a)
+            if not 0 <= k <= n:
+                return untested(f"a count of {k} in {n} trials is not a rate")
             target = c.than / 100.0 if metric.stat == "percent" else c.than / n
-            p = float(stats.binomtest(k, n, min(max(target, 0.0), 1.0), alternative=alt).pvalue)
+            x = min(max(target, 0.0), 1.0)
+            p, q = _directions(lambda d: stats.binomtest(k, n, x, alternative=d).pvalue, alt)
             test = "binomial"
         elif len(a) < 2 or len(set(a)) == 1:
-            return {**out, "holds": None, "p": None, "test": "none", "why": "no spread"}
+            return untested("no spread")
         else:
-            p = float(stats.ttest_1samp(a, c.than, alternative=alt).pvalue)
+            p, q = _directions(lambda d: stats.ttest_1samp(a, c.than, alternative=d).pvalue, alt)
             test = "t (one sample)"
     else:
         b = _pooled(c.b, values, exp.shape)
         if not b:
-            return {**out, "holds": None, "p": None, "test": "none", "why": "no trials"}
+            return untested("no trials")
         if rate and metric.stat == exp.metric(c.b.metric).stat:
-            p = fisher_p(_count(metric, a), len(a), _count(exp.metric(c.b.metric), b), len(b), alt)
+            k1, k2 = _count(metric, a), _count(exp.metric(c.b.metric), b)
+            if not (0 <= k1 <= len(a) and 0 <= k2 <= len(b)):
+                return untested(f"counts {k1} of {len(a)}, {k2} of {len(b)} are not rates")
+            p, q = _directions(lambda d: fisher_p(k1, len(a), k2, len(b), d), alt)
             test = "fisher"
         elif len(a) < 2 or len(b) < 2 or (len(set(a)) == 1 and len(set(b)) == 1):
-            return {**out, "holds": None, "p": None, "test": "none", "why": "no spread"}
+            return untested("no spread")
         else:
-            p = float(stats.ttest_ind(a, b, equal_var=False, alternative=alt).pvalue)
+            p, q = _directions(
+                lambda d: stats.ttest_ind(a, b, equal_var=False, alternative=d).pvalue, alt
+            )
             test = "welch"
-    return {**out, "holds": bool(p < ALPHA), "p": p, "test": test}
+    v = claim_verdict(p, q)
+    holds = {"holds": True, "contradicted": False}.get(v)
+    return {**out, "holds": holds, "verdict": v, "p": p, "p_opposite": q, "test": test}
 
 
 def evaluate(
@@ -188,17 +221,18 @@ def evaluate(
             continue
         entry = out[cells[0]][c.a.metric]
         if entry["verdict"] == "no paper value" and r["p"] is not None:
+            word = {"holds": "agrees", "contradicted": "differs"}.get(r["verdict"], r["verdict"])
             out[cells[0]][c.a.metric] = {
                 "test": "direction",
                 "p": r["p"],
-                "verdict": "agrees" if r["holds"] else "differs",
+                "verdict": word,
                 "assumed": f"the paper's claim: {c.name} ({c.expect}; {r['test']}, one-sided)",
             }
     return out, claims
 
 
 def totals(cells: list[dict[str, Any]]) -> dict[str, int]:
-    """How many cells agree, differ, are untested or have no paper value."""
+    """How many cells agree, differ, are inconclusive, untested or have no paper value."""
     out = dict.fromkeys(VERDICTS, 0)
     for c in cells:
         for m in c["metrics"].values():

@@ -29,14 +29,19 @@ class _Profile:
     fields: tuple[tuple[str, Any], ...]  # the TrialSpec fields that entries are defaults of
 
 
+_DEFAULTS = TrialSpec()
+
+
 def _profiles(exp: Experiment, field_names: tuple[str, ...]) -> set[_Profile]:
     out = set()
     for job in exp.jobs():
         spec = job.spec
         if isinstance(spec, LearningSpec):
+            # A rollout is a CPG grasp with the trial's defaults (app.batch.learning).
             law = get_preset(LAW_PRESET).law
             own = frozenset(ROLLOUT_PARAMS)
-            out.add(_Profile(True, spec.object, law, LAW_PRESET, own, frozenset({"cpg"}), ()))
+            fields = tuple((f, getattr(_DEFAULTS, f)) for f in field_names)
+            out.add(_Profile(True, spec.object, law, LAW_PRESET, own, frozenset({"cpg"}), fields))
             continue
         assert isinstance(spec, TrialSpec)
         has = {
@@ -67,11 +72,12 @@ def _rests_on(entry: Entry, job: _Profile) -> bool:
     """Whether a job runs the entry's value: a preset's entry when it runs that preset, a
     law's default when neither its preset nor the job itself sets the parameter."""
     u = entry.uses
-    if job.learning and (u.field is not None or not set(u.when) <= {"cpg"}):
-        return False
     if not set(u.when) <= job.has:
         return False
-    if u.field is not None and dict(job.fields)[u.field] != entry.value:
+    fields = dict(job.fields)
+    if u.field is not None and fields[u.field] != entry.value:
+        return False
+    if any(fields[f] is not None for f in u.unless):
         return False
     if u.presets and job.preset not in u.presets:
         return False
@@ -96,7 +102,9 @@ def register_rows() -> list[dict[str, Any]]:
     shipped experiments that use it; the experiment files' own entries after the code's."""
     exps = [load(n) for n in catalogue()]
     every = entries()
-    field_names = tuple(sorted({e.uses.field for e in every if e.uses.field is not None}))
+    field_names = tuple(
+        sorted({f for e in every for f in (e.uses.field, *e.uses.unless) if f is not None})
+    )
     jobs = {x.name: _profiles(x, field_names) for x in exps}
 
     def uses(e: Entry, x: Experiment) -> bool:

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.stats import binomtest
 
+from grasplab.app.experiments.agreement import ALPHA
 from grasplab.app.experiments.labels import human, mean_sd, sig
 from grasplab.app.experiments.spec import Experiment, Plot
 
@@ -33,7 +34,9 @@ th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }
 th { background: #f3f3f3; } td.label, th.label { text-align: left; }
 .paper { color: #666; } .meta { color: #555; font-size: 0.9em; }
 td.agrees, span.agrees { background: #dafbe1; } td.differs, span.differs { background: #ffd8d3; }
-td.untested { background: #f6f8fa; } .verdict { font-size: 0.85em; color: #333; }
+td.untested { background: #f6f8fa; }
+td.inconclusive, span.inconclusive { background: #fff8c5; }
+.verdict { font-size: 0.85em; color: #333; }
 ul.legend { font-size: 0.88em; color: #444; }
 figure { margin: 0 0 2em; } figcaption { color: #555; font-size: 0.9em; }
 figure svg { max-width: 100%; height: auto; }
@@ -119,20 +122,20 @@ def claims_table(results: dict[str, Any]) -> str:
     for c in claims:
         tds = [f"<td class='label'>{html.escape(c['name'])}<br><small>{html.escape(c['text'])}"]
         tds[0] += "</small></td>"
-        tds.append(_claim_cell(c["holds"], c["p"], c.get("test", "")))
-        tds += [_claim_cell(v["holds"], v["p"]) for v in c.get("per_value", [])]
+        tds.append(_claim_cell(c["verdict"], c["p"], c.get("test", "")))
+        tds += [_claim_cell(v["verdict"], v["p"]) for v in c.get("per_value", [])]
         rows.append(f"<tr>{''.join(tds)}</tr>")
     return (
         "<h2>The paper's claims</h2><p class='meta'>Each tested one-sided on the pooled trials "
-        "of its cells; it holds at p &lt; 0.05.</p>"
+        f"of its cells, both ways: it holds at p &lt; {ALPHA}, is contradicted where the "
+        f"opposite direction is at p &lt; {ALPHA}, and is inconclusive otherwise.</p>"
         f"<table><tr><th class='label'>claim</th><th>this run</th>{head}</tr>{''.join(rows)}"
         "</table>"
     )
 
 
-def _claim_cell(holds: bool | None, p: float | None, test: str = "") -> str:
-    cls = {True: "agrees", False: "differs", None: "untested"}[holds]
-    word = {True: "holds", False: "does not hold", None: "untested"}[holds]
+def _claim_cell(word: str, p: float | None, test: str = "") -> str:
+    cls = {"holds": "agrees", "contradicted": "differs"}.get(word, word)
     detail = ", ".join(x for x in (test, "" if p is None else f"p = {p:.2g}") if x)
     return f"<td class='{cls}'>{word}<br><small>{detail}</small></td>"
 
@@ -143,7 +146,7 @@ def scans_table(exp: Experiment, results: dict[str, Any]) -> str:
     for sc in results.get("scans", []):
         parts.append(f"<h2>Scan of {html.escape(sc['path'])}</h2>")
         totals = ", ".join(
-            f"{v}: {a['agrees']} agree, {a['differs']} differ"
+            f"{v}: {a['agrees']} agree, {a['differs']} differ, {a['inconclusive']} inconclusive"
             for v, a in zip(sc["values"], sc["agreement"], strict=True)
         )
         parts.append(f"<p class='meta'>{html.escape(totals)}</p>")
@@ -188,10 +191,12 @@ LEGEND = (
     "trials with one success probability per cell.</li><li><b>welch</b>: Welch's t-test from "
     "the summary statistics (mean, SD, n on both sides); assumes roughly normal means; where "
     "the paper gives no SD its value is taken as exact (the one-sample t-test).</li>"
-    "<li><b>direction</b>: the paper's qualitative claim about the cell, one-sided.</li>"
-    "<li><b>none</b>: not tested, with the reason (hover).</li><li>differs: p &lt; 0.05; "
-    "with n = 5-10 a cell agreeing is the absence of evidence of a difference, not proof of "
-    "none.</li></ul>"
+    "<li><b>direction</b>: the paper's qualitative claim about the cell, one-sided both "
+    "ways: agrees where the sim shows the paper's direction, differs where it shows the "
+    "opposite one, inconclusive where it shows neither.</li>"
+    "<li><b>none</b>: not tested, with the reason (hover).</li>"
+    f"<li>differs: p &lt; {ALPHA}; with n = 5-10 a cell agreeing is the absence of evidence "
+    "of a difference, not proof of none.</li></ul>"
 )
 
 
@@ -383,8 +388,9 @@ def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
         parts.append(
             f"<p>Agreement with the paper (differs: p &lt; {t['alpha']}): "
             f"<span class='agrees'>{t['agrees']} agree</span>, "
-            f"<span class='differs'>{t['differs']} differ</span>, {t['untested']} untested.</p>"
-            + LEGEND
+            f"<span class='differs'>{t['differs']} differ</span>, "
+            f"<span class='inconclusive'>{t['inconclusive']} inconclusive</span>, "
+            f"{t['untested']} untested.</p>" + LEGEND
         )
     for m in exp.metrics:
         parts.append(f"<h2>{html.escape(m.title)}</h2>")
@@ -422,13 +428,14 @@ def write_index(path: Path, runs: list[tuple[str, str, str, dict[str, Any]]]) ->
         f"<tr><td class='label'><a href='{html.escape(href)}'>{html.escape(name)}</a></td>"
         f"<td class='label'>{html.escape(what)}</td>"
         f"<td class='agrees'>{t.get('agrees', 0)}</td><td class='differs'>{t.get('differs', 0)}"
-        f"</td><td>{t.get('untested', 0)}</td></tr>"
+        f"</td><td class='inconclusive'>{t.get('inconclusive', 0)}</td>"
+        f"<td>{t.get('untested', 0)}</td></tr>"
         for name, what, href, t in runs
     )
     path.write_text(
         "<!doctype html><html><head><meta charset='utf-8'><title>grasplab experiments</title>"
         f"<style>{STYLE}</style></head><body><h1>grasplab experiments</h1>"
         "<table><tr><th class='label'>experiment</th><th class='label'>paper</th><th>agree</th>"
-        f"<th>differ</th><th>untested</th></tr>{rows}"
+        f"<th>differ</th><th>inconclusive</th><th>untested</th></tr>{rows}"
         "</table></body></html>"
     )

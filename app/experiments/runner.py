@@ -37,6 +37,7 @@ from grasplab.app.experiments.spec import (
     Metric,
     PosesSpec,
     Scan,
+    check_scan,
     scanned,
 )
 from grasplab.app.experiments.tasks import Task, execute, spec_dict, trial_key, version
@@ -248,9 +249,9 @@ def run(
         )
     out.mkdir(parents=True, exist_ok=True)
     entries: dict[str, dict[str, Any]] = {}
-    total = len(exp.learn) + exp.trial_count  # an upper bound: runs shared count once
-    for sc in (*exp.scans, *scans):
-        total += sum(len(exp.learn) + scanned(exp, sc, x).trial_count for x in sc.values)
+    for sc in scans:  # the experiment's own were checked when it was parsed
+        check_scan(exp, sc)
+    total = len(exp.learn) + exp.trial_count + exp.scan_trial_count(tuple(scans))
     progress = Progress(0, total, 0, 0)
     t0 = time.perf_counter()
     ran = 0
@@ -459,8 +460,7 @@ def aggregate(
             vals = by_cell.get((i, j), [])
             metrics = {}
             for m in exp.metrics:
-                kept = [v for v in vals if m.where is None or v.get(m.where) == 1.0]
-                s = _stats(m, [v.get(m.of, math.nan) for v in kept])
+                s = _stats(m, _raw(m, vals))
                 paper = m.paper[i][j] if m.paper is not None else None
                 s["paper"] = None if paper is None else {"mean": paper[0], "sd": paper[1]}
                 s["paper"] = s["paper"] and {**s["paper"], "n": exp.paper_trials(m, i, j)}
@@ -516,10 +516,13 @@ def metric_values(
     for cell, vals in by_cell.items():
         out[cell] = {}
         for m in exp.metrics:
-            kept = [v for v in vals if m.where is None or v.get(m.where) == 1.0]
-            xs = (v.get(m.of, math.nan) for v in kept)
-            out[cell][m.name] = [x * m.scale for x in xs if math.isfinite(x)]
+            out[cell][m.name] = [x * m.scale for x in _raw(m, vals) if math.isfinite(x)]
     return out
+
+
+def _raw(m: Metric, vals: list[dict[str, float]]) -> list[float]:
+    """A metric's value of each trial that its `where` keeps, unscaled (NaN where missing)."""
+    return [v.get(m.of, math.nan) for v in vals if m.where is None or v.get(m.where) == 1.0]
 
 
 def add_scans(results: dict[str, Any], runs: list[tuple[Scan, list[dict[str, Any]]]]) -> None:
@@ -541,12 +544,16 @@ def add_scans(results: dict[str, Any], runs: list[tuple[Scan, list[dict[str, Any
                 "path": sc.path,
                 "value": v,
                 "holds": r["claims"][k]["holds"],
+                "verdict": r["claims"][k]["verdict"],
                 "p": r["claims"][k]["p"],
             }
             for sc, per in runs
             for v, r in zip(sc.values, per, strict=True)
         ]
-        c["holds_for_every_value"] = all(x["holds"] for x in c["per_value"])
+        c["holds_for_every_value"] = all(x["holds"] is True for x in c["per_value"])
+        c["holds_for"] = [
+            {"path": x["path"], "value": x["value"]} for x in c["per_value"] if x["holds"] is True
+        ]
 
 
 def write_trials_csv(
@@ -624,7 +631,7 @@ def format_results(exp: Experiment, results: dict[str, Any]) -> str:
     if t:
         lines.append(
             f"\nagreement (p < {t['alpha']} differs): {t['agrees']} agree, {t['differs']} "
-            f"differ, {t['untested']} untested"
+            f"differ, {t['inconclusive']} inconclusive, {t['untested']} untested"
         )
     return "\n".join(lines)
 
@@ -634,40 +641,50 @@ def format_claims(results: dict[str, Any]) -> list[str]:
     claims = results.get("claims") or []
     if not claims:
         return []
-    lines = ["", "claims (one-sided, holds at p < 0.05)"]
+    lines = ["", claims_heading()]
     for c in claims:
         p = "" if c["p"] is None else f", p = {c['p']:.2g}"
-        verdict = {True: "holds", False: "does not hold", None: "untested"}[c["holds"]]
-        lines.append(f"  {c['name']}: {verdict}{p} ({c['test']})")
+        lines.append(f"  {c['name']}: {c['verdict']}{p} ({c['test']})")
         for v in c.get("per_value", []):
             vp = "" if v["p"] is None else f", p = {v['p']:.2g}"
-            held = {True: "holds", False: "does not hold", None: "untested"}[v["holds"]]
-            lines.append(f"    {v['path']} = {v['value']}: {held}{vp}")
+            lines.append(f"    {v['path']} = {v['value']}: {v['verdict']}{vp}")
     return lines
 
 
+def claims_heading() -> str:
+    """What a claim's verdict means, with the threshold (agreement.ALPHA)."""
+    a = agreement.ALPHA
+    return (
+        f"claims (one-sided: holds at p < {a}; contradicted where the opposite direction "
+        f"is at p < {a}; else inconclusive)"
+    )
+
+
 def format_scans(exp: Experiment, results: dict[str, Any]) -> str:
-    """Each scan: per value, each metric cell with a paper value, sim / paper [verdict]."""
+    """Each scan: each metric cell with a paper value, the paper's value then the sim's per
+    scanned value with its verdict."""
     from grasplab.app.experiments.labels import mean_sd
 
     lines: list[str] = []
     for sc in results.get("scans", []):
         lines += ["", f"scan of {sc['path']}: {', '.join(map(str, sc['values']))}"]
         for m in exp.metrics:
+            if m.paper is None:
+                continue
             lines.append(f"  {m.title}")
             for i, row in enumerate(exp.rows):
                 for j, col in enumerate(exp.columns):
-                    parts = []
+                    ref = m.paper[i][j]
+                    if ref is None or (i, j) in exp.skip:
+                        continue
+                    parts = [f"paper {mean_sd(*ref)}"]
                     for v, cells in zip(sc["values"], sc["cells"], strict=True):
                         c = next(x for x in cells if (x["row"], x["column"]) == (i, j))
                         s = c["metrics"][m.name]
                         a = s.get("agreement") or {}
                         text = "-" if s["mean"] is None else mean_sd(s["mean"], s["sd"])
-                        mark = {"agrees": "", "differs": " *"}.get(a.get("verdict", ""), "")
-                        parts.append(f"{v}: {text}{mark}")
+                        parts.append(f"{v}: {text} [{a.get('verdict', 'untested')}]")
                     lines.append(f"    {row.label}, {col.label}: " + "; ".join(parts))
-    if lines:
-        lines.append("  (* differs from the paper at p < 0.05)")
     return "\n".join(lines)
 
 

@@ -228,9 +228,17 @@ class Experiment:
     scans: tuple[Scan, ...] = ()
     assumptions: tuple[Declared, ...] = ()
 
-    def scan_trial_count(self) -> int:
-        """The trials of the scanned values (some shared with the base run's)."""
-        return sum(scanned(self, sc, v).trial_count for sc in self.scans for v in sc.values)
+    def scan_trial_count(self, extra: tuple[Scan, ...] = ()) -> int:
+        """The trials the scans add to the base run's (a value's trials that the base run
+        or another value already has run once)."""
+        base = {_key(j.spec) for j in self.jobs()}
+        added = {
+            _key(j.spec)
+            for sc in (*self.scans, *extra)
+            for v in sc.values
+            for j in scanned(self, sc, v).jobs()
+        }
+        return len(added - base)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -668,9 +676,8 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         scans=scans,
         assumptions=assumptions,
     )
-    for sc in scans:  # each scanned value must make a valid experiment
-        for v in sc.values:
-            parse(_without_scans(override(declared, scan_assignment(sc.path, v))), where)
+    for k, sc in enumerate(scans):  # each scanned value must make a valid experiment
+        check_scan(exp, sc, f"{where}.scan[{k}]")
     exp.jobs()  # every trial checked now, before anything runs
     return exp
 
@@ -794,6 +801,40 @@ def scanned(exp: Experiment, scan: Scan, value: Any) -> Experiment:
     """The experiment with the scan's path set to value (and no scans of its own)."""
     declared = _without_scans(override(exp.declared, scan_assignment(scan.path, value)))
     return parse(declared, f"{exp.name} ({scan.path} = {value!r})")
+
+
+def _key(spec: Any) -> str:
+    """A run's spec as one comparable string (a spec holds dicts: not hashable)."""
+    return json.dumps(dataclasses.asdict(spec), sort_keys=True, default=str)
+
+
+def _effective(spec: Any) -> str:
+    """_key without the fields a trial does not use: a register entry's field where the
+    trial sets one of the entry's `unless` fields (the safety factor under given force
+    references)."""
+    from grasplab.controllers.register import entries  # imports the declaring modules
+
+    d = dataclasses.asdict(spec)
+    for e in entries():
+        if e.uses.field in d and any(d.get(f) is not None for f in e.uses.unless):
+            d[e.uses.field] = None
+    return json.dumps(d, sort_keys=True, default=str)
+
+
+def check_scan(exp: Experiment, scan: Scan, where: str = "scan") -> None:
+    """Refuse a scan whose values all make the same trials: its path is set by every row
+    or column, or by another setting that replaces it (the safety factor under given force
+    references), and a claim would look robust to a value it never saw.
+
+    Raises:
+        ParamError: a value that makes no valid experiment, or a scan that changes nothing.
+    """
+    runs = [tuple(_effective(j.spec) for j in scanned(exp, scan, v).jobs()) for v in scan.values]
+    if all(r == runs[0] for r in runs[1:]):
+        raise ParamError(
+            f"{where}.path: {scan.path} changes no trial of {exp.name} (its rows, columns or "
+            "other settings set what it would change); scan a setting the trials use"
+        )
 
 
 def parse_scan(text: str) -> Scan:
