@@ -116,7 +116,12 @@ def test_a_preset_loads_its_law_gains_and_slip_settings_live(lab: Lab) -> None:
 def test_the_slip_toggle_reaches_a_law_that_regulates_force(lab: Lab) -> None:
     c = lab.set_controller("hierarchical")
     assert c["slip_input"] == "force" and "e_s_m" in c["state"]
-    t = wait_for(lab, lambda s: s["grasp"]["released"], timeout=30.0)["time_s"]
+    # A fresh grasp under this law: the shared lab's episode may be any earlier test's,
+    # its object already dropped (a drop ends slip prevention, and e_s with it).
+    episode = lab.reset()["episode"]
+    s = wait_for(lab, lambda s: s["episode"] == episode and s["grasp"]["released"], timeout=30.0)
+    assert s["grasp"]["outcome"] == "held", s["grasp"]
+    t = s["time_s"]
     wait_for(lab, lambda s: s["time_s"] > t + 1.0)  # the detector arms on a settled grasp
     lab.perturb("push", distance_m=0.01)
     deadline = time.monotonic() + 15.0
