@@ -227,7 +227,14 @@ def test_experiment_agreement_lists_every_judged_cell(
     assert cell["test"] == "direction" and cell["metric"] == "peak_force_n"
     base = results["cells"][0]["metrics"]["peak_force_n"]["agreement"]
     assert (cell["verdict"], cell["p"]) == (base["verdict"], base["p"])
-    assert d["agrees"] + d["differs"] + d["untested"] == 1
+    assert d["agrees"] + d["differs"] + d["inconclusive"] + d["untested"] == 1
+    # The scans are judged again too, from the folder's cached trials: the same verdicts.
+    (claim,) = d["claims"]
+    run = results["claims"][0]
+    assert [v["verdict"] for v in claim["per_value"]] == [v["verdict"] for v in run["per_value"]]
+    assert claim["holds_for"] == run["holds_for"]
+    (sc,) = d["scans"]
+    assert [v["agreement"] for v in sc["values"]] == results["scans"][0]["agreement"]
     bad = subprocess.run(
         [sys.executable, "-m", "grasplab.app.cli", "experiment", "agreement", str(out / "no")],
         capture_output=True,

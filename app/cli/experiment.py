@@ -233,10 +233,11 @@ def run_agreement(args: argparse.Namespace) -> int:
         return fail(str(e))
     cells = [c for j in judged for c in j["cells"]]
     claims = [{"experiment": j["experiment"], **c} for j in judged for c in j["claims"]]
+    scans = [{"experiment": j["experiment"], **sc} for j in judged for sc in j["scans"]]
     verdicts = ("agrees", "differs", "inconclusive", "untested")
     count = {v: sum(c["verdict"] == v for c in cells) for v in verdicts}
     if args.json:
-        print(json.dumps({"cells": cells, **count, "claims": claims}))
+        print(json.dumps({"cells": cells, **count, "claims": claims, "scans": scans}))
         return 0
     head = ("experiment", "cell", "metric", "sim", "paper", "test", "p", "verdict")
     rows = [
@@ -268,8 +269,22 @@ def run_agreement(args: argparse.Namespace) -> int:
         for c in claims:
             p = "" if c["p"] is None else f", p = {c['p']:.2g}"
             print(f"  {c['experiment']}: {c['name']}: {c['verdict']}{p} ({c['test']})")
+            for v in c.get("per_value", []):
+                vp = "" if v["p"] is None else f", p = {v['p']:.2g}"
+                print(f"    {v['path']} = {v['value']}: {v['verdict']}{vp}")
         held = {v: sum(c["verdict"] == v for c in claims) for v in CLAIM_VERDICTS}
         print(f"{len(claims)} claims: " + ", ".join(f"{n} {v}" for v, n in held.items()))
+    for sc in scans:
+        print(f"\n{sc['experiment']}: scan of {sc['path']}")
+        for v in sc["values"]:
+            if "missing_trials" in v:
+                print(f"  {v['value']}: {v['missing_trials']} trials not in the folder")
+                continue
+            t = v["agreement"]
+            print(
+                f"  {v['value']}: {t['agrees']} agree, {t['differs']} differ, "
+                f"{t['inconclusive']} inconclusive, {t['untested']} untested"
+            )
     return 0
 
 

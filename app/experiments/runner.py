@@ -543,9 +543,7 @@ def add_scans(results: dict[str, Any], runs: list[tuple[Scan, list[dict[str, Any
             {
                 "path": sc.path,
                 "value": v,
-                "holds": r["claims"][k]["holds"],
-                "verdict": r["claims"][k]["verdict"],
-                "p": r["claims"][k]["p"],
+                **_brief(r["claims"][k]),
             }
             for sc, per in runs
             for v, r in zip(sc.values, per, strict=True)
@@ -767,5 +765,59 @@ def judge_folder(folder: Path) -> list[dict[str, Any]]:
                         "why": a.get("assumed", ""),
                     }
                 )
-        out.append({"experiment": exp.name, "cells": cells, "claims": claims})
+        scans = _judge_scans(d, exp, results, claims)
+        out.append({"experiment": exp.name, "cells": cells, "claims": claims, "scans": scans})
     return out
+
+
+def _judge_scans(
+    folder: Path, exp: Experiment, results: dict[str, Any], claims: list[dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """The folder's scans judged again from its cached trials (results.json names each
+    value's trial keys): per scan and value the totals; each claim's per_value verdicts,
+    holds_for_every_value and holds_for added to claims. A value whose trials are not all
+    in the folder is left out, and said so."""
+    from grasplab.app.experiments.spec import scanned
+
+    out = []
+    per_claim: list[list[dict[str, Any]]] = [[] for _ in claims]
+    cache = folder / TRIALS_DIR
+    for sc in results.get("scans", []):
+        scan = Scan(sc["path"], tuple(sc["values"]))
+        judged_values = []
+        for value, cells in zip(sc["values"], sc["cells"], strict=True):
+            by_cell: dict[tuple[int, int], list[dict[str, float]]] = {}
+            missing = 0
+            for c in cells:
+                for key in c["keys"]:
+                    path = cache / f"{key}.json"
+                    if not path.is_file():
+                        missing += 1
+                        continue
+                    entry = json.loads(path.read_text())
+                    v = trial_values(entry, exp.kind)
+                    by_cell.setdefault((c["row"], c["column"]), []).append(v)
+            if missing:
+                judged_values.append({"value": value, "missing_trials": missing})
+                continue
+            variant = scanned(exp, scan, value)
+            judged, vclaims = agreement.evaluate(variant, metric_values(variant, by_cell))
+            rows = [
+                {"metrics": {k: {"agreement": a} for k, a in per.items()}}
+                for per in judged.values()
+            ]
+            totals = {"alpha": agreement.ALPHA, **agreement.totals(rows)}
+            judged_values.append({"value": value, "agreement": totals})
+            for k, c in enumerate(vclaims):
+                per_claim[k].append({"path": scan.path, "value": value, **_brief(c)})
+        out.append({"path": scan.path, "values": judged_values})
+    for c, per in zip(claims, per_claim, strict=True):
+        if per:
+            c["per_value"] = per
+            c["holds_for_every_value"] = all(x["holds"] is True for x in per)
+            c["holds_for"] = [{"path": x["path"], "value": x["value"]} for x in per if x["holds"]]
+    return out
+
+
+def _brief(c: dict[str, Any]) -> dict[str, Any]:
+    return {"holds": c["holds"], "verdict": c["verdict"], "p": c["p"]}
