@@ -200,6 +200,11 @@ def test_a_claim_is_tested_both_ways_holds_contradicted_or_inconclusive() -> Non
     noisy = {(0, 0): {"peak_force_n": [1.0, 4.0, 2.0]}, (1, 0): {"peak_force_n": [3.0, 1.5, 2.5]}}
     under = agreement.claim(exp, exp.claims[0], noisy)
     assert under["verdict"] == "inconclusive" and under["holds"] is None
+    # A deterministic protocol (seeds that change nothing): the difference is exact.
+    fixed = {(0, 0): {"peak_force_n": [1.0, 1.0, 1.0]}, (1, 0): {"peak_force_n": [2.0] * 3}}
+    exact = agreement.claim(exp, exp.claims[0], fixed)
+    assert (exact["verdict"], exact["p"]) == ("holds", 0.0) and exact["test"].startswith("exact")
+    assert agreement.claim(exp, exp.claims[1], fixed)["verdict"] == "contradicted"
     assert agreement.claim_verdict(0.2, 0.8) == "inconclusive"
     assert agreement.claim_verdict(0.01, 0.99) == "holds"
     assert agreement.claim_verdict(0.99, 0.01) == "contradicted"

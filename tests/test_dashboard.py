@@ -37,7 +37,9 @@ def browser() -> Iterator[Browser]:
         b.close()
 
 
-def _wait(pred: object, timeout: float = 15.0) -> None:
+def _wait(pred: object, timeout: float = 45.0) -> None:
+    """Poll pred until true; the timeout is generous: on a loaded 2-core machine a browser
+    round trip through the engine took over 15 s."""
     deadline = time.monotonic() + timeout
     while not pred():  # type: ignore[operator]
         assert time.monotonic() < deadline, "condition not met in time"

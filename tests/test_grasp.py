@@ -84,7 +84,18 @@ def test_slip_prevention_keeps_pushed_grasps_that_fail_without_it(tmp_path: Path
     d = load("seed000-table6").declared
     failure = {**d["metrics"][0], "paper": d["metrics"][0]["paper"][:1]}
     assert failure["name"] == "failure_pct"
-    exp = parse({**d, "seeds": 3, "rows": d["rows"][:1], "metrics": [failure], "plots": []}, "t")
+    claims = [c for c in d["claims"] if c.get("metric") == "failure_pct"]  # the metric kept
+    exp = parse(
+        {
+            **d,
+            "seeds": 3,
+            "rows": d["rows"][:1],
+            "metrics": [failure],
+            "plots": [],
+            "claims": claims,
+        },
+        "t",
+    )
     res = runner.run(exp, tmp_path, workers=2)
     pct = [c["metrics"]["failure_pct"]["mean"] for c in res["cells"]]
     assert pct[0] > max(pct[1:]), [c["outcomes"] for c in res["cells"]]

@@ -20,8 +20,10 @@ the opposite one (p < ALPHA the other way), and is inconclusive when it shows ne
 few trials to tell: not evidence against the paper). The tests: Fisher's exact test on the
 pooled counts of its two selections (a rate or a count; pooling assumes one rate across the
 pooled cells), Welch's t-test on their pooled trials (a mean), or against a value the
-binomial test (a rate) or the one-sample t-test (a mean). A direction cell takes its claim's
-verdict: agrees (holds), differs (contradicted) or inconclusive.
+binomial test (a rate) or the one-sample t-test (a mean). Where no trial of a claim varies
+(a deterministic protocol: the seeds change nothing), the comparison is exact (p 0 or 1).
+A direction cell takes its claim's verdict: agrees (holds), differs (contradicted) or
+inconclusive.
 """
 
 from __future__ import annotations
@@ -143,6 +145,16 @@ def claim_verdict(p: float | None, p_opposite: float | None) -> str:
     return "contradicted" if p_opposite < ALPHA else "inconclusive"
 
 
+def _exact(x: float, y: float, alt: str) -> tuple[float, float]:
+    """The claim's p both ways where neither side varies (a deterministic trial: seeds that
+    change nothing): 0 in the direction that holds exactly, 1 in the other; 1 and 1 for a
+    tie (inconclusive)."""
+    if x == y:
+        return 1.0, 1.0
+    shown = "less" if x < y else "greater"
+    return (0.0, 1.0) if shown == alt else (1.0, 0.0)
+
+
 def _directions(test: Any, alt: str) -> tuple[float, float]:
     """A one-sided test's p in the claimed direction and in the opposite one."""
     return float(test(alt)), float(test(_OPPOSITE[alt]))
@@ -171,8 +183,10 @@ def claim(exp: Experiment, c: Claim, values: CellValues) -> dict[str, Any]:
             x = min(max(target, 0.0), 1.0)
             p, q = _directions(lambda d: stats.binomtest(k, n, x, alternative=d).pvalue, alt)
             test = "binomial"
-        elif len(a) < 2 or len(set(a)) == 1:
-            return untested("no spread")
+        elif len(set(a)) == 1:  # every trial the same: the sim's value is exact
+            p, q, test = *_exact(a[0], c.than, alt), "exact (the trials do not vary)"
+        elif len(a) < 2:
+            return untested("one trial")
         else:
             p, q = _directions(lambda d: stats.ttest_1samp(a, c.than, alternative=d).pvalue, alt)
             test = "t (one sample)"
@@ -186,8 +200,10 @@ def claim(exp: Experiment, c: Claim, values: CellValues) -> dict[str, Any]:
                 return untested(f"counts {k1} of {len(a)}, {k2} of {len(b)} are not rates")
             p, q = _directions(lambda d: fisher_p(k1, len(a), k2, len(b), d), alt)
             test = "fisher"
-        elif len(a) < 2 or len(b) < 2 or (len(set(a)) == 1 and len(set(b)) == 1):
-            return untested("no spread")
+        elif len(set(a)) == 1 and len(set(b)) == 1:  # no trial varies: the difference is exact
+            p, q, test = *_exact(a[0], b[0], alt), "exact (the trials do not vary)"
+        elif len(a) < 2 or len(b) < 2:
+            return untested("one trial")
         else:
             p, q = _directions(
                 lambda d: stats.ttest_ind(a, b, equal_var=False, alternative=d).pvalue, alt

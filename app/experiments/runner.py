@@ -820,4 +820,9 @@ def _judge_scans(
 
 
 def _brief(c: dict[str, Any]) -> dict[str, Any]:
-    return {"holds": c["holds"], "verdict": c["verdict"], "p": c["p"]}
+    return {
+        "holds": c["holds"],
+        "verdict": c["verdict"],
+        "p": c["p"],
+        "p_opposite": c.get("p_opposite"),
+    }
