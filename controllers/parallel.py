@@ -55,8 +55,8 @@ class ParallelParams(SliderPdParams):
         lo=0.0,
         hi=0.2,
         unit="m/(N s)",
-        doc="k_fi, outer PI force loop integral gain (seed 000: 1,000, read as 1e-5 m/(N s): "
-        "k_fi / k_fp = 0.02 1/s)",
+        doc="k_fi, outer PI force loop integral gain (seed 000: 1,000, read as 1e-8 m/N summed "
+        "per 2 kHz sample, 0.02 m/(N s): k_fi / k_fp = 40 1/s; see the seed000 preset)",
         label="force integral gain k_fi",
         source=lab("k_fi / k_fp = 50 1/s, an integral that regulates within a trial"),
     )
@@ -90,7 +90,7 @@ class ParallelParams(SliderPdParams):
         hi=3.0,
         unit="",
         doc="x_ds past the touch point by this share of what the force references cost in "
-        "slider travel (the tendon's stretch and the stiction band, as the pd law's)",
+        "slider travel (the tendon's stretch, as the pd law's)",
         label="grip squeeze share of x_ds",
         source=lab("no squeeze in x_ds; the force loop closes it"),
     )

@@ -14,17 +14,27 @@ k_d = 1,000, k_fi = 1,000 and k_fp = 50,000 without units.
   force limit (250 N), and k_d / k_p = 4.8 ms puts the position loop's corner at 33 Hz, in
   line with "the fingers closed quickly, taking around 0.5 s to reach a steady position".
 - k_fp and k_fi map the force error (eq. 8) onto the slider reference x_fs. Read in SI they
-  would be 50 km of slider per newton. Their ratio is unit-free: k_fi / k_fp = 1,000 / 50,000
-  = 0.02 1/s, an integral time of 50 s, so over a 10 s trial the force loop is essentially
-  proportional; that matches Fig. 10, where the grip rises after a slip and stays up while
-  the loop keeps regulating. The scale is set by the loop's physics: the tendon and the
-  silicone cap give K = 3 N of fingertip force per mm of slider (about 20 kN/m of series
-  spring through the finger's moment arms), so the proportional loop gain is k_fp K. One
-  printed unit read as 1e-8 m/N gives k_fp = 5e-4 m/N and k_fp K = 1.5, a loop that settles
-  without ringing behind the cap's 20 ms lag; read as 1e-9 m/N (k_fp K = 0.15) the force
-  loop would do nothing, and as 1e-7 m/N (k_fp K = 15) it oscillates against that lag (see
-  the README's seed 000 section for the measured runs). So k_fp = 50,000 x 1e-8 =
-  5e-4 m/N and k_fi = 1,000 x 1e-8 = 1e-5 m/(N s).
+  would be 50 km of slider per newton. The scale of k_fp is set by the loop's physics: the
+  tendon and the silicone cap give K = 3 N of fingertip force per mm of slider, so the
+  proportional loop gain is k_fp K. One printed unit read as 1e-8 m/N gives k_fp = 5e-4 m/N
+  and k_fp K = 1.5, a loop that settles without ringing behind the cap's 20 ms lag; read as
+  1e-9 m/N (k_fp K = 0.15) the force loop would do nothing, and as 1e-7 m/N (k_fp K = 15) it
+  oscillates against that lag.
+- k_fi is then read one of two ways, and the reading is a calibration (experiment
+  seed000-force-gains, run on the calibration targets only, never on Table 6 or 7):
+  - per second: k_fi = 1,000 x 1e-8 = 1e-5 m/(N s), k_fi / k_fp = 0.02 1/s, an integral time
+    of 50 s. Over a 10 s trial the loop is proportional: a hold at rest keeps whatever force
+    x_ds squeezes, and after a lost contact (Fig. 10(b)) the thumb barely moves.
+  - per 2 kHz sample: the paper's controller ran on data "acquired at a sampling frequency of
+    2 kHz", and a discrete PI sums the error over samples, x_fs = k_fp e_k + k_fi sum_j e_j.
+    In time units k_fi is then 1,000 x 1e-8 m/N x 2,000 1/s = 0.02 m/(N s), k_fi / k_fp =
+    40 1/s (an integral time of 25 ms): a hold at rest reaches its references, and once the
+    thumb and index lose the cup the force loop flexes the thumb to the end of its travel
+    within a second, as Fig. 10(b) shows ("after the second perturbation the thumb is
+    completely flexed").
+  The preset takes the per-sample reading (SEED000_SAMPLE_HZ), with x_ds the planned
+  positions themselves (no a-priori squeeze: the force loop closes the rest) and x_fs
+  bounded by the slider's travel alone (eq. 8 bounds nothing).
 """
 
 from __future__ import annotations
@@ -41,6 +51,8 @@ from grasplab.controllers.spec import ParamError, ParamValue, param_infos, repla
 
 # Printed units of the seed 000 force gains, m/N per unit (see the module docstring).
 SEED000_FORCE_GAIN_UNIT = 1e-8
+# The rate at which seed 000's force integral sums its error: the 2 kHz of its acquisition.
+SEED000_SAMPLE_HZ = 2000.0
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -11,7 +12,12 @@ import pytest
 from grasplab.app.batch.trial import TrialSpec, parse_params, run_trial
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.parallel import ParallelParams
-from grasplab.controllers.presets import PRESETS, SEED000_FORCE_GAIN_UNIT, get_preset
+from grasplab.controllers.presets import (
+    PRESETS,
+    SEED000_FORCE_GAIN_UNIT,
+    SEED000_SAMPLE_HZ,
+    get_preset,
+)
 from grasplab.controllers.spec import ParamError
 
 
@@ -23,8 +29,13 @@ def test_seed000_preset_is_the_published_law() -> None:
     assert law.kp_n_per_m == 210_000.0
     assert law.kd_ns_per_m == 1_000.0
     assert law.kfp_m_per_n == pytest.approx(50_000 * SEED000_FORCE_GAIN_UNIT)
-    assert law.kfi_m_per_ns == pytest.approx(1_000 * SEED000_FORCE_GAIN_UNIT)
-    assert law.kfi_m_per_ns / law.kfp_m_per_n == pytest.approx(1_000 / 50_000)
+    # k_fi summed per 2 kHz sample (the calibration seed000-force-gains chose).
+    assert law.kfi_m_per_ns == pytest.approx(1_000 * SEED000_FORCE_GAIN_UNIT * SEED000_SAMPLE_HZ)
+    assert law.kfi_m_per_ns / law.kfp_m_per_n == pytest.approx(1_000 / 50_000 * 2_000)
+    # x_ds is the high level's positions (eq. 10): no a-priori squeeze; eq. 8 bounds nothing
+    # but the slider's travel.
+    assert law.closure_offset_m == 0.0 and law.grip_squeeze == 0.0
+    assert law.xfs_max_m == pytest.approx(0.025)
     # Eq. 8 per finger, no dead band, and the loop keeps regulating after a slip (Fig. 10).
     assert law.integral_common == 0.0
     assert law.integral_deadband_n == 0.0
@@ -83,3 +94,17 @@ def test_grasplab_presets_lists_name_law_source_and_description() -> None:
         timeout=60,
     ).stdout
     assert "seed001-baseline" in text and "threshold" in text
+
+
+def test_the_published_force_loop_reaches_its_references_at_rest() -> None:
+    """Seed 000's law holding the cup, no push, no variability: eq. 8's PI loop removes
+    the force error (the paper's Table 7 cup cell is 0.15 N with two pushes), to within the
+    FSR's 0.2 N discrimination threshold, with x_ds at the planned positions."""
+    spec = TrialSpec(object="cup", grasp="tri", preset="seed000", slip=False, pushes=0)
+    spec = dataclasses.replace(spec, variability="none")
+    m = run_trial(spec).metrics
+    assert m.outcome == "held", m.failure_reason
+    assert m.mean_force_error_n < 0.2
+    # The same hold with the integral read per second cannot close the gap to the references.
+    slow = dataclasses.replace(spec, controller_params={"kfi_m_per_ns": 1e-5})
+    assert run_trial(slow).metrics.outcome == "dropped"

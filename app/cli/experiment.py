@@ -272,8 +272,12 @@ def run_agreement(args: argparse.Namespace) -> int:
             for v in c.get("per_value", []):
                 vp = "" if v["p"] is None else f", p = {v['p']:.2g}"
                 print(f"    {v['path']} = {v['value']}: {v['verdict']}{vp}")
-        held = {v: sum(c["verdict"] == v for c in claims) for v in CLAIM_VERDICTS}
-        print(f"{len(claims)} claims: " + ", ".join(f"{n} {v}" for v, n in held.items()))
+        paper = [c for c in claims if not c.get("calibration")]
+        held = {v: sum(c["verdict"] == v for c in paper) for v in CLAIM_VERDICTS}
+        print(f"{len(paper)} claims: " + ", ".join(f"{n} {v}" for v, n in held.items()))
+        if len(paper) < len(claims):
+            met = sum(c["verdict"] == "holds" for c in claims if c.get("calibration"))
+            print(f"and {len(claims) - len(paper)} calibration criteria ({met} met)")
     for sc in scans:
         print(f"\n{sc['experiment']}: scan of {sc['path']}")
         for v in sc["values"]:

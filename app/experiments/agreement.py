@@ -218,8 +218,12 @@ def evaluate(
     exp: Experiment, values: CellValues
 ) -> tuple[dict[tuple[int, int], dict[str, Any]], list[dict[str, Any]]]:
     """Every cell's agreement per metric, and every claim; a cell without a paper number
-    that a claim's first selection names alone takes the claim's direction test."""
+    that a claim's first selection names alone takes the claim's direction test. A
+    calibration experiment's claims are its criteria (each marked "calibration"): they
+    choose a value, so no cell of it counts as agreement with the paper."""
     claims = [claim(exp, c, values) for c in exp.claims]
+    if exp.calibrates:
+        claims = [{**r, "calibration": True} for r in claims]
     out: dict[tuple[int, int], dict[str, Any]] = {}
     for i in range(len(exp.rows)):
         for j in range(len(exp.columns)):
@@ -233,6 +237,8 @@ def evaluate(
             out[i, j] = row
     for c, r in zip(exp.claims, claims, strict=True):
         cells = c.a.cells(exp.shape)
+        if exp.calibrates:
+            break
         if len(cells) != 1 or cells[0] not in out:
             continue
         entry = out[cells[0]][c.a.metric]

@@ -383,6 +383,12 @@ def render(exp: Experiment, results: dict[str, Any], cache: Cache) -> str:
         f"trials, seeds {exp.seeds[0]}-{exp.seeds[-1]} per cell; backend "
         f"{html.escape(str(results.get('run', {}).get('backend', '')))}.</p>",
     ]
+    if exp.calibrates:
+        parts.append(
+            "<p class='meta'>A calibration: it chooses "
+            + ", ".join(f"<code>{html.escape(n)}</code>" for n in exp.calibrates)
+            + " (grasplab assumptions), so its numbers are not compared as validation.</p>"
+        )
     t = results.get("agreement")
     if t:
         parts.append(

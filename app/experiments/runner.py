@@ -488,6 +488,7 @@ def aggregate(
         "paper": exp.paper,
         "figure": exp.figure,
         "measures": exp.measures,
+        "calibrates": list(exp.calibrates),
         "version": version(),
         "experiment": exp.declared,
         "trials": len(jobs),
@@ -607,6 +608,8 @@ def format_results(exp: Experiment, results: dict[str, Any]) -> str:
 
     cells = {(c["row"], c["column"]): c["metrics"] for c in results["cells"]}
     lines = [f"{exp.name}: {exp.paper}, {exp.figure} ({results['trials']} trials)"]
+    if exp.calibrates:
+        lines.append(f"a calibration of {', '.join(exp.calibrates)}: not compared as validation")
     width = max(len(r.label) for r in exp.rows)
     for m in exp.metrics:
         lines += ["", f"{m.title} (sim / paper)"]
@@ -642,7 +645,8 @@ def format_claims(results: dict[str, Any]) -> list[str]:
     lines = ["", claims_heading()]
     for c in claims:
         p = "" if c["p"] is None else f", p = {c['p']:.2g}"
-        lines.append(f"  {c['name']}: {c['verdict']}{p} ({c['test']})")
+        what = "calibration criterion" if c.get("calibration") else ""
+        lines.append(f"  {c['name']}: {c['verdict']}{p} ({c['test']}{what and '; ' + what})")
         for v in c.get("per_value", []):
             vp = "" if v["p"] is None else f", p = {v['p']:.2g}"
             lines.append(f"    {v['path']} = {v['value']}: {v['verdict']}{vp}")

@@ -71,7 +71,7 @@ _TUPLE_FIELDS = ("force_ref_n", "offset_m")
 _MERGED = ("controller_params", "slip_params")
 _TOP: tuple[str, ...] = ("name", "paper", "figure", "measures", "seeds", "trial", "rows")
 _TOP += ("columns", "metrics", "plots", "kind", "learn", "skip", "paper_n", "claims", "scan")
-_TOP += ("extends", "assumptions")
+_TOP += ("extends", "assumptions", "calibrates")
 EXPECT = ("less", "greater")  # a claim's direction: the first selection's values below the other's
 CATALOGUE = "catalogue"  # the package folder of the papers' experiments
 
@@ -227,6 +227,9 @@ class Experiment:
     claims: tuple[Claim, ...] = ()
     scans: tuple[Scan, ...] = ()
     assumptions: tuple[Declared, ...] = ()
+    # Register entries this experiment calibrates: its cells choose them, so none of its
+    # numbers may then be compared as a validation (controllers.register).
+    calibrates: tuple[str, ...] = ()
 
     def scan_trial_count(self, extra: tuple[Scan, ...] = ()) -> int:
         """The trials the scans add to the base run's (a value's trials that the base run
@@ -675,6 +678,7 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         claims=claims,
         scans=scans,
         assumptions=assumptions,
+        calibrates=_calibrates(declared.get("calibrates", []), f"{where}.calibrates"),
     )
     for k, sc in enumerate(scans):  # each scanned value must make a valid experiment
         check_scan(exp, sc, f"{where}.scan[{k}]")
@@ -786,6 +790,23 @@ def _declared(d: Any, where: str) -> Declared:
     except TypeError as e:
         raise ParamError(f"{where}.text: {e}") from None
     return Declared(str(d["name"]), d["value"], str(d.get("unit", "")), source)
+
+
+def _calibrates(names: Any, where: str) -> tuple[str, ...]:
+    """The register entries a calibration experiment chooses: each declared, and declared
+    as calibrated (a calibrated value names its target; a paper or assumed one has none)."""
+    from grasplab.controllers.register import REGISTER, entries
+
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ParamError(f"{where}: expected a list of register entry names")
+    entries()
+    for n in names:
+        if n not in REGISTER:
+            raise ParamError(f"{where}: {n!r} is not a register entry (grasplab assumptions)")
+        if REGISTER[n].source.kind != "calibrated":
+            kind = REGISTER[n].source.kind
+            raise ParamError(f"{where}: {n!r} is declared {kind}, not calibrated")
+    return tuple(names)
 
 
 def scan_assignment(path: str, value: Any) -> str:
