@@ -56,6 +56,10 @@ class TrialMetrics:
     # Whether the open hand touched the object before it closed (seed 002 Table I counts the
     # start positions without a hand-object collision).
     start_contact: bool = False
+    # The probe's actual travel along its pushes and the arm's peak force along them (the
+    # arm yields: sim.perturb.ProbeArm), the most over the trial.
+    probe_travel_m: float = 0.0
+    probe_peak_force_n: float = 0.0
 
 
 class ContactCounters:

@@ -1,4 +1,5 @@
-"""Perturbations: the probe push of seed 000, the wrist shake of seed 001, a force impulse."""
+"""Perturbations: the probe push of seed 000 (and the arm that carries the probe), the wrist
+shake of seed 001, a force impulse."""
 
 from __future__ import annotations
 
@@ -62,6 +63,65 @@ class ProbePush:
     def travel(self, t: float) -> float:
         """Distance the probe has moved from its start point at time t, m."""
         return min(max(t - self.onset_s, 0.0) * self.speed_mps, self.gap_m + self.distance_m)
+
+
+@dataclass(frozen=True)
+class ProbeArm:
+    """The arm that carries the probe: seed 000's KUKA LWR 4+, whose control mode the paper
+    does not give. Its tool follows the commanded stroke through a Cartesian spring-damper
+    with a force limit (the LWR's Cartesian impedance mode), so against a grasp that resists
+    it lags, and at its limit it stalls instead of forcing its way (an imposed displacement
+    would slide the object out of any grasp whatever the controller does). MuJoCo position
+    actuators on three slides along the push and across it, force-limited on each axis.
+
+    Attributes:
+        stiffness_n_per_m: Cartesian stiffness along each axis, N/m.
+        force_limit_n: the most force the tool exerts along each axis, N.
+        damping_ratio: of the tool mass on its spring (1: critically damped).
+        mass_kg: the tool's moving mass (gravity compensated, as the arm's controller does).
+    """
+
+    stiffness_n_per_m: float = declare(
+        "probe.stiffness",
+        5000.0,
+        "N/m",
+        assumed(
+            "seed 000 'moved' the object 1 cm, a position task: the stiff end of the KUKA "
+            "LWR's Cartesian impedance range (about 300-5000 N/m translational)"
+        ),
+        uses=Uses(field="probe_stiffness_n_per_m", when=("push",)),
+        scan=(300.0, 1000.0, 2000.0, 5000.0),
+    )
+    force_limit_n: float = declare(
+        "probe.force_limit",
+        10.0,
+        "N",
+        assumed(
+            "not given; a collaborative arm's contact-force limit, at the top of the hand's "
+            "range of interest (seed 000: up to 10 N)"
+        ),
+        uses=Uses(field="probe_force_limit_n", when=("push",)),
+        scan=(2.0, 5.0, 10.0),
+    )
+    damping_ratio: float = declare(
+        "probe.damping_ratio",
+        1.0,
+        "",
+        assumed("an impedance controller tuned without overshoot: critically damped"),
+        uses=Uses(when=("push",)),
+    )
+    mass_kg: float = declare(
+        "probe.mass",
+        0.1,
+        "kg",
+        assumed("the probe and the LWR's flange; the arm's own inertia its controller shapes"),
+        uses=Uses(when=("push",)),
+    )
+
+    @property
+    def damping_ns_per_m(self) -> float:
+        """Damping that gives damping_ratio for mass_kg on stiffness_n_per_m, N s/m."""
+        return 2.0 * self.damping_ratio * math.sqrt(self.stiffness_n_per_m * self.mass_kg)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from grasplab.sim.hand import (
     hand_tendons_xml,
 )
 from grasplab.sim.objects import GRASPS, OBJECTS, ObjectSpec
+from grasplab.sim.perturb import ProbeArm
 
 HAND_POS_M = (0.0, 0.0, 0.30)
 # The hand on its side: palm frame y is world up, the palm faces world +y.
@@ -29,6 +30,8 @@ FREE_AWAY_M = (0.25, 0.25, 0.0)  # "free": where the object waits, from its plan
 SUPPORT_HALF_M = (0.03, 0.03, 0.01)  # the support's box, half sizes, m
 SUPPORT_FRICTION = 0.5
 PROBE_RADIUS_M = 0.003
+PROBE_PARK_M = (0.3, 0.3, 0.05)  # where the probe waits between pushes, away from the hand
+PROBE_JOINTS = ("probe_x", "probe_y", "probe_z")  # the tool's slides; z along its shaft
 # Fingers in contact with the object for each grasp (seed 000 Figure 8; power: all).
 GRASP_FINGERS = {
     "bi": ("thumb", "index"),
@@ -62,6 +65,7 @@ class SceneConfig:
             FREE_AWAY_M from its planned place, out of reach, so the hand moves in free space
             (seed 003 Fig. 5).
         noslip_iterations: 0 by default; 2-3 for the optional no-creep mode.
+        probe: the arm that carries the probe (its Cartesian stiffness and force limit).
     """
 
     object_name: str = "cup"
@@ -75,6 +79,7 @@ class SceneConfig:
     mass_scale: float = 1.0
     start: str = "weld"
     noslip_iterations: int = 0
+    probe: ProbeArm = field(default_factory=ProbeArm)
 
     def __post_init__(self) -> None:
         if self.start not in STARTS:
@@ -230,6 +235,30 @@ def _sensors_xml() -> str:
     return "\n    ".join(lines)
 
 
+def _v3(v: tuple[float, float, float]) -> str:
+    return " ".join(f"{x:.6g}" for x in v)
+
+
+def _probe_joints_xml() -> str:
+    """The arm's tool frame: three slides along the body's own axes, which sim.world turns
+    so that its z points back along each push (the shaft behind the tip)."""
+    axes = ("1 0 0", "0 1 0", "0 0 1")
+    return "\n      ".join(
+        f'<joint name="{n}" type="slide" axis="{a}"/>' for n, a in zip(PROBE_JOINTS, axes)
+    )
+
+
+def _probe_actuators_xml(arm: ProbeArm) -> str:
+    """The arm's Cartesian impedance on each slide (sim.perturb.ProbeArm): a spring-damper
+    to the commanded point, force-limited."""
+    k, d, f = arm.stiffness_n_per_m, arm.damping_ns_per_m, arm.force_limit_n
+    return "\n    ".join(
+        f'<position name="{n}" joint="{n}" kp="{k:.6g}" kv="{d:.6g}" forcelimited="true" '
+        f'forcerange="{-f:.6g} {f:.6g}"/>'
+        for n in PROBE_JOINTS
+    )
+
+
 def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     """MJCF of the whole scene; the object starts at its planned place, welded to the palm."""
     p = cfg.hand
@@ -270,11 +299,12 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
             conaffinity="{OBJ_CONTYPE}" friction="{SUPPORT_FRICTION} 0.005 0.0001"
             rgba="0.5 0.45 0.4 1"/>
     </body>
-    <body name="probe" mocap="true" pos="0.3 0.3 0.05">
+    <body name="probe" pos="{_v3(PROBE_PARK_M)}" gravcomp="1">
+      {_probe_joints_xml()}
       <geom name="probe_geom" type="capsule" fromto="0 0 0 0 0 0.08" size="{PROBE_RADIUS_M}"
             contype="{PROBE_CONTYPE}" conaffinity="{OBJ_CONTYPE}" rgba="0.2 0.4 0.9 1"
             condim="3" friction="{PROBE_FRICTION} 0.005 0.0001" priority="3"
-            solref="{PROBE_CONTACT_S:.6g} 1"/>
+            solref="{PROBE_CONTACT_S:.6g} 1" mass="{cfg.probe.mass_kg:.6g}"/>
     </body>
   </worldbody>
   <tendon>{hand_tendons_xml(p)}
@@ -284,6 +314,7 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
   </equality>
   <actuator>
     {hand_actuators_xml(p)}
+    {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
     {_sensors_xml()}

@@ -13,7 +13,14 @@ from grasplab.sim import vec3
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.plans import plan_grasp
-from grasplab.sim.scene import PROBE_RADIUS_M, GraspPlan, SceneConfig, scene_xml
+from grasplab.sim.scene import (
+    PROBE_JOINTS,
+    PROBE_PARK_M,
+    PROBE_RADIUS_M,
+    GraspPlan,
+    SceneConfig,
+    scene_xml,
+)
 from grasplab.sim.sensors import FsrParams
 from grasplab.sim.tick import (
     FLOOR,
@@ -32,7 +39,6 @@ from grasplab.sim.tick import (
 )
 
 _MODEL_TERMS_EVERY = 10  # ticks between updates of the kinematic model terms (5 ms)
-_PARK = np.array([0.3, 0.3, 0.05])
 _SUPPORT_PARK = np.array([-0.3, 0.3, 0.05])
 _DIVERGENCE_WARNINGS = (
     (mujoco.mjtWarning.mjWARN_BADQACC, "a bad acceleration"),
@@ -119,7 +125,11 @@ class World:
         self._palm_body = m.body("palm").id
         self._weld = m.equality("hold").id
         self._support_home = m.body("support").pos.copy()
-        self._probe_mocap = int(m.body_mocapid[m.body("probe").id])
+        self._probe_body = m.body("probe").id
+        probe_joints = [m.joint(j).id for j in PROBE_JOINTS]
+        self._probe_qpos = np.array([int(m.jnt_qposadr[j]) for j in probe_joints])
+        self._probe_dofs = np.array([int(m.jnt_dofadr[j]) for j in probe_joints])
+        self._probe_act = np.array([m.actuator(j).id for j in PROBE_JOINTS])
         self._support_mocap = int(m.body_mocapid[m.body("support").id])
         self._wrist_act = m.actuator("wrist_servo").id
         fingers = {f: (m.joint(f"{f}_mcp").id, m.joint(f"{f}_pip").id) for f in FINGER_NAMES}
@@ -170,7 +180,7 @@ class World:
         mujoco.mj_resetData(self.model, self.data)
         weld = self.cfg.start in ("weld", "fixed")
         self.data.eq_active[self._weld] = 1 if weld else 0
-        self.data.mocap_pos[self._probe_mocap] = _PARK
+        self._park_probe()
         self.data.mocap_pos[self._support_mocap] = self._support_home if not weld else _SUPPORT_PARK
         mujoco.mj_forward(self.model, self.data)
         self._rng = np.random.default_rng(self.seed)
@@ -182,7 +192,10 @@ class World:
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None  # where the push started
         self._probe_u = np.zeros(3)  # and the unit direction it moves along
-        self.probe_travel_m = 0.0
+        self.probe_travel_m = 0.0  # how far the probe's tip has moved along the push, m
+        self.probe_force_n = 0.0  # the arm's force along the push, N
+        self.probe_travel_max_m = 0.0  # the most of each over the trial
+        self.probe_force_max_n = 0.0
         self.released = False
         self.time_s = 0.0
 
@@ -346,7 +359,10 @@ class World:
         self._perturbations = live
 
     def _push(self, p: ProbePush, t: float) -> bool:
-        """Move the mocap probe; True while the push is still going on."""
+        """Command the arm along the push's stroke (sim.perturb.ProbeArm: the tool follows
+        through its spring-damper, so it lags and stalls against a grasp that resists); True
+        while the push is still going on."""
+        m, d = self.model, self.data
         if self._probe_origin is None:
             u0 = np.array(DIRECTIONS[p.direction])
             a = np.array([u0[1], u0[2], u0[0]]) if abs(u0[2]) < 0.9 else np.array([1.0, 0, 0])
@@ -357,24 +373,40 @@ class World:
             o = self.cfg.obj
             ext = abs(u0[0]) * o.half_extent(0) + abs(u0[1]) * o.half_extent(1)
             ext += abs(u0[2]) * o.half_extent(2)
-            centre = self.data.xpos[self._obj_body]
+            centre = d.xpos[self._obj_body]
             start = centre - u * (ext + PROBE_RADIUS_M + p.gap_m)
             start = start + p.offset_m[0] * a + p.offset_m[1] * b
             self._probe_origin, self._probe_u = start, u
+            # The tool frame: its z (the shaft, behind the tip) onto -u; it pushes along -z.
             quat = np.zeros(4)
-            # Probe shaft along -u behind its tip: rotate local +z onto -u.
             mujoco.mju_quatZ2Vec(quat, -u)
-            self.data.mocap_quat[self._probe_mocap] = quat
+            m.body_pos[self._probe_body] = start
+            m.body_quat[self._probe_body] = quat
+            d.qpos[self._probe_qpos] = 0.0
+            d.qvel[self._probe_dofs] = 0.0
         if t >= p.end_s:
-            self.data.mocap_pos[self._probe_mocap] = _PARK
-            self._probe_origin = None
-            self.probe_travel_m = 0.0
+            self._park_probe()
             return False
-        self.probe_travel_m = p.travel(t)
-        self.data.mocap_pos[self._probe_mocap] = (
-            self._probe_origin + self._probe_u * self.probe_travel_m
-        )
+        act = self._probe_act
+        d.ctrl[act] = 0.0
+        d.ctrl[act[2]] = -p.travel(t)
+        self.probe_travel_m = -float(d.qpos[self._probe_qpos[2]])
+        self.probe_force_n = -float(d.actuator_force[act[2]])
+        self.probe_travel_max_m = max(self.probe_travel_max_m, self.probe_travel_m)
+        self.probe_force_max_n = max(self.probe_force_max_n, self.probe_force_n)
         return True
+
+    def _park_probe(self) -> None:
+        """The probe back to its place away from the hand, at rest."""
+        m, d = self.model, self.data
+        m.body_pos[self._probe_body] = PROBE_PARK_M
+        m.body_quat[self._probe_body] = (1.0, 0.0, 0.0, 0.0)
+        d.qpos[self._probe_qpos] = 0.0
+        d.qvel[self._probe_dofs] = 0.0
+        d.ctrl[self._probe_act] = 0.0
+        self._probe_origin = None
+        self.probe_travel_m = 0.0
+        self.probe_force_n = 0.0
 
     # --- ground truth ----------------------------------------------------------------------
 

@@ -98,7 +98,7 @@ def test_a_preset_loads_its_law_gains_and_slip_settings_live(lab: Lab) -> None:
     c = lab.apply_preset("seed000")
     assert c["name"] == "parallel" and c["preset"] == "seed000"
     assert c["params"]["kfp_m_per_n"] == pytest.approx(5e-4)
-    assert c["params"]["integral_on_slip"] == "run"
+    assert c["params"]["xfs_max_m"] == pytest.approx(0.025)  # eq. 8 bounded by the travel
     slip = lab.slip()["params"]
     assert slip["watch"] == "index" and slip["drives"] == "index"
     # Slip prevention's e_s is in the law's state, whatever law runs.

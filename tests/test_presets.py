@@ -36,10 +36,11 @@ def test_seed000_preset_is_the_published_law() -> None:
     # but the slider's travel.
     assert law.closure_offset_m == 0.0 and law.grip_squeeze == 0.0
     assert law.xfs_max_m == pytest.approx(0.025)
-    # Eq. 8 per finger, no dead band, and the loop keeps regulating after a slip (Fig. 10).
+    # Eq. 8 per finger, no dead band; the integral held once a slip has been answered (the
+    # calibration seed000-force-gains chose it on Fig. 10(c)).
     assert law.integral_common == 0.0
     assert law.integral_deadband_n == 0.0
-    assert law.integral_on_slip == "run"
+    assert law.integral_on_slip == "hold"
     # Slip computed on the index FSR, e_s on the index drive alone.
     slip = p.slip_params()
     assert slip.watch == "index" and slip.drives == "index"

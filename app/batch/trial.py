@@ -39,7 +39,7 @@ from grasplab.controllers.spec import (
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.objects import GRASPS, OBJECTS
-from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbePush, WristShake
+from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, WristShake
 from grasplab.sim.quality import grasp_quality
 from grasplab.sim.scene import STARTS, SceneConfig, SceneError
 from grasplab.sim.sensors import FsrParams
@@ -61,6 +61,8 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "force_ref_n": (0.0, 20.0, "N", False),
     "safety_factor": (0.5, 20.0, "", False),
     "friction_scale": (0.2, 5.0, "", False),
+    "probe_stiffness_n_per_m": (50.0, 50_000.0, "N/m", False),
+    "probe_force_limit_n": (0.5, 100.0, "N", False),
     "offset_m": (-0.03, 0.03, "m", False),
     "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
     "force_step_scale": (0.0, 5.0, "", False),
@@ -121,6 +123,9 @@ class TrialSpec:
         uses=Uses(field="friction_scale"),
         scan=(0.7, 1.0, 1.4),  # silicone on plastic or shell: dry and clean to dusty or damp
     )
+    # The arm that carries the probe (sim.perturb.ProbeArm, where the defaults are declared).
+    probe_stiffness_n_per_m: float = ProbeArm.stiffness_n_per_m
+    probe_force_limit_n: float = ProbeArm.force_limit_n
     shake: bool = False
     variability: str = "default"
     start: str = "weld"
@@ -334,6 +339,10 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
             tilt_deg=var.tilt_deg,
             mass_scale=var.mass_scale,
             start=spec.start,
+            probe=ProbeArm(
+                stiffness_n_per_m=spec.probe_stiffness_n_per_m,
+                force_limit_n=spec.probe_force_limit_n,
+            ),
         )
         fsr = FsrParams(offset_v=var.fsr_offset_v, drift_v_per_s=var.fsr_drift_v_per_s)
         world = World(cfg, fsr, seed=spec.seed)
@@ -403,6 +412,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     metrics = rig.recorder.finish()
     q = grasp_quality(world.model, world.data, world.object_body_id)
     metrics.force_closure, metrics.epsilon = q.force_closure, q.epsilon
+    metrics.probe_travel_m = world.probe_travel_max_m
+    metrics.probe_peak_force_n = world.probe_force_max_n
     data = None
     if series is not None:
         data = {c: series[:n, j] for j, c in enumerate(SERIES_COLUMNS)} | law_trace(law_rows)

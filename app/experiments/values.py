@@ -124,6 +124,14 @@ def _peak(series: Series) -> float:
     return _per_tip_after_contact(series, peak)
 
 
+def _index_rise(series: Series) -> float:
+    """Mean index force minus its reference over the last STEADY_S (seed 000 Fig. 10(c): after
+    the slip "its applied force evidently arises"); negative where the index let go."""
+    t = series["time_s"]
+    w = t >= t[-1] - STEADY_S
+    return float(np.mean(series["force_index_n"][w] - series["force_ref_index_n"][w]))
+
+
 def _steady(series: Series) -> float:
     """Mean |sensed - desired| over the last STEADY_S of the trial."""
     fe = _force_errors(series)
@@ -221,6 +229,12 @@ VALUES: dict[str, Value] = {
         "mean |sensed - desired| fingertip force over the last second of the trial",
         "N",
         of_series=lambda s, r: _steady(s),
+    ),
+    "index_force_rise_n": Value(
+        "mean index force minus its reference over the last second of the trial (seed 000 "
+        "Fig. 10(c): raised after a slip)",
+        "N",
+        of_series=lambda s, r: _index_rise(s),
     ),
     "force_overshoot_n": Value(
         "largest force above the desired one within 0.5 s of each tip's contact",
