@@ -243,9 +243,8 @@ def _probe_joints_xml() -> str:
     """The arm's tool frame: three slides along the body's own axes, which sim.world turns
     so that its z points back along each push (the shaft behind the tip)."""
     axes = ("1 0 0", "0 1 0", "0 0 1")
-    return "\n      ".join(
-        f'<joint name="{n}" type="slide" axis="{a}"/>' for n, a in zip(PROBE_JOINTS, axes)
-    )
+    joints = zip(PROBE_JOINTS, axes, strict=True)
+    return "\n      ".join(f'<joint name="{n}" type="slide" axis="{a}"/>' for n, a in joints)
 
 
 def _probe_actuators_xml(arm: ProbeArm) -> str:
