@@ -139,6 +139,7 @@ DECLARING = (
     "grasplab.sim.objects",
     "grasplab.sim.scene",
     "grasplab.sim.perturb",
+    "grasplab.sim.sensors",
     "grasplab.sim.variability",
     "grasplab.controllers.cpg",
     "grasplab.controllers.slip",

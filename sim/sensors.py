@@ -8,22 +8,40 @@ import numpy as np
 
 from grasplab.controllers.fixedmath import log10, pow10
 from grasplab.controllers.jit import kernel
+from grasplab.controllers.register import calibrated, declare
+
+# Table 1's sensitivities S_m, thumb, index, middle, V/N.
+TABLE1_SENSITIVITY_V_PER_N = (0.31, 0.35, 0.27)
+# The force over which S_m is read: the paper calibrated "over the range [0.2-8] N", and
+# S_m = (V(0) - V(8 N)) / 8 N, the drop from the unloaded bridge to the range's top.
+SENSITIVITY_SPAN_N = 8.0
+# The bridge resistance R_w (eq. 11), not printed: calibrated to Table 1's S_m, one R_w for
+# the three bridges (fit_bridge_resistance; `grasplab calibrate` fits it again).
+BRIDGE_RESISTANCE_OHM = declare(
+    "fsr.bridge_resistance",
+    1513.0,
+    "ohm",
+    calibrated(
+        "seed 000 Table 1's S_m (0.31, 0.35, 0.27 V/N) read as (V(0) - V(8 N)) / 8 N through "
+        "eq. 11, one R_w for the three bridges, least squares (grasplab calibrate)"
+    ),
+)
 
 
 @dataclass(frozen=True)
 class FsrCalibration:
-    """Seed 000 eq. 11: V_out = c / (R_w + 10^(a log10 F + b)) - d, constants from Table 1.
-
-    R_w is not printed in the paper; 1.5 kOhm reproduces Table 1's sensitivities S_m as the
-    mean slope over the calibration range 0.2-8 N (0.30, 0.32, 0.27 V/N against 0.31, 0.35,
-    0.27).
-    """
+    """Seed 000 eq. 11: V_out = c / (R_w + 10^(a log10 F + b)) - d, constants from Table 1,
+    R_w the calibrated BRIDGE_RESISTANCE_OHM."""
 
     a: float
     b: float
     c: float
     d: float
-    r_w_ohm: float = 1500.0
+    r_w_ohm: float = BRIDGE_RESISTANCE_OHM
+
+    def sensitivity(self) -> float:
+        """Table 1's S_m as the paper reads it: (V(0) - V(8 N)) / 8 N, V/N."""
+        return (self.voltage(0.0) - self.voltage(SENSITIVITY_SPAN_N)) / SENSITIVITY_SPAN_N
 
     def row(self) -> tuple[float, float, float, float, float]:
         """The constants in the order the kernels take them (a, b, c, d, R_w)."""
@@ -130,3 +148,25 @@ class FsrParams:
     def table(self) -> np.ndarray:
         """The calibrations as rows of (a, b, c, d, R_w), thumb, index, middle."""
         return np.array([c.row() for c in self.calibration])
+
+
+def fit_bridge_resistance(
+    table: tuple[FsrCalibration, ...] = TABLE1,
+    targets: tuple[float, ...] = TABLE1_SENSITIVITY_V_PER_N,
+) -> tuple[float, list[float]]:
+    """The one R_w that brings eq. 11's sensitivities (FsrCalibration.sensitivity) closest to
+    Table 1's S_m in least squares, and the sensitivities at it (thumb, index, middle).
+    Bounded Brent on one scalar: no BLAS, the same digits on every machine."""
+    from dataclasses import replace
+
+    from scipy.optimize import minimize_scalar
+
+    def at(r_w: float) -> list[float]:
+        return [replace(c, r_w_ohm=r_w).sensitivity() for c in table]
+
+    def cost(r_w: float) -> float:
+        return sum((s - t) ** 2 for s, t in zip(at(r_w), targets, strict=True))
+
+    fit = minimize_scalar(cost, bounds=(200.0, 20_000.0), method="bounded")
+    r_w = float(fit.x)
+    return r_w, at(r_w)

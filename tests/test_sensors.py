@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from grasplab.sim.drive import assist_force, encoder_counts, encoder_reading, friction_force
-from grasplab.sim.sensors import TABLE1, FsrParams
+from grasplab.sim.sensors import (
+    BRIDGE_RESISTANCE_OHM,
+    TABLE1,
+    TABLE1_SENSITIVITY_V_PER_N,
+    FsrParams,
+    fit_bridge_resistance,
+)
 
 
 @pytest.mark.parametrize("finger", [0, 1, 2])
@@ -18,33 +25,35 @@ def test_fsr_round_trip_recovers_the_force(finger: int, force: float) -> None:
     assert cal.force(cal.voltage(force)) == pytest.approx(force, rel=1e-9)
 
 
-def test_fsr_eq11_by_hand_and_table1_sensitivity() -> None:
+def test_fsr_eq11_by_hand() -> None:
     thumb = TABLE1[0]
-    # V = 4955 / (1500 + 10^(1.028 log10 1 + 2.766)) + 0.652 = 4955 / 2083.2 + 0.652.
-    assert thumb.voltage(1.0) == pytest.approx(4955 / (1500 + 10**2.766) + 0.652)
-
-
-def _sensitivities() -> list[float]:
-    """Mean slope over the calibration range 0.2-8 N, V/N (Table 1's S_m)."""
-    return [(c.voltage(0.2) - c.voltage(8.0)) / 7.8 for c in TABLE1]
+    # V = 4955 / (1513 + 10^(1.028 log10 1 + 2.766)) + 0.652 = 4955 / 2096.2 + 0.652.
+    assert thumb.r_w_ohm == 1513.0
+    assert thumb.voltage(1.0) == pytest.approx(4955 / (1513 + 10**2.766) + 0.652)
+    # Unloaded: c / R_w - d.
+    assert thumb.voltage(0.0) == pytest.approx(4955 / 1513 + 0.652)
 
 
 def test_fsr_sensitivities_rank_as_in_table1() -> None:
     # Table 1: index 0.35 > thumb 0.31 > middle 0.27 V/N; eq. 11's constants carry that.
-    thumb, index, middle = _sensitivities()
+    thumb, index, middle = (c.sensitivity() for c in TABLE1)
     assert index > thumb > middle
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="known miss: eq. 11 with Table 1's constants gives 0.30, 0.32, 0.26 V/N against "
-    "0.31, 0.35, 0.27; R_w (1.5 kOhm here) and the range S_m was averaged over are not "
-    "printed, and no single R_w meets all three",
-)
 def test_fsr_sensitivities_match_table1_to_its_printed_digits() -> None:
-    for s, table in zip(_sensitivities(), (0.31, 0.35, 0.27), strict=True):
-        assert abs(s - table) <= 0.005
+    """S_m read as the paper defines it, (V(0) - V(8 N)) / 8 N, with the calibrated R_w:
+    Table 1's 0.31, 0.35 and 0.27 V/N, each to the printed digit."""
+    for c, table in zip(TABLE1, TABLE1_SENSITIVITY_V_PER_N, strict=True):
+        assert round(c.sensitivity(), 2) == table
+
+
+def test_the_shipped_bridge_resistance_is_the_fit_to_table1() -> None:
+    r_w, sens = fit_bridge_resistance()
+    assert r_w == pytest.approx(BRIDGE_RESISTANCE_OHM, abs=0.5)  # shipped to the ohm
+    # A wrong R_w is visible in the sensitivities: 10 % off moves them out of Table 1's digits.
+    off = [dataclasses.replace(c, r_w_ohm=1.1 * r_w).sensitivity() for c in TABLE1]
+    assert any(round(s, 2) != t for s, t in zip(off, TABLE1_SENSITIVITY_V_PER_N, strict=True))
+    assert [round(s, 2) for s in sens] == list(TABLE1_SENSITIVITY_V_PER_N)
 
 
 def test_fsr_threshold_and_range() -> None:

@@ -1,0 +1,75 @@
+"""grasplab calibrate: fit again the values the lab calibrates to paper numbers, print the
+residuals, and say whether the shipped values are the fitted ones."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+# How close the shipped value must be to the fit: it is shipped rounded to the ohm.
+R_W_ROUNDING_OHM = 0.5
+
+
+def add_commands(sub: Any) -> None:
+    p = sub.add_parser(
+        "calibrate",
+        help="fit the calibrated values again and print their residuals",
+        description="Fit again each value the lab calibrates by a formula to a paper "
+        "quantity (grasplab assumptions lists them as calibrated), print the fit, the "
+        "residuals against the paper's numbers and whether the shipped value is the fit "
+        "(exit code 1 if not). Values calibrated by running trials name the experiment "
+        "that chooses them (grasplab experiment run NAME).",
+    )
+    p.set_defaults(run=run_calibrate)
+    p.add_argument("--json", action="store_true", help="one JSON object")
+
+
+def fsr_bridge() -> dict[str, Any]:
+    """Seed 000 Table 1: the bridge resistance R_w from the sensitivities S_m."""
+    from grasplab.sim.sensors import (
+        BRIDGE_RESISTANCE_OHM,
+        TABLE1_SENSITIVITY_V_PER_N,
+        fit_bridge_resistance,
+    )
+
+    r_w, sens = fit_bridge_resistance()
+    fingers = ("thumb", "index", "middle")
+    return {
+        "name": "fsr.bridge_resistance",
+        "target": "seed 000 Table 1, S_m = (V(0) - V(8 N)) / 8 N",
+        "fitted": r_w,
+        "shipped": BRIDGE_RESISTANCE_OHM,
+        "unit": "ohm",
+        "same": abs(r_w - BRIDGE_RESISTANCE_OHM) <= R_W_ROUNDING_OHM,
+        "residuals": [
+            {"what": f"S_m {f} (V/N)", "sim": s, "paper": t, "residual": s - t}
+            for f, s, t in zip(fingers, sens, TABLE1_SENSITIVITY_V_PER_N, strict=True)
+        ],
+    }
+
+
+def by_experiment() -> list[dict[str, str]]:
+    """The calibrated register entries that an experiment's trials choose."""
+    from grasplab.app.experiments.spec import catalogue, load
+
+    return [{"name": n, "experiment": name} for name in catalogue() for n in load(name).calibrates]
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    fits = [fsr_bridge()]
+    chosen = by_experiment()
+    if args.json:
+        print(json.dumps({"fits": fits, "by_experiment": chosen}))
+    else:
+        for f in fits:
+            state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
+            print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
+            for r in f["residuals"]:
+                print(
+                    f"  {r['what']:22s} sim {r['sim']:.4f}  paper {r['paper']:.4f}  "
+                    f"residual {r['residual']:+.4f}"
+                )
+        for c in chosen:
+            print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
+    return 0 if all(f["same"] for f in fits) else 1
