@@ -304,11 +304,12 @@ def test_a_trial_rests_on_its_presets_value_or_else_its_laws_default() -> None:
     # Slip prevention's values only where slip prevention runs: not in the seed 003 figures.
     assert "seed003-fig6" not in by["slip.rate_mps"]["experiments"]
     assert "seed000-table6" in by["slip.rate_mps"]["experiments"]
-    # seed000-table3 sets the parallel law's squeeze to 0 itself: not the preset's value.
     assert "seed000-table3" in by["preset.seed000.kfp_m_per_n"]["experiments"]
     assert "seed000-table3" in by["pd.closure_offset_m"]["experiments"]  # its PD rows
-    assert "seed000-table3" not in by["preset.seed000.closure_offset_m"]["experiments"]
     assert "seed000-table6" in by["preset.seed000.closure_offset_m"]["experiments"]
+    # seed002-closure sets the closure ratio itself in every trial: not the preset's value.
+    assert "seed002-table1" in by["preset.seed002.closure_ratio"]["experiments"]
+    assert "seed002-closure" not in by["preset.seed002.closure_ratio"]["experiments"]
 
 
 def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> None:
@@ -336,9 +337,13 @@ def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> No
         assert r["source"] in ("paper", "assumed", "calibrated") and r["why"].strip(), r
     by = {r["name"]: r for r in rows}
     assert set(by["probe.start_gap"]["experiments"]) == {
+        "seed000-force-gains",
         "seed000-table6",
         "seed000-table6-sensitivity",
     }
+    # The arm's stiffness where a probe pushes, not where none does.
+    assert "seed000-table6" in by["probe.stiffness"]["experiments"]
+    assert "seed000-table3" not in by["probe.stiffness"]["experiments"]
     assert "seed001-table1" in by["hand.wrist_axis"]["experiments"]
     # The safety factor makes the default references: not used where a trial gives its own,
     # used by the learning rollouts, which take the defaults.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -52,20 +53,39 @@ def test_free_finger_closes_along_its_underactuated_path() -> None:
     )
 
 
-def test_probe_moves_as_commanded() -> None:
+def test_probe_follows_its_stroke_where_nothing_resists() -> None:
+    """The arm (sim.perturb.ProbeArm) tracks its commanded stroke through its spring-damper:
+    a push that starts 5 cm short of the cup, watched over its first second in the air."""
     w = World(SceneConfig("cup", "tri"))
-    push = ProbePush(onset_s=0.05, distance_m=0.01, speed_mps=0.04)
+    push = ProbePush(onset_s=0.05, distance_m=0.01, speed_mps=0.04, gap_m=0.05)
     w.add_perturbation(push)
     seen = []
-    while w.time_s < push.onset_s + push.stroke_s + 0.05:
+    while w.time_s < push.onset_s + 1.0:
         w.step()
         seen.append((w.time_s, w.probe_travel_m, w.data.body("probe").xpos.copy()))
-    mid = next(s for s in seen if abs(s[0] - (push.onset_s + 0.1)) < 1e-6)
-    assert mid[1] == pytest.approx(0.004, abs=1e-4)  # 0.1 s at 4 cm/s
+    arm = w.cfg.probe
+    # Ramp tracking of a critically damped spring lags by 2 zeta v / omega.
+    lag = 2 * arm.damping_ratio * 0.04 / (arm.stiffness_n_per_m / arm.mass_kg) ** 0.5
+    mid = next(s for s in seen if abs(s[0] - (push.onset_s + 0.5)) < 1e-6)
+    assert mid[1] == pytest.approx(0.02 - lag, abs=1e-4)  # 0.5 s at 4 cm/s
     start = next(s for s in seen if s[0] > push.onset_s)[2]
     end = seen[-1][2]
-    assert end[2] - start[2] == pytest.approx(-(0.012 - 0.04 * 0.0005), abs=1e-4)
-    assert abs(end[0] - start[0]) < 1e-9 and abs(end[1] - start[1]) < 1e-9
+    assert w.probe_force_max_n < 2.5  # nothing in the way: the damper's k_v v and the start
+    assert end[2] - start[2] == pytest.approx(-(0.04 - lag), abs=2e-4)  # down
+    assert abs(end[0] - start[0]) < 1e-6 and abs(end[1] - start[1]) < 1e-6
+
+
+def test_the_probe_stalls_against_a_held_object_at_its_force_limit() -> None:
+    """Against an object the scene holds, the arm stops at its force limit short of its
+    stroke, instead of imposing the 1 cm whatever resists."""
+    spec = TrialSpec(
+        object="cup", grasp="tri", start="fixed", pushes=1, variability="none", duration_s=3.5
+    )
+    weak = run_trial(dataclasses.replace(spec, probe_force_limit_n=2.0)).metrics
+    strong = run_trial(spec).metrics
+    assert weak.probe_peak_force_n == pytest.approx(2.0, abs=1e-6)
+    assert weak.probe_travel_m < 0.012 / 2  # the stroke is 2 mm of gap and 1 cm of push
+    assert strong.probe_peak_force_n > 2.0 and strong.probe_travel_m > weak.probe_travel_m
 
 
 def test_same_seed_same_result_bit_for_bit() -> None:
