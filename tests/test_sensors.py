@@ -97,3 +97,22 @@ def test_the_world_reads_its_drives_through_the_encoder() -> None:
     counts = (obs.drive_pos - lo) / (hi - lo) * 255
     assert np.allclose(counts, np.round(counts), atol=1e-9)
     assert bool(np.all(counts >= 0)) and bool(np.all(counts <= 255))
+
+
+def test_grasplab_calibrate_fits_again_and_says_the_shipped_value_is_the_fit() -> None:
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "grasplab.app.cli", "calibrate", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    report = json.loads(out.stdout)
+    (fsr,) = report["fits"]
+    assert fsr["name"] == "fsr.bridge_resistance" and fsr["same"] is True
+    assert [round(r["paper"], 2) for r in fsr["residuals"]] == list(TABLE1_SENSITIVITY_V_PER_N)
+    chosen = {c["name"]: c["experiment"] for c in report["by_experiment"]}
+    assert chosen["preset.seed000.kfi_m_per_ns"] == "seed000-force-gains"

@@ -4,9 +4,8 @@ contact counters (eqs. 2, 5, 6; sim.metrics).
 
 A rollout: the object rests on its support where the planner expects it, the hand closes on
 the CPG's references under seed 000's parallel law, and the counters run for ROLLOUT_S. The
-law is the published one (preset seed000) with x_ds taken as the CPG gives it: the planner's
-a-priori squeeze (closure_offset_m, grip_squeeze) is the knowledge the CPG replaces, so both
-are zero. No variability: a rollout is a deterministic function of its parameters, so the
+law is the published one (preset seed000), whose x_ds is the high level's as it gives it (no
+a-priori squeeze: eq. 10). No variability: a rollout is a deterministic function of its parameters, so the
 same seed gives the same learning run whatever the number of workers (each period's samples
 come from a generator seeded by (seed, period)).
 """
@@ -45,8 +44,9 @@ ROLLOUT_S = declare(
 )
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000"
-# x_ds is the CPG's alone: no squeeze past it (the seed000 preset's positions are the PD's).
-ROLLOUT_PARAMS = {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
+# What a rollout sets over the preset's parameters: nothing (the preset's x_ds is already
+# the high level's own, without squeeze).
+ROLLOUT_PARAMS: dict[str, float] = {}
 FORMAT = "grasplab-cpg-learning-2"  # 2: eq. 3 on counter steps
 
 

@@ -49,6 +49,48 @@ def fsr_bridge() -> dict[str, Any]:
     }
 
 
+# Seed 000 Table 3: where the fingers touched each object (index, thumb), mm: the cup's
+# predetermined positions as the PD reached them, the 8 cm cylinder's index as the PD on the
+# cup's positions reached it (the larger cylinder stops it), and the learned CPG's positions
+# on the smaller cylinders (the learning reaches for contact).
+TABLE3_TOUCH_MM = {
+    "cup": (16.7, 9.4),
+    "cylinder80": (15.4, 9.1),
+    "cylinder34": (18.4, 14.7),
+    "cylinder20": (20.2, 17.6),
+}
+
+
+def kinematics() -> dict[str, Any]:
+    """The planner's touch positions (tri-digital) beside Table 3's. Not yet a fit: the
+    hand's unstated geometry (pulley radii, open posture, the thumb's base) and where the
+    object sits are what a fit would choose (issue 21); here the residuals are reported."""
+    from grasplab.sim.hand import HandParams
+    from grasplab.sim.plans import plan_grasp
+    from grasplab.sim.scene import slider_refs_m
+
+    hand = HandParams()
+    rows = []
+    for name, (index_mm, thumb_mm) in TABLE3_TOUCH_MM.items():
+        index, _, thumb, _ = slider_refs_m(plan_grasp(name, "tri", hand), hand)
+        for what, sim, paper in (("index", index, index_mm), ("thumb", thumb, thumb_mm)):
+            sim_mm = 1000.0 * sim
+            rows.append(
+                {
+                    "what": f"{name} {what} touch (mm)",
+                    "sim": sim_mm,
+                    "paper": paper,
+                    "residual": sim_mm - paper,
+                }
+            )
+    return {
+        "name": "hand kinematics (hand.pulley_r1, hand.pulley_r2, the thumb, the placement)",
+        "target": "seed 000 Table 3's touch positions",
+        "fitted": None,
+        "residuals": rows,
+    }
+
+
 def by_experiment() -> list[dict[str, str]]:
     """The calibrated register entries that an experiment's trials choose."""
     from grasplab.app.experiments.spec import catalogue, load
@@ -59,8 +101,9 @@ def by_experiment() -> list[dict[str, str]]:
 def run_calibrate(args: argparse.Namespace) -> int:
     fits = [fsr_bridge()]
     chosen = by_experiment()
+    pending = [kinematics()]
     if args.json:
-        print(json.dumps({"fits": fits, "by_experiment": chosen}))
+        print(json.dumps({"fits": fits, "by_experiment": chosen, "not_fitted": pending}))
     else:
         for f in fits:
             state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
@@ -72,4 +115,11 @@ def run_calibrate(args: argparse.Namespace) -> int:
                 )
         for c in chosen:
             print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
+        for f in pending:
+            print(f"{f['name']}: not fitted yet; residuals against {f['target']}")
+            for r in f["residuals"]:
+                print(
+                    f"  {r['what']:26s} sim {r['sim']:6.1f}  paper {r['paper']:6.1f}  "
+                    f"residual {r['residual']:+6.1f}"
+                )
     return 0 if all(f["same"] for f in fits) else 1
