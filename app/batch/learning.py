@@ -3,9 +3,13 @@ parameters (controllers.cpg), each rollout a grasp in the sim scored by the fing
 contact counters (eqs. 2, 5, 6; sim.metrics).
 
 A rollout: the object rests on its support where the planner expects it, the hand closes on
-the CPG's references under seed 000's parallel law, and the counters run for ROLLOUT_S. The
-law is the published one (preset seed000), whose x_ds is the high level's as it gives it (no
-a-priori squeeze: eq. 10). No variability: a rollout is a deterministic function of its parameters, so the
+the CPG's references, and the counters run for ROLLOUT_S. Seed 000 studied the preshaping
+"thus not including the force control": the low level tracks the CPG's x_ds with its
+position part alone, the PD of k_p 210,000 and k_d 1,000 (preset seed000-pd), with no
+a-priori squeeze past x_ds (the knowledge the CPG replaces). A force loop in the rollouts
+would close every finger onto the object whatever the CPG asks (its integral winds up while
+a tip is off the object), and the counters would score the force loop, not the CPG. No
+variability: a rollout is a deterministic function of its parameters, so the
 same seed gives the same learning run whatever the number of workers (each period's samples
 come from a generator seeded by (seed, period)).
 """
@@ -43,15 +47,14 @@ ROLLOUT_S = declare(
     uses=Uses(kinds=("learning",)),
 )
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
-LAW_PRESET = "seed000"
-# What a rollout sets over the preset's parameters: nothing (the preset's x_ds is already
-# the high level's own, without squeeze).
-ROLLOUT_PARAMS: dict[str, float] = {}
+LAW_PRESET = "seed000-pd"
+# x_ds is the CPG's alone: no squeeze past it (the PD's own is the planned positions').
+ROLLOUT_PARAMS = {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
 FORMAT = "grasplab-cpg-learning-2"  # 2: eq. 3 on counter steps
 
 
 def rollout_law() -> tuple[Any, SlipParams]:
-    """Seed 000's parallel law as published, x_ds as the CPG gives it."""
+    """Seed 000's position loop as published, x_ds as the CPG gives it."""
     preset = get_preset(LAW_PRESET)
     law = CONTROLLERS[preset.law]
     params = replace_params(preset.law_params(law.params_type), ROLLOUT_PARAMS)
