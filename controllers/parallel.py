@@ -90,7 +90,7 @@ class ParallelParams(SliderPdParams):
         hi=3.0,
         unit="",
         doc="x_ds past the touch point by this share of what the force references cost in "
-        "slider travel (the tendon's stretch, as the pd law's)",
+        "slider travel (the tendon's stretch and where the drive stops short, as the pd law's)",
         label="grip squeeze share of x_ds",
         source=lab("no squeeze in x_ds; the force loop closes it"),
     )

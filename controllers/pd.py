@@ -117,7 +117,7 @@ class PdParams(SliderPdParams):
         hi=3.0,
         unit="",
         doc="share of what the grasp's force references cost in slider travel (the tendon's "
-        "stretch, from the hand's model) added to the planned "
+        "stretch and where the drive stops short, from the hand's model) added to the planned "
         "positions (seed 000: positions 'planned thanks to a priori knowledge of the "
         "object'); 0: the touch positions and the offset alone",
         label="grip squeeze share",
@@ -199,12 +199,16 @@ def grasp_targets(
 ) -> None:
     """Predetermined slider positions that grasp the object (seed 000: "planned thanks to a
     priori knowledge of the object size and position"), from the hand's model: each active
-    sensed drive's planned touch position x_ds, plus the share squeeze of the series
-    spring's stretch under the tendon's tension at the reference force, (T_e + T_g + J^T
-    f_d) times the compliance (the touch positions assume a slack-free tendon), plus a fixed
-    offset. The drive's stiction band is not added: pd_forces' compensation already breaks
-    the drive free within one encoder count of its target, so adding stiction / k_p here too
-    counted it twice.
+    sensed drive's planned touch position x_ds, plus the share squeeze of what reaching the
+    reference force costs in slider travel, plus a fixed offset:
+
+    - the series spring's stretch under the tendon's tension at that force, (T_e + T_g +
+      J^T f_d) times the compliance (the touch positions assume a slack-free tendon);
+    - where the drive stops short of its target: pd_forces' stiction compensation breaks it
+      free down to one encoder count, and the grip's own tension J^T f_d (which the
+      feedforward does not carry) holds it back by tension / k_p more. (The whole stiction
+      band, T_s / k_p, was added here before: with the compensation that counted most of it
+      twice.)
 
     Thumb A/A, ring and little and drives at rest keep x_ds plus the offset."""
     ref, on = obs_f[O_REF:], obs_b[O_DRIVE_ACTIVE:]
@@ -216,13 +220,15 @@ def grasp_targets(
         return
     load, spring = obs_f[O_GRAVITY:], obs_f[O_ELASTIC:]
     f_d, tip_to_drive = obs_f[O_FORCE_REF:], obs_f[O_TIP_TO_DRIVE:]
-    compliance = obs_f[O_COMPLIANCE:]
+    compliance, top = obs_f[O_COMPLIANCE:], obs_f[O_MAX:]
     for k in range(N_SENSED):
         d = SENSED_DOA[k]
         if not (obs_b[O_SENSED_ACTIVE + k] and ref[d] > 0.0):
             continue
         tension = max(spring[d] + load[d] + f_d[k] * tip_to_drive[k], 0.0)
-        out[d] += squeeze * tension * compliance[d]
+        grip = max(f_d[k] * tip_to_drive[k], 0.0)
+        short = top[d] / ENCODER_COUNTS + (grip / kp if kp > 0.0 else 0.0)
+        out[d] += squeeze * (tension * compliance[d] + short)
 
 
 class PdController(Law):

@@ -18,7 +18,7 @@ def test_the_catalogue_lists_the_shipped_experiments(lab: Lab) -> None:
 @pytest.mark.parametrize(
     ("body", "message"),
     [
-        ({"name": "table9"}, "name: unknown 'table9'; allowed: 'seed000-table2', "),
+        ({"name": "table9"}, "name: unknown 'table9'; allowed: 'seed000-force-gains', "),
         ({}, "name: give either name (a shipped experiment) or spec, not both"),
         ({"spec": {**SMALL, "seeds": "many"}}, "spec.seeds: expected a count in [1, 1000]"),
         (
