@@ -390,3 +390,31 @@ def test_reports_write_numbers_and_names_for_readers() -> None:
     assert human("force_thumb_n") == "thumb force (N)"
     assert human("force_ref_index_n") == "index force reference (N)"
     assert human("pos_thumb_aa") == "thumb A/A angle (rad)"
+
+
+def test_a_calibration_chooses_declared_calibrated_values_and_counts_as_no_agreement() -> None:
+    exp = load("seed000-force-gains")
+    assert exp.calibrates == ("preset.seed000.kfi_m_per_ns", "preset.seed000.integral_on_slip")
+    declared = copy.deepcopy(exp.declared)
+    declared["calibrates"] = ["preset.seed000.kp_n_per_m"]  # the paper's: nothing to choose
+    with pytest.raises(ParamError, match=r"calibrates: 'preset.seed000.kp_n_per_m' is declared"):
+        parse(declared, "t")
+    declared["calibrates"] = ["hand.no_such_value"]
+    with pytest.raises(ParamError, match=r"calibrates: 'hand.no_such_value' is not a register"):
+        parse(declared, "t")
+    # Criteria met or not, a calibration's cells take no claim's direction: its numbers chose
+    # the value, so they cannot also agree with the paper.
+    values = {
+        (i, j): {m.name: [float(i + j + k) for k in range(5)] for m in exp.metrics}
+        for i in range(len(exp.rows))
+        for j in range(len(exp.columns))
+    }
+    cells, claims = agreement.evaluate(exp, values)
+    assert claims and all(c["calibration"] for c in claims)
+    verdicts = {a["verdict"] for row in cells.values() for a in row.values()}
+    assert verdicts == {"no paper value"}
+    # The same claims in an experiment that calibrates nothing are directions of cells.
+    plain = parse({k: v for k, v in exp.declared.items() if k != "calibrates"}, "t")
+    cells, claims = agreement.evaluate(plain, values)
+    assert not any(c.get("calibration") for c in claims)
+    assert any(a["test"] == "direction" for row in cells.values() for a in row.values())
