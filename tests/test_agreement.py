@@ -304,7 +304,11 @@ def test_a_trial_rests_on_its_presets_value_or_else_its_laws_default() -> None:
     # Slip prevention's values only where slip prevention runs: not in the seed 003 figures.
     assert "seed003-fig6" not in by["slip.rate_mps"]["experiments"]
     assert "seed000-table6" in by["slip.rate_mps"]["experiments"]
-    assert "seed000-table3" in by["preset.seed000.kfp_m_per_n"]["experiments"]
+    # Table 3 and the learning rollouts preshape with the PD alone ("not including the force
+    # control"): they rest on seed000-pd's gains, not on the parallel law's.
+    assert "seed000-table3" not in by["preset.seed000.kfp_m_per_n"]["experiments"]
+    assert "seed000-table3" in by["preset.seed000-pd.kp_n_per_m"]["experiments"]
+    assert "seed000-table2" in by["preset.seed000-pd.kp_n_per_m"]["experiments"]
     assert "seed000-table3" in by["pd.closure_offset_m"]["experiments"]  # its PD rows
     assert "seed000-table6" in by["preset.seed000.closure_offset_m"]["experiments"]
     # seed002-closure sets the closure ratio itself in every trial: not the preset's value.
