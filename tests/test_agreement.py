@@ -380,11 +380,12 @@ def test_the_sensitivity_experiments_scan_the_registers_ranges() -> None:
         exp = load(name)
         paths = {s.path for s in exp.scans}
         assert {"trial.safety_factor", "trial.friction_scale"} <= paths
-        for s in exp.scans:
-            entry = REGISTER[s.path]
+        for s, d in zip(exp.scans, exp.declared["scan"], strict=True):
+            entry = REGISTER[d["register"]]  # each scan's range is its register entry's
             assert s.values == entry.scan and entry.value in s.values
-            assert by[s.path]["source"] == "assumed"
-    assert "trial.direction" in {s.path for s in load("seed000-table6-sensitivity").scans}
+            assert by[d["register"]]["source"] == "assumed"
+    seed000 = {s.path for s in load("seed000-table6-sensitivity").scans}
+    assert {"trial.direction", "trial.probe_stiffness_n_per_m"} <= seed000
 
 
 def test_reports_write_numbers_and_names_for_readers() -> None:
