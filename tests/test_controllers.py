@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -194,8 +196,13 @@ def test_force_loop_correction_saturates_and_stops_integrating() -> None:
 def test_pd_baseline_tracks_reference_plus_squeeze() -> None:
     p = PdParams(kp_n_per_m=1e5, kd_ns_per_m=0.0, closure_offset_m=0.001)
     cmd = PdController(p).step(_obs(), DT)
-    # 0.1 + 1.0 + 1e5 * (0.011 + 0.001 - 0.010) = 201.1 N, no force feedback term.
-    assert cmd.drive_force[INDEX] == pytest.approx(201.1)
+    # The squeeze (grip_squeeze 1) is where the drive stops short: the grip's tension J^T f_d
+    # = 6.0 * 0.5 = 3 N over k_p, 3e-5 m (no compliance and no encoder range in _obs).
+    # 0.1 + 1.0 + 1e5 * (0.011 + 0.001 + 3e-5 - 0.010) = 204.1 N, no force feedback term.
+    assert cmd.drive_force[INDEX] == pytest.approx(204.1)
+    # Without the squeeze, the planned position and the offset alone: 201.1 N.
+    bare = PdController(dataclasses.replace(p, grip_squeeze=0.0)).step(_obs(), DT)
+    assert bare.drive_force[INDEX] == pytest.approx(201.1)
 
 
 def test_slip_detector_fires_on_a_force_drop_and_not_on_noise() -> None:
