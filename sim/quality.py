@@ -44,8 +44,9 @@ class Quality:
 def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) -> list[Contact]:
     """The object's active contacts with the hand: (position, normal into the object, mu).
 
-    The hand is every body that is not the object, not the world (floor) and not a mocap
-    body (the probe): fingers and palm, whose contacts all belong to the grasp. A contact
+    The hand is every body that is not the object, not the world (floor), not a mocap body
+    (the support) and not the probe (the arm's tool, sim.perturb.ProbeArm): fingers and palm,
+    whose contacts all belong to the grasp. A contact
     counts when it carries a positive normal force (MuJoCo also lists contacts inside a
     margin that push nothing). MuJoCo's frame normal points from geom1 to geom2, so it is
     flipped when the object is geom1. mu is the contact's sliding friction, after MuJoCo's
@@ -53,6 +54,7 @@ def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) ->
     """
     out: list[Contact] = []
     force = np.zeros(6)
+    probe = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "probe")  # -1 if none
     for i in range(data.ncon):
         c = data.contact[i]
         if c.efc_address < 0:
@@ -61,7 +63,7 @@ def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) ->
         if object_body_id not in (b1, b2):
             continue
         other = b2 if b1 == object_body_id else b1
-        if other == 0 or model.body_mocapid[other] >= 0 or other == object_body_id:
+        if other in (0, probe, object_body_id) or model.body_mocapid[other] >= 0:
             continue
         mujoco.mj_contactForce(model, data, i, force)
         if force[0] <= 0.0:

@@ -152,3 +152,25 @@ def test_contacts_point_into_the_object_and_skip_the_floor(object_shape: str) ->
     np.testing.assert_allclose(normal, [-1.0, 0.0, 0.0], atol=1e-9)  # from the pad inward
     assert pos[0] == pytest.approx(0.00975, abs=1e-4)  # mid-penetration
     assert mu == pytest.approx(0.6)  # the higher-priority geom's friction, the object's
+
+
+def test_the_probe_pressing_the_object_is_not_a_grasp_contact() -> None:
+    """The arm's probe (a body on slides now, not a mocap body) pushes the object; its
+    contact is a disturbance, not part of the grasp's wrench space. The same press by a
+    body of another name is a hand contact."""
+
+    def press(body: str) -> list[quality.Contact]:
+        xml = f"""<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
+          <body name="object" pos="0 0 0.0095"><freejoint/>
+            <geom type="sphere" size="0.01" friction="0.6 0 0" priority="2"/></body>
+          <body name="{body}" pos="0.0145 0 0.0095"><joint type="slide" axis="1 0 0"/>
+            <geom type="box" size="0.005 0.02 0.02" friction="1.0 0 0" priority="1"/></body>
+        </worldbody></mujoco>"""
+        m = mujoco.MjModel.from_xml_string(xml)
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        assert d.ncon > 1  # the floor and the pressing body both touch the object
+        return quality.contacts(m, d, m.body("object").id)
+
+    assert len(press("pad")) == 1
+    assert press("probe") == []
