@@ -108,18 +108,18 @@ def run_calibrate(args: argparse.Namespace) -> int:
         for f in fits:
             state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
             print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
-            for r in f["residuals"]:
-                print(
-                    f"  {r['what']:22s} sim {r['sim']:.4f}  paper {r['paper']:.4f}  "
-                    f"residual {r['residual']:+.4f}"
-                )
+            _print_residuals(f["residuals"], 22, ".4f")
         for c in chosen:
             print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
         for f in pending:
             print(f"{f['name']}: not fitted yet; residuals against {f['target']}")
-            for r in f["residuals"]:
-                print(
-                    f"  {r['what']:26s} sim {r['sim']:6.1f}  paper {r['paper']:6.1f}  "
-                    f"residual {r['residual']:+6.1f}"
-                )
+            _print_residuals(f["residuals"], 26, "6.1f")
     return 0 if all(f["same"] for f in fits) else 1
+
+
+def _print_residuals(rows: list[dict[str, Any]], width: int, fmt: str) -> None:
+    for r in rows:
+        print(
+            f"  {r['what']:{width}s} sim {r['sim']:{fmt}}  paper {r['paper']:{fmt}}  "
+            f"residual {r['residual']:+{fmt}}"
+        )
