@@ -228,6 +228,10 @@ class Rig:
             self.x_ds = self._plan_inputs()
         self._ramped = False
         self._drive_lo, self._drive_hi = self.world.drive_range()
+        # The CPG's theta 0 holds a finger open with its tendon just taut (controllers.cpg).
+        self._cpg_lo = self._drive_lo.copy()
+        flexion = np.arange(len(self._cpg_lo)) != THUMB_AA
+        self._cpg_lo[flexion] += self.world.cfg.hand.tendon_slack_m
 
     def set_controller(self, controller: Controller) -> None:
         self.controller = controller
@@ -319,7 +323,7 @@ class Rig:
         t = world.time_s
         cpg = self.references.cpg
         if cpg is not None:  # seed 000's high level: x_ds(t) from the oscillators
-            drive_references(cpg, t, self._drive_lo, self._drive_hi, obs.drive_ref)
+            drive_references(cpg, t, self._cpg_lo, self._drive_hi, obs.drive_ref)
         elif self.reference_profile == "fold":  # seed 003 Fig. 5: a fold-line trajectory
             np.multiply(self.x_ds, fold_line(t), out=obs.drive_ref)
             self._ramped = False

@@ -142,8 +142,10 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
     return np.array([i.min for i in infos]), np.array([i.max for i in infos])
 
 
-# The theta that puts a drive at the end of its range: Table 5's C values lie in [0, 2]; the
-# paper gives no map from theta to slider millimetres (S000 eq. 1 and Table 5).
+# The theta that puts a drive at the end of its range: theta 0 holds a finger open with its
+# tendon just taut, theta_full closes it fully (S000 eq. 1 and Table 5 give no map to the
+# slider). fit_theta_full fits it on Table 5's cup set against Table 3's desired positions for
+# the CPG on the cup, with the fitted hand (`grasplab calibrate`), which is not shipped yet.
 THETA_FULL = declare(
     "cpg.theta_full_range",
     2.0,
@@ -151,12 +153,39 @@ THETA_FULL = declare(
     assumed("seed 000 gives no map from theta to the slider; Table 5's C lie in [0, 2]"),
     uses=Uses(when=("cpg",)),
 )
+# Seed 000 Table 3, high-level control on the cup: the desired slider positions, m (index,
+# middle, thumb), read at the end of Table 3's 6 s grasp (the CPG's f is 0.01 Hz: theta moves
+# 3 % of its amplitude over the grasp).
+TABLE3_CPG_CUP_DESIRED_M = (0.0165, 0.0165, 0.0088)
+TABLE3_GRASP_S = 6.0
+
+
+def fit_theta_full(slack_m: float, travel_m: float) -> tuple[float, list[tuple[str, float, float]]]:
+    """Least squares of x = slack + (travel - slack) theta / theta_full over the cup set's
+    index, middle and thumb against Table 3's desired positions.
+
+    Returns:
+        theta_full, and (drive, the map's position mm, Table 3's mm) per drive.
+    """
+    th = CPG_PRESETS["cup-tri"].params.theta(TABLE3_GRASP_S)[:3]
+    span = travel_m - slack_m
+    a = np.array([span * t for t in th])
+    y = np.array(TABLE3_CPG_CUP_DESIRED_M) - slack_m
+    gain = float(a @ y / (a @ a))
+    rows = [
+        (name, 1000.0 * (slack_m + ai * gain), 1000.0 * x)
+        for name, ai, x in zip(
+            ("index", "middle", "thumb"), a, TABLE3_CPG_CUP_DESIRED_M, strict=True
+        )
+    ]
+    return 1.0 / gain, rows
 
 
 def drive_references(
     params: CpgParams, t: float, lo: np.ndarray, hi: np.ndarray, out: np.ndarray
 ) -> None:
-    """x_ds(t) in the drives' order: theta mapped onto each drive's range, clipped."""
+    """x_ds(t) in the drives' order: theta mapped onto each drive's range (a flexion drive's
+    lo is where its tendon is taut), clipped."""
     th = params.theta(t)
     for i in range(N_DOA):
         x = lo[i] + (hi[i] - lo[i]) * th[i] / THETA_FULL

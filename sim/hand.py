@@ -6,8 +6,8 @@ the thumb stands upright off the middle of the palm and flexes toward the finger
 abduction/adduction hinge along the palm's long axis. The scene turns the hand on its side
 (palm vertical), as the IH2 holds the cup and the highlighter in seed 000 Figure 8.
 
-Each flexion drive is a slider pulling a tendon over the MCP and PIP pulleys, so the tendon
-length is r1 q1 + r2 q2 - x_s (seed 000 eq. 9 with q0 = 0). The tendon is a cable: a
+Each flexion drive is a slider pulling a tendon over the MCP and PIP pulleys, so once its
+slack is taken up x_s = slack + r1 q1 + r2 q2 (seed 000 eq. 9 with q0 = 0). The tendon is a cable: a
 one-sided limit behind a series spring (tendon and silicone-cap compliance), slack when the
 fingers are pushed closed. Preloaded torsion springs open the fingers (T_e of seed 000 eq. 10).
 """
@@ -21,6 +21,10 @@ from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.sim.drive import DriveFriction
 
 # Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.
+# sim.kinematics fits r1, the thumb's pulleys and the slack to seed 000 Table 3 (`grasplab
+# calibrate` prints the fit); the fitted hand is not shipped yet: with it seed 001's bottle
+# drops under the PD at rest in 4 of 8 seeds (README, "Kinematics").
+NOT_SHIPPED = "Table 3's fit (grasplab calibrate) is not shipped yet"
 HAND_CONTYPE, HAND_CONAFFINITY = 1, 2
 
 
@@ -72,14 +76,30 @@ class HandParams:
         "m",
         assumed("seed 000 eq. 9 names r1 but gives no value; an IH2-sized MCP pulley"),
     )
-    """r1, MCP pulley radius (seed 000 eq. 9), m."""
+    """r1, MCP pulley radius of the index, middle, ring and little (seed 000 eq. 9), m."""
     pulley_pip_m: float = declare(
         "hand.pulley_r2",
         0.006,
         "m",
         assumed("seed 000 eq. 9 names r2 but gives no value; smaller than r1, as in the IH2"),
     )
-    """r2, PIP pulley radius (seed 000 eq. 9), m."""
+    """r2, their PIP pulley radius (seed 000 eq. 9), m."""
+    thumb_pulley_scale: float = declare(
+        "hand.thumb_pulley_scale",
+        1.0,
+        "",
+        assumed(f"the fingers' pulleys; {NOT_SHIPPED}"),
+    )
+    """The thumb's pulleys over the fingers' (the IH2's thumb flexes through its own
+    transmission)."""
+    tendon_slack_m: float = declare(
+        "hand.tendon_slack",
+        0.0,
+        "m",
+        assumed(f"none; {NOT_SHIPPED}"),
+    )
+    """Slider travel from encoder 0 (totally open) before a tendon is taut: seed 000 eq. 9
+    with q0 = 0 reads x_s = slack + r1 q1 + r2 q2 once the finger moves, m."""
     spring_per_pulley_nm_per_rad_m: float = 2.5
     """K: MCP spring stiffness per metre of pulley radius, k1 = K r1, N m/rad/m."""
     pip_curl_ratio: float = declare(
@@ -146,11 +166,23 @@ class HandParams:
     )
     wrist_kv_nms: float = 8.0
 
-    @property
-    def slider_per_mcp_m(self) -> float:
+    def pulleys(self, finger: str) -> tuple[float, float]:
+        """(r1, r2) of a finger's MCP and PIP pulleys, m."""
+        scale = self.thumb_pulley_scale if finger == "thumb" else 1.0
+        return (self.pulley_mcp_m * scale, self.pulley_pip_m * scale)
+
+    def slider_m(self, finger: str, q1: float, q2: float | None = None) -> float:
+        """Slider position that just takes up the finger's tendon at joint angles q1, q2
+        (seed 000 eq. 9 with q0 = 0 behind the slack; q2 = c q1, the free closure path,
+        when None), m."""
+        r1, r2 = self.pulleys(finger)
+        return self.tendon_slack_m + r1 * q1 + r2 * (self.pip_curl_ratio * q1 if q2 is None else q2)
+
+    def slider_per_mcp_m(self, finger: str) -> float:
         """Slider travel per radian of MCP flexion on the free closure path (seed 000 eq. 9
-        with q2 = c q1: x_s = (r1 + c r2) q1), m/rad."""
-        return self.pulley_mcp_m + self.pulley_pip_m * self.pip_curl_ratio
+        with q2 = c q1: x_s = slack + (r1 + c r2) q1), m/rad."""
+        r1, r2 = self.pulleys(finger)
+        return r1 + r2 * self.pip_curl_ratio
 
 
 # Seed 001 shakes "one of the wrist joints" (S001:L206) without saying which: the hinge about
@@ -208,8 +240,9 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
     # k1 = K r1 and k2 = K r2 / c with rest angles -p and -c p make the unloaded finger
     # close along q2 = c q1 (c = pip_curl_ratio): r_i F = k_i (q_i - ref_i) for both joints.
     c = p.pip_curl_ratio
-    k1 = p.spring_per_pulley_nm_per_rad_m * p.pulley_mcp_m
-    k2 = p.spring_per_pulley_nm_per_rad_m * p.pulley_pip_m / c
+    r1, r2 = p.pulleys(f.name)
+    k1 = p.spring_per_pulley_nm_per_rad_m * r1
+    k2 = p.spring_per_pulley_nm_per_rad_m * r2 / c
     ref1, ref2 = -p.spring_preload_rad, -p.spring_preload_rad * c
     col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
     pad_fr = _v(p.pad_friction)
@@ -306,19 +339,21 @@ DRIVE_FINGERS = {
 
 
 def hand_tendons_xml(p: HandParams) -> str:
-    """Fixed tendons r1 q1 + r2 q2 - (x_s + stretch) >= 0, slack when positive, one per
+    """Fixed tendons r1 q1 + r2 q2 - (x_s + stretch) >= -slack, slack when above, one per
     finger; the stretch is the series spring behind the slider."""
     out = []
+    lo = -p.tendon_slack_m
     for drive, fingers in DRIVE_FINGERS.items():
         for f in fingers:
+            r1, r2 = p.pulleys(f)
             out.append(
                 f"""
-    <fixed name="tendon_{f}" limited="true" range="0 1" solreflimit="0.002 1"
+    <fixed name="tendon_{f}" limited="true" range="{lo:.6g} 1" solreflimit="0.002 1"
            solimplimit="0.95 0.99 0.001">
       <joint joint="slider_{drive}" coef="-1"/>
       <joint joint="cable_{drive}" coef="-1"/>
-      <joint joint="{f}_mcp" coef="{p.pulley_mcp_m:.6g}"/>
-      <joint joint="{f}_pip" coef="{p.pulley_pip_m:.6g}"/>
+      <joint joint="{f}_mcp" coef="{r1:.6g}"/>
+      <joint joint="{f}_pip" coef="{r2:.6g}"/>
     </fixed>"""
             )
     return "".join(out)

@@ -9,7 +9,7 @@ import math
 
 import mujoco
 import numpy as np
-from scipy.optimize import minimize, root
+from scipy.optimize import brentq, minimize, root
 
 from grasplab.sim import vec3
 from grasplab.sim.hand import FINGER_NAMES, HandParams
@@ -135,6 +135,103 @@ def _wrap_angle(
     return float(limit)
 
 
+def _place_object(m: mujoco.MjModel, d: mujoco.MjData, centre_palm: tuple[float, ...]) -> None:
+    """Put the object (upright) at centre_palm, in the palm frame of the pose in d."""
+    qadr = m.jnt_qposadr[m.body_jntadr[m.body("object").id]]
+    palm = d.body("palm")
+    d.qpos[qadr : qadr + 3] = vec3.add(palm.xpos, vec3.rotate(palm.xmat, centre_palm))
+    d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_kinematics(m, d)
+
+
+def touch_on_path(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    hand: HandParams,
+    finger: str,
+    centre_palm: tuple[float, ...],
+    thumb_aa_rad: float,
+) -> tuple[float, float, np.ndarray]:
+    """Close one finger along its free path (PIP = c * MCP) onto the object placed at
+    centre_palm until it touches (brentq on the distance, to 1e-9 rad).
+
+    Returns:
+        the MCP angle at the touch (rad), where along the distal pad it touches
+        (GraspPlan.contact_u), and the touch point in the palm frame.
+
+    Raises:
+        SceneError: the finger touches at once, touches first with another phalanx than
+            its pad, or does not reach the object within its travel.
+    """
+    c = hand.pip_curl_ratio
+    target = m.geom("object_geom").id
+    pad, prox = m.geom(f"{finger}_pad").id, m.geom(f"{finger}_prox_geom").id
+    fromto = np.zeros(6)
+
+    def distance(q: float, geom: int = -1) -> float:
+        d.qpos[:] = 0.0
+        d.joint("thumb_aa").qpos = thumb_aa_rad
+        d.joint(f"{finger}_mcp").qpos = q
+        d.joint(f"{finger}_pip").qpos = c * q
+        mujoco.mj_kinematics(m, d)
+        _place_object(m, d, centre_palm)
+        geoms = (pad, prox) if geom < 0 else (geom,)
+        return min(mujoco.mj_geomDistance(m, d, g, target, 0.1, fromto) for g in geoms)
+
+    free = hand.slider_travel_m - hand.tendon_slack_m
+    limit = min(free / hand.slider_per_mcp_m(finger), math.radians(hand.mcp_range_deg))
+    qs = np.linspace(0.0, limit, 121)
+    gaps = [distance(float(q)) for q in qs]
+    if gaps[0] <= 0.0:
+        raise SceneError(f"grasp: the {finger} touches the object open")
+    hit = next((i for i, g in enumerate(gaps) if g <= 0.0), None)
+    if hit is None:
+        raise SceneError(f"grasp: the {finger} does not reach the object")
+    q = float(brentq(distance, float(qs[hit - 1]), float(qs[hit]), xtol=1e-9))
+    if distance(q, pad) > 1e-6:
+        raise SceneError(f"grasp: the {finger} touches the object first off its pad")
+    # Where the pad touches, in the distal body's frame: along its face, or round the cap.
+    body = d.body(f"{finger}_dist")
+    local = vec3.rotate_back(body.xmat, vec3.sub(fromto[:3], body.xpos))
+    length = 2.0 * float(m.geom_size[pad, 1])
+    along = float(local[0]) / length
+    u = along if along <= 1.0 else 1.0 + math.atan2(float(local[0]) - length, -float(local[2]))
+    palm = d.body("palm")
+    point = np.asarray(vec3.rotate_back(palm.xmat, vec3.sub(fromto[3:], palm.xpos)))
+    return q, round(u, PLAN_DECIMALS), point
+
+
+def plan_placed(object_name: str, grasp: str, hand: HandParams, like: GraspPlan) -> GraspPlan:
+    """A pinch (bi or tri) of an object placed with its axis where another object's pinch
+    is planned (like): each finger closes on its free path until it touches, the index and
+    middle to whichever touches first, the thumb turned as in that plan.
+
+    Raises:
+        SceneError: a finger touches off its pad or not at all (touch_on_path).
+    """
+    cfg = SceneConfig(object_name, grasp, hand)
+    centre, aa = like.object_pos_palm_m, like.thumb_aa_rad
+    m = mujoco.MjModel.from_xml_string(scene_xml(cfg, like))
+    d = mujoco.MjData(m)
+    fingers = GRASP_FINGERS[cfg.grasp]
+    touches = {f: touch_on_path(m, d, hand, f, centre, aa) for f in fingers}
+    finger = min((touches[f] for f in fingers if f != "thumb"), key=lambda t: t[0])
+    thumb = touches["thumb"]
+    # The opposition: the angle between the normals from the object's axis (palm y) to the
+    # thumb's and the finger's touch points.
+    (tx, _, tz), (ix, _, iz) = (np.subtract(t[2], centre) for t in (thumb, finger))
+    cos = (tx * ix + tz * iz) / math.hypot(tx, tz) / math.hypot(ix, iz)
+    return GraspPlan(
+        centre,
+        aa,
+        fingers,
+        round(finger[0], PLAN_DECIMALS),
+        round(thumb[0], PLAN_DECIMALS),
+        contact_u=(thumb[1], finger[1]),
+        opposition_deg=round(math.degrees(math.acos(max(-1.0, min(1.0, cos)))), 6),
+    )
+
+
 def _plan_power(cfg: SceneConfig) -> GraspPlan:
     """A power grasp: the object against the palm just in front of the thumb, every finger
     closed along its free path until it touches, then wrapped until its pad touches too."""
@@ -148,9 +245,12 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     d = mujoco.MjData(m)
     d.joint("thumb_aa").qpos = aa
     c = hand.pip_curl_ratio
-    full = hand.slider_travel_m / hand.slider_per_mcp_m
-    limit = min(full, math.radians(hand.mcp_range_deg))
-    curl = {f: _touch_angle(m, d, c, (f,), limit) for f in ("index", "thumb", "ring")}
+    free = hand.slider_travel_m - hand.tendon_slack_m
+
+    def limit(f: str) -> float:
+        return min(free / hand.slider_per_mcp_m(f), math.radians(hand.mcp_range_deg))
+
+    curl = {f: _touch_angle(m, d, c, (f,), limit(f)) for f in ("index", "thumb", "ring")}
     pip_limit = math.radians(hand.pip_range_deg)
     wrap = {f: _wrap_angle(m, d, c, f, curl[f], pip_limit) for f in curl}
     return GraspPlan(

@@ -150,18 +150,16 @@ def _lowest_point_m(o: ObjectSpec, tilt_deg: float) -> float:
 
 def slider_refs_m(plan: GraspPlan, hand: HandParams) -> tuple[float, float, float, float]:
     """Slider positions of index, middle, thumb and ring/little at the plan's touch pose:
-    seed 000 eq. 9, x_s = r1 q1 + r2 q2 (q2 = c q1 unless the plan wraps the finger)."""
-    c, r1, r2 = hand.pip_curl_ratio, hand.pulley_mcp_m, hand.pulley_pip_m
-
-    def slider(q1: float, q2: float | None) -> float:
-        return r1 * q1 + r2 * (c * q1 if q2 is None else q2)
-
-    finger = slider(plan.finger_curl_rad, plan.finger_pip_rad)
+    seed 000 eq. 9 behind the tendon's slack, x_s = slack + r1 q1 + r2 q2 (q2 = c q1 unless
+    the plan wraps the finger); 0 for a finger the grasp leaves open."""
+    finger = hand.slider_m("index", plan.finger_curl_rad, plan.finger_pip_rad)
     return (
         finger if "index" in plan.fingers else 0.0,
         finger if "middle" in plan.fingers else 0.0,
-        slider(plan.thumb_curl_rad, plan.thumb_pip_rad),
-        slider(plan.ring_curl_rad, plan.ring_pip_rad) if "ring" in plan.fingers else 0.0,
+        hand.slider_m("thumb", plan.thumb_curl_rad, plan.thumb_pip_rad),
+        hand.slider_m("ring", plan.ring_curl_rad, plan.ring_pip_rad)
+        if "ring" in plan.fingers
+        else 0.0,
     )
 
 

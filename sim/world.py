@@ -136,7 +136,7 @@ class World:
         self._finger_dofs = {f: [int(m.jnt_dofadr[j]) for j in js] for f, js in fingers.items()}
         self._finger_qadr = {f: [int(m.jnt_qposadr[j]) for j in js] for f, js in fingers.items()}
         self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
-        self._r = np.array([cfg.hand.pulley_mcp_m, cfg.hand.pulley_pip_m])
+        self._r = {f: np.array(cfg.hand.pulleys(f)) for f in FINGER_NAMES}
         self._jacs = np.zeros((3, 3, m.nv))  # each pad site's translational Jacobian
         self._constants_in: Observation | None = None  # the observation that has them
         self._model_maps()
@@ -254,19 +254,20 @@ class World:
             self._model_terms(obs)
 
     def _model_maps(self) -> None:
-        """Constant maps from joint space to slider level: with x_s = r1 q1 + r2 q2 (eq. 9),
-        a joint torque tau maps to the slider force (r . tau) / (r . r)."""
+        """Constant maps from joint space to slider level: with x_s = slack + r1 q1 + r2 q2
+        (eq. 9), a joint torque tau maps to the slider force (r . tau) / (r . r), r the
+        finger's pulleys."""
         m = self.model
-        r = self._r / float(self._r @ self._r)
+        r = {f: v / float(v @ v) for f, v in self._r.items()}
         self._w_bias = np.zeros((N_DOA, m.nv))  # qfrc_bias -> T_g per drive
         self._w_spring = np.zeros((N_DOA, m.nq))  # qpos - qpos_spring -> T_e per drive
         for drive, doa in zip(DRIVE_FINGERS, (0, 1, 2, 4), strict=True):
             for f in DRIVE_FINGERS[drive]:
-                self._w_bias[doa, self._finger_dofs[f]] += r
-                self._w_spring[doa, self._finger_qadr[f]] += r * self._finger_k[f]
+                self._w_bias[doa, self._finger_dofs[f]] += r[f]
+                self._w_spring[doa, self._finger_qadr[f]] += r[f] * self._finger_k[f]
         self._w_tip = np.zeros((N_SENSED, m.nv))  # dof weights of each sensed finger
         for k, f in enumerate(("thumb", "index", "middle")):
-            self._w_tip[k, self._finger_dofs[f]] = r
+            self._w_tip[k, self._finger_dofs[f]] = r[f]
 
     def _model_terms(self, obs: Observation) -> None:
         """Gravity T_g and spring T_e at slider level, and the tip-force-to-slider map

@@ -38,19 +38,35 @@ def test_hand_has_11_dof_and_5_actuated_drives() -> None:
 def test_free_finger_closes_along_its_underactuated_path() -> None:
     w = World(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))  # object out of reach
     m, d = w.model, w.data
+    h = w.cfg.hand
+    target = h.tendon_slack_m + 0.008  # 8 mm past the slack
     for _ in range(3000):
         x = d.joint("slider_index").qpos[0]
-        d.ctrl[0] = 3e4 * (0.008 - x) - 300 * d.joint("slider_index").qvel[0]
+        d.ctrl[0] = 3e4 * (target - x) - 300 * d.joint("slider_index").qvel[0]
         mujoco.mj_step(m, d)
     q1, q2 = d.joint("index_mcp").qpos[0], d.joint("index_pip").qpos[0]
     c = w.cfg.hand.pip_curl_ratio
     assert q1 > 0.3
     assert q2 == pytest.approx(c * q1, abs=0.05)
-    # Seed 000 eq. 9: x_s = r1 q1 + r2 q2 (plus the small cable stretch).
-    h = w.cfg.hand
-    assert h.pulley_mcp_m * q1 + h.pulley_pip_m * q2 == pytest.approx(
-        d.joint("slider_index").qpos[0], abs=3e-4
-    )
+    # Seed 000 eq. 9 behind the slack: x_s = slack + r1 q1 + r2 q2 (plus the small cable
+    # stretch).
+    assert h.slider_m("index", q1, q2) == pytest.approx(d.joint("slider_index").qpos[0], abs=3e-4)
+
+
+def test_a_slack_tendon_leaves_the_finger_open() -> None:
+    """Within its slack (sim.hand, hand.tendon_slack) the slider moves and the finger does
+    not: the tendon takes up only past it."""
+    w = World(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))
+    m, d = w.model, w.data
+    inside = 0.8 * w.cfg.hand.tendon_slack_m
+    for _ in range(3000):
+        x = d.joint("slider_index").qpos[0]
+        d.ctrl[0] = 3e4 * (inside + 0.002 - x) - 300 * d.joint("slider_index").qvel[0]
+        mujoco.mj_step(m, d)
+        if x >= inside:
+            break
+    assert d.joint("slider_index").qpos[0] >= inside
+    assert abs(d.joint("index_mcp").qpos[0]) < 1e-3
 
 
 def test_probe_follows_its_stroke_where_nothing_resists() -> None:

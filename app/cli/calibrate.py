@@ -49,45 +49,60 @@ def fsr_bridge() -> dict[str, Any]:
     }
 
 
-# Seed 000 Table 3: where the fingers touched each object (index, thumb), mm: the cup's
-# predetermined positions as the PD reached them, the 8 cm cylinder's index as the PD on the
-# cup's positions reached it (the larger cylinder stops it), and the learned CPG's positions
-# on the smaller cylinders (the learning reaches for contact).
-TABLE3_TOUCH_MM = {
-    "cup": (16.7, 9.4),
-    "cylinder80": (15.4, 9.1),
-    "cylinder34": (18.4, 14.7),
-    "cylinder20": (20.2, 17.6),
-}
+# The hold that measures delta, how far past the touch the stopped drives sit: seed 000's PD
+# on the cup's positions (Table 3's first method), no push, no variability.
+DELTA_HOLD = {"object": "cup", "grasp": "tri", "preset": "seed000-pd", "pushes": 0}
+
+
+def stop_past_touch() -> float:
+    """delta: the PD's hold of the cup, where its index, middle and thumb end past their
+    planned touch (mean of the three), m."""
+    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.rig import planned_x_ds
+    from grasplab.sim.hand import HandParams
+    from grasplab.sim.plans import plan_grasp
+
+    hand = HandParams()
+    result = run_trial(TrialSpec(**DELTA_HOLD, variability="none"))  # type: ignore[arg-type]
+    touch = planned_x_ds(plan_grasp("cup", "tri", hand), hand)
+    ends = result.drive_pos_m
+    return sum(ends[i] - touch[i] for i in (0, 1, 2)) / 3.0
 
 
 def kinematics() -> dict[str, Any]:
-    """The planner's touch positions (tri-digital) beside Table 3's. Not yet a fit: the
-    hand's unstated geometry (pulley radii, open posture, the thumb's base) and where the
-    object sits are what a fit would choose (issue 21); here the residuals are reported."""
+    """sim.kinematics' fit of Table 3's stops (r1, the thumb's pulley scale, the slack), the
+    theta map fitted with it, and the shipped hand's positions beside the fit's."""
+    from grasplab.controllers.cpg import THETA_FULL, fit_theta_full
     from grasplab.sim.hand import HandParams
-    from grasplab.sim.plans import plan_grasp
-    from grasplab.sim.scene import slider_refs_m
+    from grasplab.sim.kinematics import fit_table3, touch_angles
 
     hand = HandParams()
+    fit = fit_table3(hand)
+    delta = stop_past_touch()
+    q = touch_angles(hand)
+    slack = fit.slack_m(delta)
+    theta_full, theta_rows = fit_theta_full(slack, hand.slider_travel_m)
+    values = [
+        ("hand.pulley_r1", fit.pulley_r1_m(hand), hand.pulley_mcp_m, "m"),
+        ("hand.thumb_pulley_scale", fit.thumb_pulley_scale, hand.thumb_pulley_scale, ""),
+        ("hand.tendon_slack", slack, hand.tendon_slack_m, "m"),
+        ("cpg.theta_full_range", theta_full, THETA_FULL, "theta"),
+    ]
     rows = []
-    for name, (index_mm, thumb_mm) in TABLE3_TOUCH_MM.items():
-        index, _, thumb, _ = slider_refs_m(plan_grasp(name, "tri", hand), hand)
-        for what, sim, paper in (("index", index, index_mm), ("thumb", thumb, thumb_mm)):
-            sim_mm = 1000.0 * sim
-            rows.append(
-                {
-                    "what": f"{name} {what} touch (mm)",
-                    "sim": sim_mm,
-                    "paper": paper,
-                    "residual": sim_mm - paper,
-                }
-            )
+    for o, f, fitted, mm in fit.rows:
+        shipped = 1000.0 * (hand.slider_m(f, q[o][f]) + delta)
+        rows.append({"what": f"{o} {f} stop (mm)", "fit": fitted, "shipped": shipped, "paper": mm})
+    for f, fitted, mm in theta_rows:
+        rows.append({"what": f"cup CPG {f} desired (mm)", "fit": fitted, "paper": mm})
     return {
-        "name": "hand kinematics (hand.pulley_r1, hand.pulley_r2, the thumb, the placement)",
-        "target": "seed 000 Table 3's touch positions",
-        "fitted": None,
+        "name": "hand kinematics and the theta map",
+        "target": "seed 000 Table 3's slider positions where the fingers stop (index and "
+        f"thumb; the PD's stop past the touch, {1000 * delta:.2f} mm, taken off for the slack) "
+        "and its CPG desired positions on the cup from Table 5's set",
+        "values": [{"name": n, "fitted": a, "shipped": b, "unit": u} for n, a, b, u in values],
         "residuals": rows,
+        "why": "not shipped yet: with the fitted hand seed 001's bottle drops under the PD at "
+        "rest in 4 of 8 seeds and the 2 cm cylinder in 3 of 8 under the parallel law (README)",
     }
 
 
@@ -103,17 +118,27 @@ def run_calibrate(args: argparse.Namespace) -> int:
     chosen = by_experiment()
     pending = [kinematics()]
     if args.json:
-        print(json.dumps({"fits": fits, "by_experiment": chosen, "not_fitted": pending}))
-    else:
-        for f in fits:
-            state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
-            print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
-            _print_residuals(f["residuals"], 22, ".4f")
-        for c in chosen:
-            print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
-        for f in pending:
-            print(f"{f['name']}: not fitted yet; residuals against {f['target']}")
-            _print_residuals(f["residuals"], 26, "6.1f")
+        print(json.dumps({"fits": fits, "by_experiment": chosen, "not_shipped": pending}))
+        return 0 if all(f["same"] for f in fits) else 1
+    for f in fits:
+        state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
+        print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
+        _print_residuals(f["residuals"], 22, ".4f")
+    for c in chosen:
+        print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
+    for p in pending:
+        print(f"{p['name']}: fitted, {p['why']}; target {p['target']}")
+        for v in p["values"]:
+            print(
+                f"  {v['name']:24s} fitted {v['fitted']:.6g}  shipped {v['shipped']:.6g} "
+                f"{v['unit']}"
+            )
+        for r in p["residuals"]:
+            shipped = f"  shipped {r['shipped']:6.2f}" if "shipped" in r else ""
+            print(
+                f"  {r['what']:28s} paper {r['paper']:6.2f}  fit {r['fit']:6.2f} "
+                f"({r['fit'] - r['paper']:+.2f}){shipped}"
+            )
     return 0 if all(f["same"] for f in fits) else 1
 
 
