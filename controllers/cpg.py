@@ -39,7 +39,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from grasplab.controllers.interface import N_DOA
-from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.controllers.register import Uses, calibrated, declare
 from grasplab.controllers.spec import param
 
 CONVERGENCE_PER_S = 20.0  # a of the amplitude and centre dynamics
@@ -145,12 +145,15 @@ def bounds() -> tuple[np.ndarray, np.ndarray]:
 # The theta that puts a drive at the end of its range: theta 0 holds a finger open with its
 # tendon just taut, theta_full closes it fully (S000 eq. 1 and Table 5 give no map to the
 # slider). fit_theta_full fits it on Table 5's cup set against Table 3's desired positions for
-# the CPG on the cup, with the fitted hand (`grasplab calibrate`), which is not shipped yet.
+# the CPG on the cup, with the fitted hand's slack (`grasplab calibrate`).
 THETA_FULL = declare(
     "cpg.theta_full_range",
-    2.0,
+    3.61,
     "theta",
-    assumed("seed 000 gives no map from theta to the slider; Table 5's C lie in [0, 2]"),
+    calibrated(
+        "seed 000 Table 3's desired positions for the CPG on the cup (16.5 / 16.5 / 8.8 mm) "
+        "from Table 5's cup set at the grasp's end, with the fitted slack (grasplab calibrate)"
+    ),
     uses=Uses(when=("cpg",)),
 )
 # Seed 000 Table 3, high-level control on the cup: the desired slider positions, m (index,

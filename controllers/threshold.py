@@ -70,6 +70,7 @@ class ThresholdController(Law):
     def reset(self) -> None:
         self._cmd = Command()
         self.closing_target = [0.0] * N_SENSED  # slider targets of thumb, index, middle, m
+        self._closed = False  # every active ramp has stopped (grasp_formed)
         self.stopped_s: list[float | None] = [None] * N_SENSED
         self.threshold_n = [0.0] * N_SENSED
 
@@ -91,6 +92,14 @@ class ThresholdController(Law):
             self.threshold_n = [th, fi, fi]
         else:
             self.threshold_n = obs.force_ref_n.tolist()
+
+    @property
+    def grasp_formed(self) -> bool:
+        """Every active finger's ramp has stopped on its threshold or at the end of its
+        travel: until then the hand is still closing at its constant speed (a finger whose
+        tendon is still taking up its slack reads a steady zero, and letting go of the object
+        then drops it)."""
+        return self._closed
 
     def state(self) -> dict[str, object]:
         return {
@@ -120,6 +129,10 @@ class ThresholdController(Law):
                     x = self.closing_target[k] + step
                     self.closing_target[k] = min(x, top[d]) if top[d] > 0.0 else x
             target[d] = self.closing_target[k] + float(obs.slip_pos_m[d])
+        self._closed = all(
+            not active[k] or self.stopped_s[k] is not None or self.closing_target[k] >= top[d]
+            for k, d in enumerate(SENSED_DOA)
+        )
         self._cmd.drive_force[:] = p.drive_forces(obs, target)
         self._cmd.drive_target[:] = target
         return self._cmd

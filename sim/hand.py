@@ -17,14 +17,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.controllers.register import Uses, assumed, calibrated, declare
 from grasplab.sim.drive import DriveFriction
 
 # Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.
-# sim.kinematics fits r1, the thumb's pulleys and the slack to seed 000 Table 3 (`grasplab
-# calibrate` prints the fit); the fitted hand is not shipped yet: with it seed 001's bottle
-# drops under the PD at rest in 4 of 8 seeds (README, "Kinematics").
-NOT_SHIPPED = "Table 3's fit (grasplab calibrate) is not shipped yet"
+# The transmission fitted to seed 000 Table 3 (sim.kinematics; `grasplab calibrate` fits it
+# again and says whether the shipped values are the fit).
+KINEMATICS_FIT = (
+    "seed 000 Table 3's slider positions where the fingers stop on the four objects (index "
+    "and thumb, one least squares with the other kinematic entries; grasplab calibrate)"
+)
 HAND_CONTYPE, HAND_CONAFFINITY = 1, 2
 
 
@@ -72,31 +74,31 @@ class HandParams:
     pip_range_deg: float = 100.0
     pulley_mcp_m: float = declare(
         "hand.pulley_r1",
-        0.008,
+        0.00954,
         "m",
-        assumed("seed 000 eq. 9 names r1 but gives no value; an IH2-sized MCP pulley"),
+        calibrated(KINEMATICS_FIT),
     )
     """r1, MCP pulley radius of the index, middle, ring and little (seed 000 eq. 9), m."""
     pulley_pip_m: float = declare(
         "hand.pulley_r2",
-        0.006,
+        0.007155,
         "m",
-        assumed("seed 000 eq. 9 names r2 but gives no value; smaller than r1, as in the IH2"),
+        calibrated(f"r1 * 0.75 (r2 < r1, as in the IH2; the ratio assumed); {KINEMATICS_FIT}"),
     )
     """r2, their PIP pulley radius (seed 000 eq. 9), m."""
     thumb_pulley_scale: float = declare(
         "hand.thumb_pulley_scale",
-        1.0,
+        1.79,
         "",
-        assumed(f"the fingers' pulleys; {NOT_SHIPPED}"),
+        calibrated(KINEMATICS_FIT),
     )
     """The thumb's pulleys over the fingers' (the IH2's thumb flexes through its own
     transmission)."""
     tendon_slack_m: float = declare(
         "hand.tendon_slack",
-        0.0,
+        0.00561,
         "m",
-        assumed(f"none; {NOT_SHIPPED}"),
+        calibrated(f"{KINEMATICS_FIT}, less the PD's stop past the touch"),
     )
     """Slider travel from encoder 0 (totally open) before a tendon is taut: seed 000 eq. 9
     with q0 = 0 reads x_s = slack + r1 q1 + r2 q2 once the finger moves, m."""

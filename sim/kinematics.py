@@ -63,15 +63,13 @@ class KinematicsFit:
 
 def touch_angles(hand: HandParams) -> dict[str, dict[str, float]]:
     """The MCP angle at which each finger touches each Table 3 object (tri-digital), rad:
-    the cup's plan, and each cylinder placed where the cup sits (sim.planner.plan_placed;
-    the index's curl is the first of index and middle to touch)."""
-    from grasplab.sim.planner import plan_placed
+    the plans' curls (the cup's pinch, the cylinders placed where the cup sits: their
+    ObjectSpec.placed_like; the index's curl is the first of index and middle to touch)."""
     from grasplab.sim.plans import plan_grasp
 
-    cup = plan_grasp("cup", "tri", hand)
     out = {}
     for name in TABLE3_STOPS_MM:
-        plan = cup if name == "cup" else plan_placed(name, "tri", hand, cup)
+        plan = plan_grasp(name, "tri", hand)
         curl = plan.finger_curl_rad
         out[name] = {"index": curl, "middle": curl, "thumb": plan.thumb_curl_rad}
     return out

@@ -25,6 +25,9 @@ class ObjectSpec:
             rigid objects' 4 ms over 1 mm, so a fingertip sinks in millimetres under a few
             newtons, as into a sponge or a plush toy. None: rigid. A compliant contact, not a
             deforming mesh: the shape keeps its size, the contact patch does not spread.
+        placed_like: a pinch of it is placed with its axis where that object's pinch is
+            planned, each finger closing on it until it touches (sim.planner.plan_placed);
+            None: where its own pinch opposes best.
     """
 
     name: str
@@ -35,6 +38,7 @@ class ObjectSpec:
     crush_force_n: float | None
     source: str
     compliance: tuple[float, float] | None = None
+    placed_like: str | None = None
 
     @property
     def rolls(self) -> bool:
@@ -57,9 +61,36 @@ OBJECTS: dict[str, ObjectSpec] = {
         ObjectSpec("cup", "cylinder", (0.035, 0.045), 0.050, 0.6, 15.0, "seed 000"),
         ObjectSpec("highlighter", "cylinder", (0.0085, 0.060), 0.010, 0.5, None, "seed 000"),
         ObjectSpec("egg", "ellipsoid", (0.021, 0.021, 0.028), 0.060, 0.45, 25.0, "seed 000"),
-        ObjectSpec("cylinder80", "cylinder", (0.040, 0.050), 0.120, 0.6, None, "seed 000"),
-        ObjectSpec("cylinder34", "cylinder", (0.017, 0.050), 0.060, 0.6, None, "seed 000"),
-        ObjectSpec("cylinder20", "cylinder", (0.010, 0.050), 0.030, 0.6, None, "seed 000"),
+        ObjectSpec(
+            "cylinder80",
+            "cylinder",
+            (0.040, 0.050),
+            0.120,
+            0.6,
+            None,
+            "seed 000",
+            placed_like="cup",
+        ),
+        ObjectSpec(
+            "cylinder34",
+            "cylinder",
+            (0.017, 0.050),
+            0.060,
+            0.6,
+            None,
+            "seed 000",
+            placed_like="cup",
+        ),
+        ObjectSpec(
+            "cylinder20",
+            "cylinder",
+            (0.010, 0.050),
+            0.030,
+            0.6,
+            None,
+            "seed 000",
+            placed_like="cup",
+        ),
         # Seed 001 (slippery tennis ball and bottle), seeds 002/003 (orange-sized sphere).
         ObjectSpec("tennis-ball", "sphere", (0.0335,), 0.058, 0.55, None, "seed 001"),
         ObjectSpec("bottle", "cylinder", (0.032, 0.090), 0.200, 0.4, None, "seed 001"),
@@ -79,6 +110,9 @@ GRASPS = ("bi", "tri", "power")
 # friction, and where set the crush force and the compliance. Every catalogue object needs
 # all of its entries here, or importing this module fails.
 _FRICTION = assumed("no paper gives it; silicone caps on plastic, shell or cloth, 0.4-0.9")
+# Seed 000 Table 3 runs the PD on the cup's positions on every cylinder and it misses the 3.4
+# and 2 cm ones: they sat where the cup had, not each where its own pinch is best.
+_LIKE_CUP = assumed("seed 000 Table 3: the cup's PD positions miss the small cylinders there")
 _S000_MASSES = "seed 000 sec. 'Experimental results': masses 'around 60 g (egg), 50 g (cup), 10 g'"
 OBJECT_SOURCES: dict[str, dict[str, Source]] = {
     "cup": {
@@ -99,16 +133,19 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "crush_force_n": assumed("a hen's egg cracks at about 25-30 N between two small pads"),
     },
     "cylinder80": {
+        "placed_like": _LIKE_CUP,
         "size_m": paper("seed 000 sec. 'Experimental results': 8 cm diameter (height assumed)"),
         "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
         "friction": _FRICTION,
     },
     "cylinder34": {
+        "placed_like": _LIKE_CUP,
         "size_m": paper("seed 000: 3.4 cm diameter (height assumed)"),
         "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
         "friction": _FRICTION,
     },
     "cylinder20": {
+        "placed_like": _LIKE_CUP,
         "size_m": paper("seed 000: 2 cm diameter (height assumed)"),
         "mass_kg": assumed("not given; a 10 cm plastic cylinder"),
         "friction": _FRICTION,
@@ -143,6 +180,7 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
 }
 _UNITS = {"size_m": "m", "mass_kg": "kg", "friction": "", "crush_force_n": "N"}
 _UNITS["compliance"] = "s, m"
+_UNITS["placed_like"] = "object"
 
 
 def _declare_objects() -> None:

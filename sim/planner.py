@@ -278,6 +278,10 @@ def solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     cfg = SceneConfig(object_name, grasp, hand)
     if grasp == "power":
         return _plan_power(cfg)
+    if o.placed_like is not None:
+        from grasplab.sim.plans import plan_grasp
+
+        return plan_placed(object_name, grasp, hand, plan_grasp(o.placed_like, grasp, hand))
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, GraspPlan((0.1, 0.0, -0.1), 0.0, fingers)))
     d = mujoco.MjData(m)
     index_y = hand.fingers[0].base_m[1]

@@ -12,6 +12,7 @@ from grasplab.app.batch import pibb
 from grasplab.controllers.cpg import (
     CPG_PRESETS,
     NAMES,
+    THETA_FULL,
     CpgParams,
     bounds,
     drive_references,
@@ -59,12 +60,19 @@ def test_cpg_output_for_table5_cup_by_hand() -> None:
         0.26424 * (2 + 0.18 * math.cos(2 * math.pi * 0.001)), abs=1e-5
     )
     assert cup.theta(0.0) == [0.0] * 5  # the hand starts open
-    # Mapped onto the drives: theta / 2 of each range, clipped: the index (2.15) closes fully,
-    # the thumb goes 0.757 / 2 of its 25 mm travel.
-    lo, hi = np.zeros(5), np.array([0.025, 0.025, 0.025, 1.0, 0.025])
+    # Mapped onto the drives: theta / theta_full of each range above its lo (a flexion
+    # drive's is where its tendon is taut), clipped at its top.
+    lo = np.array([0.005, 0.005, 0.005, -0.2, 0.005])
+    hi = np.array([0.025, 0.025, 0.025, 1.0, 0.025])
     out = np.zeros(5)
     drive_references(cup, 10.0, lo, hi, out)
-    assert out[0] == 0.025 and out[2] == pytest.approx(0.025 * 0.757015 / 2, abs=1e-8)
+    assert out[2] == pytest.approx(0.005 + 0.020 * 0.757015 / THETA_FULL, abs=1e-8)
+    # theta 0 holds a finger at lo (open, its tendon taut), and never below: the search box
+    # (C <= 2, R <= 1) closes a finger at most 3 / theta_full of the way, past Table 3's 20.2 mm.
+    high = CpgParams(c1=2.0, r1=1.0)  # theta_1 = 3 at t = 10 s (f = 0), theta_2 = 0
+    drive_references(high, 10.0, lo, hi, out)
+    assert out[1] == 0.005
+    assert 0.0202 < out[0] <= 0.025
 
 
 def test_cpg_files_and_presets_load_with_their_ranges_checked(tmp_path: object) -> None:

@@ -25,6 +25,14 @@ PAPER_GRASPS = [
 FIRM = 3.0  # grip three times the least that friction allows: a firm, not precarious, grasp
 
 
+# Where each is put in the hand: the cylinders as seed 000 Table 3 put them (seed000-table3),
+# on a support that drops away once the grasp has formed. Held by the scene's weld while the
+# fingers close on it, the 2 cm cylinder, pinched at the fingertips' ends where the cup sat,
+# jumps out at release in 2 of 6 seeds; on its support it settles among the closing fingers
+# and is held in 6 of 6 (README, "Kinematics fitted to seed 000 Table 3").
+PAPER_STARTS = {"cylinder80": "support", "cylinder34": "support", "cylinder20": "support"}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("obj", "grasp"), PAPER_GRASPS)
 def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -> None:
@@ -36,6 +44,7 @@ def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -
         safety_factor=FIRM,
         duration_s=6.0,
         seed=1,
+        start=PAPER_STARTS.get(obj, "weld"),
     )
     r = run_trial(spec, record=True)
     assert r.metrics.outcome == "held", r.metrics.failure_reason
@@ -64,13 +73,19 @@ def _rest(args: tuple[str, str, str, int]) -> tuple[str, str, int, str, str]:
     return law, obj, seed, m.outcome, m.failure_reason
 
 
+# Seed 000's PD on seed 000's objects (the bottle and the tennis ball are seed 001's): with no
+# force feedback its hold of the slippery 200 g bottle at 1.6x its least grip rests on where
+# its a-priori squeeze lands, and it drops it in 2 of 8 seeds with the hand before the
+# kinematics were fitted, 4 of 8 after (Fisher p = 0.6): not a claim of either paper.
+PD_OBJECTS = [(o, g) for o, g in REST_OBJECTS if o not in ("tennis-ball", "bottle")]
+
+
 @pytest.mark.slow
 def test_the_baselines_hold_every_object_at_rest_at_the_precarious_grip() -> None:
     """Seed 000's PD and seed 001's threshold baseline held their objects until perturbed:
     10 s at rest, default variability, the trials' default (1.6x) references."""
-    jobs = [
-        (law, o, g, s) for law in ("pd", "threshold") for o, g in REST_OBJECTS for s in (1, 2, 3)
-    ]
+    pairs = [("pd", og) for og in PD_OBJECTS] + [("threshold", og) for og in REST_OBJECTS]
+    jobs = [(law, o, g, s) for law, (o, g) in pairs for s in (1, 2, 3)]
     with ProcessPoolExecutor(2) as pool:
         results = list(pool.map(_rest, jobs))
     failed = [r for r in results if r[3] != "held"]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from grasplab.controllers.cpg import TABLE3_CPG_CUP_DESIRED_M, fit_theta_full
+from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.controllers.cpg import TABLE3_CPG_CUP_DESIRED_M, THETA_FULL, fit_theta_full
 from grasplab.sim.hand import HandParams
 from grasplab.sim.kinematics import TABLE3_STOPS_MM, fit_table3, touch_angles
 from grasplab.sim.planner import plan_placed
@@ -21,10 +22,22 @@ def test_the_fit_puts_every_stop_within_1_5_mm_of_table3() -> None:
     assert set(rows) == {(o, f) for o, stops in TABLE3_STOPS_MM.items() for f in stops}
     for (o, f), (sim, paper) in rows.items():
         assert sim == pytest.approx(paper, abs=WITHIN_MM), (o, f)
-    # A transmission a hand can have: pulleys of millimetres, a slack inside the travel.
-    assert 0.002 < fit.pulley_r1_m(hand) < 0.02
-    assert 1.0 < fit.thumb_pulley_scale < 3.0
-    assert 0.0 < fit.slack_m(0.0013) < hand.slider_travel_m / 2
+    # The shipped hand is the fit (grasplab calibrate checks the slack against a PD hold).
+    assert fit.pulley_r1_m(hand) == pytest.approx(hand.pulley_mcp_m, abs=1e-5)
+    assert fit.thumb_pulley_scale == pytest.approx(hand.thumb_pulley_scale, abs=0.005)
+    assert 0.0 < hand.tendon_slack_m < fit.offset_m
+
+
+def test_the_pd_on_the_cups_positions_ends_where_table3s_did() -> None:
+    """Seed 000 Table 3: the PD on the cup's predetermined positions reached 16.7 / 16.7 /
+    9.4 mm (index, middle, thumb); the calibrated hand within 1.5 mm of each."""
+    r = run_trial(
+        TrialSpec(object="cup", grasp="tri", preset="seed000-pd", pushes=0, variability="none")
+    )
+    assert r.metrics.outcome == "held"
+    stops = TABLE3_STOPS_MM["cup"]
+    for d, f in ((0, "index"), (1, "middle"), (2, "thumb")):
+        assert 1000 * r.drive_pos_m[d] == pytest.approx(stops[f], abs=WITHIN_MM), f
 
 
 def test_the_cylinders_sit_where_the_cup_sat_so_the_cups_positions_miss_the_small_ones() -> None:
@@ -46,11 +59,8 @@ def test_the_cylinders_sit_where_the_cup_sat_so_the_cups_positions_miss_the_smal
 
 def test_the_theta_map_fitted_with_the_slack_puts_table5s_cup_set_near_table3() -> None:
     hand = HandParams()
-    fit = fit_table3(hand)
-    slack = fit.slack_m(0.0013)
-    theta_full, rows = fit_theta_full(slack, hand.slider_travel_m)
-    # Table 5's C and R reach theta 3: the fitted map must close past Table 3's 20.2 mm.
-    assert 2.0 < theta_full < 4.5
+    theta_full, rows = fit_theta_full(hand.tendon_slack_m, hand.slider_travel_m)
+    assert theta_full == pytest.approx(THETA_FULL, abs=0.015)  # shipped as fitted
     assert [paper for _, _, paper in rows] == pytest.approx(
         [1000 * x for x in TABLE3_CPG_CUP_DESIRED_M]
     )

@@ -8,8 +8,11 @@ import sys
 import pytest
 
 from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.rig import planned_x_ds
 from grasplab.client import Lab, LabError
 from grasplab.controllers.spec import ParamError
+from grasplab.sim.hand import HandParams
+from grasplab.sim.plans import plan_grasp
 from tests.conftest import wait_for
 
 
@@ -21,10 +24,13 @@ def test_a_trial_takes_its_references_from_a_cpg_or_another_object() -> None:
     planner = run_trial(TrialSpec(**pd))  # type: ignore[arg-type]
     cup = run_trial(TrialSpec(references_from="cup", **pd))  # type: ignore[arg-type]
     assert planner.references == "planner" and cup.references == "cup's positions"
-    # The cup's positions are the larger object's: its fingers stop 5 mm further open than
-    # the 3.4 cm cylinder's touch position, short of it, and the cylinder falls (Table 3).
-    index = 0  # drives: index, middle, thumb F/E, thumb A/A, ring/little
-    assert cup.drive_pos_m[index] < planner.drive_pos_m[index] - 0.003
+    # The cup's positions are the larger object's: placed where the cup sat, the 3.4 cm
+    # cylinder is out of their reach, its fingers stop short of its touch position, and it
+    # falls (Table 3).
+    hand = HandParams()
+    touch = planned_x_ds(plan_grasp("cylinder34", "tri", hand), hand)
+    for d in (0, 1, 2):  # drives: index, middle, thumb F/E, thumb A/A, ring/little
+        assert cup.drive_pos_m[d] < touch[d] < planner.drive_pos_m[d]
     assert (planner.metrics.outcome, cup.metrics.outcome) == ("held", "dropped")
     cpg = run_trial(TrialSpec(cpg="cup-tri", **base))  # type: ignore[arg-type]
     assert cpg.references == "cpg:cup-tri"

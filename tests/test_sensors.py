@@ -111,8 +111,10 @@ def test_grasplab_calibrate_fits_again_and_says_the_shipped_value_is_the_fit() -
         check=True,
     )
     report = json.loads(out.stdout)
-    (fsr,) = report["fits"]
-    assert fsr["name"] == "fsr.bridge_resistance" and fsr["same"] is True
+    fits = {f["name"]: f for f in report["fits"]}
+    assert all(f["same"] is True for f in fits.values()), fits
+    assert set(fits) >= {"hand.pulley_r1", "hand.tendon_slack", "cpg.theta_full_range"}
+    fsr = fits["fsr.bridge_resistance"]
     assert [round(r["paper"], 2) for r in fsr["residuals"]] == list(TABLE1_SENSITIVITY_V_PER_N)
     chosen = {c["name"]: c["experiment"] for c in report["by_experiment"]}
     assert chosen["preset.seed000.kfi_m_per_ns"] == "seed000-force-gains"

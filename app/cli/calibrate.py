@@ -69,41 +69,78 @@ def stop_past_touch() -> float:
     return sum(ends[i] - touch[i] for i in (0, 1, 2)) / 3.0
 
 
-def kinematics() -> dict[str, Any]:
-    """sim.kinematics' fit of Table 3's stops (r1, the thumb's pulley scale, the slack), the
-    theta map fitted with it, and the shipped hand's positions beside the fit's."""
+# How close a shipped kinematic value must be to its fit: r1 is shipped to 0.01 mm, the thumb's
+# scale to 0.01, theta_full to 0.01; the slack within half an encoder count (25 mm / 255), the
+# resolution of the drives' end positions that delta is read from.
+R1_TOLERANCE_M = 0.5e-5
+SCALE_TOLERANCE = 0.005
+THETA_TOLERANCE = 0.015
+SLACK_TOLERANCE_COUNTS = 0.5
+
+
+def kinematics() -> list[dict[str, Any]]:
+    """sim.kinematics' fit of Table 3's stops (r1, the thumb's pulley scale, the slack) and
+    the theta map fitted with the slack, each against its shipped value."""
     from grasplab.controllers.cpg import THETA_FULL, fit_theta_full
+    from grasplab.controllers.pd import ENCODER_COUNTS
     from grasplab.sim.hand import HandParams
-    from grasplab.sim.kinematics import fit_table3, touch_angles
+    from grasplab.sim.kinematics import fit_table3
 
     hand = HandParams()
     fit = fit_table3(hand)
     delta = stop_past_touch()
-    q = touch_angles(hand)
     slack = fit.slack_m(delta)
-    theta_full, theta_rows = fit_theta_full(slack, hand.slider_travel_m)
+    theta_full, theta_rows = fit_theta_full(hand.tendon_slack_m, hand.slider_travel_m)
+    slack_tol = SLACK_TOLERANCE_COUNTS * hand.slider_travel_m / ENCODER_COUNTS
+    stops = "seed 000 Table 3's slider positions where the fingers stop (index and thumb)"
     values = [
-        ("hand.pulley_r1", fit.pulley_r1_m(hand), hand.pulley_mcp_m, "m"),
-        ("hand.thumb_pulley_scale", fit.thumb_pulley_scale, hand.thumb_pulley_scale, ""),
-        ("hand.tendon_slack", slack, hand.tendon_slack_m, "m"),
-        ("cpg.theta_full_range", theta_full, THETA_FULL, "theta"),
+        ("hand.pulley_r1", fit.pulley_r1_m(hand), hand.pulley_mcp_m, R1_TOLERANCE_M, "m", stops),
+        (
+            "hand.thumb_pulley_scale",
+            fit.thumb_pulley_scale,
+            hand.thumb_pulley_scale,
+            SCALE_TOLERANCE,
+            "",
+            stops,
+        ),
+        (
+            "hand.tendon_slack",
+            slack,
+            hand.tendon_slack_m,
+            slack_tol,
+            "m",
+            f"{stops}, less the PD's stop past the touch ({1000 * delta:.2f} mm)",
+        ),
+        (
+            "cpg.theta_full_range",
+            theta_full,
+            THETA_FULL,
+            THETA_TOLERANCE,
+            "theta",
+            "seed 000 Table 3's desired positions for the CPG on the cup from Table 5's set",
+        ),
     ]
-    rows = []
-    for o, f, fitted, mm in fit.rows:
-        shipped = 1000.0 * (hand.slider_m(f, q[o][f]) + delta)
-        rows.append({"what": f"{o} {f} stop (mm)", "fit": fitted, "shipped": shipped, "paper": mm})
-    for f, fitted, mm in theta_rows:
-        rows.append({"what": f"cup CPG {f} desired (mm)", "fit": fitted, "paper": mm})
-    return {
-        "name": "hand kinematics and the theta map",
-        "target": "seed 000 Table 3's slider positions where the fingers stop (index and "
-        f"thumb; the PD's stop past the touch, {1000 * delta:.2f} mm, taken off for the slack) "
-        "and its CPG desired positions on the cup from Table 5's set",
-        "values": [{"name": n, "fitted": a, "shipped": b, "unit": u} for n, a, b, u in values],
-        "residuals": rows,
-        "why": "not shipped yet: with the fitted hand seed 001's bottle drops under the PD at "
-        "rest in 4 of 8 seeds and the 2 cm cylinder in 3 of 8 under the parallel law (README)",
-    }
+    out = [
+        {
+            "name": name,
+            "target": target,
+            "fitted": fitted,
+            "shipped": shipped,
+            "unit": unit,
+            "same": abs(fitted - shipped) <= tol,
+            "residuals": [],
+        }
+        for name, fitted, shipped, tol, unit, target in values
+    ]
+    out[0]["residuals"] = [  # one fit for the three: its residuals once
+        {"what": f"{o} {f} stop (mm)", "sim": sim, "paper": mm, "residual": sim - mm}
+        for o, f, sim, mm in fit.rows
+    ]
+    out[3]["residuals"] = [
+        {"what": f"cup CPG {f} desired (mm)", "sim": sim, "paper": mm, "residual": sim - mm}
+        for f, sim, mm in theta_rows
+    ]
+    return out
 
 
 def by_experiment() -> list[dict[str, str]]:
@@ -114,31 +151,17 @@ def by_experiment() -> list[dict[str, str]]:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    fits = [fsr_bridge()]
+    fits = [fsr_bridge(), *kinematics()]
     chosen = by_experiment()
-    pending = [kinematics()]
     if args.json:
-        print(json.dumps({"fits": fits, "by_experiment": chosen, "not_shipped": pending}))
-        return 0 if all(f["same"] for f in fits) else 1
-    for f in fits:
-        state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
-        print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
-        _print_residuals(f["residuals"], 22, ".4f")
-    for c in chosen:
-        print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
-    for p in pending:
-        print(f"{p['name']}: fitted, {p['why']}; target {p['target']}")
-        for v in p["values"]:
-            print(
-                f"  {v['name']:24s} fitted {v['fitted']:.6g}  shipped {v['shipped']:.6g} "
-                f"{v['unit']}"
-            )
-        for r in p["residuals"]:
-            shipped = f"  shipped {r['shipped']:6.2f}" if "shipped" in r else ""
-            print(
-                f"  {r['what']:28s} paper {r['paper']:6.2f}  fit {r['fit']:6.2f} "
-                f"({r['fit'] - r['paper']:+.2f}){shipped}"
-            )
+        print(json.dumps({"fits": fits, "by_experiment": chosen}))
+    else:
+        for f in fits:
+            state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
+            print(f"{f['name']}: {f['fitted']:.6g} {f['unit']} ({state}); target {f['target']}")
+            _print_residuals(f["residuals"], 28, ".4f" if f["unit"] == "ohm" else ".2f")
+        for c in chosen:
+            print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
     return 0 if all(f["same"] for f in fits) else 1
 
 
