@@ -61,6 +61,25 @@ def test_a_stopped_threshold_grasp_keeps_its_sliders_and_its_grip_for_5_s() -> N
     assert np.abs(np.array(rig.truth.normal_n) - start_force).max() < 0.1
 
 
+def test_the_scene_lets_go_only_once_every_threshold_ramp_has_stopped() -> None:
+    """The egg's index touches deep in its travel (about 20 mm, the slack included): while it
+    still closes it reads a steady zero, and a release on steady forces alone dropped the egg
+    (ThresholdController.grasp_formed)."""
+    ctrl = ThresholdController()
+    rig = Rig(World(SceneConfig("egg", "tri")), ctrl)
+    rig.slip_enabled = False
+    while rig.release_s is None:
+        rig.tick()
+        assert rig.world.time_s < 5.0
+        if rig.release_s is None:
+            assert not ctrl.grasp_formed or all(s is not None for s in ctrl.stopped_s)
+    assert all(s is not None and s <= rig.release_s for s in ctrl.stopped_s)
+    t_end = rig.world.time_s + 2.0
+    while rig.world.time_s < t_end:
+        rig.tick()
+    assert rig.recorder.m.outcome == "held", rig.recorder.m.failure_reason
+
+
 def _threshold_grip(lag_s: float) -> tuple[float, float]:
     """Thumb threshold and the thumb's true normal force 0.5 s after it stopped."""
     ctrl = ThresholdController(ThresholdParams(grip_n=2.0))

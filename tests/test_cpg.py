@@ -41,9 +41,12 @@ def test_pibb_samples_around_the_mean_inside_the_box() -> None:
     b = pibb.sample(mu, 8, np.random.default_rng([3, 0]), lo, hi)
     assert a.shape == (8, 15) and np.array_equal(a, b)  # seeded: reproducible
     assert bool(np.all(a >= lo)) and bool(np.all(a <= hi))
-    many = pibb.sample(mu, 4000, np.random.default_rng(1), lo - 10, hi + 10)
-    # Eq. 1's sigma: a diagonal covariance of 0.1, i.e. a standard deviation of 0.316.
-    assert many.std(axis=0) == pytest.approx(np.full(15, math.sqrt(0.1)), rel=0.05)
+    # Eq. 1's sigma, a diagonal covariance, on the parameters normalised to their box: a
+    # standard deviation of sqrt(variance) of each box's width (0.316 at the paper's 0.1).
+    centre = 0.5 * (lo + hi)
+    many = pibb.sample(centre, 4000, np.random.default_rng(1), lo, hi, variance=0.001)
+    assert many.std(axis=0) == pytest.approx(math.sqrt(0.001) * (hi - lo), rel=0.05)
+    assert pibb.EXPLORATION_VARIANCE == 0.1
 
 
 def test_cpg_output_for_table5_cup_by_hand() -> None:

@@ -7,7 +7,19 @@ import math
 
 import numpy as np
 
+from grasplab.controllers.register import Uses, assumed, declare
+
 EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
+# Eq. 1's sigma is on the parameters normalised to their search box: the 15 boxes run from
+# 0.5 Hz (f) to 2 pi rad (the phases), and one variance of 0.1 in each one's own unit would
+# explore a phase by 5 % of its range and the frequency by 63 %.
+EXPLORATION_SPACE = declare(
+    "learning.exploration_space",
+    "normalised",
+    "",
+    assumed("eq. 1 gives sigma's elements (0.1), not their units: each box scaled to 1"),
+    uses=Uses(kinds=("learning",)),
+)
 # Eq. 3's lambda, in the cost's own unit: seed 000's counters "updated their values at each
 # step", so its J counts steps and lambda = 10 is ten steps of one counter. The lab's costs
 # are in finger-seconds; app.batch.learning divides them by the control tick before eq. 3.
@@ -22,9 +34,11 @@ def sample(
     hi: np.ndarray,
     variance: float = EXPLORATION_VARIANCE,
 ) -> np.ndarray:
-    """Eq. 1: K sets mu_k ~ N(mu, sigma) with sigma = variance I, kept inside the search box
-    (a sample beyond a bound is clipped to it). Shape (k, n)."""
-    draws = rng.normal(mu, np.sqrt(variance), size=(k, len(mu)))
+    """Eq. 1: K sets mu_k ~ N(mu, sigma) with sigma = variance I on the parameters normalised
+    to their search box [lo, hi] (EXPLORATION_SPACE), kept inside it (a sample beyond a
+    bound is clipped to it). Shape (k, n)."""
+    width = np.asarray(hi, dtype=float) - np.asarray(lo, dtype=float)
+    draws = mu + width * rng.normal(0.0, np.sqrt(variance), size=(k, len(mu)))
     clipped: np.ndarray = np.clip(draws, lo, hi)
     return clipped
 
