@@ -36,11 +36,13 @@ class HandGeometry:
         middle_base_xz_m: A of Fig. 5, the middle finger's MCP hinge (x, z), m.
         thumb_base_xz_m: B of Fig. 5, the thumb's MCP hinge at zero A/A (x, z), m.
         pad_radius_m: radius of the thumb's, index's and middle's distal pads, m.
+        tendon_slack_m: slider travel from encoder 0 before a flexion tendon is taut, m.
     """
 
     middle_base_xz_m: tuple[float, float] = (0.045, -0.004)
     thumb_base_xz_m: tuple[float, float] = (0.0, -0.030)
     pad_radius_m: tuple[float, float, float] = (0.0092, 0.0082, 0.0082)
+    tendon_slack_m: float = 0.0
 
 
 @dataclass

@@ -60,6 +60,7 @@ def hand_geometry(hand: HandParams) -> HandGeometry:
         middle_base_xz_m=(middle.base_m[0], middle.base_m[2]),
         thumb_base_xz_m=(hand.thumb.base_m[0], thumb_z),
         pad_radius_m=(hand.thumb.radius_m * pad, index.radius_m * pad, middle.radius_m * pad),
+        tendon_slack_m=hand.tendon_slack_m,
     )
 
 

@@ -235,8 +235,12 @@ def test_hybrid_law_holds_cup_and_egg_for_3_s_after_release(obj: str) -> None:
     # The grasp formed (every finger touched) while the weld still held the object.
     assert c.mode == "hybrid"
     assert c.hybrid_since_s is not None and c.hybrid_since_s < RELEASE_S
-    # The sum-of-forces row reached the grip: FSR sum within the sensors' 10 % (seed 002).
-    target = sum(rig.force_ref_n)
+    # The sum-of-forces row reached its reference: the grip, plus whatever slip prevention
+    # raised it by (the egg, pinched deep in the index's travel, slips once after release
+    # and is caught); FSR sum within the sensors' 10 % (seed 002).
+    raised = float(rig.obs.slip_force_n[rig.obs.sensed_active].sum())
+    target = sum(rig.force_ref_n) + raised
+    assert c.x_ref[FORCE_ROW] == pytest.approx(target)
     assert abs(float(rig.obs.force_n.sum()) - target) < 0.1 * target
 
 

@@ -88,6 +88,7 @@ class HybridController(Law):
         self._fingers = (True, True)
         self._release_pending = False
         self._cmd = Command()
+        self._slack = 0.0  # the hand's tendon slack (obs.hand), m
 
     @property
     def grasp_formed(self) -> bool:
@@ -133,6 +134,7 @@ class HybridController(Law):
         }
 
     def step(self, obs: Observation, dt: float) -> Command:
+        self._slack = obs.hand.tendon_slack_m
         if self._release_pending:
             self.mode = "retraction"
             self._release_pending = False
@@ -204,12 +206,12 @@ class HybridController(Law):
         gains = (p.d_aa_per_s, p.d_force_m_per_ns, p.d_ratio_per_s, p.d_diff_per_s)
         u_q = joint_command(t_mat, gains, self.e)
         top = obs.drive_max.tolist()
-        lim = p.squeeze_max_m
+        lim, slack = p.squeeze_max_m, self._slack
         for j, doa in enumerate(Q_DRIVES):
             v = q[j] + u_q[j] * dt
             if doa != THUMB_AA:
                 q0 = self._q_start[j]
-                v = min(max(v, q0 - lim, 0.0), q0 + lim, top[doa])
+                v = min(max(v, q0 - lim, 0.0), q0 + lim, top[doa] - slack) + slack
             else:
                 v = min(v, top[doa])
             self.setpoint[doa] = v
@@ -236,9 +238,11 @@ class HybridController(Law):
         act = obs.sensed_active.tolist()
         return any(act) and all(c for c, a in zip(self.contact, act, strict=True) if a)
 
-    @staticmethod
-    def _q(drive_values: list[float]) -> list[float]:
-        return [drive_values[d] for d in Q_DRIVES]
+    def _q(self, drive_values: list[float]) -> list[float]:
+        """Eqs. 1-2's joint variables: the thumb's A/A, then each flexion drive's travel past
+        its tendon's slack (where the finger starts to close)."""
+        s = self._slack
+        return [drive_values[d] - (0.0 if d == THUMB_AA else s) for d in Q_DRIVES]
 
     @staticmethod
     def _f(obs: Observation) -> list[float]:
