@@ -41,12 +41,17 @@ def test_pibb_samples_around_the_mean_inside_the_box() -> None:
     b = pibb.sample(mu, 8, np.random.default_rng([3, 0]), lo, hi)
     assert a.shape == (8, 15) and np.array_equal(a, b)  # seeded: reproducible
     assert bool(np.all(a >= lo)) and bool(np.all(a <= hi))
-    # Eq. 1's sigma, a diagonal covariance, on the parameters normalised to their box: a
-    # standard deviation of sqrt(variance) of each box's width (0.316 at the paper's 0.1).
+    # Eq. 1's sigma, a diagonal covariance of 0.1: a standard deviation of 0.316 in each
+    # parameter's own unit (raw, as shipped), or of each box's width (normalised, scanned).
+    assert (pibb.EXPLORATION_VARIANCE, pibb.EXPLORATION_SPACE) == (0.1, "raw")
+    many = pibb.sample(mu, 4000, np.random.default_rng(1), lo - 10, hi + 10)
+    assert many.std(axis=0) == pytest.approx(np.full(15, math.sqrt(0.1)), rel=0.05)
     centre = 0.5 * (lo + hi)
-    many = pibb.sample(centre, 4000, np.random.default_rng(1), lo, hi, variance=0.001)
-    assert many.std(axis=0) == pytest.approx(math.sqrt(0.001) * (hi - lo), rel=0.05)
-    assert pibb.EXPLORATION_VARIANCE == 0.1
+    rng = np.random.default_rng(1)
+    wide = pibb.sample(centre, 4000, rng, lo, hi, variance=0.001, space="normalised")
+    assert wide.std(axis=0) == pytest.approx(math.sqrt(0.001) * (hi - lo), rel=0.05)
+    with pytest.raises(ValueError, match="allowed: raw, normalised"):
+        pibb.sample(mu, 1, rng, lo, hi, space="box")
 
 
 def test_cpg_output_for_table5_cup_by_hand() -> None:

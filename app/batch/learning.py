@@ -50,7 +50,7 @@ COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's times
 LAW_PRESET = "seed000-pd"
 # x_ds is the CPG's alone: no squeeze past it (the PD's own is the planned positions').
 ROLLOUT_PARAMS = {"closure_offset_m": 0.0, "grip_squeeze": 0.0}
-FORMAT = "grasplab-cpg-learning-3"  # 2: eq. 3 on counter steps; 3: eq. 1 on the unit box
+FORMAT = "grasplab-cpg-learning-3"  # 2: eq. 3 on counter steps; 3: eq. 1 in a declared space
 
 
 def rollout_law() -> tuple[Any, SlipParams]:

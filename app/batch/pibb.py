@@ -7,19 +7,25 @@ import math
 
 import numpy as np
 
-from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.controllers.register import Uses, declare, paper
 
 EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
-# Eq. 1's sigma is on the parameters normalised to their search box: the 15 boxes run from
-# 0.5 Hz (f) to 2 pi rad (the phases), and one variance of 0.1 in each one's own unit would
-# explore a phase by 5 % of its range and the frequency by 63 %.
+# Eq. 1's sigma, read in each parameter's own unit (raw, the paper's words) or on the
+# parameters normalised to their search box (the boxes run from 0.5 Hz to 2 pi rad, so raw
+# explores a phase by 5 % of its range and the frequency by 63 %). Scanned on the cup and the
+# three cylinders (README, "PIBB"): normalised explores so widely that the period's mean cost
+# does not fall on the 2 cm cylinder within the paper's 50 periods (18.0 -> 17.9) and rises
+# again on the cup (4.4 at period 30, 12.4 at 50), where the paper's "training was always
+# successful"; raw falls on each.
 EXPLORATION_SPACE = declare(
     "learning.exploration_space",
-    "normalised",
+    "raw",
     "",
-    assumed("eq. 1 gives sigma's elements (0.1), not their units: each box scaled to 1"),
+    paper("seed 000 eq. 1: 'a diagonal covariance matrix with elements 0.1', no scaling"),
     uses=Uses(kinds=("learning",)),
+    scan=("raw", "normalised"),
 )
+SPACES = ("raw", "normalised")
 # Eq. 3's lambda, in the cost's own unit: seed 000's counters "updated their values at each
 # step", so its J counts steps and lambda = 10 is ten steps of one counter. The lab's costs
 # are in finger-seconds; app.batch.learning divides them by the control tick before eq. 3.
@@ -33,11 +39,16 @@ def sample(
     lo: np.ndarray,
     hi: np.ndarray,
     variance: float = EXPLORATION_VARIANCE,
+    space: str = EXPLORATION_SPACE,
 ) -> np.ndarray:
-    """Eq. 1: K sets mu_k ~ N(mu, sigma) with sigma = variance I on the parameters normalised
-    to their search box [lo, hi] (EXPLORATION_SPACE), kept inside it (a sample beyond a
-    bound is clipped to it). Shape (k, n)."""
-    width = np.asarray(hi, dtype=float) - np.asarray(lo, dtype=float)
+    """Eq. 1: K sets mu_k ~ N(mu, sigma) with sigma = variance I, in each parameter's own
+    unit (space "raw") or on the parameters normalised to their search box [lo, hi]
+    ("normalised"), kept inside the box (a sample beyond a bound is clipped to it).
+    Shape (k, n)."""
+    if space not in SPACES:
+        raise ValueError(f"learning.exploration_space: {space!r}; allowed: {', '.join(SPACES)}")
+    box = np.asarray(hi, dtype=float) - np.asarray(lo, dtype=float)
+    width = box if space == "normalised" else np.ones_like(box)
     draws = mu + width * rng.normal(0.0, np.sqrt(variance), size=(k, len(mu)))
     clipped: np.ndarray = np.clip(draws, lo, hi)
     return clipped
