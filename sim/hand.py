@@ -180,6 +180,12 @@ class HandParams:
         r1, r2 = self.pulleys(finger)
         return self.tendon_slack_m + r1 * q1 + r2 * (self.pip_curl_ratio * q1 if q2 is None else q2)
 
+    def mcp_reach_rad(self, finger: str) -> float:
+        """The furthest MCP angle the drive can pull the finger to on its free path: its
+        travel past the slack, or the joint's range, whichever ends first, rad."""
+        free = self.slider_travel_m - self.tendon_slack_m
+        return min(free / self.slider_per_mcp_m(finger), math.radians(self.mcp_range_deg))
+
     def slider_per_mcp_m(self, finger: str) -> float:
         """Slider travel per radian of MCP flexion on the free closure path (seed 000 eq. 9
         with q2 = c q1: x_s = slack + (r1 + c r2) q1), m/rad."""

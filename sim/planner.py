@@ -178,9 +178,7 @@ def touch_on_path(
         geoms = (pad, prox) if geom < 0 else (geom,)
         return min(mujoco.mj_geomDistance(m, d, g, target, 0.1, fromto) for g in geoms)
 
-    free = hand.slider_travel_m - hand.tendon_slack_m
-    limit = min(free / hand.slider_per_mcp_m(finger), math.radians(hand.mcp_range_deg))
-    qs = np.linspace(0.0, limit, 121)
+    qs = np.linspace(0.0, hand.mcp_reach_rad(finger), 121)
     gaps = [distance(float(q)) for q in qs]
     if gaps[0] <= 0.0:
         raise SceneError(f"grasp: the {finger} touches the object open")
@@ -245,12 +243,9 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     d = mujoco.MjData(m)
     d.joint("thumb_aa").qpos = aa
     c = hand.pip_curl_ratio
-    free = hand.slider_travel_m - hand.tendon_slack_m
-
-    def limit(f: str) -> float:
-        return min(free / hand.slider_per_mcp_m(f), math.radians(hand.mcp_range_deg))
-
-    curl = {f: _touch_angle(m, d, c, (f,), limit(f)) for f in ("index", "thumb", "ring")}
+    curl = {
+        f: _touch_angle(m, d, c, (f,), hand.mcp_reach_rad(f)) for f in ("index", "thumb", "ring")
+    }
     pip_limit = math.radians(hand.pip_range_deg)
     wrap = {f: _wrap_angle(m, d, c, f, curl[f], pip_limit) for f in curl}
     return GraspPlan(

@@ -17,15 +17,15 @@ EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
 # does not fall on the 2 cm cylinder within the paper's 50 periods (18.0 -> 17.9) and rises
 # again on the cup (4.4 at period 30, 12.4 at 50), where the paper's "training was always
 # successful"; raw falls on each.
+SPACES = ("raw", "normalised")
 EXPLORATION_SPACE = declare(
     "learning.exploration_space",
     "raw",
     "",
     paper("seed 000 eq. 1: 'a diagonal covariance matrix with elements 0.1', no scaling"),
     uses=Uses(kinds=("learning",)),
-    scan=("raw", "normalised"),
+    scan=SPACES,
 )
-SPACES = ("raw", "normalised")
 # Eq. 3's lambda, in the cost's own unit: seed 000's counters "updated their values at each
 # step", so its J counts steps and lambda = 10 is ten steps of one counter. The lab's costs
 # are in finger-seconds; app.batch.learning divides them by the control tick before eq. 3.
