@@ -84,3 +84,28 @@ def log10(y: float) -> float:
 def pow10(x: float) -> float:
     """10^x = e^(x ln 10)."""
     return exp(x * LN10)
+
+
+# Abramowitz and Stegun 4.4.46: acos x = sqrt(1 - x) (a0 + a1 x + ... + a7 x^7) on [0, 1],
+# |error| <= 2e-8 (an absolute bound: coarser than exp's, ample for the weights that use it).
+_ACOS_COEFFS = (
+    -0.0012624911,
+    0.0066700901,
+    -0.0170881256,
+    0.0308918810,
+    -0.0501743046,
+    0.0889789874,
+    -0.2145988016,
+    1.5707963050,
+)
+
+
+@kernel
+def acos(x: float) -> float:
+    """acos x on [-1, 1] (clipped there) from A&S 4.4.46; acos(-x) = pi - acos x."""
+    a = min(abs(x), 1.0)
+    p = _ACOS_COEFFS[0]
+    for c in _ACOS_COEFFS[1:]:
+        p = p * a + c
+    r = math.sqrt(1.0 - a) * p
+    return math.pi - r if x < 0.0 else r

@@ -138,6 +138,7 @@ DECLARING = (
     "grasplab.sim.hand",
     "grasplab.sim.objects",
     "grasplab.sim.scene",
+    "grasplab.sim.caps",
     "grasplab.sim.perturb",
     "grasplab.sim.sensors",
     "grasplab.sim.variability",

@@ -10,11 +10,16 @@ Each flexion drive is a slider pulling a tendon over the MCP and PIP pulleys, so
 slack is taken up x_s = slack + r1 q1 + r2 q2 (seed 000 eq. 9 with q0 = 0). The tendon is a cable: a
 one-sided limit behind a series spring (tendon and silicone-cap compliance), slack when the
 fingers are pushed closed. Preloaded torsion springs open the fingers (T_e of seed 000 eq. 10).
+
+The sensed pads (thumb, index, middle) wear silicone caps (seed 000 Fig. 4b): each pad is a
+body on a sprung, damped normal slide and two shear slides over the distal phalanx, and the
+FSR under it reads the cap's spring force (sim.tick.sense_hand).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from grasplab.controllers.register import Uses, assumed, calibrated, declare
@@ -129,13 +134,13 @@ class HandParams:
     motor_force_max_n: float = 250.0
     friction: DriveFriction = field(default_factory=DriveFriction)
     cable_stiffness_n_per_m: float = declare(
-        "hand.cap_tendon_stiffness",
+        "hand.tendon_stiffness",
         20000.0,
         "N/m",
-        assumed("the silicone caps' and tendons' stiffness is not given; about 3 N/mm at a tip"),
+        assumed("the tendons' stiffness is not given; about 3 N/mm at a tip, the caps apart"),
     )
-    """Series compliance of tendon and silicone cap, lumped into a spring between the
-    slider and the tendon's end (about 3 N/mm at the fingertip), N/m."""
+    """Series compliance of the tendon, a spring between the slider and the tendon's end
+    (about 3 N/mm at the fingertip; the silicone cap's is its own, cap_normal_n_per_m), N/m."""
     cable_damping_ns_per_m: float = 30.0
     cable_mass_kg: float = 0.05
     aa_armature_kgm2: float = 2e-4
@@ -154,6 +159,33 @@ class HandParams:
     slider (1 kg) at 3 cm/s under 30 N: stopped fingers roll along the object and the grip
     relaxes, the drives are backdrivable. At 0.9999 the creep is 1e-5 rad/s and 2 um/s:
     dry friction that sticks, as the IH2's joints and its non-backdrivable drives do."""
+    cap_normal_n_per_m: float = declare(
+        "hand.cap_stiffness",
+        16000.0,
+        "N/m",
+        assumed(
+            "seed 000's caps are silicone, no grade given: Shore A 30 (E 1.14 MPa by Gent's "
+            "relation), 2.5 mm thick over a 35 mm^2 patch, k = E A / t; scanned over Shore "
+            "A 20-40 and 2-3 mm"
+        ),
+        uses=Uses(field="cap_stiffness_n_per_m"),
+        scan=(5000.0, 16000.0, 25000.0),
+    )
+    """k_n: the silicone cap's stiffness normal to the pad, N/m."""
+    cap_shear_ratio: float = declare(
+        "hand.cap_shear_ratio",
+        1.0 / 3.0,
+        "",
+        assumed("silicone is incompressible: shear modulus G = E / 3, so k_t = k_n / 3"),
+    )
+    """k_t / k_n: the cap's stiffness across the pad over its normal one."""
+    cap_mass_kg: float = 0.003
+    """The cap's moving mass, 1 g of silicone and 2 g of joint armature: MuJoCo integrates
+    joint springs explicitly, and at 25 N/mm this keeps the cap's mode at omega dt <= 1.5,
+    inside the semi-implicit step's bound of 2 (the caps weigh 1 g; the armature is numerical)."""
+    cap_damping_ratio: float = 0.5
+    """The cap mode's damping ratio: silicone's loss settles it in a few cycles; its slow
+    creep is the FSR's lag (sim.sensors.FsrParams.lag_s)."""
     phalanx_density_kg_m3: float = 1100.0
     pad_radius_ratio: float = 0.97
     """Distal pad (the contact capsule) radius over its phalanx's."""
@@ -167,6 +199,10 @@ class HandParams:
         uses=Uses(when=("shake",)),
     )
     wrist_kv_nms: float = 8.0
+
+    def cap_damping_ns_per_m(self, stiffness_n_per_m: float) -> float:
+        """The damping that gives a cap slide of this stiffness cap_damping_ratio, N s/m."""
+        return 2.0 * self.cap_damping_ratio * math.sqrt(stiffness_n_per_m * self.cap_mass_kg)
 
     def pulleys(self, finger: str) -> tuple[float, float]:
         """(r1, r2) of a finger's MCP and PIP pulleys, m."""
@@ -241,8 +277,79 @@ def _stiction(p: HandParams) -> str:
     return f'solreffriction="0.001 1" solimpfriction="{d:.6g} {d:.6g} 0.001"'
 
 
-def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = "") -> str:
-    """Two bodies, MCP and PIP hinges about local y; phalanges along local +x."""
+SENSED = ("thumb", "index", "middle")  # the fingers with an FSR under a silicone cap
+
+
+def pad_point(u: float, length_m: float, radius_m: float) -> tuple[tuple[float, ...], ...]:
+    """A point on a distal pad (a capsule along the distal body's +x from 0 to length) and
+    its outward normal, in the distal body's frame: u <= 1 on the palmar (-z) face at
+    u * length; beyond 1 round the tip's cap, the normal turned u - 1 rad toward the tip."""
+    s, psi = (u, 0.0) if u <= 1.0 else (1.0, u - 1.0)
+    n = (math.sin(psi), 0.0, -math.cos(psi))
+    return (s * length_m + radius_m * n[0], 0.0, radius_m * n[2]), n
+
+
+Place = tuple[tuple[float, float, float], tuple[float, float, float]]
+"""Where an FSR sits: a point on the distal pad and the pad's outward normal there, in the
+distal body's frame (sim.caps.fsr_places)."""
+
+
+def default_place(p: HandParams, f: Finger) -> Place:
+    """An FSR placed 0.7 along the pad's palmar face (before a grasp places it)."""
+    point, n = pad_point(0.7, f.distal_m, f.radius_m * p.pad_radius_ratio)
+    return (point[0], point[1], point[2]), (n[0], n[1], n[2])
+
+
+def _unit(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    norm = math.sqrt(sum(c * c for c in v))
+    return (v[0] / norm, v[1] / norm, v[2] / norm)
+
+
+def _cap_xml(p: HandParams, f: Finger, place: Place, pad_geom: str) -> str:
+    """The silicone cap: the pad geom on a body that slides along the FSR's normal and
+    across it, sprung and damped, over the distal phalanx (rigid, its mass in a geom that
+    does not collide). The FSR site sits at place, the slides along its normal n (pressed
+    in: positive) and two directions across it (toward the tip, and n x that)."""
+    r_pad = f.radius_m * p.pad_radius_ratio
+    point, n = place
+    inward = (-n[0], -n[1], -n[2])
+    dot = n[0]  # the tip's direction (the pad's +x) less its part along n
+    tip = (1.0 - dot * n[0], -dot * n[1], -dot * n[2]) if abs(dot) < 0.99 else (0.0, 0.0, 1.0)
+    t1 = _unit(tip)
+    t2 = (n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2], n[0] * t1[1] - n[1] * t1[0])
+    k_n = p.cap_normal_n_per_m
+    k_t = k_n * p.cap_shear_ratio
+    c_n, c_t = p.cap_damping_ns_per_m(k_n), p.cap_damping_ns_per_m(k_t)
+    arm = p.cap_mass_kg - 0.001  # the cap's 1 g is its geom's; the rest is armature
+    # Every slide starts at rest (qpos 0): the pad sits where the rigid pad did. No range:
+    # MuJoCo's joint limits are soft on a 3 g body, and the springs carry every load the
+    # hand meets (20 N presses a cap 1.25 mm, within its 2.5 mm).
+    slides = (
+        (f"{f.name}_cap_n", inward, k_n, c_n),
+        (f"{f.name}_cap_t1", t1, k_t, c_t),
+        (f"{f.name}_cap_t2", t2, k_t, c_t),
+    )
+    joints = "".join(
+        f"""
+          <joint name="{name}" type="slide" axis="{_v(axis)}" limited="false"
+                 stiffness="{k:.6g}" damping="{c:.6g}" armature="{arm:.6g}"/>"""
+        for name, axis, k, c in slides
+    )
+    return f"""
+        <geom name="{f.name}_phalanx" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
+              size="{r_pad * 0.9:.6g}" density="{p.phalanx_density_kg_m3}" contype="0"
+              conaffinity="0" group="3"/>
+        <site name="{f.name}_fsr" pos="{_v(point)}" size="0.00254"/>
+        <body name="{f.name}_cap">{joints}
+          {pad_geom}
+        </body>"""
+
+
+def _finger_xml(
+    p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = "", place: Place | None = None
+) -> str:
+    """Two bodies, MCP and PIP hinges about local y; phalanges along local +x; a sensed
+    finger's pad on its silicone cap (_cap_xml), its FSR at place (default_place if None)."""
     mcp = f"{f.name}_mcp"
     pip = f"{f.name}_pip"
     # k1 = K r1 and k2 = K r2 / c with rest angles -p and -c p make the unloaded finger
@@ -255,7 +362,16 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
     col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
     pad_fr = _v(p.pad_friction)
     r = f.radius_m
-    # The FSR site sits on the palmar (-z local) face of the distal pad.
+    sensed = f.name in SENSED
+    # A cap weighs its 1 g of silicone; the phalanx under it is _cap_xml's.
+    inertia = 'mass="0.001"' if sensed else f'density="{p.phalanx_density_kg_m3}"'
+    pad = f"""<geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
+              size="{r * p.pad_radius_ratio:.6g}" {inertia} {col}
+              condim="4"
+              friction="{pad_fr}" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001"
+              rgba="0.85 0.72 0.62 1"/>"""
+    pad = _cap_xml(p, f, place or default_place(p, f), pad) if sensed else pad
+    # The tip site (the controllers' fingertip point) sits on the palmar (-z local) face.
     return f"""
     <body name="{f.name}_prox" pos="{_v(pos)}" {quat}>
       <joint name="{mcp}" type="hinge" axis="0 1 0" range="0 {math.radians(p.mcp_range_deg):.6g}"
@@ -270,27 +386,30 @@ def _finger_xml(p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = ""
                stiffness="{k2:.6g}" springref="{ref2:.6g}" damping="0.002"
                frictionloss="{p.joint_friction_nm:.6g}" {_stiction(p)}
                armature="1e-5"/>
-        <geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
-              size="{r * p.pad_radius_ratio:.6g}" density="{p.phalanx_density_kg_m3}" {col}
-              condim="4"
-              friction="{pad_fr}" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001"
-              rgba="0.85 0.72 0.62 1"/>
+        {pad}
         <site name="{f.name}_tip" pos="{f.distal_m * 0.7:.6g} 0 {-r:.6g}" size="0.002"/>
       </body>
     </body>"""
 
 
 def hand_body_xml(
-    p: HandParams, pos_m: tuple[float, float, float], quat: tuple[float, float, float, float]
+    p: HandParams,
+    pos_m: tuple[float, float, float],
+    quat: tuple[float, float, float, float],
+    fsr: Mapping[str, Place] | None = None,
 ) -> str:
-    """The hand subtree: wrist hinge, palm, four fingers and the thumb chain."""
+    """The hand subtree: wrist hinge, palm, four fingers and the thumb chain. fsr: where
+    each sensed pad's FSR sits (default_place for a finger it leaves out)."""
     hx, hy, hz = p.palm_half_m
     col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
-    fingers = "".join(_finger_xml(p, f, f.base_m) for f in p.fingers)
+    fsr = fsr or {}
+    fingers = "".join(_finger_xml(p, f, f.base_m, place=fsr.get(f.name)) for f in p.fingers)
     t = p.thumb
     lo, hi = p.thumb_aa_range_deg
     q = _thumb_quat(p.thumb_back_deg)
-    thumb_chain = _finger_xml(p, t, (0.0, 0.0, -p.thumb_metacarpal_m), f'quat="{_v(q)}"')
+    thumb_chain = _finger_xml(
+        p, t, (0.0, 0.0, -p.thumb_metacarpal_m), f'quat="{_v(q)}"', place=fsr.get("thumb")
+    )
     sliders = "".join(
         f"""
       <body name="slider_{n}" pos="{-hx * 0.5:.6g} {y:.6g} 0">

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize, root
 
 from grasplab.sim import vec3
-from grasplab.sim.hand import FINGER_NAMES, HandParams
+from grasplab.sim.hand import FINGER_NAMES, HandParams, pad_point
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError, scene_xml
 
@@ -65,12 +65,8 @@ def _pad_points(
         length = 2.0 * float(m.geom_size[gid, 1])
         radius = float(m.geom_size[gid, 0])
         u = s_thumb if f == "thumb" else s_finger
-        # u <= 1: on the palmar face at u * length; beyond 1: round the tip's cap, the
-        # normal turned (u - 1) rad from the palmar face toward the tip.
-        s, psi = (float(u), 0.0) if u <= 1.0 else (1.0, float(u) - 1.0)
-        n_local = (math.sin(psi), 0.0, -math.cos(psi))
+        local, n_local = pad_point(float(u), length, radius)
         brot = body.xmat
-        local = (s * length + radius * n_local[0], 0.0, radius * n_local[2])
         point = vec3.add(body.xpos, vec3.rotate(brot, local))
         out[i, 0] = vec3.rotate_back(rot, vec3.sub(point, palm.xpos))
         out[i, 1] = vec3.rotate_back(rot, vec3.rotate(brot, n_local))

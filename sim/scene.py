@@ -7,12 +7,14 @@ implicitfast, elliptic cones with impratio 10-100, condim 4 pads with priority, 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.sim.hand import (
     FINGER_NAMES,
     HandParams,
+    Place,
     hand_actuators_xml,
     hand_body_xml,
     hand_tendons_xml,
@@ -230,6 +232,15 @@ def _sensors_xml() -> str:
     lines.append('<contact geom1="floor" body2="object" data="found"/>')
     lines.append('<framepos objtype="body" objname="object" reftype="body" refname="palm"/>')
     lines.append('<framequat objtype="body" objname="object"/>')
+    # Per sensed pad, for its FSR: where the contact lies and its normal (the same contact as
+    # above), where the FSR's centre is, the silicone cap's three slides.
+    for f in ("thumb", "index", "middle"):
+        lines.append(
+            f'<contact geom1="{f}_pad" body2="object" data="pos normal" reduce="maxforce" num="1"/>'
+        )
+        lines.append(f'<framepos objtype="site" objname="{f}_fsr"/>')
+        for j in ("n", "t1", "t2"):
+            lines.append(f'<jointpos joint="{f}_cap_{j}"/>')
     return "\n    ".join(lines)
 
 
@@ -256,8 +267,9 @@ def _probe_actuators_xml(arm: ProbeArm) -> str:
     )
 
 
-def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
-    """MJCF of the whole scene; the object starts at its planned place, welded to the palm."""
+def scene_xml(cfg: SceneConfig, plan: GraspPlan, fsr: Mapping[str, Place] | None = None) -> str:
+    """MJCF of the whole scene; the object starts at its planned place, welded to the palm.
+    fsr: where each sensed pad's FSR sits (sim.caps.fsr_places; default_place without)."""
     p = cfg.hand
     o = cfg.obj
     # Palm frame to world: a quarter turn about x, (x, y, z) -> (x, -z, y).
@@ -286,7 +298,7 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan) -> str:
     <light pos="0 0 1.5" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="0.6 0.6 0.01" contype="{FLOOR_CONTYPE}"
           conaffinity="{OBJ_CONTYPE}" rgba="0.85 0.85 0.8 1"/>
-    {hand_body_xml(p, HAND_POS_M, HAND_QUAT)}
+    {hand_body_xml(p, HAND_POS_M, HAND_QUAT, fsr)}
     <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}" quat="{_v4(quat)}">
       <freejoint name="object_free"/>
       {_object_geom_xml(o, fr, o.mass_kg * cfg.mass_scale)}

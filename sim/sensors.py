@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.fixedmath import log10, pow10
+from grasplab.controllers.fixedmath import acos, log10, pow10
 from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import calibrated, declare
+from grasplab.controllers.register import Uses, assumed, calibrated, declare
 
 # Table 1's sensitivities S_m, thumb, index, middle, V/N.
 TABLE1_SENSITIVITY_V_PER_N = (0.31, 0.35, 0.27)
+# Table 1's RMSE of each calibration fit, thumb, index, middle, V: the scatter of the
+# fingertip-sensor-cap structure about eq. 11 (sim.variability draws it per trial).
+TABLE1_RMSE_V = (0.0438, 0.0446, 0.0575)
+# The Interlink 400's "circular active area with a diameter of 5.08 mm" (seed 000), m.
+FSR_ACTIVE_RADIUS_M = 0.00254
 # The force over which S_m is read: the paper calibrated "over the range [0.2-8] N", and
 # S_m = (V(0) - V(8 N)) / 8 N, the drop from the unloaded bridge to the range's top.
 SENSITIVITY_SPAN_N = 8.0
@@ -98,6 +104,70 @@ def fsr_read(
     return min(f, range_n)
 
 
+# How far the silicone cap spreads a contact's load over the FSR. A point load through the
+# 2.5 mm layer (hand.cap_stiffness) at about 45 degrees, with its 1-2 mm contact patch at 1 N
+# on Shore A 30, reaches about 4 mm; a moulded cap that bears on the sensor as a shell spreads
+# it over the pad. The lab's pads are capsules, straight along their length, so a contact on
+# one wanders along it with the object's placement far more than on a rounded fingertip (2 mm
+# of placement moves the thumb's contact on the egg 8 mm): the default reads a contact anywhere
+# on the distal pad (half its 32 mm length), and the scan shows what a narrower spread does.
+LOAD_SPREAD_RADIUS_M = declare(
+    "fsr.load_spread_radius",
+    0.016,
+    "m",
+    assumed(
+        "not given, and nothing in seed 000 calibrates it: a moulded cap bearing on the FSR "
+        "from the whole distal pad (half its length); scanned down to the pad's half-width "
+        "(8 mm), a point load through the 2.5 mm layer (4 mm) and no spread (2.54 mm)"
+    ),
+    uses=Uses(field="fsr_load_spread_m"),
+    scan=(0.00254, 0.004, 0.008, 0.016),
+)
+
+
+# What the FSR reads of the load on its cap. A flat sensor reads the load normal to itself;
+# on the lab's straight (capsule) pads a contact wanders round the tip with the object's
+# placement and the fingers' roll, where the load on a rounded fingertip's sensor would stay
+# near its normal, so by default the FSR reads the cap's load normal to the contact, and the
+# scan runs the flat sensor's reading too.
+FSR_READS = declare(
+    "fsr.reads",
+    "contact",
+    "",
+    assumed(
+        "what an FSR under a cap reads of a slanted load is not given: the cap's load normal "
+        "to the contact (a contact that wanders round the capsule pads' tip is not charged as "
+        "a slant); scanned against the load along the sensor's own normal ('sensor')"
+    ),
+    uses=Uses(field="fsr_reads"),
+    scan=("contact", "sensor"),
+)
+READINGS = ("contact", "sensor")
+
+
+@kernel
+def _lens(r1: float, r2: float, d: float) -> float:
+    """The overlap area of two discs of radii r1, r2 whose centres lie d apart, m^2."""
+    if d >= r1 + r2:
+        return 0.0
+    small = min(r1, r2)
+    if d <= abs(r1 - r2):
+        return math.pi * small * small
+    a1 = r1 * r1 * acos((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1))
+    a2 = r2 * r2 * acos((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2))
+    kite = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2)
+    return a1 + a2 - 0.5 * math.sqrt(kite)
+
+
+@kernel
+def fsr_area_weight(distance_m: float, radius_m: float, spread_m: float) -> float:
+    """The share of a contact's load on the cap that the FSR reads when the contact lies
+    distance_m from the active disc's centre, relative to a centred contact's (the load of
+    the calibration, Table 1): the cap spreads the load evenly over a disc of radius
+    spread_m, and the FSR bears the part on its active disc (radius radius_m)."""
+    return _lens(spread_m, radius_m, distance_m) / _lens(spread_m, radius_m, 0.0)
+
+
 # Table 1 of seed 000, in the order thumb, index, middle.
 TABLE1 = (
     FsrCalibration(a=1.028, b=2.766, c=4955.0, d=-0.652),
@@ -126,6 +196,12 @@ class FsrParams:
             calibration does not know it.
         drift_v_per_s: drift of each offset while the trial runs, V/s (FSR creep and
             temperature).
+        active_radius_m: the radius of the active disc, centred where the grasp was planned
+            to touch (sim.caps); a contact off it is read by the share of its load on the
+            disc (fsr_area_weight).
+        load_spread_radius_m: the radius over which the cap spreads a contact's load.
+        reads: "contact": the cap's load normal to the contact; "sensor": along the FSR's own
+            normal (FSR_READS).
     """
 
     noise_v: float = 0.003
@@ -135,6 +211,9 @@ class FsrParams:
     offset_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
     drift_v_per_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     calibration: tuple[FsrCalibration, ...] = TABLE1
+    active_radius_m: float = FSR_ACTIVE_RADIUS_M
+    load_spread_radius_m: float = LOAD_SPREAD_RADIUS_M
+    reads: str = FSR_READS
 
     def read(self, finger: int, true_force_n: float, noise: float, time_s: float = 0.0) -> float:
         """One sample: the force on the sensor (after the cap's lag, see World.sense) through

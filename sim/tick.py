@@ -17,7 +17,7 @@ from grasplab.controllers.interface import (
 )
 from grasplab.controllers.jit import kernel
 from grasplab.sim.drive import assist_force, encoder_reading
-from grasplab.sim.sensors import fsr_read
+from grasplab.sim.sensors import fsr_area_weight, fsr_read
 
 # Layout of sensordata, as written by sim.scene._sensors_xml: the five drives' positions
 # (0-4) and velocities (5-9), then per sensed pad:
@@ -26,10 +26,27 @@ TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
 FOUND = TIPS + 3 * TIP_STRIDE  # then each finger's contact, the palm's, the floor's
 PALM, FLOOR = FOUND + 5, FOUND + 6
 OBJ_POS = slice(FLOOR + 1, FLOOR + 4)  # then the object's orientation (4)
+# Then per sensed pad, for its FSR: the contact's position (3) and normal (3), the FSR
+# centre's position (3), the cap's slides (normal, across, across).
+CAPS = OBJ_POS.stop + 4
+CAP_STRIDE = 12
+CAP_CONTACT, CAP_NORMAL, CAP_FSR, CAP_PRESS = 0, 3, 6, 9
 
 # The sensor model's state, one float array: last encoder readings, filtered velocities,
-# the force through each cap's lag.
-ENC_PREV, VEL_F, CAP, SENSE_STATE = 0, 5, 10, 13
+# the force through each cap's lag, each FSR's last contact weight.
+ENC_PREV, VEL_F, CAP, WEIGHT, SENSE_STATE = 0, 5, 10, 13, 16
+# The FSR row's entries (World._fsr_row): noise, threshold, range, lag factor, offsets (3),
+# drifts (3), the caps' normal and shear stiffness, the FSR's active radius, the caps' load
+# spread, and which load the FSR reads (1: normal to the contact, 0: normal to the sensor).
+FSR_OFFSET, FSR_DRIFT, FSR_CAP_K, FSR_CAP_KT, FSR_RADIUS, FSR_SPREAD, FSR_ALONG_CONTACT = (
+    4,
+    7,
+    10,
+    11,
+    12,
+    13,
+    14,
+)
 VEL_BETA = 0.118  # 1 - exp(-2 pi 40 Hz * 0.5 ms): the firmware's 40 Hz velocity low-pass
 
 
@@ -45,6 +62,8 @@ def sense_hand(
     noise_i: int,
     t: float,
     dt: float,
+    cap_axes: np.ndarray,
+    cap_joints: np.ndarray,
     drive_pos: np.ndarray,
     drive_vel: np.ndarray,
     force_n: np.ndarray,
@@ -53,8 +72,12 @@ def sense_hand(
 
     Encoders: each drive's position on the 8-bit grid of its range (seed 000: "between 0 and
     255"); velocity: the differenced reading through a 40 Hz first-order low-pass (firmware
-    side). FSRs: the pad's normal contact force reaches the sensor through the silicone
-    cap's first-order lag, then eq. 11 with the bridge's offset and noise (sim.sensors).
+    side). FSRs: the silicone cap's spring force, the load it carries normal to the contact
+    (the three slides' springs, k x along each slide's axis, on the contact's normal), or,
+    with the other reading, along the FSR's own normal alone (k_n x_n); the share of it on
+    the active disc where the contact lies (sim.sensors.fsr_area_weight; the last contact's
+    while none); through the cap's first-order lag (its creep); then eq. 11 with the
+    bridge's offset and noise.
 
     Args:
         sd: MuJoCo's sensordata (layout above).
@@ -62,11 +85,15 @@ def sense_hand(
         lo, span: each drive's range.
         cal: the three calibrations' rows (FsrParams.table()).
         fsr: noise_v, threshold, range, the cap's lag factor dt / (lag + dt), each bridge's
-            offset (V), each offset's drift (V/s).
+            offset (V), each offset's drift (V/s), the caps' k_n (N/m), the FSR's active
+            radius and the caps' load spread (m).
         noise, noise_i: a table of standard-normal draws (three a row) and this tick's row.
         t: the time of the reading, s.
+        cap_axes, cap_joints: MuJoCo's joint axes in the world (MjData.xaxis) and each
+            sensed cap's three slide joints (normal, across, across), ids into them.
     """
-    prev, vel, cap = state[ENC_PREV:VEL_F], state[VEL_F:CAP], state[CAP:SENSE_STATE]
+    prev, vel, cap = state[ENC_PREV:VEL_F], state[VEL_F:CAP], state[CAP:WEIGHT]
+    weight = state[WEIGHT:SENSE_STATE]
     inv_dt = 1.0 / dt
     for i in range(5):
         x = encoder_reading(sd[i], lo[i], span[i])
@@ -76,9 +103,31 @@ def sense_hand(
         drive_vel[i] = vel[i]
     a = fsr[3]
     for k in range(3):
-        fn = sd[TIPS + k * TIP_STRIDE + 1]
-        cap[k] += a * ((fn if fn > 0.0 else 0.0) - cap[k])
-        offset = fsr[4 + k] + fsr[7 + k] * t
+        o = CAPS + k * CAP_STRIDE
+        if sd[TIPS + k * TIP_STRIDE] > 0.0:  # in contact: where it lies on the FSR
+            dx = sd[o + CAP_CONTACT] - sd[o + CAP_FSR]
+            dy = sd[o + CAP_CONTACT + 1] - sd[o + CAP_FSR + 1]
+            dz = sd[o + CAP_CONTACT + 2] - sd[o + CAP_FSR + 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            weight[k] = fsr_area_weight(dist, fsr[FSR_RADIUS], fsr[FSR_SPREAD])
+        if fsr[FSR_ALONG_CONTACT] > 0.0 and sd[TIPS + k * TIP_STRIDE] > 0.0:
+            # The springs' push on the pad, k x along each slide's axis the other way (a
+            # slide pressed in pushes the pad out), on the contact's normal (pad to object).
+            load = 0.0
+            for j in range(3):
+                stiff = fsr[FSR_CAP_K] if j == 0 else fsr[FSR_CAP_KT]
+                axis = cap_axes[cap_joints[k, j]]
+                along = (
+                    axis[0] * sd[o + CAP_NORMAL]
+                    + axis[1] * sd[o + CAP_NORMAL + 1]
+                    + axis[2] * sd[o + CAP_NORMAL + 2]
+                )
+                load -= stiff * sd[o + CAP_PRESS + j] * along
+        else:
+            load = fsr[FSR_CAP_K] * sd[o + CAP_PRESS]
+        fn = load * weight[k] if load > 0.0 else 0.0
+        cap[k] += a * (fn - cap[k])
+        offset = fsr[FSR_OFFSET + k] + fsr[FSR_DRIFT + k] * t
         draw = noise[noise_i, k]
         force_n[k] = fsr_read(cal[k], fsr[0], fsr[1], fsr[2], cap[k], draw, offset)
 

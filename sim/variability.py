@@ -2,7 +2,8 @@
 
 A real trial differs from the last: the object is put into the hand a little off, its
 friction and mass are not the catalogue's, the arm's probe meets it a little elsewhere, the
-FSRs' offsets drift, and the operator starts the arm when the forces look steady. Each source
+FSRs' calibrations are off by their fit's scatter and drift, and the operator starts the arm
+when the forces look steady. Each source
 is a field of Variability with its magnitude and reason; `grasplab trial --variability none`
 turns them all off. The same values serve every experiment: nothing is tuned per table cell.
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.spec import ParamInfo, param, param_infos
+from grasplab.sim.sensors import TABLE1_RMSE_V
 
 LEVELS = ("none", "default")
 
@@ -86,14 +88,16 @@ class Variability:
         doc="deviation of the push direction from the nominal one, per cross axis",
         label="probe direction spread",
     )
-    fsr_offset_v: float = param(
-        0.01,
+    fsr_error: float = param(
+        1.0,
         lo=0.0,
-        hi=0.5,
-        unit="V",
-        doc="offset of each FSR bridge (cap preload, bridge balance) that the calibration does "
-        "not know; 0.01 V is about 0.03 N at the sensors' 0.3 V/N",
-        label="FSR offset spread",
+        hi=5.0,
+        unit="x Table 1 RMSE",
+        doc="each FSR's calibration error in a trial, a voltage offset with the RMS of seed 000 "
+        "Table 1's fit (0.0438, 0.0446, 0.0575 V) times this: the fingertip-sensor-cap "
+        "structure scatters that much about eq. 11, and the controller's calibration does "
+        "not know where it sits",
+        label="FSR calibration error",
     )
     fsr_drift_v_per_s: float = param(
         0.0005,
@@ -160,7 +164,9 @@ def draw(v: Variability, rng: np.random.Generator) -> Draw:
     place = sym(v.placement_mm * 1e-3, 3)
     yaw, tilt = sym(v.yaw_deg, 1)[0], sym(v.tilt_deg, 1)[0]
     friction, mass = sym(v.friction_rel, 1)[0], sym(v.mass_rel, 1)[0]
-    offset = sym(v.fsr_offset_v, 3)
+    # Uniform in [-x, x] has an RMS of x / sqrt(3): x = sqrt(3) RMSE reproduces Table 1's.
+    unit = sym(math.sqrt(3.0) * v.fsr_error, 3)
+    offset = [u * rmse for u, rmse in zip(unit, TABLE1_RMSE_V, strict=True)]
     drift = sym(v.fsr_drift_v_per_s, 3)
     return Draw(
         offset_m=(place[0], place[1], place[2]),

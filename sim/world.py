@@ -10,7 +10,8 @@ import numpy as np
 
 from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
 from grasplab.sim import vec3
-from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, HandParams
+from grasplab.sim.caps import fsr_places
+from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, SENSED, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.plans import plan_grasp
 from grasplab.sim.scene import (
@@ -31,6 +32,7 @@ from grasplab.sim.tick import (
     SENSE_STATE,
     TIP_STRIDE,
     TIPS,
+    WEIGHT,
     actuate_drives,
     model_terms,
     sense_hand,
@@ -113,7 +115,8 @@ class World:
         self.cfg = cfg
         self.fsr = fsr or FsrParams()
         self.plan: GraspPlan = plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
-        self.model = mujoco.MjModel.from_xml_string(scene_xml(cfg, self.plan))
+        self.fsr_places = fsr_places(cfg, self.plan)  # where the FSRs sit (sim.caps)
+        self.model = mujoco.MjModel.from_xml_string(scene_xml(cfg, self.plan, self.fsr_places))
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
         m = self.model
@@ -145,11 +148,10 @@ class World:
         self._drive_lo = self.drive_range()[0]
         self._drive_span = np.full(N_DOA, self._travel)
         self._drive_span[3] = self._aa_span
-        fsr_ = self.fsr
-        self._fsr_cal = fsr_.table()
-        lag = self.dt / (fsr_.lag_s + self.dt)  # the cap's first-order lag, per tick
-        head = [fsr_.noise_v, fsr_.threshold_n, fsr_.range_n, lag]
-        self._fsr_row = np.array(head + list(fsr_.offset_v) + list(fsr_.drift_v_per_s))
+        self._cap_joints = np.array(
+            [[m.joint(f"{f}_cap_{j}").id for j in ("n", "t1", "t2")] for f in SENSED]
+        )
+        self.set_fsr(self.fsr)
         fr = cfg.hand.friction
         self._friction = np.array(
             [
@@ -165,6 +167,19 @@ class World:
         self._ctrl = self.data.ctrl
         self.seed = seed
         self.reset()
+
+    def set_fsr(self, fsr: FsrParams) -> None:
+        """Sense through these FSRs from the next tick on (their calibrations, offsets,
+        noise and how they read the caps)."""
+        self.fsr = fsr
+        self._fsr_cal = fsr.table()
+        lag = self.dt / (fsr.lag_s + self.dt)  # the cap's first-order lag, per tick
+        head = [fsr.noise_v, fsr.threshold_n, fsr.range_n, lag]
+        hand = self.cfg.hand
+        k_n, k_t = hand.cap_normal_n_per_m, hand.cap_normal_n_per_m * hand.cap_shear_ratio
+        along_contact = 1.0 if fsr.reads == "contact" else 0.0
+        cap = [k_n, k_t, fsr.active_radius_m, fsr.load_spread_radius_m, along_contact]
+        self._fsr_row = np.array(head + list(fsr.offset_v) + list(fsr.drift_v_per_s) + cap)
 
     @property
     def object_body_id(self) -> int:
@@ -188,8 +203,10 @@ class World:
         self._noise = self._rng.standard_normal((4096, N_SENSED))
         self._noise_i = 0
         self._tick = 0
-        # Last encoder readings, filtered velocities, force through each cap's lag.
+        # Last encoder readings, filtered velocities, force through each cap's lag, each
+        # FSR's contact weight (a centred contact's until one is made).
         self._sense_state = np.zeros(SENSE_STATE)
+        self._sense_state[WEIGHT:SENSE_STATE] = 1.0
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None  # where the push started
         self._probe_u = np.zeros(3)  # and the unit direction it moves along
@@ -245,6 +262,8 @@ class World:
             self._noise_i,
             self.time_s,
             self.dt,
+            self.data.xaxis,
+            self._cap_joints,
             obs.drive_pos,
             obs.drive_vel,
             obs.force_n,

@@ -327,7 +327,7 @@ def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> No
         "probe.contact_timeconst",
         "hand.pulley_r1",
         "hand.pulley_r2",
-        "hand.cap_tendon_stiffness",
+        "hand.tendon_stiffness",
         "hand.wrist_axis",
         "cpg.theta_full_range",
         "learning.rollout_length",
@@ -370,7 +370,7 @@ def test_the_readme_tables_come_from_the_register() -> None:
     r1, r2 = by["hand.pulley_r1"] * 1000, by["hand.pulley_r2"] * 1000
     assert f"r1 = {r1:g} mm (MCP), r2 = {r2:g} mm (PIP)" in readme
     assert f"{by['hand.slider_travel'] * 1000:g} mm travel" in readme
-    assert f"{by['hand.cap_tendon_stiffness'] / 1000:g} kN/m series spring" in readme
+    assert f"{by['hand.tendon_stiffness'] / 1000:g} kN/m series spring" in readme
 
 
 def test_the_sensitivity_experiments_scan_the_registers_ranges() -> None:

@@ -110,7 +110,7 @@ def test_every_variability_source_has_a_magnitude_and_a_reason() -> None:
     names = {i.name for i in infos}
     for wanted in ("placement_mm", "yaw_deg", "friction_rel", "mass_rel", "probe_offset_mm"):
         assert wanted in names
-    assert {"probe_angle_deg", "fsr_offset_v", "fsr_drift_v_per_s", "onset_s"} <= names
+    assert {"probe_angle_deg", "fsr_error", "fsr_drift_v_per_s", "onset_s"} <= names
     for i in infos:
         assert isinstance(i.default, float) and i.default > 0.0 and len(i.doc) > 40, i.name
         assert getattr(NONE, i.name) == 0.0 and getattr(DEFAULT, i.name) == i.default

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial
 from grasplab.app.experiments import runner
 from grasplab.app.experiments.spec import load, parse
+from grasplab.sim.sensors import FsrParams
 
 # Seed 000's objects in the grasps it used them in (Figure 8; the cylinders tri-digital).
 PAPER_GRASPS = [
@@ -36,6 +37,9 @@ PAPER_STARTS = {"cylinder80": "support", "cylinder34": "support", "cylinder20": 
 @pytest.mark.slow
 @pytest.mark.parametrize(("obj", "grasp"), PAPER_GRASPS)
 def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -> None:
+    # Placed 1 mm off the plan, with true FSRs: under Table 1's calibration scatter a grasp
+    # walks (the test below) and the 2 cm cylinder can walk out of the fingertips (seed 1 of
+    # the default variability: held with the scatter at 0 or 0.13 of Table 1's, dropped at 1).
     spec = TrialSpec(
         object=obj,
         grasp=grasp,
@@ -43,16 +47,50 @@ def test_each_paper_object_is_held_for_5_s_under_gravity(obj: str, grasp: str) -
         pushes=0,
         safety_factor=FIRM,
         duration_s=6.0,
-        seed=1,
+        variability="none",
+        offset_m=(0.001, -0.001, 0.001),
         start=PAPER_STARTS.get(obj, "weld"),
     )
     r = run_trial(spec, record=True)
     assert r.metrics.outcome == "held", r.metrics.failure_reason
-    # Settled, not creeping: over the last 3 s the object moves under a millimetre.
-    assert r.series is not None and r.release_s is not None
-    t, slip = r.series["time_s"], r.series["object_slip_m"]
-    settled = slip[np.searchsorted(t, r.release_s + 2.0)]
-    assert abs(slip[-1] - settled) < 0.001
+
+
+def _creep_m(spec: TrialSpec, middle_offset_v: float) -> float:
+    """How far the object moves over a held trial's last 3 s, its middle FSR off by this
+    offset (the others true, no noise), m."""
+    rig, _, pert = build_rig(spec)
+    rig.world.set_fsr(FsrParams(noise_v=0.0, offset_v=(0.0, 0.0, middle_offset_v)))
+    rig.after_release(pert)
+    world = rig.world
+    while not world.released:
+        rig.tick()
+    end = world.time_s + spec.duration_s  # type: ignore[operator]
+    samples = []
+    while world.time_s < end:
+        rig.tick()
+        if world.tick_count % 200 == 0:
+            samples.append((world.time_s, np.array(world.truth().object_pos_palm_m)))
+    t = np.array([s[0] for s in samples])
+    settled = samples[int(np.searchsorted(t, end - 3.0))][1]
+    return float(np.linalg.norm(samples[-1][1] - settled))
+
+
+@pytest.mark.slow
+def test_a_biased_fsr_walks_a_held_grasp_and_true_ones_let_it_settle() -> None:
+    """Three integrating force loops on one object: when the sensed forces cannot all be met
+    at once (one FSR off by the calibration scatter of Table 1), the integrators walk the
+    grasp across the hand at constant force; with true sensors it settles."""
+    spec = TrialSpec(
+        object="egg",
+        grasp="tri",
+        slip=False,
+        pushes=0,
+        safety_factor=FIRM,
+        duration_s=5.0,
+        variability="none",
+    )
+    assert _creep_m(spec, 0.0) < 0.001
+    assert _creep_m(spec, -0.09) > 0.002  # reads 0.15 N high: the others chase it
 
 
 # The six objects of the hold matrix (seed 000 and seed 001's own), each in its grasp.

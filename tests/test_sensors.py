@@ -118,3 +118,10 @@ def test_grasplab_calibrate_fits_again_and_says_the_shipped_value_is_the_fit() -
     assert [round(r["paper"], 2) for r in fsr["residuals"]] == list(TABLE1_SENSITIVITY_V_PER_N)
     chosen = {c["name"]: c["experiment"] for c in report["by_experiment"]}
     assert chosen["preset.seed000.kfi_m_per_ns"] == "seed000-force-gains"
+    # The drives' settling, checked against seed 000's "around 0.5 s" (a check, not a fit):
+    # each flexion drive's time on the cup, every one after the closing began.
+    (settle,) = report["checks"]
+    assert settle["name"] == "drives.settling" and settle["paper"] == 0.5
+    times = [r["sim"] for r in settle["residuals"]]
+    assert len(times) == 3 and all(0.05 < t < 1.0 for t in times)
+    assert settle["agrees"] == (abs(settle["sim"] - 0.5) <= 0.25)

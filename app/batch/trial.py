@@ -42,7 +42,7 @@ from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, WristShake
 from grasplab.sim.quality import grasp_quality
 from grasplab.sim.scene import STARTS, SceneConfig, SceneError
-from grasplab.sim.sensors import FsrParams
+from grasplab.sim.sensors import FSR_READS, LOAD_SPREAD_RADIUS_M, READINGS, FsrParams
 from grasplab.sim.variability import LEVELS, Draw, draw, push_draw, variability
 from grasplab.sim.world import DivergenceError, World
 
@@ -63,6 +63,8 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "friction_scale": (0.2, 5.0, "", False),
     "probe_stiffness_n_per_m": (50.0, 50_000.0, "N/m", False),
     "probe_force_limit_n": (0.5, 100.0, "N", False),
+    "cap_stiffness_n_per_m": (1000.0, 100_000.0, "N/m", False),
+    "fsr_load_spread_m": (0.0015, 0.02, "m", False),
     "offset_m": (-0.03, 0.03, "m", False),
     "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
     "force_step_scale": (0.0, 5.0, "", False),
@@ -126,6 +128,11 @@ class TrialSpec:
     # The arm that carries the probe (sim.perturb.ProbeArm, where the defaults are declared).
     probe_stiffness_n_per_m: float = ProbeArm.stiffness_n_per_m
     probe_force_limit_n: float = ProbeArm.force_limit_n
+    # The silicone caps (sim.hand.HandParams.cap_normal_n_per_m) and how far they spread a
+    # contact's load over the FSR (sim.sensors.LOAD_SPREAD_RADIUS_M), where they are declared.
+    cap_stiffness_n_per_m: float = HandParams.cap_normal_n_per_m
+    fsr_load_spread_m: float = LOAD_SPREAD_RADIUS_M
+    fsr_reads: str = FSR_READS  # the cap's load normal to the contact, or to the sensor
     shake: bool = False
     variability: str = "default"
     start: str = "weld"
@@ -165,6 +172,7 @@ class TrialSpec:
             ("start", self.start, STARTS),
             ("force_profile", self.force_profile, FORCE_PROFILES),
             ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
+            ("fsr_reads", self.fsr_reads, READINGS),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
@@ -343,8 +351,14 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
                 stiffness_n_per_m=spec.probe_stiffness_n_per_m,
                 force_limit_n=spec.probe_force_limit_n,
             ),
+            hand=HandParams(cap_normal_n_per_m=spec.cap_stiffness_n_per_m),
         )
-        fsr = FsrParams(offset_v=var.fsr_offset_v, drift_v_per_s=var.fsr_drift_v_per_s)
+        fsr = FsrParams(
+            offset_v=var.fsr_offset_v,
+            drift_v_per_s=var.fsr_drift_v_per_s,
+            load_spread_radius_m=spec.fsr_load_spread_m,
+            reads=spec.fsr_reads,
+        )
         world = World(cfg, fsr, seed=spec.seed)
         references = spec.references()
     except SceneError as e:

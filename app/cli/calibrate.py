@@ -143,6 +143,56 @@ def kinematics() -> list[dict[str, Any]]:
     return out
 
 
+# Seed 000 on its Table 6 and 7 trials: "the fingers closed quickly, taking around 0.5 s to
+# reach a steady position". The check: the published law's closing on the cup (no push, no
+# variability), each flexion drive's 2 % settling time to where it stands at the release;
+# "around" read as within half of it either way.
+SETTLING_HOLD = {"object": "cup", "grasp": "tri", "preset": "seed000", "pushes": 0}
+SETTLING_PAPER_S = 0.5
+SETTLING_BAND = 0.02
+SETTLING_AROUND = 0.5
+
+
+def settling() -> dict[str, Any]:
+    """The drives' settling time on the cup against seed 000's "around 0.5 s"."""
+    import numpy as np
+
+    from grasplab.app.batch.trial import TrialSpec, run_trial
+
+    spec = TrialSpec(**SETTLING_HOLD, variability="none")  # type: ignore[arg-type]
+    result = run_trial(spec, record=True)
+    series = result.series
+    assert series is not None and result.release_s is not None
+    t = series["time_s"]
+    closing = t < result.release_s
+    rows: list[dict[str, Any]] = []
+    times: list[float] = []
+    for drive in ("index", "middle", "thumb_fe"):
+        x = series[f"pos_{drive}"][closing]
+        end = x[-1]
+        out = np.nonzero(np.abs(x - end) > SETTLING_BAND * end)[0]
+        settled = float(t[closing][out[-1] + 1]) if len(out) else 0.0
+        times.append(settled)
+        rows.append(
+            {
+                "what": f"{drive} 2 % settling (s)",
+                "sim": settled,
+                "paper": SETTLING_PAPER_S,
+                "residual": settled - SETTLING_PAPER_S,
+            }
+        )
+    slowest = max(times)
+    return {
+        "name": "drives.settling",
+        "target": "seed 000: the fingers take 'around 0.5 s to reach a steady position'",
+        "sim": slowest,
+        "paper": SETTLING_PAPER_S,
+        "unit": "s",
+        "agrees": abs(slowest - SETTLING_PAPER_S) <= SETTLING_AROUND * SETTLING_PAPER_S,
+        "residuals": rows,
+    }
+
+
 def by_experiment() -> list[dict[str, str]]:
     """The calibrated register entries that an experiment's trials choose."""
     from grasplab.app.experiments.spec import catalogue, load
@@ -153,8 +203,9 @@ def by_experiment() -> list[dict[str, str]]:
 def run_calibrate(args: argparse.Namespace) -> int:
     fits = [fsr_bridge(), *kinematics()]
     chosen = by_experiment()
+    checks = [settling()]
     if args.json:
-        print(json.dumps({"fits": fits, "by_experiment": chosen}))
+        print(json.dumps({"fits": fits, "by_experiment": chosen, "checks": checks}))
     else:
         for f in fits:
             state = "shipped as fitted" if f["same"] else f"SHIPPED {f['shipped']:g} DIFFERS"
@@ -162,6 +213,11 @@ def run_calibrate(args: argparse.Namespace) -> int:
             _print_residuals(f["residuals"], 28, ".4f" if f["unit"] == "ohm" else ".2f")
         for c in chosen:
             print(f"{c['name']}: chosen by trials, grasplab experiment run {c['experiment']}")
+        for check in checks:  # calibrated by nothing: a paper figure the model is held to
+            verdict = "agrees" if check["agrees"] else "DIFFERS"
+            what = f"{check['sim']:.3g} {check['unit']} ({verdict}); {check['target']}"
+            print(f"check {check['name']}: {what}")
+            _print_residuals(check["residuals"], 28, ".3f")
     return 0 if all(f["same"] for f in fits) else 1
 
 

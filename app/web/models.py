@@ -50,6 +50,7 @@ from grasplab.controllers.spec import (
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
 from grasplab.sim.scene import STARTS
+from grasplab.sim.sensors import READINGS
 from grasplab.sim.variability import LEVELS
 
 STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
@@ -157,6 +158,7 @@ if TYPE_CHECKING:  # names built at import; the type checker sees strings
     ObjectName = str
     GraspName = str
     Direction = str
+    FsrReading = str
     PresetName = str
     VariabilityLevel = str
     StartMode = str
@@ -167,6 +169,7 @@ else:
     ObjectName = _names("object", tuple(OBJECTS))
     GraspName = _names("grasp", GRASPS)
     Direction = _names("direction", tuple(DIRECTIONS))
+    FsrReading = _names("fsr_reads", READINGS)
     PresetName = _names("preset", tuple(PRESETS))
     VariabilityLevel = _names("variability", LEVELS)
     StartMode = _names("start", STARTS)
@@ -319,6 +322,13 @@ def _trial_model(law: str) -> type[BaseModel]:
         "object": (ObjectName, defaults["object"]),
         "grasp": (GraspName, defaults["grasp"]),
         "direction": (Direction, defaults["direction"]),
+        "fsr_reads": (
+            FsrReading,
+            Field(
+                defaults["fsr_reads"],
+                description="the load the FSRs read: normal to the contact, or to the sensor",
+            ),
+        ),
         "variability": (VariabilityLevel, defaults["variability"]),
         "start": (StartMode, defaults["start"]),
         "slip": (bool, defaults["slip"]),

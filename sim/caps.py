@@ -1,0 +1,75 @@
+"""Where each sensed pad's FSR sits: at the point where the planned grasp first touches it.
+
+Seed 000 mounts one FSR 400 (a 5.08 mm active disc) on each sensed distal phalanx under a
+silicone cap, and its grasps were sensed: the objects met the fingertips on their sensors.
+It does not say where on the pad that was. The lab centres each FSR where its pad touches the
+object at the plan's touch pose, the object at its planned place and orientation (not the
+trial's varied one: the sensor is on the hand), so what moves a contact off the sensor is what
+happens in the trial: the placement and tilt the trial draws, the fingers' rolling as they
+squeeze, a push. The cap's slides follow the pad's normal there (sim.hand._cap_xml).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from grasplab.controllers.register import assumed, declare
+from grasplab.sim import vec3
+from grasplab.sim.hand import SENSED, Place
+from grasplab.sim.scene import GraspPlan, SceneConfig, scene_xml
+
+FSR_PLACE = declare(
+    "hand.fsr_place",
+    "planned touch",
+    "",
+    assumed(
+        "seed 000 does not say where on the pad its FSRs sit; its grasps were sensed, so each "
+        "is centred where the planned grasp first touches its pad"
+    ),
+)
+
+
+def fsr_places(cfg: SceneConfig, plan: GraspPlan) -> dict[str, Place]:
+    """Each sensed pad's FSR: the pad's nearest point to the object, and the pad's outward
+    normal there, at the plan's touch pose with the object where the plan puts it, in the
+    distal body's frame."""
+    m = mujoco.MjModel.from_xml_string(scene_xml(cfg, plan))
+    d = mujoco.MjData(m)
+    c = cfg.hand.pip_curl_ratio
+    curls = {
+        "index": (plan.finger_curl_rad, plan.finger_pip_rad),
+        "middle": (plan.finger_curl_rad, plan.finger_pip_rad),
+        "thumb": (plan.thumb_curl_rad, plan.thumb_pip_rad),
+    }
+    for f, (q1, q2) in curls.items():
+        d.joint(f"{f}_mcp").qpos = q1
+        d.joint(f"{f}_pip").qpos = c * q1 if q2 is None else q2
+    d.joint("thumb_aa").qpos = plan.thumb_aa_rad
+    mujoco.mj_kinematics(m, d)
+    palm = d.body("palm")
+    centre = vec3.add(palm.xpos, vec3.rotate(palm.xmat, plan.object_pos_palm_m))
+    obj = m.joint("object_free")
+    qadr = int(m.jnt_qposadr[obj.id])
+    d.qpos[qadr : qadr + 3] = centre
+    d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_kinematics(m, d)
+    target = m.geom("object_geom").id
+    places: dict[str, Place] = {}
+    for f in SENSED:
+        pad = m.geom(f"{f}_pad").id
+        fromto = np.zeros(6)
+        mujoco.mj_geomDistance(m, d, pad, target, 0.05, fromto)
+        body = d.body(f"{f}_dist")
+        local = vec3.rotate_back(body.xmat, vec3.sub(fromto[:3], body.xpos))
+        # The capsule's axis runs along local +x from 0 to its length: the outward normal
+        # is from the nearest axis point to the surface point.
+        length = 2.0 * float(m.geom_size[pad, 1])
+        axis_x = min(max(float(local[0]), 0.0), length)
+        n = (float(local[0]) - axis_x, float(local[1]), float(local[2]))
+        norm = math.sqrt(n[0] ** 2 + n[1] ** 2 + n[2] ** 2)
+        unit = (n[0] / norm, n[1] / norm, n[2] / norm)
+        places[f] = ((float(local[0]), float(local[1]), float(local[2])), unit)
+    return places
