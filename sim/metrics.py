@@ -26,6 +26,10 @@ from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS
 DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
 CONTACT_LOSS_S = 0.1  # thumb or index pad off the object this long: the grasp is unstable
 TRUE_SLIP_SPEED_MPS = 0.002  # pad-relative slip speed that counts as real slip
+# ... when it lasts this long: the silicone caps' give lets a pad slide for a few milliseconds
+# as a load comes on it (7 ms, 0.03 mm, as the scene lets go of a held highlighter), which
+# is not a slip of the grasp.
+TRUE_SLIP_HOLD_S = 0.01
 
 
 @dataclass
@@ -152,7 +156,8 @@ _HAS_REF, _REF = 5, 6  # the object's place where the fingers took it (3 values)
 _LOST = 9  # thumb's and index's time off the object (2 values)
 _PREV_SLIP, _PEAK, _SLIP, _MAX_SLIP, _TRUE_ONSET, _EVENTS, _DETECTED = range(11, 18)
 _FAILED, _EVENT_X = 18, 19  # 0 while no failure is scored, 1 crushed, 2 dropped, 3 unstable
-_ACC = 20
+_SLIDING_SINCE = 20  # when the pads began to slide faster than TRUE_SLIP_SPEED_MPS (NaN: not)
+_ACC = 21
 # What update_metrics returns: the failure scored this tick.
 NO_EVENT, CRUSHED, DROPPED_TABLE, DROPPED_AWAY, LOST_THUMB, LOST_INDEX = range(6)
 
@@ -238,11 +243,17 @@ def update_metrics(
     if slip > acc[_MAX_SLIP]:
         acc[_MAX_SLIP] = slip
     if acc[_TRUE_ONSET] != acc[_TRUE_ONSET]:  # NaN: no true slip yet
+        sliding = False
         for k in range(3):
             o = TIPS + k * TIP_STRIDE
             speed = math.sqrt(sd[o + 5] ** 2 + sd[o + 6] ** 2) if sd[o] > 0.0 else 0.0
-            if sensed[k] and speed > TRUE_SLIP_SPEED_MPS:
-                acc[_TRUE_ONSET] = t
+            sliding = sliding or (sensed[k] and speed > TRUE_SLIP_SPEED_MPS)
+        if not sliding:
+            acc[_SLIDING_SINCE] = math.nan
+        elif acc[_SLIDING_SINCE] != acc[_SLIDING_SINCE]:
+            acc[_SLIDING_SINCE] = t
+        if t - acc[_SLIDING_SINCE] >= TRUE_SLIP_HOLD_S:  # False while NaN
+            acc[_TRUE_ONSET] = acc[_SLIDING_SINCE]
     detected = False
     for k in range(3):
         detected = detected or (obs_b[O_SLIP + k] and sensed[k])
@@ -292,7 +303,7 @@ class MetricsRecorder:
         crush = math.nan if crush_force_n is None else crush_force_n
         self._cfg = np.array([dt, crush, float(free_space), float(self.contacts.palm_allowed)])
         self.acc = np.zeros(_ACC)
-        self.acc[[_TRUE_ONSET, _DETECTED]] = math.nan
+        self.acc[[_TRUE_ONSET, _DETECTED, _SLIDING_SINCE]] = math.nan
         self._m = TrialMetrics(outcome="free" if free_space else "held")
 
     @property
