@@ -179,11 +179,24 @@ class HandParams:
         assumed("silicone is incompressible: shear modulus G = E / 3, so k_t = k_n / 3"),
     )
     """k_t / k_n: the cap's stiffness across the pad over its normal one."""
-    cap_mass_kg: float = 0.003
+    cap_mass_kg: float = declare(
+        "hand.cap_mass",
+        0.003,
+        "kg",
+        assumed(
+            "1 g of silicone (a 2.5 mm cap over a fingertip) and 2 g of joint armature: "
+            "MuJoCo's joint springs are explicit, and this keeps the cap's mode stable"
+        ),
+    )
     """The cap's moving mass, 1 g of silicone and 2 g of joint armature: MuJoCo integrates
     joint springs explicitly, and at 25 N/mm this keeps the cap's mode at omega dt <= 1.5,
     inside the semi-implicit step's bound of 2 (the caps weigh 1 g; the armature is numerical)."""
-    cap_damping_ratio: float = 0.5
+    cap_damping_ratio: float = declare(
+        "hand.cap_damping_ratio",
+        0.5,
+        "",
+        assumed("not given; silicone's loss settles the cap's mode in a few cycles"),
+    )
     """The cap mode's damping ratio: silicone's loss settles it in a few cycles; its slow
     creep is the FSR's lag (sim.sensors.FsrParams.lag_s)."""
     phalanx_density_kg_m3: float = 1100.0

@@ -84,9 +84,10 @@ def sense_hand(
         state: the sensor model's state (ENC_PREV, VEL_F, CAP), updated.
         lo, span: each drive's range.
         cal: the three calibrations' rows (FsrParams.table()).
-        fsr: noise_v, threshold, range, the cap's lag factor dt / (lag + dt), each bridge's
-            offset (V), each offset's drift (V/s), the caps' k_n (N/m), the FSR's active
-            radius and the caps' load spread (m).
+        fsr: the FSR row (FSR_* above): noise_v, threshold, range, the cap's lag factor
+            dt / (lag + dt), each bridge's offset (V) and its drift (V/s), the caps' k_n and
+            k_t (N/m), the FSR's active radius and the caps' load spread (m), and 1 to read
+            the load normal to the contact, 0 along the sensor's normal.
         noise, noise_i: a table of standard-normal draws (three a row) and this tick's row.
         t: the time of the reading, s.
         cap_axes, cap_joints: MuJoCo's joint axes in the world (MjData.xaxis) and each
