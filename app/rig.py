@@ -201,8 +201,14 @@ class Rig:
         self.obs.slip[:] = False
         obj = self.world.cfg.obj
         free = self.world.cfg.start == "free"
+        # A giving wall is crushed by its deflection (only if the scene has its plates).
+        dent = obj.wall.crush_deflection_m if obj.wall and self.world.wall_axes else None
         self.recorder = MetricsRecorder(
-            self.world.plan.fingers, obj.crush_force_n, self.world.dt, free_space=free
+            self.world.plan.fingers,
+            obj.crush_force_n,
+            self.world.dt,
+            free_space=free,
+            crush_deflection_m=dent,
         )
         self.cmd = Command()
         self.release_s: float | None = None  # when the scene let go of the object

@@ -11,7 +11,7 @@ k_d = 1,000, k_fi = 1,000 and k_fp = 50,000 without units.
 - k_p and k_d multiply slider errors inside eq. 10's bracket, which is a slider force (the
   bracket times the pulley radii r is a joint torque). In SI they are 210,000 N/m and
   1,000 N s/m: 1 mm of error asks for 210 N, the order of the drive's own stiction (60 N) and
-  force limit (250 N), and k_d / k_p = 4.8 ms puts the position loop's corner at 33 Hz, in
+  force limit (120 N), and k_d / k_p = 4.8 ms puts the position loop's corner at 33 Hz, in
   line with "the fingers closed quickly, taking around 0.5 s to reach a steady position".
 - k_fp and k_fi map the force error (eq. 8) onto the slider reference x_fs. Read in SI they
   would be 50 km of slider per newton. The scale of k_fp is set by the loop's physics: the

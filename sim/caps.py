@@ -1,4 +1,5 @@
-"""Where each sensed pad's FSR sits: at the point where the planned grasp first touches it.
+"""Where each sensed pad's FSR sits: at the point where the planned grasp first touches it;
+and where a giving wall (sim.objects.Wall) meets each pad, at the same touch.
 
 Seed 000 mounts one FSR 400 (a 5.08 mm active disc) on each sensed distal phalanx under a
 silicone cap, and its grasps were sensed: the objects met the fingertips on their sensors.
@@ -32,10 +33,19 @@ FSR_PLACE = declare(
 )
 
 
-def fsr_places(cfg: SceneConfig, plan: GraspPlan) -> dict[str, Place]:
-    """Each sensed pad's FSR: the pad's nearest point to the object, and the pad's outward
-    normal there, at the plan's touch pose with the object where the plan puts it, in the
-    distal body's frame."""
+Axis = tuple[float, float, float]
+
+
+def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], dict[str, Axis]]:
+    """At the plan's touch pose, the object where the plan puts it (upright):
+
+    Returns:
+        each sensed pad's FSR: the pad's nearest point to the object, and the pad's outward
+        normal there, in the distal body's frame;
+        and, for an object whose wall gives, the wall's inward normal where each pad meets
+        it (the cylinder's radial direction at the object's nearest point), in the object's
+        frame (empty for a rigid object).
+    """
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, plan))
     d = mujoco.MjData(m)
     c = cfg.hand.pip_curl_ratio
@@ -58,10 +68,15 @@ def fsr_places(cfg: SceneConfig, plan: GraspPlan) -> dict[str, Place]:
     mujoco.mj_kinematics(m, d)
     target = m.geom("object_geom").id
     places: dict[str, Place] = {}
+    walls: dict[str, Axis] = {}
     for f in SENSED:
         pad = m.geom(f"{f}_pad").id
         fromto = np.zeros(6)
         mujoco.mj_geomDistance(m, d, pad, target, 0.05, fromto)
+        if cfg.obj.wall is not None:  # the object is upright: its frame is the world's
+            rx, ry = float(fromto[3] - centre[0]), float(fromto[4] - centre[1])
+            radial = math.hypot(rx, ry)
+            walls[f] = (-rx / radial, -ry / radial, 0.0)
         body = d.body(f"{f}_dist")
         local = vec3.rotate_back(body.xmat, vec3.sub(fromto[:3], body.xpos))
         # The capsule's axis runs along local +x from 0 to its length: the outward normal
@@ -72,4 +87,4 @@ def fsr_places(cfg: SceneConfig, plan: GraspPlan) -> dict[str, Place]:
         norm = math.sqrt(n[0] ** 2 + n[1] ** 2 + n[2] ** 2)
         unit = (n[0] / norm, n[1] / norm, n[2] / norm)
         places[f] = ((float(local[0]), float(local[1]), float(local[2])), unit)
-    return places
+    return places, walls

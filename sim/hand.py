@@ -33,6 +33,8 @@ KINEMATICS_FIT = (
     "and thumb, one least squares with the other kinematic entries; grasplab calibrate)"
 )
 HAND_CONTYPE, HAND_CONAFFINITY = 1, 2
+# A giving wall's plates (sim.scene._wall_xml) meet only the sensed pads, which carry this bit.
+WALL_CONAFFINITY = 16
 
 
 @dataclass(frozen=True)
@@ -128,10 +130,28 @@ class HandParams:
     """Slider travel from fully open (encoder 0) to fully closed (encoder 255), m."""
     slider_mass_kg: float = 1.0
     """Motor and lead-screw inertia reflected onto the slider, kg."""
-    slider_damping_ns_per_m: float = 2000.0
-    """Back-EMF and viscous damping of the geared drive reflected onto the slider: with
-    the motor limit it sets the top closing speed (about 0.12 m/s), N s/m."""
-    motor_force_max_n: float = 250.0
+    slider_top_speed_mps: float = declare(
+        "hand.slider_top_speed",
+        0.125,
+        "m/s",
+        assumed(
+            "not given; the geared drive's speed at its force limit, checked against seed "
+            "000's 'around 0.5 s to reach a steady position' (grasplab calibrate)"
+        ),
+    )
+    """The slider's top speed: the motor's limit over the drive's back-EMF and viscous
+    damping reflected onto the slider (slider_damping_ns_per_m), m/s."""
+    motor_force_max_n: float = declare(
+        "hand.motor_force_max",
+        120.0,
+        "N",
+        calibrated(
+            "seed 000's FSR 400 range of 20 N (the forces it measured lay inside it): the "
+            "largest limit, in 10 N steps, at which no sensed fingertip's stall force on seed "
+            "000's sturdy objects passes 20 N (grasplab calibrate, check drives.stall_force)"
+        ),
+    )
+    """Each flexion drive's force limit on its slider, N."""
     friction: DriveFriction = field(default_factory=DriveFriction)
     cable_stiffness_n_per_m: float = declare(
         "hand.tendon_stiffness",
@@ -216,6 +236,12 @@ class HandParams:
     def cap_damping_ns_per_m(self, stiffness_n_per_m: float) -> float:
         """The damping that gives a cap slide of this stiffness cap_damping_ratio, N s/m."""
         return 2.0 * self.cap_damping_ratio * math.sqrt(stiffness_n_per_m * self.cap_mass_kg)
+
+    @property
+    def slider_damping_ns_per_m(self) -> float:
+        """Back-EMF and viscous damping of the geared drive reflected onto the slider: the
+        motor's limit over the top speed, N s/m."""
+        return self.motor_force_max_n / self.slider_top_speed_mps
 
     def pulleys(self, finger: str) -> tuple[float, float]:
         """(r1, r2) of a finger's MCP and PIP pulleys, m."""
@@ -378,8 +404,11 @@ def _finger_xml(
     sensed = f.name in SENSED
     # A cap weighs its 1 g of silicone; the phalanx under it is _cap_xml's.
     inertia = 'mass="0.001"' if sensed else f'density="{p.phalanx_density_kg_m3}"'
+    pad_col = col
+    if sensed:  # it also meets a giving wall's plates
+        pad_col = f'contype="{HAND_CONTYPE | WALL_CONAFFINITY}" conaffinity="{HAND_CONAFFINITY}"'
     pad = f"""<geom name="{f.name}_pad" type="capsule" fromto="0 0 0 {f.distal_m} 0 0"
-              size="{r * p.pad_radius_ratio:.6g}" {inertia} {col}
+              size="{r * p.pad_radius_ratio:.6g}" {inertia} {pad_col}
               condim="4"
               friction="{pad_fr}" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001"
               rgba="0.85 0.72 0.62 1"/>"""

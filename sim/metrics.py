@@ -21,7 +21,7 @@ from grasplab.controllers.interface import (
 )
 from grasplab.controllers.jit import kernel
 from grasplab.sim.hand import FINGER_NAMES
-from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS
+from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS, WALL
 
 DROP_DISTANCE_M = 0.03  # object this far from where the grasp formed counts as dropped
 CONTACT_LOSS_S = 0.1  # thumb or index pad off the object this long: the grasp is unstable
@@ -47,6 +47,8 @@ class TrialMetrics:
     mean_thumb_aa_error_rad: float = 0.0
     mean_tracking_error_m: float = 0.0
     peak_force_n: float = 0.0
+    # A giving wall's deepest press under any pad (sim.objects.Wall; 0 for a rigid object), m.
+    peak_wall_deflection_m: float = 0.0
     slip_detected_s: float | None = None
     true_slip_onset_s: float | None = None
     slip_events: int = 0
@@ -157,7 +159,8 @@ _LOST = 9  # thumb's and index's time off the object (2 values)
 _PREV_SLIP, _PEAK, _SLIP, _MAX_SLIP, _TRUE_ONSET, _EVENTS, _DETECTED = range(11, 18)
 _FAILED, _EVENT_X = 18, 19  # 0 while no failure is scored, 1 crushed, 2 dropped, 3 unstable
 _SLIDING_SINCE = 20  # when the pads began to slide faster than TRUE_SLIP_SPEED_MPS (NaN: not)
-_ACC = 21
+_PEAK_WALL = 21  # a giving wall's deepest press so far
+_ACC = 22
 # What update_metrics returns: the failure scored this tick.
 NO_EVENT, CRUSHED, DROPPED_TABLE, DROPPED_AWAY, LOST_THUMB, LOST_INDEX = range(6)
 
@@ -180,7 +183,9 @@ def update_metrics(
     Args:
         acc: the accumulators (layout above), updated.
         counters, expected: the contact counters (count_contacts).
-        cfg: dt, crush force (NaN: does not break), free space (0/1), palm allowed (0/1).
+        cfg: dt, crush force (NaN: does not break), free space (0/1), palm allowed (0/1),
+            a giving wall's crush deflection (NaN: no wall; its plates' presses are then
+            sensordata's last entries, sim.tick.WALL).
         obs_f, obs_b: the observation's floats and flags (controllers.interface.OBS_FLOATS,
             OBS_FLAGS).
         target: the inner loop's target (Command.drive_target).
@@ -208,6 +213,14 @@ def update_metrics(
     event = NO_EVENT
     if crush == crush and peak > crush and acc[_FAILED] != 1.0:
         acc[_FAILED], acc[_EVENT_X], event = 1.0, peak, CRUSHED
+    dent = cfg[4]
+    if dent == dent:  # a giving wall: crushed when a plate is pressed in past its deflection
+        for k in range(3):
+            x = sd[WALL + k]
+            if x > acc[_PEAK_WALL]:
+                acc[_PEAK_WALL] = x
+        if acc[_PEAK_WALL] > dent and acc[_FAILED] != 1.0:
+            acc[_FAILED], acc[_EVENT_X], event = 1.0, acc[_PEAK_WALL], CRUSHED
     if not held:
         return event
     pos = sd[OBJ_POS.start : OBJ_POS.stop]
@@ -285,6 +298,8 @@ class MetricsRecorder:
         grasp_fingers: fingers that should touch the object (seed 000 eqs. 5-6 counters).
         crush_force_n: normal force that breaks the object (None: it does not break).
         dt: tick length, s.
+        crush_deflection_m: a giving wall's crush deflection (sim.objects.Wall; None: the
+            object has no such wall).
         free_space: the hand moves without the object (start "free"): the outcome is "free"
             and only the tracking errors count.
     """
@@ -295,13 +310,17 @@ class MetricsRecorder:
         crush_force_n: float | None,
         dt: float,
         free_space: bool = False,
+        crush_deflection_m: float | None = None,
     ):
         self.dt = dt
         self.free_space = free_space
         self.crush = crush_force_n
+        self.crush_deflection = crush_deflection_m
         self.contacts = ContactCounters(grasp_fingers)
         crush = math.nan if crush_force_n is None else crush_force_n
-        self._cfg = np.array([dt, crush, float(free_space), float(self.contacts.palm_allowed)])
+        dent = math.nan if crush_deflection_m is None else crush_deflection_m
+        palm = float(self.contacts.palm_allowed)
+        self._cfg = np.array([dt, crush, float(free_space), palm, dent])
         self.acc = np.zeros(_ACC)
         self.acc[[_TRUE_ONSET, _DETECTED, _SLIDING_SINCE]] = math.nan
         self._m = TrialMetrics(outcome="free" if free_space else "held")
@@ -321,6 +340,7 @@ class MetricsRecorder:
         the means and the contact cost."""
         a, m = self.acc.tolist(), self._m
         m.peak_force_n = a[_PEAK]
+        m.peak_wall_deflection_m = a[_PEAK_WALL]
         m.slip_distance_m = a[_SLIP]
         m.max_slip_distance_m = a[_MAX_SLIP]
         m.true_slip_onset_s = None if math.isnan(a[_TRUE_ONSET]) else a[_TRUE_ONSET]
@@ -341,7 +361,13 @@ class MetricsRecorder:
 
     def _score(self, event: int, t: float) -> None:
         x = float(self.acc[_EVENT_X])
-        if event == CRUSHED:
+        if event == CRUSHED and self.crush_deflection is not None and self.crush is None:
+            reason = (
+                f"wall pressed in {x * 1000:.1f} mm, past its {self.crush_deflection * 1000:.0f}"
+                f" mm crush deflection, at t={t:.3f} s"
+            )
+            self._fail("crushed", reason)
+        elif event == CRUSHED:
             reason = (
                 f"normal force {x:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s"
             )
@@ -378,6 +404,7 @@ class MetricsRecorder:
             "mean_thumb_aa_error_rad",
             "mean_tracking_error_m",
             "peak_force_n",
+            "peak_wall_deflection_m",
             "contact_cost",
             "contact_j",
             "contact_j_max",

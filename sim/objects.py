@@ -8,6 +8,22 @@ from grasplab.controllers.register import Source, Uses, assumed, declare, paper
 
 
 @dataclass(frozen=True)
+class Wall:
+    """A thin wall that gives under a fingertip (a plastic cup's): where each sensed pad
+    meets it, the wall is a sprung, damped plate on a slide along the inward normal
+    (sim.scene), and the object is crushed when any plate is pressed in past
+    crush_deflection_m, not by a force.
+
+    Attributes:
+        stiffness_n_per_m: the wall's lateral stiffness under one fingertip, N/m.
+        crush_deflection_m: the inward deflection past which it creases, m.
+    """
+
+    stiffness_n_per_m: float
+    crush_deflection_m: float
+
+
+@dataclass(frozen=True)
 class ObjectSpec:
     """A graspable object.
 
@@ -28,6 +44,7 @@ class ObjectSpec:
         placed_like: a pinch of it is placed with its axis where that object's pinch is
             planned, each finger closing on it until it touches (sim.planner.plan_placed);
             None: where its own pinch opposes best.
+        wall: a cylinder's wall that gives (Wall); None: rigid.
     """
 
     name: str
@@ -39,6 +56,11 @@ class ObjectSpec:
     source: str
     compliance: tuple[float, float] | None = None
     placed_like: str | None = None
+    wall: Wall | None = None
+
+    def __post_init__(self) -> None:
+        if self.wall is not None and self.shape != "cylinder":
+            raise TypeError(f"object {self.name!r}: only a cylinder's wall can give")
 
     @property
     def rolls(self) -> bool:
@@ -58,7 +80,16 @@ OBJECTS: dict[str, ObjectSpec] = {
     o.name: o
     for o in (
         # Seed 000: plastic cup 7 cm, 50 g; highlighter 10 g; egg 60 g; cylinders 8, 3.4, 2 cm.
-        ObjectSpec("cup", "cylinder", (0.035, 0.045), 0.050, 0.6, 15.0, "seed 000"),
+        ObjectSpec(
+            "cup",
+            "cylinder",
+            (0.035, 0.045),
+            0.050,
+            0.6,
+            None,
+            "seed 000",
+            wall=Wall(500.0, 0.010),
+        ),
         ObjectSpec("highlighter", "cylinder", (0.0085, 0.060), 0.010, 0.5, None, "seed 000"),
         ObjectSpec("egg", "ellipsoid", (0.021, 0.021, 0.028), 0.060, 0.45, 25.0, "seed 000"),
         ObjectSpec(
@@ -119,7 +150,6 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "size_m": paper("seed 000 sec. 'Training results': 7 cm diameter (the height assumed)"),
         "mass_kg": paper(_S000_MASSES),
         "friction": _FRICTION,
-        "crush_force_n": assumed("a thin plastic cup dents at about 15 N at one contact"),
     },
     "highlighter": {
         "size_m": assumed("not given; a common highlighter, 17 mm across, 12 cm long"),
@@ -178,6 +208,49 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "compliance": assumed("not given; foam gives about 15 mm under a few newtons"),
     },
 }
+# The cup's wall (seed 000 says "a plastic cup", no thickness or stiffness): declared as a
+# range and scanned (seed000-table6-sensitivity, seed000-table3).
+CUP_WALL_STIFFNESS = declare(
+    "object.cup.wall_stiffness",
+    500.0,
+    "N/m",
+    assumed(
+        "not given; a thin polypropylene drinking cup gives 0.2-1 N/mm under a fingertip "
+        "halfway up its wall; the middle of it"
+    ),
+    uses=Uses(("cup",), field="wall_stiffness_n_per_m"),
+    scan=(200.0, 500.0, 1000.0),
+)
+CUP_CRUSH_DEFLECTION = declare(
+    "object.cup.crush_deflection",
+    0.010,
+    "m",
+    assumed(
+        "not given; a thin cup's wall creases when pressed in past about 10 mm, over a "
+        "quarter of its 35 mm radius"
+    ),
+    uses=Uses(("cup",), field="crush_deflection_m"),
+    scan=(0.006, 0.010, 0.015),
+)
+assert OBJECTS["cup"].wall == Wall(CUP_WALL_STIFFNESS, CUP_CRUSH_DEFLECTION)
+# Each wall plate's moving mass and damping (sim.scene._wall_xml).
+WALL_MASS_KG = declare(
+    "object.wall_mass",
+    0.002,
+    "kg",
+    assumed(
+        "about 0.5 g of a 0.5 mm polypropylene wall under a fingertip, and armature: MuJoCo "
+        "integrates joint springs explicitly, and 2 g keeps omega dt at 0.35 at 1 N/mm"
+    ),
+    uses=Uses(("cup",)),
+)
+WALL_DAMPING_RATIO = declare(
+    "object.wall_damping_ratio",
+    0.5,
+    "",
+    assumed("not given; a plastic wall's dent settles in a few cycles"),
+    uses=Uses(("cup",)),
+)
 _UNITS = {"size_m": "m", "mass_kg": "kg", "friction": "", "crush_force_n": "N"}
 _UNITS["compliance"] = "s, m"
 _UNITS["placed_like"] = "object"

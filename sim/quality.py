@@ -44,7 +44,8 @@ class Quality:
 def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) -> list[Contact]:
     """The object's active contacts with the hand: (position, normal into the object, mu).
 
-    The hand is every body that is not the object, not the world (floor), not a mocap body
+    The object is its body and the bodies inside it (a giving wall's plates). The hand is
+    every body that is not the object, not the world (floor), not a mocap body
     (the support) and not the probe (the arm's tool, sim.perturb.ProbeArm): fingers and palm,
     whose contacts all belong to the grasp. A contact
     counts when it carries a positive normal force (MuJoCo also lists contacts inside a
@@ -60,6 +61,9 @@ def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) ->
         if c.efc_address < 0:
             continue
         b1, b2 = int(model.geom_bodyid[c.geom1]), int(model.geom_bodyid[c.geom2])
+        # A giving wall's plates (sim.scene._wall_xml) are bodies inside the object's.
+        b1 = object_body_id if int(model.body_rootid[b1]) == object_body_id else b1
+        b2 = object_body_id if int(model.body_rootid[b2]) == object_body_id else b2
         if object_body_id not in (b1, b2):
             continue
         other = b2 if b1 == object_body_id else b1

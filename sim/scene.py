@@ -6,6 +6,7 @@ implicitfast, elliptic cones with impratio 10-100, condim 4 pads with priority, 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -13,13 +14,22 @@ from dataclasses import dataclass, field
 from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.sim.hand import (
     FINGER_NAMES,
+    SENSED,
+    WALL_CONAFFINITY,
     HandParams,
     Place,
     hand_actuators_xml,
     hand_body_xml,
     hand_tendons_xml,
 )
-from grasplab.sim.objects import GRASPS, OBJECTS, ObjectSpec
+from grasplab.sim.objects import (
+    GRASPS,
+    OBJECTS,
+    WALL_DAMPING_RATIO,
+    WALL_MASS_KG,
+    ObjectSpec,
+    Wall,
+)
 from grasplab.sim.perturb import ProbeArm
 
 HAND_POS_M = (0.0, 0.0, 0.30)
@@ -68,6 +78,8 @@ class SceneConfig:
             (seed 003 Fig. 5).
         noslip_iterations: 0 by default; 2-3 for the optional no-creep mode.
         probe: the arm that carries the probe (its Cartesian stiffness and force limit).
+        wall: the object's wall in place of the catalogue's, for a scan (objects without
+            one ignore it).
     """
 
     object_name: str = "cup"
@@ -82,6 +94,7 @@ class SceneConfig:
     start: str = "weld"
     noslip_iterations: int = 0
     probe: ProbeArm = field(default_factory=ProbeArm)
+    wall: Wall | None = None
 
     def __post_init__(self) -> None:
         if self.start not in STARTS:
@@ -95,7 +108,10 @@ class SceneConfig:
 
     @property
     def obj(self) -> ObjectSpec:
-        return OBJECTS[self.object_name]
+        o = OBJECTS[self.object_name]
+        if self.wall is None or o.wall is None:
+            return o
+        return dataclasses.replace(o, wall=self.wall)
 
 
 @dataclass(frozen=True)
@@ -212,7 +228,48 @@ def _object_geom_xml(o: ObjectSpec, friction: float, mass_kg: float) -> str:
     )
 
 
-def _sensors_xml() -> str:
+Axis = tuple[float, float, float]
+
+
+def _wall_xml(o: ObjectSpec, friction: float, walls: Mapping[str, Axis]) -> str:
+    """A giving wall: where each sensed pad meets the object, a plate on a slide along the
+    wall's inward normal (walls: the axis in the object's frame, sim.caps.touch_places),
+    sprung by the wall's stiffness and damped at WALL_DAMPING_RATIO. Each plate is the
+    object's own cylinder (the same surface, so the pad meets the wall's curvature), meets
+    only its own pad (the pads carry WALL_CONAFFINITY; the others and the rigid body are
+    excluded, _wall_excludes_xml), and does not show (group 3). Pressed in: positive."""
+    assert o.wall is not None
+    k = o.wall.stiffness_n_per_m
+    c = 2.0 * WALL_DAMPING_RATIO * math.sqrt(k * WALL_MASS_KG)
+    size = " ".join(f"{x:.6g}" for x in o.size_m)
+    solref, solimp = f"{RIGID_CONTACT_S:.6g} 1", f"0.95 0.99 {RIGID_CONTACT_DEPTH_M:.6g}"
+    out = []
+    for f, axis in walls.items():
+        out.append(
+            f"""
+      <body name="wall_{f}">
+        <inertial pos="0 0 0" mass="{WALL_MASS_KG:.6g}" diaginertia="1e-7 1e-7 1e-7"/>
+        <joint name="wall_{f}" type="slide" axis="{_v3(axis)}" limited="false"
+               stiffness="{k:.6g}" damping="{c:.6g}"/>
+        <geom name="wall_{f}_geom" type="{o.shape}" size="{size}" mass="0"
+              friction="{friction:.6g} 0.005 0.0001" condim="4" priority="2" contype="0"
+              conaffinity="{WALL_CONAFFINITY}" solref="{solref}" solimp="{solimp}" group="3"
+              rgba="0.9 0.55 0.2 0.3"/>
+      </body>"""
+        )
+    return "".join(out)
+
+
+def _wall_excludes_xml(walls: Mapping[str, Axis]) -> str:
+    """Each sensed pad meets its own plate only: not the object's rigid body, not the
+    other plates."""
+    pairs = [("object", f"{f}_cap") for f in walls]
+    pairs += [(f"wall_{g}", f"{f}_cap") for g in walls for f in SENSED if f != g]
+    lines = "".join(f'\n    <exclude body1="{a}" body2="{b}"/>' for a, b in pairs)
+    return f"<contact>{lines}\n  </contact>"
+
+
+def _sensors_xml(walls: Mapping[str, Axis] | None = None) -> str:
     """Ground truth for metrics, and drive states for the encoders; order matters to World."""
     lines = []
     for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
@@ -223,24 +280,28 @@ def _sensors_xml() -> str:
     # (normal, tangential 1, tangential 2), relative velocity in the contact frame.
     for f in ("thumb", "index", "middle"):
         lines.append(
-            f'<contact geom1="{f}_pad" body2="object" data="found force linvel" '
+            f'<contact geom1="{f}_pad" subtree2="object" data="found force linvel" '
             f'reduce="maxforce" num="1"/>'
         )
     for f in FINGER_NAMES:
-        lines.append(f'<contact subtree1="{f}_prox" body2="object" data="found"/>')
-    lines.append('<contact geom1="palm_geom" body2="object" data="found"/>')
-    lines.append('<contact geom1="floor" body2="object" data="found"/>')
+        lines.append(f'<contact subtree1="{f}_prox" subtree2="object" data="found"/>')
+    lines.append('<contact geom1="palm_geom" subtree2="object" data="found"/>')
+    lines.append('<contact geom1="floor" subtree2="object" data="found"/>')
     lines.append('<framepos objtype="body" objname="object" reftype="body" refname="palm"/>')
     lines.append('<framequat objtype="body" objname="object"/>')
     # Per sensed pad, for its FSR: where the contact lies and its normal (the same contact as
     # above), where the FSR's centre is, the silicone cap's three slides.
     for f in ("thumb", "index", "middle"):
         lines.append(
-            f'<contact geom1="{f}_pad" body2="object" data="pos normal" reduce="maxforce" num="1"/>'
+            f'<contact geom1="{f}_pad" subtree2="object" data="pos normal" reduce="maxforce" '
+            'num="1"/>'
         )
         lines.append(f'<framepos objtype="site" objname="{f}_fsr"/>')
         for j in ("n", "t1", "t2"):
             lines.append(f'<jointpos joint="{f}_cap_{j}"/>')
+    # A giving wall's plates, how far each is pressed in (last: objects without one have none).
+    for f in walls or ():
+        lines.append(f'<jointpos joint="wall_{f}"/>')
     return "\n    ".join(lines)
 
 
@@ -267,11 +328,19 @@ def _probe_actuators_xml(arm: ProbeArm) -> str:
     )
 
 
-def scene_xml(cfg: SceneConfig, plan: GraspPlan, fsr: Mapping[str, Place] | None = None) -> str:
+def scene_xml(
+    cfg: SceneConfig,
+    plan: GraspPlan,
+    fsr: Mapping[str, Place] | None = None,
+    walls: Mapping[str, Axis] | None = None,
+) -> str:
     """MJCF of the whole scene; the object starts at its planned place, welded to the palm.
-    fsr: where each sensed pad's FSR sits (sim.caps.fsr_places; default_place without)."""
+    fsr: where each sensed pad's FSR sits (sim.caps.touch_places; default_place without);
+    walls: where a giving wall meets each sensed pad (the same; a rigid wall without)."""
     p = cfg.hand
     o = cfg.obj
+    walls = walls if o.wall is not None and walls else None
+    mass = o.mass_kg * cfg.mass_scale - (WALL_MASS_KG * len(walls) if walls else 0.0)
     # Palm frame to world: a quarter turn about x, (x, y, z) -> (x, -z, y).
     ox, oy, oz = plan.object_pos_palm_m
     away = FREE_AWAY_M if cfg.start == "free" else (0.0, 0.0, 0.0)
@@ -301,7 +370,7 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan, fsr: Mapping[str, Place] | None
     {hand_body_xml(p, HAND_POS_M, HAND_QUAT, fsr)}
     <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}" quat="{_v4(quat)}">
       <freejoint name="object_free"/>
-      {_object_geom_xml(o, fr, o.mass_kg * cfg.mass_scale)}
+      {_object_geom_xml(o, fr, mass)}{_wall_xml(o, fr, walls) if walls else ""}
     </body>
     <body name="support" mocap="true" pos="{px:.6g} {py:.6g} {support_z:.6g}">
       <geom name="support_geom" type="box" size="{sx} {sy} {sz}" contype="{FLOOR_CONTYPE}"
@@ -316,6 +385,7 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan, fsr: Mapping[str, Place] | None
             solref="{PROBE_CONTACT_S:.6g} 1" mass="{cfg.probe.mass_kg:.6g}"/>
     </body>
   </worldbody>
+  {_wall_excludes_xml(walls) if walls else ""}
   <tendon>{hand_tendons_xml(p)}
   </tendon>
   <equality>
@@ -326,6 +396,6 @@ def scene_xml(cfg: SceneConfig, plan: GraspPlan, fsr: Mapping[str, Place] | None
     {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
-    {_sensors_xml()}
+    {_sensors_xml(walls)}
   </sensor>
 </mujoco>"""

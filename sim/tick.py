@@ -31,6 +31,9 @@ OBJ_POS = slice(FLOOR + 1, FLOOR + 4)  # then the object's orientation (4)
 CAPS = OBJ_POS.stop + 4
 CAP_STRIDE = 12
 CAP_CONTACT, CAP_NORMAL, CAP_FSR, CAP_PRESS = 0, 3, 6, 9
+# Then, for an object whose wall gives (sim.objects.Wall), how far each sensed pad's plate is
+# pressed in (thumb, index, middle); a rigid object's sensordata ends before.
+WALL = CAPS + 3 * CAP_STRIDE
 
 # The sensor model's state, one float array: last encoder readings, filtered velocities,
 # the force through each cap's lag, each FSR's last contact weight.

@@ -10,7 +10,7 @@ import numpy as np
 
 from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
 from grasplab.sim import vec3
-from grasplab.sim.caps import fsr_places
+from grasplab.sim.caps import touch_places
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, SENSED, HandParams
 from grasplab.sim.perturb import DIRECTIONS, Impulse, Perturbation, ProbePush, WristShake
 from grasplab.sim.plans import plan_grasp
@@ -115,8 +115,10 @@ class World:
         self.cfg = cfg
         self.fsr = fsr or FsrParams()
         self.plan: GraspPlan = plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
-        self.fsr_places = fsr_places(cfg, self.plan)  # where the FSRs sit (sim.caps)
-        self.model = mujoco.MjModel.from_xml_string(scene_xml(cfg, self.plan, self.fsr_places))
+        # Where the FSRs sit and where a giving wall meets the pads (sim.caps).
+        self.fsr_places, self.wall_axes = touch_places(cfg, self.plan)
+        xml = scene_xml(cfg, self.plan, self.fsr_places, self.wall_axes)
+        self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
         m = self.model

@@ -353,11 +353,12 @@ def test_every_unstated_value_the_experiments_use_has_a_source_and_users() -> No
     # used by the learning rollouts, which take the defaults.
     assert "seed002-table1" not in by["trial.safety_factor"]["experiments"]
     assert "seed000-table2" in by["trial.safety_factor"]["experiments"]
-    assert by["cpg.theta_full_range"]["experiments"][:3] == [
-        "seed000-table2",
-        "seed000-table3",
-        "seed000-table4",
-    ]
+    assert {"seed000-table2", "seed000-table3", "seed000-table4"} <= set(
+        by["cpg.theta_full_range"]["experiments"]
+    )
+    # The cup's wall where the cup is grasped (Table 3), not where it is not (seed 001).
+    assert "seed000-table3" in by["object.cup.wall_stiffness"]["experiments"]
+    assert "seed001-fig10" not in by["object.cup.wall_stiffness"]["experiments"]
 
 
 def test_the_readme_tables_come_from_the_register() -> None:

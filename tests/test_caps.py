@@ -1,5 +1,5 @@
 """The silicone caps over the sensed pads (sim.hand._cap_xml) and the FSRs under them
-(sim.tick.sense_hand, sim.sensors.fsr_area_weight, sim.caps.fsr_places)."""
+(sim.tick.sense_hand, sim.sensors.fsr_area_weight, sim.caps.touch_places)."""
 
 from __future__ import annotations
 

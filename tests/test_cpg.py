@@ -158,6 +158,22 @@ def test_a_rollout_is_a_function_of_its_parameters_alone() -> None:
     assert zero == pytest.approx(2 * 3 * 0.6, abs=1e-6)
 
 
+def test_rollouts_under_variability_each_grasp_their_own_drawn_scene() -> None:
+    """Learning under the trials' variability (learning.variability "default"): each
+    rollout's scene is drawn from its own seed, the same seed the same scene, another seed
+    another placement of the cup and so another grasp."""
+    from grasplab.app.batch.learning import _varied_seeds, rollout_cost
+
+    cup = tuple(CPG_PRESETS["cup-tri"].params.vector())
+    seeds = _varied_seeds(4, 0, 3, "default")
+    assert _varied_seeds(4, 0, 3, "default") == seeds and len(set(seeds)) == 3
+    assert _varied_seeds(4, 0, 3, "none") == [None] * 3
+    planned = rollout_cost("cup", "tri", cup, duration_s=1.2)
+    varied = [rollout_cost("cup", "tri", cup, duration_s=1.2, varied=v) for v in seeds]
+    assert rollout_cost("cup", "tri", cup, duration_s=1.2, varied=seeds[0]) == varied[0]
+    assert len({planned, *varied}) == 4
+
+
 @pytest.mark.slow
 def test_learn_cpg_command_same_result_whatever_the_workers(tmp_path: object) -> None:
     import json

@@ -120,8 +120,16 @@ def test_grasplab_calibrate_fits_again_and_says_the_shipped_value_is_the_fit() -
     assert chosen["preset.seed000.kfi_m_per_ns"] == "seed000-force-gains"
     # The drives' settling, checked against seed 000's "around 0.5 s" (a check, not a fit):
     # each flexion drive's time on the cup, every one after the closing began.
-    (settle,) = report["checks"]
-    assert settle["name"] == "drives.settling" and settle["paper"] == 0.5
+    checks = {c["name"]: c for c in report["checks"]}
+    settle = checks["drives.settling"]
+    assert settle["paper"] == 0.5
     times = [r["sim"] for r in settle["residuals"]]
     assert len(times) == 3 and all(0.05 < t < 1.0 for t in times)
     assert settle["agrees"] == (abs(settle["sim"] - 0.5) <= 0.25)
+    # The drives' force limit (hand.motor_force_max, calibrated to it): no sensed fingertip's
+    # stall force on the sturdy objects passes the FSR's 20 N range, and every fingertip
+    # presses (the drives do pull at their limit).
+    stall = checks["drives.stall_force"]
+    forces = [r["sim"] for r in stall["residuals"]]
+    assert stall["paper"] == 20.0 and len(forces) == 9
+    assert stall["agrees"] and max(forces) <= 20.0 and min(forces) > 1.0

@@ -8,10 +8,14 @@ the CPG's references, and the counters run for ROLLOUT_S. Seed 000 studied the p
 position part alone, the PD of k_p 210,000 and k_d 1,000 (preset seed000-pd), with no
 a-priori squeeze past x_ds (the knowledge the CPG replaces). A force loop in the rollouts
 would close every finger onto the object whatever the CPG asks (its integral winds up while
-a tip is off the object), and the counters would score the force loop, not the CPG. No
-variability: a rollout is a deterministic function of its parameters, so the
-same seed gives the same learning run whatever the number of workers (each period's samples
-come from a generator seeded by (seed, period)).
+a tip is off the object), and the counters would score the force loop, not the CPG.
+
+Variability (LEARNING_VARIABILITY): "none" by default, every rollout the same scene; or
+"default", each rollout in its own scene drawn as a trial's is (sim.variability: placement,
+tilt, friction, mass, the FSRs' errors), the draw seeded by (seed, period, rollout), so the
+CPG is learned for the grasps Table 3 tests. Either way the same seed gives the same learning
+run whatever the number of workers (each period's samples come from a generator seeded by
+(seed, period)).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.batch import pibb
+from grasplab.app.batch.trial import TrialSpec, trial_world
 from grasplab.app.rig import References, Rig
 from grasplab.controllers import CONTROLLERS, make_controller
 from grasplab.controllers.cpg import NAMES, CpgParams, bounds, load_cpg
@@ -37,6 +42,7 @@ from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipParams
 from grasplab.controllers.spec import ParamError, replace_params
 from grasplab.sim.scene import SceneConfig
+from grasplab.sim.variability import LEVELS
 from grasplab.sim.world import DivergenceError, World
 
 ROLLOUT_S = declare(
@@ -45,6 +51,17 @@ ROLLOUT_S = declare(
     "s",
     assumed("seed 000 ties tc_max to the trial's length without giving it; 3 s grasps settle"),
     uses=Uses(kinds=("learning",)),
+)
+LEARNING_VARIABILITY = declare(
+    "learning.variability",
+    "none",
+    "",
+    assumed(
+        "seed 000 learned in simulation without saying with what variation; the rollouts "
+        "all in the planned scene (seed000-table3 also learns under the trials' variability)"
+    ),
+    uses=Uses(kinds=("learning",)),
+    scan=("none", "default"),
 )
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000-pd"
@@ -62,12 +79,21 @@ def rollout_law() -> tuple[Any, SlipParams]:
 
 
 def rollout_cost(
-    object_name: str, grasp: str, vector: tuple[float, ...], duration_s: float = ROLLOUT_S
+    object_name: str,
+    grasp: str,
+    vector: tuple[float, ...],
+    duration_s: float = ROLLOUT_S,
+    varied: int | None = None,
 ) -> float:
     """J_d = J_max - J (eq. 2) of one grasp with these CPG parameters, finger-seconds. A
-    simulation that diverges costs the worst the counters allow, 2 J_max."""
+    simulation that diverges costs the worst the counters allow, 2 J_max. varied: the seed
+    of the scene's variation (a trial's "default", sim.variability), None for none."""
     law, slip = rollout_law()
-    world = _world(object_name, grasp)  # Rig() resets it: a rollout starts from scratch
+    if varied is None:
+        world = _world(object_name, grasp)  # Rig() resets it: a rollout starts from scratch
+    else:
+        spec = TrialSpec(object_name, grasp, start="support", seed=varied)
+        world, _ = trial_world(spec, np.random.default_rng(varied))
     rig = Rig(world, law, slip, references=References(cpg=CpgParams.from_vector(vector)))
     try:
         while world.time_s < duration_s:
@@ -91,8 +117,18 @@ def _world(object_name: str, grasp: str) -> World:
     return _WORLDS[key]
 
 
-def _rollout(job: tuple[str, str, tuple[float, ...]]) -> float:
-    return rollout_cost(*job)
+def _rollout(job: tuple[str, str, tuple[float, ...], int | None]) -> float:
+    object_name, grasp, vector, varied = job
+    return rollout_cost(object_name, grasp, vector, varied=varied)
+
+
+def _varied_seeds(seed: int, period: int, n: int, variability: str) -> list[int | None]:
+    """Each rollout's variation seed in a period (None without variability): drawn from
+    (seed, period, 1), apart from the exploration's (seed, period) generator."""
+    if variability == "none":
+        return [None] * n
+    rng = np.random.default_rng([seed, period, 1])
+    return [int(x) for x in rng.integers(0, 2**32 - 1, n)]
 
 
 @dataclass
@@ -105,6 +141,7 @@ class LearningRun:
     rollouts: int
     init: str
     mu: list[float]
+    variability: str = LEARNING_VARIABILITY
     costs: list[float] = field(default_factory=list)  # mean cost of each period
     best_cost: float = float("inf")
     best_params: list[float] = field(default_factory=list)
@@ -118,6 +155,7 @@ class LearningRun:
             "seed": self.seed,
             "rollouts": self.rollouts,
             "init": self.init,
+            "variability": self.variability,
             "periods_done": len(self.costs),
             "costs": self.costs,
             "best_cost": self.best_cost,
@@ -137,6 +175,7 @@ class LearningRun:
             int(d["rollouts"]),
             str(d["init"]),
             [float(d["params"][n]) for n in NAMES],
+            str(d.get("variability", "none")),
             [float(c) for c in d["costs"]],
             float(d["best_cost"]),
             [float(d["best_params"][n]) for n in NAMES] if d.get("best_params") else [],
@@ -167,6 +206,7 @@ def learn(
     periods: int = 50,
     rollouts: int = 8,
     seed: int = 0,
+    variability: str = LEARNING_VARIABILITY,
     workers: int = 1,
     out: Path | None = None,
     resume: bool = False,
@@ -174,22 +214,26 @@ def learn(
     executor: Executor | None = None,
     stop: Callable[[], bool] = lambda: False,
 ) -> LearningRun:
-    """M periods of K rollouts (seed 000: M = 50, K = 8, sigma 0.1, lambda 10).
+    """M periods of K rollouts (seed 000: M = 50, K = 8, sigma 0.1, lambda 10), each
+    rollout in the planned scene or, with variability "default", in one drawn as a trial's.
 
     executor: where the rollouts run (the lab's learning workers); else a process pool of
     `workers` (none for one: in this process). stop: asked before each period."""
+    if variability not in LEVELS:
+        raise ParamError(f"variability: unknown {variability!r}; allowed: {', '.join(LEVELS)}")
     lo, hi = bounds()
     if resume and out is not None and out.exists():
         run = LearningRun.from_dict(json.loads(out.read_text()))
-        mine = (object_name, grasp, seed, rollouts)
-        if (run.object, run.grasp, run.seed, run.rollouts) != mine:
+        mine = (object_name, grasp, seed, rollouts, variability)
+        if (run.object, run.grasp, run.seed, run.rollouts, run.variability) != mine:
             raise ParamError(
                 f"resume: {out} is a run of {run.object} {run.grasp} seed {run.seed} with "
-                f"{run.rollouts} rollouts, not {object_name} {grasp} seed {seed} with {rollouts}"
+                f"{run.rollouts} rollouts and variability {run.variability}, not "
+                f"{object_name} {grasp} seed {seed} with {rollouts} and {variability}"
             )
     else:
         mu0 = np.clip(initial_mean(init), lo, hi)
-        run = LearningRun(object_name, grasp, seed, rollouts, init, mu0.tolist())
+        run = LearningRun(object_name, grasp, seed, rollouts, init, mu0.tolist(), variability)
     own = executor is None and workers > 1
     pool: Executor | None = executor
     if own:
@@ -200,7 +244,11 @@ def learn(
                 break
             rng = np.random.default_rng([seed, period])
             samples = pibb.sample(np.array(run.mu), rollouts, rng, lo, hi)
-            jobs = [(object_name, grasp, tuple(float(x) for x in s)) for s in samples]
+            varied = _varied_seeds(seed, period, rollouts, variability)
+            jobs = [
+                (object_name, grasp, tuple(float(x) for x in s), v)
+                for s, v in zip(samples, varied, strict=True)
+            ]
             costs = list(pool.map(_rollout, jobs) if pool else map(_rollout, jobs))
             # Eq. 3 on the counters' steps (pibb.TEMPERATURE): finger-seconds / tick.
             steps = np.asarray(costs) / COUNTER_STEP_S
@@ -216,7 +264,12 @@ def learn(
                 on_period(period, run.costs[-1])
         if len(run.costs) >= periods and run.mean_cost is None:
             # The learned mean's own cost (the per-period costs are its samples').
-            job = (object_name, grasp, tuple(run.mu))
+            job = (
+                object_name,
+                grasp,
+                tuple(run.mu),
+                _varied_seeds(seed, periods, 1, variability)[0],
+            )
             run.mean_cost = next(iter(pool.map(_rollout, [job]) if pool else map(_rollout, [job])))
             if out is not None:
                 run.save(out)

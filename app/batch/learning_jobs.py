@@ -9,10 +9,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from grasplab.app.batch.background import BackgroundJobs, Job
-from grasplab.app.batch.learning import LearningRun, learn
+from grasplab.app.batch.learning import LEARNING_VARIABILITY, LearningRun, learn
 from grasplab.controllers.cpg import CPG_PRESETS, NAMES
 from grasplab.controllers.spec import choice, integer, params_dict, replace_params
 from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.variability import LEVELS
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,11 @@ class LearningSpec:
     periods: int = integer(50, lo=1, hi=200, unit="periods", doc="M, periods of learning")
     rollouts: int = integer(8, lo=2, hi=64, unit="rollouts", doc="K, rollouts per period")
     seed: int = integer(0, lo=0, hi=2**31 - 1, unit="", doc="seeds the exploration")
+    variability: str = choice(
+        LEARNING_VARIABILITY,
+        LEVELS,
+        doc="the rollouts' scenes: none (the planned one) or default (drawn as a trial's)",
+    )
 
     def validate(self) -> None:
         replace_params(LearningSpec(), params_dict(self))
@@ -43,6 +49,7 @@ def learn_spec(spec: LearningSpec, **how: Any) -> LearningRun:
         periods=spec.periods,
         rollouts=spec.rollouts,
         seed=spec.seed,
+        variability=spec.variability,
         **how,
     )
 

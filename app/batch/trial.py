@@ -38,7 +38,7 @@ from grasplab.controllers.spec import (
 )
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import TrialMetrics
-from grasplab.sim.objects import GRASPS, OBJECTS
+from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, GRASPS, OBJECTS, Wall
 from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, WristShake
 from grasplab.sim.quality import grasp_quality
 from grasplab.sim.scene import STARTS, SceneConfig, SceneError
@@ -65,6 +65,8 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "probe_force_limit_n": (0.5, 100.0, "N", False),
     "cap_stiffness_n_per_m": (1000.0, 100_000.0, "N/m", False),
     "fsr_load_spread_m": (0.0015, 0.02, "m", False),
+    "wall_stiffness_n_per_m": (50.0, 20_000.0, "N/m", False),
+    "crush_deflection_m": (0.001, 0.03, "m", False),
     "offset_m": (-0.03, 0.03, "m", False),
     "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
     "force_step_scale": (0.0, 5.0, "", False),
@@ -133,6 +135,10 @@ class TrialSpec:
     cap_stiffness_n_per_m: float = HandParams.cap_normal_n_per_m
     fsr_load_spread_m: float = LOAD_SPREAD_RADIUS_M
     fsr_reads: str = FSR_READS  # the cap's load normal to the contact, or to the sensor
+    # The cup's giving wall (sim.objects.Wall, declared there); objects with a rigid wall
+    # ignore them.
+    wall_stiffness_n_per_m: float = CUP_WALL_STIFFNESS
+    crush_deflection_m: float = CUP_CRUSH_DEFLECTION
     shake: bool = False
     variability: str = "default"
     start: str = "weld"
@@ -335,31 +341,8 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
     if spec.pose_model is not None:
         attach_pose_model(controller, spec.pose_model)
     rng = np.random.default_rng(spec.seed)
-    var = draw(variability(spec.variability), rng)
-    offset = tuple(a + b for a, b in zip(var.offset_m, spec.offset_m, strict=True))
+    world, var = trial_world(spec, rng)
     try:
-        cfg = SceneConfig(
-            spec.object,
-            spec.grasp,
-            friction_scale=var.friction_scale * spec.friction_scale,
-            offset_m=offset,  # type: ignore[arg-type]
-            yaw_deg=var.yaw_deg,
-            tilt_deg=var.tilt_deg,
-            mass_scale=var.mass_scale,
-            start=spec.start,
-            probe=ProbeArm(
-                stiffness_n_per_m=spec.probe_stiffness_n_per_m,
-                force_limit_n=spec.probe_force_limit_n,
-            ),
-            hand=HandParams(cap_normal_n_per_m=spec.cap_stiffness_n_per_m),
-        )
-        fsr = FsrParams(
-            offset_v=var.fsr_offset_v,
-            drift_v_per_s=var.fsr_drift_v_per_s,
-            load_spread_radius_m=spec.fsr_load_spread_m,
-            reads=spec.fsr_reads,
-        )
-        world = World(cfg, fsr, seed=spec.seed)
         references = spec.references()
     except SceneError as e:
         raise ParamError(str(e)) from None
@@ -384,6 +367,43 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
     if spec.shake:
         pert.append(WristShake(spec.push_onset_s))
     return rig, var, pert
+
+
+def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]:
+    """The trial's scene with the variation drawn from rng (its first draws: the seed's
+    generator, as build_rig passes it), and the draw.
+
+    Raises:
+        ParamError: a scene that cannot be built.
+    """
+    var = draw(variability(spec.variability), rng)
+    offset = tuple(a + b for a, b in zip(var.offset_m, spec.offset_m, strict=True))
+    try:
+        cfg = SceneConfig(
+            spec.object,
+            spec.grasp,
+            friction_scale=var.friction_scale * spec.friction_scale,
+            offset_m=offset,  # type: ignore[arg-type]
+            yaw_deg=var.yaw_deg,
+            tilt_deg=var.tilt_deg,
+            mass_scale=var.mass_scale,
+            start=spec.start,
+            probe=ProbeArm(
+                stiffness_n_per_m=spec.probe_stiffness_n_per_m,
+                force_limit_n=spec.probe_force_limit_n,
+            ),
+            hand=HandParams(cap_normal_n_per_m=spec.cap_stiffness_n_per_m),
+            wall=Wall(spec.wall_stiffness_n_per_m, spec.crush_deflection_m),
+        )
+        fsr = FsrParams(
+            offset_v=var.fsr_offset_v,
+            drift_v_per_s=var.fsr_drift_v_per_s,
+            load_spread_radius_m=spec.fsr_load_spread_m,
+            reads=spec.fsr_reads,
+        )
+        return World(cfg, fsr, seed=spec.seed), var
+    except SceneError as e:
+        raise ParamError(str(e)) from None
 
 
 def trial_duration_s(spec: TrialSpec, pert: list[Perturbation]) -> float:

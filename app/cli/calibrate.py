@@ -193,6 +193,52 @@ def settling() -> dict[str, Any]:
     }
 
 
+# Seed 000's FSR 400 measures "up to 20 N" (its range of interest 10 N): the drives' force limit
+# (hand.motor_force_max) is the largest, in 10 N steps, at which no sensed fingertip's stall
+# force passes it. The check: each flexion drive held at its limit for 2 s on seed 000's sturdy
+# objects, the scene holding the object, each sensed pad's steady normal force at the end.
+STALL_OBJECTS = (("cylinder80", "tri"), ("highlighter", "bi"), ("egg", "tri"))
+STALL_RANGE_N = 20.0
+STALL_S = 2.0
+
+
+def stall_force() -> dict[str, Any]:
+    """The fingertips' stall forces with the drives at their limit, against the FSR's range."""
+    from grasplab.sim.hand import SENSED
+    from grasplab.sim.scene import SceneConfig
+    from grasplab.sim.tick import TIP_STRIDE, TIPS
+    from grasplab.sim.world import World
+
+    rows: list[dict[str, Any]] = []
+    for name, grasp in STALL_OBJECTS:
+        world = World(SceneConfig(name, grasp, start="fixed"))
+        m, d = world.model, world.data
+        for motor in ("motor_index", "motor_middle", "motor_thumb_fe"):
+            d.ctrl[m.actuator(motor).id] = m.actuator(motor).ctrlrange[1]
+        while world.time_s < STALL_S:
+            world.step()
+        for k, f in enumerate(SENSED):
+            force = float(world.sensordata[TIPS + k * TIP_STRIDE + 1])
+            rows.append(
+                {
+                    "what": f"{name} {f} stall (N)",
+                    "sim": force,
+                    "paper": STALL_RANGE_N,
+                    "residual": force - STALL_RANGE_N,
+                }
+            )
+    peak = max(r["sim"] for r in rows)
+    return {
+        "name": "drives.stall_force",
+        "target": "seed 000: the FSR 400 measures up to 20 N",
+        "sim": peak,
+        "paper": STALL_RANGE_N,
+        "unit": "N",
+        "agrees": peak <= STALL_RANGE_N,
+        "residuals": rows,
+    }
+
+
 def by_experiment() -> list[dict[str, str]]:
     """The calibrated register entries that an experiment's trials choose."""
     from grasplab.app.experiments.spec import catalogue, load
@@ -203,7 +249,7 @@ def by_experiment() -> list[dict[str, str]]:
 def run_calibrate(args: argparse.Namespace) -> int:
     fits = [fsr_bridge(), *kinematics()]
     chosen = by_experiment()
-    checks = [settling()]
+    checks = [settling(), stall_force()]
     if args.json:
         print(json.dumps({"fits": fits, "by_experiment": chosen, "checks": checks}))
     else:

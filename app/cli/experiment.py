@@ -63,6 +63,13 @@ def add_commands(sub: Any) -> None:
     lc.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="M")
     lc.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="K")
     lc.add_argument("--seed", type=ranged(0, 2**32 - 1, integer=True), default=0)
+    lc.add_argument(
+        "--variability",
+        choices=("none", "default"),  # sim.variability.LEVELS, not imported for --help's sake
+        default=None,
+        help="the rollouts' scenes: none (the planned one) or default (drawn as a trial's); "
+        "the register's learning.variability if not given",
+    )
     lc.add_argument("--workers", type=ranged(1, 64, integer=True), default=1)
     lc.add_argument("--out", required=True, help="the run's file (JSON), written each period")
     lc.add_argument("--resume", action="store_true", help="go on from --out's last period")
@@ -315,7 +322,7 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from grasplab.app.batch.learning import initial_mean, learn
+    from grasplab.app.batch.learning import LEARNING_VARIABILITY, initial_mean, learn
     from grasplab.controllers.spec import ParamError
 
     try:
@@ -345,6 +352,7 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
             periods=args.periods,
             rollouts=args.rollouts,
             seed=args.seed,
+            variability=args.variability or LEARNING_VARIABILITY,
             workers=args.workers,
             out=out,
             resume=args.resume,

@@ -294,13 +294,13 @@ class ImpedanceParams(SliderPdParams):
         source=assumed("the drive model's 60 N of stiction bounds the friction estimates"),
     )
     u_max_n: float = param(
-        250.0,
+        120.0,
         lo=1.0,
         hi=250.0,
         unit="N",
         doc="motor force limit",
         label="motor force limit",
-        source=assumed("the drive model's 250 N force limit (sim.hand)"),
+        source=assumed("the drive model's 120 N force limit (sim.hand: hand.motor_force_max)"),
     )
     # Plain PD for the drives without a fingertip sensor (ring/little, thumb A/A).
 
