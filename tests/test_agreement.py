@@ -126,12 +126,8 @@ def test_claims_and_scans_are_checked_where_declared() -> None:
     closure = load("seed002-closure")  # gives its force references: no safety factor used
     with pytest.raises(ParamError, match=r"trial\.safety_factor changes no trial"):
         check_scan(closure, parse_scan("trial.safety_factor=1.3,2.0"))
-    # Each register scan's declared value is the base run's (its trials shared); the scan of
-    # the preset's integral_on_slip sets the law's parameter, a setting of its own, so both of
-    # its values run.
-    sens = load("seed000-table6-sensitivity")
-    own = [len(sc.values) - (0 if "controller_params" in sc.path else 1) for sc in sens.scans]
-    assert sens.scan_trial_count() == 72 * sum(own)
+    sens = load("seed000-table6-sensitivity")  # each scan's declared value is the base run's
+    assert sens.scan_trial_count() == 72 * sum(len(sc.values) - 1 for sc in sens.scans)
     declared.pop("scan")
     declared["metrics"][0] = {**declared["metrics"][0], "agreement": "none"}
     with pytest.raises(ParamError, match=r"metrics\[0\]\.why: required"):
