@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import httpx
 import pytest
 
+from grasplab.app.rig import Rig
 from grasplab.client import Lab
 
 
@@ -123,3 +124,13 @@ def wait_for(c: Lab, pred: object, timeout: float = 10.0) -> dict:
         if time.monotonic() > deadline:
             raise AssertionError(f"state never matched; last: {s}")
         time.sleep(0.05)
+
+
+def assert_not_crushed(rig: Rig) -> None:
+    """The hold left the object whole: a giving wall (the cup) pressed in less than its
+    crush deflection, a rigid object (the egg) under its crush force."""
+    o, m = rig.world.cfg.obj, rig.recorder.m
+    if o.wall is not None:
+        assert 0.0 < m.peak_wall_deflection_m < o.wall.crush_deflection_m
+    else:
+        assert o.crush_force_n is not None and m.peak_force_n < o.crush_force_n

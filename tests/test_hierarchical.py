@@ -37,6 +37,7 @@ from grasplab.controllers.threshold import ThresholdController, ThresholdParams,
 from grasplab.sim.hand import HandParams
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World
+from tests.conftest import assert_not_crushed
 
 DT = 0.0005
 # O, midway between A (middle finger base) and B (thumb base), Fig. 5.
@@ -291,8 +292,7 @@ def test_hierarchical_holds_cup_and_egg_3_s_after_release(obj: str) -> None:
     rig = _hold(obj, HierarchicalController())
     m = rig.recorder.m
     assert m.outcome == "held", m.failure_reason  # "crushed" would be the outcome otherwise
-    crush = rig.world.cfg.obj.crush_force_n
-    assert crush is not None and m.peak_force_n < crush
+    assert_not_crushed(rig)
 
 
 @pytest.mark.slow
@@ -307,8 +307,7 @@ def test_threshold_baseline_holds_the_egg_3_s_after_release() -> None:
     rig = _hold("egg", ThresholdController())
     m = rig.recorder.m
     assert m.outcome == "held", m.failure_reason
-    crush = rig.world.cfg.obj.crush_force_n
-    assert crush is not None and m.peak_force_n < crush
+    assert_not_crushed(rig)
 
 
 @pytest.mark.slow

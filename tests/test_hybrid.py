@@ -26,6 +26,7 @@ from grasplab.controllers.spec import param_infos
 from grasplab.sim import quality
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World
+from tests.conftest import assert_not_crushed
 
 DT = 0.0005
 
@@ -230,8 +231,7 @@ def test_hybrid_law_holds_cup_and_egg_for_3_s_after_release(obj: str) -> None:
     rig, c = _hold(obj)
     m = rig.recorder.m
     assert m.outcome == "held", m.failure_reason
-    crush = rig.world.cfg.obj.crush_force_n
-    assert crush is not None and m.peak_force_n < crush
+    assert_not_crushed(rig)
     # The grasp formed (every finger touched) while the weld still held the object.
     assert c.mode == "hybrid"
     assert c.hybrid_since_s is not None and c.hybrid_since_s < RELEASE_S
