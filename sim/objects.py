@@ -76,6 +76,30 @@ class ObjectSpec:
         return self.size_m[axis]
 
 
+# The cup's wall (seed 000 says "a plastic cup", no thickness or stiffness): declared as a
+# range and scanned (seed000-table6-sensitivity, seed000-table3).
+CUP_WALL_STIFFNESS = declare(
+    "object.cup.wall_stiffness",
+    500.0,
+    "N/m",
+    assumed(
+        "not given; a thin polypropylene drinking cup gives 0.2-1 N/mm under a fingertip "
+        "halfway up its wall; the middle of it"
+    ),
+    uses=Uses(("cup",), field="wall_stiffness_n_per_m"),
+    scan=(200.0, 500.0, 1000.0),
+)
+CUP_CRUSH_DEFLECTION = declare(
+    "object.cup.crush_deflection",
+    0.010,
+    "m",
+    assumed(
+        "not given; a thin cup's wall creases when pressed in past about 10 mm, over a "
+        "quarter of its 35 mm radius"
+    ),
+    uses=Uses(("cup",), field="crush_deflection_m"),
+    scan=(0.006, 0.010, 0.015),
+)
 OBJECTS: dict[str, ObjectSpec] = {
     o.name: o
     for o in (
@@ -88,7 +112,7 @@ OBJECTS: dict[str, ObjectSpec] = {
             0.6,
             None,
             "seed 000",
-            wall=Wall(500.0, 0.010),
+            wall=Wall(CUP_WALL_STIFFNESS, CUP_CRUSH_DEFLECTION),
         ),
         ObjectSpec("highlighter", "cylinder", (0.0085, 0.060), 0.010, 0.5, None, "seed 000"),
         ObjectSpec("egg", "ellipsoid", (0.021, 0.021, 0.028), 0.060, 0.45, 25.0, "seed 000"),
@@ -208,31 +232,6 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "compliance": assumed("not given; foam gives about 15 mm under a few newtons"),
     },
 }
-# The cup's wall (seed 000 says "a plastic cup", no thickness or stiffness): declared as a
-# range and scanned (seed000-table6-sensitivity, seed000-table3).
-CUP_WALL_STIFFNESS = declare(
-    "object.cup.wall_stiffness",
-    500.0,
-    "N/m",
-    assumed(
-        "not given; a thin polypropylene drinking cup gives 0.2-1 N/mm under a fingertip "
-        "halfway up its wall; the middle of it"
-    ),
-    uses=Uses(("cup",), field="wall_stiffness_n_per_m"),
-    scan=(200.0, 500.0, 1000.0),
-)
-CUP_CRUSH_DEFLECTION = declare(
-    "object.cup.crush_deflection",
-    0.010,
-    "m",
-    assumed(
-        "not given; a thin cup's wall creases when pressed in past about 10 mm, over a "
-        "quarter of its 35 mm radius"
-    ),
-    uses=Uses(("cup",), field="crush_deflection_m"),
-    scan=(0.006, 0.010, 0.015),
-)
-assert OBJECTS["cup"].wall == Wall(CUP_WALL_STIFFNESS, CUP_CRUSH_DEFLECTION)
 # Each wall plate's moving mass and damping (sim.scene._wall_xml).
 WALL_MASS_KG = declare(
     "object.wall_mass",

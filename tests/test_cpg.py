@@ -200,3 +200,20 @@ def test_learn_cpg_command_same_result_whatever_the_workers(tmp_path: object) ->
     assert outs[0]["costs"] == outs[1]["costs"] and outs[0]["params"] == outs[1]["params"]
     assert len(outs[0]["costs"]) == 2 and set(outs[0]["params"]) == set(NAMES)
     assert outs[0]["best_cost"] <= max(outs[0]["costs"])
+
+
+def test_learn_cpg_variability_choices_are_the_scenes_levels(capsys: pytest.CaptureFixture) -> None:
+    """The command line lists its --variability choices without importing the simulation
+    (for --help's speed): they must be sim.variability's levels, and another is refused by
+    name with the allowed ones."""
+    from grasplab.app.cli import build_parser
+    from grasplab.sim.variability import LEVELS
+
+    parser = build_parser()
+    cmd = ["learn", "cpg", "--object", "cup", "--grasp", "tri", "--out", "x.json"]
+    for level in LEVELS:
+        assert parser.parse_args([*cmd, "--variability", level]).variability == level
+    with pytest.raises(SystemExit):
+        parser.parse_args([*cmd, "--variability", "wild"])
+    err = capsys.readouterr().err
+    assert "--variability" in err and all(repr(level) in err for level in LEVELS)

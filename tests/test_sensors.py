@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from grasplab.app.rig import SENSED as SENSED_TIPS
 from grasplab.sim.drive import assist_force, encoder_counts, encoder_reading, friction_force
 from grasplab.sim.sensors import (
     BRIDGE_RESISTANCE_OHM,
@@ -133,3 +134,57 @@ def test_grasplab_calibrate_fits_again_and_says_the_shipped_value_is_the_fit() -
     forces = [r["sim"] for r in stall["residuals"]]
     assert stall["paper"] == 20.0 and len(forces) == 9
     assert stall["agrees"] and max(forces) <= 20.0 and min(forces) > 1.0
+
+
+def test_table1_fit_reads_back_eq11_and_a_sensor_reading_low() -> None:
+    """seed000-table1's fit (app.experiments.values): a sensor that reads the true force
+    gives eq. 11's own S_m and no scatter; one that reads a contact's load at half (the
+    contact half off the FSR's disc) gives a lower S_m; noise shows as the RMSE."""
+    from grasplab.app.experiments.values import series_values
+
+    t = np.arange(0.0, 6.0, 5e-4)
+    true = 4.0 + 3.5 * np.sin(2.0 * np.pi * t / 2.0)
+    half = np.where(t > 3.0, 0.5 * true, true)
+    series = {"time_s": t}
+    for f, sensed in zip(("thumb", "index", "middle"), (true, half, true), strict=True):
+        series[f"true_normal_{f}_n"] = true
+        series[f"force_{f}_n"] = sensed
+    result = {"release_s": 3.0}
+    names = [f"fsr_{v}_{f}" for v in ("sensitivity", "fit_rmse") for f in SENSED_TIPS]
+    values = series_values(names, series, result)
+    s_m = [values[f"fsr_sensitivity_{f}"] for f in SENSED_TIPS]
+    rmse = [values[f"fsr_fit_rmse_{f}"] for f in SENSED_TIPS]
+    assert s_m[0] == pytest.approx(TABLE1[0].sensitivity(), rel=1e-9)
+    assert s_m[2] == pytest.approx(TABLE1[2].sensitivity(), rel=1e-9)
+    assert rmse[0] < 1e-9 and rmse[2] < 1e-9
+    assert s_m[1] < 0.8 * TABLE1[1].sensitivity()
+    noisy = {**series, "force_thumb_n": true + np.random.default_rng(0).normal(0, 0.1, t.size)}
+    assert series_values(["fsr_fit_rmse_thumb"], noisy, result)["fsr_fit_rmse_thumb"] > 0.01
+
+
+def test_the_fsrs_read_as_table1_says_in_a_light_grasp() -> None:
+    """The sensor through its cap in a grasp (seed000-table1's first row, shortened): the 8 cm
+    cylinder held fixed, references a sine of 0.2-3.8 N, the placement varied: each sensed
+    pad's S_m, fitted against the contact's true normal force, is eq. 11's within 2 %."""
+    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.experiments.values import series_values
+
+    spec = TrialSpec(
+        object="cylinder80",
+        preset="seed000",
+        start="fixed",
+        pushes=0,
+        seed=3,
+        force_ref_n=(2.0, 2.0, 2.0),
+        force_profile="sine",
+        force_sine_amplitude=0.9,
+        force_sine_period_s=2.0,
+        force_profile_at_s=2.5,
+        duration_s=5.0,
+    )
+    r = run_trial(spec, record=True)
+    assert r.series is not None and r.metrics.outcome == "held"
+    names = [f"fsr_sensitivity_{f}" for f in SENSED_TIPS]
+    s_m = series_values(names, r.series, r.to_dict())
+    for i, name in enumerate(names):
+        assert s_m[name] == pytest.approx(TABLE1[i].sensitivity(), rel=0.02), name

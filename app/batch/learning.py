@@ -92,7 +92,7 @@ def rollout_cost(
     if varied is None:
         world = _world(object_name, grasp)  # Rig() resets it: a rollout starts from scratch
     else:
-        spec = TrialSpec(object_name, grasp, start="support", seed=varied)
+        spec = TrialSpec(object_name, grasp, start="support", seed=varied, variability="default")
         world, _ = trial_world(spec, np.random.default_rng(varied))
     rig = Rig(world, law, slip, references=References(cpg=CpgParams.from_vector(vector)))
     try:

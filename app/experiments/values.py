@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.rig import RELEASE_S
+from grasplab.app.rig import RELEASE_S, SENSED
 from grasplab.sim.metrics import TrialMetrics
+from grasplab.sim.sensors import TABLE1, FsrCalibration, FsrParams
 
 # Outcomes that fail a trial (seed 000 Table 6: a drop or a lost thumb/index contact); an
 # "error" is a trial that could not run.
@@ -152,6 +153,51 @@ def _overshoot(series: Series) -> float:
     return _per_tip_after_contact(series, over)
 
 
+# Seed 000 Table 1 calibrated "the whole structure made of fingertip-sensor-cap" against a
+# load cell. In a trial the load cell is the contact's true normal force: the sensed voltage
+# (eq. 11 of the sensed force, exact between the threshold and the range) against eq. 11 of the
+# true force, from FIT_AFTER_S after the release on. One trial's 1.5-7 N do not identify eq.
+# 11's four constants, so its form is held and a gain and an offset are fitted: S_m is the
+# gain times eq. 11's S_m, the RMSE the residual's.
+FIT_AFTER_S = 0.5
+
+
+def _table1_fit(series: Series, result: dict[str, Any], tip: int) -> tuple[float, float] | None:
+    """(S_m, RMSE) of one sensed fingertip's voltage against its true force (V/N, V)."""
+    t = series["time_s"]
+    start = (result.get("release_s") or RELEASE_S) + FIT_AFTER_S
+    sensed = series[f"force_{SENSED[tip]}_n"]
+    true = series[f"true_normal_{SENSED[tip]}_n"]
+    fsr = FsrParams()
+    w = (t >= start) & (sensed > fsr.threshold_n) & (sensed < fsr.range_n) & (true > 0.0)
+    if w.sum() < 2:
+        return None
+    cal: FsrCalibration = TABLE1[tip]
+    v_true = np.array([cal.voltage(float(f)) for f in true[w]])
+    v_sensed = np.array([cal.voltage(float(f)) for f in sensed[w]])
+    design = np.column_stack([v_true, np.ones_like(v_true)])
+    (gain, offset), *_ = np.linalg.lstsq(design, v_sensed, rcond=None)
+    residual = v_sensed - (gain * v_true + offset)
+    return float(gain * cal.sensitivity()), float(np.sqrt(np.mean(residual**2)))
+
+
+def _table1_value(tip: int, which: int) -> Value:
+    name = SENSED[tip]
+    doc = (
+        f"seed 000 Table 1's S_m of the {name}'s FSR through the cap in the trial: its sensed "
+        "voltage fitted against eq. 11 of the true normal force (gain and offset), the gain "
+        "times eq. 11's (V(0) - V(8 N)) / 8 N"
+        if which == 0
+        else f"seed 000 Table 1's RMSE of the {name}'s FSR about that fit"
+    )
+
+    def of(series: Series, result: dict[str, Any]) -> float:
+        fit = _table1_fit(series, result, tip)
+        return math.nan if fit is None else fit[which]
+
+    return Value(doc, "V/N" if which == 0 else "V", of_series=of)
+
+
 def _law_at(series: Series, result: dict[str, Any], key: str, first: bool) -> float:
     """An entry of the law's state at the release (the grasp formed, the adaptation starts)
     or at the end."""
@@ -249,6 +295,8 @@ VALUES: dict[str, Value] = {
         )
         for when in ("start", "end")
     },
+    **{f"fsr_sensitivity_{f}": _table1_value(i, 0) for i, f in enumerate(SENSED)},
+    **{f"fsr_fit_rmse_{f}": _table1_value(i, 1) for i, f in enumerate(SENSED)},
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
         "N",
