@@ -80,12 +80,15 @@ class References:
         fixed_x_ds: fixed drive references (the planned positions of another object), in
             the drives' order; ramped in like the planner's.
         source: a name for reports ("planner", "cpg:cup-tri", "cup's positions").
+        thumb_aa_offset_rad: added to the thumb A/A reference of the planner's or the fixed
+            positions, within its range (seed 001's random start grasps); the CPG's own.
     With neither, the planner's touch positions for this object.
     """
 
     cpg: CpgParams | None = None
     fixed_x_ds: tuple[float, ...] | None = None
     source: str = "planner"
+    thumb_aa_offset_rad: float = 0.0
 
 
 FORCE_PROFILES = ("constant", "step", "sine")
@@ -234,6 +237,8 @@ class Rig:
             self.x_ds = self._plan_inputs()
         self._ramped = False
         self._drive_lo, self._drive_hi = self.world.drive_range()
+        aa = self.x_ds[THUMB_AA] + self.references.thumb_aa_offset_rad
+        self.x_ds[THUMB_AA] = min(max(aa, self._drive_lo[THUMB_AA]), self._drive_hi[THUMB_AA])
         # The CPG's theta 0 holds a finger open with its tendon just taut (controllers.cpg).
         self._cpg_lo = self._drive_lo.copy()
         flexion = np.arange(len(self._cpg_lo)) != THUMB_AA

@@ -78,7 +78,8 @@ class Uses:
     param: str | None = None
     presets: tuple[str, ...] = ()  # only trials that run one of these presets
     # Only trials with all of: probe pushes ("push"), a wrist "shake", CPG references ("cpg"),
-    # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability".
+    # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability",
+    # seed 001's random start grasps ("random-start").
     when: tuple[str, ...] = ()
 
 

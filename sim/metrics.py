@@ -66,6 +66,8 @@ class TrialMetrics:
     # arm yields: sim.perturb.ProbeArm), the most over the trial.
     probe_travel_m: float = 0.0
     probe_peak_force_n: float = 0.0
+    # When the trial failed (the time its failure_reason gives), s; None while held.
+    failed_s: float | None = None
 
 
 class ContactCounters:
@@ -366,22 +368,24 @@ class MetricsRecorder:
                 f"wall pressed in {x * 1000:.1f} mm, past its {self.crush_deflection * 1000:.0f}"
                 f" mm crush deflection, at t={t:.3f} s"
             )
-            self._fail("crushed", reason)
+            self._fail("crushed", reason, t)
         elif event == CRUSHED:
             reason = (
                 f"normal force {x:.1f} N over the crush force {self.crush:.0f} N at t={t:.3f} s"
             )
-            self._fail("crushed", reason)
+            self._fail("crushed", reason, t)
         elif event in (DROPPED_TABLE, DROPPED_AWAY):
             where = "the table" if event == DROPPED_TABLE else f"{x * 1000:.0f} mm from the grip"
-            self._fail("dropped", f"object fell to {where} at t={t:.3f} s")
+            self._fail("dropped", f"object fell to {where} at t={t:.3f} s", t)
         else:
             name = "thumb" if event == LOST_THUMB else "index"
-            self._fail("unstable", f"lost {name} contact at t={t - CONTACT_LOSS_S:.3f} s")
+            lost = t - CONTACT_LOSS_S
+            self._fail("unstable", f"lost {name} contact at t={lost:.3f} s", lost)
 
-    def _fail(self, outcome: str, reason: str) -> None:
+    def _fail(self, outcome: str, reason: str, t: float) -> None:
         self._m.outcome = outcome
         self._m.failure_reason = reason
+        self._m.failed_s = t
 
     def finish(self) -> TrialMetrics:
         a = self.acc.tolist()

@@ -189,3 +189,69 @@ def push_draw(v: Variability, rng: np.random.Generator) -> PushDraw:
     off = [float(u) * v.probe_offset_mm * 1e-3 for u in rng.uniform(-1.0, 1.0, 2)]
     tilt = [math.radians(float(u) * v.probe_angle_deg) for u in rng.uniform(-1.0, 1.0, 2)]
     return delay, (off[0], off[1]), (tilt[0], tilt[1])
+
+
+# Seed 001 sec. III-C: "when an object is randomly grasped, the finger might end up in a
+# configuration that is close to the joint bounds, or in which contact between the object and
+# the fingertips is close to the borders of the fingertip"; its GMM's re-grasp is what
+# corrects that, and "the same series of hand starting poses was used for both methods". A
+# random start grasp (TrialSpec.start_grasp "random") turns the thumb's A/A reference and
+# shifts the object along the fingers (its position angle alpha_o, and where along the pads
+# the contacts land) and across the pads (toward their border), each uniform in [-x, x]. The
+# draws come from the trial's seed on a stream of their own (START_STREAM): the same seed
+# gives the same start under any law, and every other source keeps its draws.
+START_GRASPS = ("planned", "random")
+START_STREAM = 3
+START_THUMB_AA_DEG = declare(
+    "start.thumb_aa",
+    15.0,
+    "deg",
+    assumed(
+        "seed 001 gives no range for its random grasps; a fifth of the thumb A/A's 70 deg "
+        "travel either way, which reaches its bound from the pinches' planned rotations"
+    ),
+    uses=Uses(field="start_thumb_aa_deg", when=("random-start",)),
+    scan=(5.0, 15.0, 25.0),
+)
+START_ALONG_MM = declare(
+    "start.along_fingers",
+    8.0,
+    "mm",
+    assumed(
+        "not given; a quarter of the distal pad's 32 mm length either way, the object handed "
+        "toward the fingertips or toward the palm"
+    ),
+    uses=Uses(field="start_along_mm", when=("random-start",)),
+    scan=(4.0, 8.0, 12.0),
+)
+START_ACROSS_MM = declare(
+    "start.across_pads",
+    6.0,
+    "mm",
+    assumed("not given; up to the pads' border: their 8 mm half-width less a 2 mm contact patch"),
+    uses=Uses(field="start_across_mm", when=("random-start",)),
+    scan=(3.0, 6.0, 8.0),
+)
+
+
+@dataclass(frozen=True)
+class StartDraw:
+    """A random start grasp's values (zero: the planned grasp).
+
+    Attributes:
+        thumb_aa_rad: added to the thumb A/A reference (clipped to its range).
+        offset_m: the object's shift, world frame: x along the fingers, z across the pads
+            (the hand lies on its side: the palm's y axis is the world's vertical).
+    """
+
+    thumb_aa_rad: float = 0.0
+    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def start_draw(seed: int, thumb_aa_deg: float, along_mm: float, across_mm: float) -> StartDraw:
+    """The random start grasp of a trial's seed, at these magnitudes."""
+    u = np.random.default_rng([seed, START_STREAM]).uniform(-1.0, 1.0, 3)
+    return StartDraw(
+        thumb_aa_rad=math.radians(float(u[0]) * thumb_aa_deg),
+        offset_m=(float(u[1]) * along_mm * 1e-3, 0.0, float(u[2]) * across_mm * 1e-3),
+    )

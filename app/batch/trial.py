@@ -43,7 +43,19 @@ from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, 
 from grasplab.sim.quality import grasp_quality
 from grasplab.sim.scene import STARTS, SceneConfig, SceneError
 from grasplab.sim.sensors import FSR_READS, LOAD_SPREAD_RADIUS_M, READINGS, FsrParams
-from grasplab.sim.variability import LEVELS, Draw, draw, push_draw, variability
+from grasplab.sim.variability import (
+    LEVELS,
+    START_ACROSS_MM,
+    START_ALONG_MM,
+    START_GRASPS,
+    START_THUMB_AA_DEG,
+    Draw,
+    StartDraw,
+    draw,
+    push_draw,
+    start_draw,
+    variability,
+)
 from grasplab.sim.world import DivergenceError, World
 
 DEFAULT_CONTROLLER = "parallel"
@@ -68,6 +80,9 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "wall_stiffness_n_per_m": (50.0, 20_000.0, "N/m", False),
     "crush_deflection_m": (0.001, 0.03, "m", False),
     "offset_m": (-0.03, 0.03, "m", False),
+    "start_thumb_aa_deg": (0.0, 70.0, "deg", False),
+    "start_along_mm": (0.0, 20.0, "mm", False),
+    "start_across_mm": (0.0, 12.0, "mm", False),
     "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
     "force_step_scale": (0.0, 5.0, "", False),
     "force_sine_amplitude": (0.0, 1.0, "", False),
@@ -143,6 +158,12 @@ class TrialSpec:
     variability: str = "default"
     start: str = "weld"
     offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # Seed 001's random start grasps (sim.variability.start_draw): the same for a seed under
+    # every law; the magnitudes apply only to a "random" start.
+    start_grasp: str = "planned"
+    start_thumb_aa_deg: float = START_THUMB_AA_DEG
+    start_along_mm: float = START_ALONG_MM
+    start_across_mm: float = START_ACROSS_MM
     controller_params: Mapping[str, ParamValue] = field(default_factory=dict)
     slip_params: Mapping[str, ParamValue] = field(default_factory=dict)
     pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
@@ -168,6 +189,14 @@ class TrialSpec:
             return get_preset(self.preset).law
         return DEFAULT_CONTROLLER
 
+    def start_pose(self) -> StartDraw:
+        """The trial's start grasp: the planned one, or its seed's random one."""
+        if self.start_grasp == "planned":
+            return StartDraw()
+        return start_draw(
+            self.seed, self.start_thumb_aa_deg, self.start_along_mm, self.start_across_mm
+        )
+
     def validate(self) -> None:
         """Raise ParamError naming the first bad field and what it allows."""
         for name, value, allowed in (
@@ -176,6 +205,7 @@ class TrialSpec:
             ("direction", self.direction, tuple(DIRECTIONS)),
             ("variability", self.variability, LEVELS),
             ("start", self.start, STARTS),
+            ("start_grasp", self.start_grasp, START_GRASPS),
             ("force_profile", self.force_profile, FORCE_PROFILES),
             ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
             ("fsr_reads", self.fsr_reads, READINGS),
@@ -346,6 +376,9 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         references = spec.references()
     except SceneError as e:
         raise ParamError(str(e)) from None
+    turn = spec.start_pose().thumb_aa_rad
+    if turn:
+        references = dataclasses.replace(references or References(), thumb_aa_offset_rad=turn)
     rig = Rig(
         world,
         controller,
@@ -377,7 +410,8 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
         ParamError: a scene that cannot be built.
     """
     var = draw(variability(spec.variability), rng)
-    offset = tuple(a + b for a, b in zip(var.offset_m, spec.offset_m, strict=True))
+    start = spec.start_pose().offset_m
+    offset = tuple(a + b + c for a, b, c in zip(var.offset_m, spec.offset_m, start, strict=True))
     try:
         cfg = SceneConfig(
             spec.object,
@@ -404,6 +438,14 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
         return World(cfg, fsr, seed=spec.seed), var
     except SceneError as e:
         raise ParamError(str(e)) from None
+
+
+def variation(spec: TrialSpec, var: Draw) -> dict[str, object]:
+    """What varied in the trial: the drawn sources, and a random start grasp's values."""
+    out = var.to_dict()
+    if spec.start_grasp != "planned":
+        out["start"] = dataclasses.asdict(spec.start_pose())
+    return out
 
 
 def trial_duration_s(spec: TrialSpec, pert: list[Perturbation]) -> float:
@@ -442,7 +484,8 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         metrics = rig.recorder.m
         metrics.outcome = "diverged"
         metrics.failure_reason = str(e)
-        return TrialResult(spec, metrics, rig.force_ref_n, variation=var.to_dict())
+        metrics.failed_s = world.time_s
+        return TrialResult(spec, metrics, rig.force_ref_n, variation=variation(spec, var))
     metrics = rig.recorder.finish()
     q = grasp_quality(world.model, world.data, world.object_body_id)
     metrics.force_closure, metrics.epsilon = q.force_closure, q.epsilon
@@ -457,7 +500,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         rig.force_ref_n,
         data,
         rig.law_state(),
-        var.to_dict(),
+        variation(spec, var),
         rig.release_s,
         tuple(rig.obs.drive_pos.tolist()),
         rig.references.source,

@@ -15,7 +15,7 @@ from grasplab.controllers.spec import ParamError
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS
 from grasplab.sim.scene import STARTS
-from grasplab.sim.variability import LEVELS
+from grasplab.sim.variability import LEVELS, START_GRASPS
 
 
 def _trial_type(field: str) -> Any:
@@ -69,6 +69,14 @@ def add_commands(sub: Any) -> None:
         choices=list(STARTS),
         help="weld: the scene holds the object until the grasp forms; support: it rests on a "
         "support that drops away, so a grasp can fail to form",
+    )
+    t.add_argument(
+        "--start-grasp",
+        default="planned",
+        choices=list(START_GRASPS),
+        help="planned: the planner's grasp; random: the seed's random start grasp (seed 001: "
+        "the thumb A/A turned, the object shifted along the fingers and across the pads, the "
+        "same for every law; magnitudes start.* in grasplab assumptions)",
     )
     t.add_argument(
         "--offset",
@@ -127,6 +135,7 @@ def run_trial_command(args: argparse.Namespace) -> int:
             shake=args.shake,
             variability="none" if args.no_variability else args.variability,
             start=args.start,
+            start_grasp=args.start_grasp,
             offset_m=args.offset,
             controller_params=law_params,
             slip_params=slip_params,

@@ -51,6 +51,7 @@ def _profiles(exp: Experiment, field_names: tuple[str, ...]) -> set[_Profile]:
             "fold": spec.reference_profile == "fold",
             "slip": spec.slip,
             "variability": spec.variability != "none",
+            "random-start": spec.start_grasp == "random",
         }
         own = frozenset(spec.controller_params) | {f"slip.{k}" for k in spec.slip_params}
         fields = tuple((f, getattr(spec, f)) for f in field_names)

@@ -215,6 +215,19 @@ def _law_value(key: str, doc: str, unit: str, first: bool) -> Value:
     return Value(f"{doc} {when}", unit, of_series=lambda s, r: _law_at(s, r, key, first))
 
 
+def _failed_at_rest(r: dict[str, Any]) -> float:
+    """1 if the trial failed before its protocol's first perturbation (a push's or the
+    shake's onset, shifted with the release): the grasp did not hold even at rest."""
+    spec = r.get("spec")
+    if spec is None:
+        return math.nan
+    t = r.get("failed_s")
+    if t is None:
+        return 0.0
+    onset = spec["push_onset_s"] + (r.get("release_s") or RELEASE_S) - RELEASE_S
+    return float(t < onset)
+
+
 def _metric_value(name: str) -> Value:
     return Value(f"the trial's {name}", "", of_result=lambda r: _num(r.get(name)))
 
@@ -243,6 +256,12 @@ VALUES: dict[str, Value] = {
         if f.name not in ("outcome", "failure_reason")
     },
     **{f"drive_{d}": _drive_value(i) for i, d in enumerate(DRIVES)},
+    "failed_at_rest": Value(
+        "1 if the trial failed before its first push or shake began (seed 001 Table I counts "
+        "the falls 'as a result of the perturbation')",
+        "",
+        of_result=_failed_at_rest,
+    ),
     "clear_start": Value(
         "1 if the open hand did not touch the object at the start (seed 002 Table I)",
         "",

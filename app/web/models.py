@@ -51,7 +51,7 @@ from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
 from grasplab.sim.scene import STARTS
 from grasplab.sim.sensors import READINGS
-from grasplab.sim.variability import LEVELS
+from grasplab.sim.variability import LEVELS, START_GRASPS
 
 STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
@@ -162,6 +162,7 @@ if TYPE_CHECKING:  # names built at import; the type checker sees strings
     PresetName = str
     VariabilityLevel = str
     StartMode = str
+    StartGrasp = str
     ActionName = str
     CpgPresetName = str
 else:
@@ -173,6 +174,7 @@ else:
     PresetName = _names("preset", tuple(PRESETS))
     VariabilityLevel = _names("variability", LEVELS)
     StartMode = _names("start", STARTS)
+    StartGrasp = _names("start_grasp", START_GRASPS)
     ActionName = _names("action", ACTIONS)
     CpgPresetName = _names("cpg", tuple(CPG_PRESETS))
 
@@ -331,6 +333,13 @@ def _trial_model(law: str) -> type[BaseModel]:
         ),
         "variability": (VariabilityLevel, defaults["variability"]),
         "start": (StartMode, defaults["start"]),
+        "start_grasp": (
+            StartGrasp,
+            Field(
+                defaults["start_grasp"],
+                description="the planned grasp, or the seed's random start grasp (seed 001)",
+            ),
+        ),
         "slip": (bool, defaults["slip"]),
         "shake": (bool, defaults["shake"]),
         "force_profile": (
