@@ -351,3 +351,28 @@ def test_both_laws_take_over_a_live_grasp_without_a_jump() -> None:
     assert all(s is not None for s in base.stopped_s)
     for d in (INDEX, MIDDLE, THUMB_FE):
         assert cmd.drive_target[d] == pytest.approx(last.drive_target[d], abs=1e-12)
+
+
+def test_fig9_tracking_values_read_the_laws_trace() -> None:
+    """seed001-fig9's values, from 1 s after the high level engaged (the law's engaged_s):
+    a tracker that follows the sine has no error and a gain of 1, one that swings half as far
+    a gain of 0.5 and the RMS of the missing half."""
+    import math
+
+    import numpy as np
+
+    from grasplab.app.experiments.values import series_values
+
+    t = np.arange(0.0, 10.0, 0.01)
+    ref = np.where(t < 1.0, 1.2, 1.3 + 0.17 * np.sin(2.0 * np.pi * (t - 1.0) / 4.0))
+    names = ["alpha_tracking_rms_deg", "alpha_tracking_gain"]
+    for share in (1.0, 0.5):
+        alpha = np.where(t < 1.0, ref, 1.3 + share * (ref - 1.3))
+        engaged = np.where(t < 1.0, np.nan, 1.0)
+        series = {"law.time_s": t, "law.alpha_ref_rad": ref, "law.alpha_o_rad": alpha}
+        series["law.engaged_s"] = engaged
+        v = series_values(names, series, {})
+        missing = (1.0 - share) * (ref - 1.3)[t >= 2.0]
+        rms = math.degrees(float(np.sqrt(np.mean(missing**2))))
+        assert v["alpha_tracking_gain"] == pytest.approx(share, rel=1e-9)
+        assert v["alpha_tracking_rms_deg"] == pytest.approx(rms, rel=1e-9, abs=1e-12)

@@ -198,6 +198,41 @@ def _table1_value(tip: int, which: int) -> Value:
     return Value(doc, "V/N" if which == 0 else "V", of_series=of)
 
 
+# Seed 001 Fig. 9: the object position alpha_o tracking its sine reference. Read from the
+# law's trace once the high level has run a while (its first TRACK_AFTER_S are the pull from
+# where the grasp formed to the sine).
+TRACK_AFTER_S = 1.0
+
+
+def _tracking(series: Series) -> tuple[np.ndarray, np.ndarray] | None:
+    """(alpha_ref, alpha_o) over the trace from TRACK_AFTER_S after the high level engaged
+    (the law's engaged_s), rad."""
+    t, engaged = series.get("law.time_s"), series.get("law.engaged_s")
+    if t is None or engaged is None or not np.isfinite(engaged).any():
+        return None
+    start = float(engaged[np.isfinite(engaged)][0]) + TRACK_AFTER_S
+    ref, alpha = series["law.alpha_ref_rad"], series["law.alpha_o_rad"]
+    w = (t >= start) & np.isfinite(ref) & np.isfinite(alpha)
+    return (ref[w], alpha[w]) if w.sum() > 1 else None
+
+
+def _tracking_rms_deg(series: Series) -> float:
+    fit = _tracking(series)
+    return (
+        math.nan if fit is None else math.degrees(float(np.sqrt(np.mean((fit[0] - fit[1]) ** 2))))
+    )
+
+
+def _tracking_gain(series: Series) -> float:
+    """alpha_o's part in phase with the reference's swing, over the swing: 1 tracks it."""
+    fit = _tracking(series)
+    if fit is None:
+        return math.nan
+    ref, alpha = fit[0] - fit[0].mean(), fit[1] - fit[1].mean()
+    swing = float(np.dot(ref, ref))
+    return float(np.dot(alpha, ref)) / swing if swing > 0.0 else math.nan
+
+
 def _law_at(series: Series, result: dict[str, Any], key: str, first: bool) -> float:
     """An entry of the law's state at the release (the grasp formed, the adaptation starts)
     or at the end."""
@@ -316,6 +351,17 @@ VALUES: dict[str, Value] = {
     },
     **{f"fsr_sensitivity_{f}": _table1_value(i, 0) for i, f in enumerate(SENSED)},
     **{f"fsr_fit_rmse_{f}": _table1_value(i, 1) for i, f in enumerate(SENSED)},
+    "alpha_tracking_rms_deg": Value(
+        "seed 001 Fig. 9: RMS of alpha_o^r - alpha_o from 1 s after the high level engaged",
+        "deg",
+        of_series=lambda s, r: _tracking_rms_deg(s),
+    ),
+    "alpha_tracking_gain": Value(
+        "seed 001 Fig. 9: alpha_o's swing in phase with its reference's, over the reference's "
+        "(1: tracked in full)",
+        "",
+        of_series=lambda s, r: _tracking_gain(s),
+    ),
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
         "N",

@@ -149,6 +149,7 @@ class HierarchicalController(Law):
             "force_ref_n": list(self.force_ref),
             "x_f_m": list(self.x_f),
             "engaged": self.engaged_s is not None,
+            "engaged_s": self.engaged_s,
             "eta_B": self.eta_b,
             "eta_C_m": self.eta_c,
             "pose_error": self.pose_error,
