@@ -12,6 +12,7 @@ from grasplab.app.batch.trial import TrialSpec, build_rig
 from grasplab.app.experiments.spec import load
 from grasplab.app.experiments.values import VALUES
 from grasplab.controllers.interface import THUMB_AA
+from grasplab.sim.variability import StartDraw
 
 
 def test_table1s_two_laws_start_from_the_same_series_of_poses() -> None:
@@ -65,3 +66,26 @@ def test_a_start_grasp_not_known_is_refused_by_name() -> None:
 
     with pytest.raises(ParamError, match="start_grasp: unknown 'wild'; allowed: planned, random"):
         TrialSpec(start_grasp="wild").validate()
+
+
+def test_the_pose_models_demonstrations_can_start_from_random_grasps() -> None:
+    """Seed 001 trained its GMM on grasps "each starting from a different hand pose": a
+    [[learn]] poses run takes start_grasp (checked by name), and a demonstration from a
+    random start draws it from seeds no test trial of Table I uses."""
+    from grasplab.app.batch.pose_learning import DEMO_SEED_OFFSET, demo_spec
+    from grasplab.app.experiments.spec import PosesSpec, parse
+    from grasplab.controllers.spec import ParamError
+
+    exp = load("seed001-table1")
+    assert [p.spec for p in exp.learn] == [PosesSpec(6, "random")]
+    base = {"name": "x", "rows": [{"label": "r"}], "metrics": [{"name": "h", "of": "held"}]}
+    bad = {**base, "learn": [{"name": "p", "what": "poses", "start_grasp": "wild"}]}
+    with pytest.raises(ParamError, match="start_grasp: unknown 'wild'; allowed: planned, random"):
+        parse(bad, "x")
+    tests = {job.spec.start_pose() for job in exp.jobs()}
+    for seed in range(6):
+        spec = demo_spec("cup", seed, 0.0, 1.6, "random")
+        assert spec.start_grasp == "random" and spec.seed == seed + DEMO_SEED_OFFSET
+        assert spec.start_pose() not in tests
+    planned = demo_spec("cup", 3, 0.0, 1.6, "planned")
+    assert planned.seed == 3 and planned.start_pose() == StartDraw()

@@ -31,6 +31,11 @@ ALPHA_SHIFTS = (-0.10, -0.05, 0.0, 0.05, 0.10)
 SHAKE_ONSET_S = 2.0  # 1 s after the hand-over: alpha_o has settled on its reference
 SETTLE_AFTER_S = 0.5  # the trial runs on this long after the shake
 MAX_SHAKE_SLIP_M = 0.005  # object motion in the hand during the shake that still counts
+# Seed 001: "for each object we carried out 6 different grasps, each starting from a different
+# hand pose", exploring "as much as possible the space L of the distances between the points
+# of contact". Demonstrations from random start grasps draw them from their seed plus this,
+# so that no demonstration starts where a test trial of the same seed does.
+DEMO_SEED_OFFSET = 1000
 
 
 @dataclass(frozen=True)
@@ -62,8 +67,32 @@ class Demonstration:
         )
 
 
+def demo_spec(
+    obj: str, seed: int, alpha_shift_rad: float, safety_factor: float, start_grasp: str
+) -> TrialSpec:
+    """The shaken grasp of one demonstration (a random start from its own seeds)."""
+    return TrialSpec(
+        object=obj,
+        grasp="tri",
+        controller="hierarchical",
+        slip=False,
+        pushes=0,
+        seed=seed + (DEMO_SEED_OFFSET if start_grasp == "random" else 0),
+        start_grasp=start_grasp,
+        push_onset_s=SHAKE_ONSET_S,
+        shake=True,
+        safety_factor=safety_factor,
+        duration_s=SHAKE_ONSET_S + WristShake(SHAKE_ONSET_S).duration_s + SETTLE_AFTER_S,
+        controller_params={"alpha_shift_rad": alpha_shift_rad},
+    )
+
+
 def demonstrate(
-    obj: str, seed: int, alpha_shift_rad: float, safety_factor: float = 1.6
+    obj: str,
+    seed: int,
+    alpha_shift_rad: float,
+    safety_factor: float = 1.6,
+    start_grasp: str = "planned",
 ) -> Demonstration:
     """Run one shaken grasp and label it.
 
@@ -72,19 +101,7 @@ def demonstrate(
     run_trial because the features need the hand's kinematic readings (tip positions) at
     shake onset, which a TrialResult does not carry.
     """
-    spec = TrialSpec(
-        object=obj,
-        grasp="tri",
-        controller="hierarchical",
-        slip=False,
-        pushes=0,
-        seed=seed,
-        push_onset_s=SHAKE_ONSET_S,
-        shake=True,
-        safety_factor=safety_factor,
-        duration_s=SHAKE_ONSET_S + WristShake(SHAKE_ONSET_S).duration_s + SETTLE_AFTER_S,
-        controller_params={"alpha_shift_rad": alpha_shift_rad},
-    )
+    spec = demo_spec(obj, seed, alpha_shift_rad, safety_factor, start_grasp)
     rig, _, protocol = build_rig(spec)
     world = rig.world
     rig.after_release(protocol)
@@ -110,7 +127,7 @@ def demonstrate(
     return Demonstration(obj, seed, alpha_shift_rad, outcome, slip, features)
 
 
-def _demonstrate(args: tuple[str, int, float, float]) -> Demonstration:
+def _demonstrate(args: tuple[str, int, float, float, str]) -> Demonstration:
     return demonstrate(*args)
 
 
@@ -120,9 +137,10 @@ def collect(
     shifts: Sequence[float] = ALPHA_SHIFTS,
     safety_factor: float = 1.6,
     workers: int = 2,
+    start_grasp: str = "planned",
 ) -> list[Demonstration]:
     """Every object x seed x alpha_o shift, shaken and labelled, in worker processes."""
-    jobs = [(o, s, a, safety_factor) for o in objects for s in seeds for a in shifts]
+    jobs = [(o, s, a, safety_factor, start_grasp) for o in objects for s in seeds for a in shifts]
     if workers <= 1:
         return [_demonstrate(j) for j in jobs]
     # One chunk per object: each worker plans (sim.planner.plan_grasp, cached per process,
@@ -147,6 +165,7 @@ def train(
     safety_factor: float = 1.6,
     workers: int = 2,
     max_components: int = 4,
+    start_grasp: str = "planned",
 ) -> dict[str, object]:
     """Collect demonstrations, fit the pose GMM (m by BIC), save it (.npz or .json).
 
@@ -160,7 +179,7 @@ def train(
     Raises:
         ValueError: fewer than two stable demonstrations.
     """
-    demos = collect(seeds, objects, shifts, safety_factor, workers)
+    demos = collect(seeds, objects, shifts, safety_factor, workers, start_grasp)
     x = feature_matrix(demos)
     model, bic = fit_pose_model(x, TRI_CONTROLLABLE, TRI_OBJECT, max_components=max_components)
     model.save(out_path)

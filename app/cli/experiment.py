@@ -84,6 +84,13 @@ def add_commands(sub: Any) -> None:
         "--seeds", type=ranged(1, 20, integer=True), default=2, help="demonstrations per setting"
     )
     lp.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
+    lp.add_argument(
+        "--start-grasp",
+        choices=("planned", "random"),  # sim.variability.START_GRASPS, not imported for --help
+        default="planned",
+        help="each demonstration from the planned grasp, or from a random start grasp (seed "
+        "001: 'each starting from a different hand pose')",
+    )
 
 
 def _run_options(p: argparse.ArgumentParser) -> None:
@@ -377,7 +384,8 @@ def run_learn_poses(args: argparse.Namespace) -> int:
     from grasplab.app.batch.pose_learning import train
 
     try:
-        summary = train(args.out, seeds=tuple(range(args.seeds)), workers=args.workers)
+        seeds = tuple(range(args.seeds))
+        summary = train(args.out, seeds=seeds, workers=args.workers, start_grasp=args.start_grasp)
     except ValueError as e:
         return fail(str(e))
     print(json.dumps(summary, default=str))

@@ -60,6 +60,7 @@ from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.controllers.register import KINDS as SOURCE_KINDS
 from grasplab.controllers.register import Source
 from grasplab.controllers.spec import ParamError
+from grasplab.sim.variability import START_GRASPS
 
 STATS = ("mean", "percent", "count")
 PLOT_KINDS = ("bars", "traces", "costs", "grid")
@@ -190,9 +191,11 @@ class CellJob:
 @dataclass(frozen=True)
 class PosesSpec:
     """Seed 001's stable-pose model, learned from shaken sim grasps (app.batch.pose_learning,
-    as `grasplab learn-poses`): `seeds` demonstrations per object and start pose."""
+    as `grasplab learn-poses`): `seeds` demonstrations per object and alpha_o shift, each
+    from the planned grasp or from a random start grasp (`start_grasp`)."""
 
     seeds: int = 2
+    start_grasp: str = "planned"
 
 
 PREPARED_KINDS = ("cpg", "poses")  # what a [[learn]] run learns
@@ -377,11 +380,15 @@ def _prepared(entries: Any, where: str) -> tuple[Prepared, ...]:
         if what not in PREPARED_KINDS:
             raise ParamError(f"{at}.what: unknown {what!r}; allowed: {', '.join(PREPARED_KINDS)}")
         if what == "poses":
-            _keys(e, at, ("name", "what", "seeds"), ("name",))
+            _keys(e, at, ("name", "what", "seeds", "start_grasp"), ("name",))
             n = e.get("seeds", 2)
             if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 20:
                 raise ParamError(f"{at}.seeds: {n!r} is out of range; allowed [1, 20]")
-            spec: LearningSpec | PosesSpec = PosesSpec(n)
+            start = e.get("start_grasp", "planned")
+            if start not in START_GRASPS:
+                allowed = ", ".join(START_GRASPS)
+                raise ParamError(f"{at}.start_grasp: unknown {start!r}; allowed: {allowed}")
+            spec: LearningSpec | PosesSpec = PosesSpec(n, start)
         else:
             _keys(e, at, ("name", "what", *LEARN_FIELDS), ("name", "object", "grasp"))
             d = {k: v for k, v in e.items() if k not in ("name", "what")}

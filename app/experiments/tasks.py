@@ -110,7 +110,8 @@ def execute(task: Task) -> dict[str, Any]:
         if isinstance(spec, PosesSpec):
             assert task.out is not None
             Path(task.out).parent.mkdir(parents=True, exist_ok=True)
-            summary = train(task.out, seeds=tuple(range(spec.seeds)), workers=1)
+            seeds = tuple(range(spec.seeds))
+            summary = train(task.out, seeds=seeds, start_grasp=spec.start_grasp, workers=1)
             result = {**json.loads(json.dumps(summary, default=str)), "outcome": "done"}
         elif isinstance(spec, LearningSpec):
             result = {**learn_spec(spec).to_dict(), "outcome": "done"}
