@@ -82,7 +82,7 @@ def test_the_pose_models_demonstrations_can_start_from_random_grasps() -> None:
     bad = {**base, "learn": [{"name": "p", "what": "poses", "start_grasp": "wild"}]}
     with pytest.raises(ParamError, match="start_grasp: unknown 'wild'; allowed: planned, random"):
         parse(bad, "x")
-    tests = {job.spec.start_pose() for job in exp.jobs()}
+    tests = {job.spec.start_pose() for job in exp.jobs() if isinstance(job.spec, TrialSpec)}
     for seed in range(6):
         spec = demo_spec("cup", seed, 0.0, 1.6, "random")
         assert spec.start_grasp == "random" and spec.seed == seed + DEMO_SEED_OFFSET
