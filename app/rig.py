@@ -220,6 +220,7 @@ class Rig:
         )
         self._protocol: list[Perturbation] = []
         self._ramped = False  # the ramp has reached x_ds (drive_ref holds it)
+        self._tactile = np.zeros(N_SENSED)  # the last tactile sample (Law.tactile_rate_hz)
 
     @property
     def truth(self) -> Truth:
@@ -348,6 +349,12 @@ class Rig:
             for k in range(N_SENSED):
                 obs.force_ref_n[k] = self._base_force_ref[k] * f
         world.sense(obs)
+        rate = self.controller.tactile_rate_hz
+        if rate > 0.0:  # sampled at the law's tactile rate, held between samples
+            if world.tick_count % max(round(1.0 / (rate * world.dt)), 1) == 0:
+                self._tactile[:] = obs.force_n
+            else:
+                obs.force_n[:] = self._tactile
         if not world.released and (self._forces_steady(t) or t >= RELEASE_LATEST_S):
             self._release(t)
         # While the scene holds the object nothing can slip: the detector starts at the release.

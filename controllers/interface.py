@@ -232,6 +232,13 @@ class Law:
     def set_pose_model(self, model: Any) -> None:
         raise ValueError(f"pose-model: {self.name} uses no pose model")
 
+    @property
+    def tactile_rate_hz(self) -> float:
+        """How often the law's fingertip readings are sampled (the rig holds them between
+        samples), Hz; 0: every tick. A law whose params declare tactile_rate_hz sets it
+        (seed 001's iCub sampled its tactile data at 50 Hz)."""
+        return float(getattr(self.params, "tactile_rate_hz", 0.0))
+
 
 Controller = Law  # the name the rest of the code types a running law with
 

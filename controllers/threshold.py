@@ -24,6 +24,19 @@ class ThresholdParams(SliderPdParams):
             "over the fingers' travel, as seed 000's 'around 0.5 s'"
         ),
     )
+    tactile_rate_hz: float = param(
+        0.0,
+        lo=0.0,
+        hi=2000.0,
+        unit="Hz",
+        doc="the rate the law's fingertip readings are sampled at, held between samples; 0: "
+        "every 2 kHz tick",
+        label="tactile sampling rate",
+        source=assumed(
+            "the lab's FSRs are read every tick; seed 001's iCub sampled its tactile data at "
+            "50 Hz, which its presets set"
+        ),
+    )
     grip_n: float = param(
         0.0,
         lo=0.0,

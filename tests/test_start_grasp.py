@@ -89,3 +89,29 @@ def test_the_pose_models_demonstrations_can_start_from_random_grasps() -> None:
         assert spec.start_pose() not in tests
     planned = demo_spec("cup", 3, 0.0, 1.6, "planned")
     assert planned.seed == 3 and planned.start_pose() == StartDraw()
+
+
+def test_a_law_at_the_icubs_tactile_rate_reads_its_fingertips_every_40_ticks() -> None:
+    """Seed 001: "the tactile data were sampled at 50 Hz" (the seed001 presets' tactile
+    rate): the law's readings change only every 40th 2 kHz tick and are held between; at
+    the default rate they change from tick to tick."""
+    from grasplab.controllers.presets import get_preset
+
+    assert get_preset("seed001").params["tactile_rate_hz"] == 50.0
+    assert get_preset("seed001-baseline").params["tactile_rate_hz"] == 50.0
+    changed: dict[float, set[int]] = {}
+    for rate in (50.0, 0.0):
+        spec = TrialSpec(
+            object="tennis-ball", controller="threshold", pushes=0, seed=1,
+            controller_params={"tactile_rate_hz": rate},
+        )  # fmt: skip
+        rig, _, _ = build_rig(spec)
+        last = rig.obs.force_n.copy()
+        changed[rate] = set()
+        for tick in range(1200):
+            rig.tick()
+            if not np.array_equal(rig.obs.force_n, last):
+                changed[rate].add(tick)
+            last = rig.obs.force_n.copy()
+    assert changed[50.0] and all(t % 40 == 0 for t in changed[50.0])
+    assert any(t % 40 != 0 for t in changed[0.0])
