@@ -343,3 +343,21 @@ def parse_value(info: ParamInfo, text: str, *, prefix: str = "") -> ParamValue:
     except ValueError:
         raise ParamError(f"{label}: {text!r} is not a number; {info.allowed}") from None
     return check_value(info, x, prefix=prefix)
+
+
+def tactile_rate_param() -> Any:
+    """Law.tactile_rate_hz's parameter, for the params of a law that may read its fingertips
+    at a rate of its own (seed 001's laws; the rig holds the readings between samples)."""
+    return param(
+        0.0,
+        lo=0.0,
+        hi=2000.0,
+        unit="Hz",
+        doc="the rate the law's fingertip readings are sampled at, held between samples; 0: "
+        "every 2 kHz tick",
+        label="tactile sampling rate",
+        source=assumed(
+            "the lab's FSRs are read every tick; seed 001's iCub sampled its tactile data at "
+            "50 Hz, which its presets set"
+        ),
+    )

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
 from grasplab.controllers.pd import SliderPdParams
 from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import param, register_params
+from grasplab.controllers.spec import param, register_params, tactile_rate_param
 
 
 @dataclass(frozen=True)
@@ -24,19 +24,7 @@ class ThresholdParams(SliderPdParams):
             "over the fingers' travel, as seed 000's 'around 0.5 s'"
         ),
     )
-    tactile_rate_hz: float = param(
-        0.0,
-        lo=0.0,
-        hi=2000.0,
-        unit="Hz",
-        doc="the rate the law's fingertip readings are sampled at, held between samples; 0: "
-        "every 2 kHz tick",
-        label="tactile sampling rate",
-        source=assumed(
-            "the lab's FSRs are read every tick; seed 001's iCub sampled its tactile data at "
-            "50 Hz, which its presets set"
-        ),
-    )
+    tactile_rate_hz: float = tactile_rate_param()
     grip_n: float = param(
         0.0,
         lo=0.0,

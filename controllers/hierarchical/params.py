@@ -7,7 +7,13 @@ from dataclasses import dataclass
 
 from grasplab.controllers.pd import SliderPdParams
 from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import integral_deadband, param, register_params, switch
+from grasplab.controllers.spec import (
+    integral_deadband,
+    param,
+    register_params,
+    switch,
+    tactile_rate_param,
+)
 
 # Seed 001 computes its finger PIDs robustly over 32 identified plants (eq. 5) and its
 # object-position PID (Fig. 6) by hand, and prints no gains: the lab's are set by hand.
@@ -120,19 +126,7 @@ class HierarchicalParams(SliderPdParams):
         label="alpha_o derivative filter",
         source=assumed("8 Hz; acts only with a derivative gain"),
     )
-    tactile_rate_hz: float = param(
-        0.0,
-        lo=0.0,
-        hi=2000.0,
-        unit="Hz",
-        doc="the rate the law's fingertip readings are sampled at, held between samples; 0: "
-        "every 2 kHz tick",
-        label="tactile sampling rate",
-        source=assumed(
-            "the lab's FSRs are read every tick; seed 001's iCub sampled its tactile data at "
-            "50 Hz, which its presets set"
-        ),
-    )
+    tactile_rate_hz: float = tactile_rate_param()
     grip_n: float = param(
         0.0,
         lo=0.0,
