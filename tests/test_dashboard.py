@@ -191,8 +191,16 @@ def test_a_session_recorded_in_the_dashboard_replays_headless_bit_for_bit(
             _wait(lambda: lab.grip()["custom"])
             spec = {i["name"]: i for i in lab.controller()["spec"]}
             kd_before = lab.params()["kd_ns_per_m"]
-            click_at(slider(spec["kd_ns_per_m"]["title"]), 0.12)  # gain change
-            _wait(lambda: lab.params()["kd_ns_per_m"] != kd_before)
+            # A gain change from the keyboard on the slider's thumb: a mouse click at a
+            # measured point missed when the panel's layout moved under it (CI, a loaded machine).
+            kd_title = re.escape(spec["kd_ns_per_m"]["title"])
+            kd_label = page.locator("label").filter(has_text=re.compile(f"^{kd_title}"))
+            thumb = page.locator(f'[id="{kd_label.get_attribute("for")}"] [role=slider]')
+            thumb.scroll_into_view_if_needed()
+            thumb.focus()
+            for _ in range(20):
+                thumb.press("ArrowRight")
+            _wait(lambda: lab.params()["kd_ns_per_m"] > kd_before)
             page.get_by_role("button", name="Trigger push", exact=True).click()  # a push
             _wait(lambda: len(lab.perturbations()) == 1)
             page.wait_for_timeout(800)
