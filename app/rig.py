@@ -104,6 +104,19 @@ FOLD_LINE = declare(
 )
 
 
+@dataclass(frozen=True)
+class DriveStep:
+    """A step of `step_m` added at `at_s` to the reference of drive `drive` (an index of
+    DRIVES): seed 001 sec. II-B identifies its force plant from steps on the index finger's
+    input while its fingertip presses an object (app.batch.identify). With the planner's or
+    fixed references only (a CPG or the fold line recompute theirs each tick). Times are for
+    a release at RELEASE_S and shift with the actual one, as protocol times do."""
+
+    step_m: float = 0.0
+    at_s: float = 3.0
+    drive: int = 0  # DRIVES[0], the index
+
+
 def fold_line(t: float) -> float:
     """The fold line's share at t (its last value after the last point)."""
     for (t0, a), (t1, b) in itertools.pairwise(FOLD_LINE):
@@ -184,6 +197,7 @@ class Rig:
         self.set_references(references)
         self.set_force_refs(force_ref_n)
         self.force_profile = ForceProfile()
+        self.drive_step = DriveStep()
         self.reference_profile = "ramp"  # or "fold" (REFERENCE_PROFILES)
         self.reset()
 
@@ -220,6 +234,7 @@ class Rig:
         )
         self._protocol: list[Perturbation] = []
         self._ramped = False  # the ramp has reached x_ds (drive_ref holds it)
+        self._stepped = False  # the drive step has been added to x_ds
         self._tactile = np.zeros(N_SENSED)  # the last tactile sample (Law.tactile_rate_hz)
 
     @property
@@ -237,6 +252,7 @@ class Rig:
         else:
             self.x_ds = self._plan_inputs()
         self._ramped = False
+        self._stepped = False  # a drive step, once due, applies to the new x_ds too
         self._drive_lo, self._drive_hi = self.world.drive_range()
         aa = self.x_ds[THUMB_AA] + self.references.thumb_aa_offset_rad
         self.x_ds[THUMB_AA] = min(max(aa, self._drive_lo[THUMB_AA]), self._drive_hi[THUMB_AA])
@@ -344,6 +360,11 @@ class Rig:
             np.multiply(self.x_ds, ramp, out=obs.drive_ref)
             obs.drive_ref[THUMB_AA] = self.x_ds[THUMB_AA] * min(t / (0.5 * CLOSE_RAMP_S), 1.0)
             self._ramped = t >= CLOSE_RAMP_S
+        step = self.drive_step
+        if step.step_m and not self._stepped and t - self.release_delay_s >= step.at_s:
+            self._stepped = True  # x_ds moves, and with it the reference the ramp holds
+            self.x_ds[step.drive] += step.step_m
+            obs.drive_ref[step.drive] += step.step_m
         if self.force_profile.kind != "constant":
             f = self.force_profile.factor(t - self.release_delay_s)
             for k in range(N_SENSED):

@@ -79,7 +79,8 @@ class Uses:
     presets: tuple[str, ...] = ()  # only trials that run one of these presets
     # Only trials with all of: probe pushes ("push"), a wrist "shake", CPG references ("cpg"),
     # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability",
-    # seed 001's random start grasps ("random-start").
+    # seed 001's random start grasps ("random-start"), its plant identification's drive
+    # steps ("identify").
     when: tuple[str, ...] = ()
 
 

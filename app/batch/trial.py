@@ -16,6 +16,7 @@ from grasplab.app.rig import (
     REFERENCE_PROFILES,
     RELEASE_S,
     SERIES_COLUMNS,
+    DriveStep,
     ForceProfile,
     References,
     Rig,
@@ -87,6 +88,8 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "force_step_scale": (0.0, 5.0, "", False),
     "force_sine_amplitude": (0.0, 1.0, "", False),
     "force_sine_period_s": (0.1, 30.0, "s", False),
+    "drive_step_m": (-0.005, 0.005, "m", False),
+    "drive_step_at_s": (RELEASE_S, 60.0, "s", False),
 }
 
 
@@ -179,6 +182,10 @@ class TrialSpec:
     force_step_scale: float = 2.0
     force_sine_amplitude: float = 0.5
     force_sine_period_s: float = 2.0
+    # A step added to the index slider's reference at drive_step_at_s (app.rig.DriveStep):
+    # seed 001's plant identification (app.batch.identify).
+    drive_step_m: float = 0.0
+    drive_step_at_s: float = 3.0
 
     @property
     def law(self) -> str:
@@ -396,6 +403,7 @@ def build_rig(spec: TrialSpec) -> tuple[Rig, Draw, list[Perturbation]]:
         spec.force_sine_amplitude,
         spec.force_sine_period_s,
     )
+    rig.drive_step = DriveStep(spec.drive_step_m, spec.drive_step_at_s)
     pert: list[Perturbation] = list(spec.pushes_list(rng))
     if spec.shake:
         pert.append(WristShake(spec.push_onset_s))

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from grasplab.app.batch.identify import FirstOrder, fit_step
 from grasplab.app.rig import RELEASE_S, SENSED
 from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.sensors import TABLE1, FsrCalibration, FsrParams
@@ -250,6 +251,25 @@ def _law_value(key: str, doc: str, unit: str, first: bool) -> Value:
     return Value(f"{doc} {when}", unit, of_series=lambda s, r: _law_at(s, r, key, first))
 
 
+def _plant_fit(series: Series, result: dict[str, Any]) -> FirstOrder | None:
+    """Seed 001 eq. 5 fitted to the index fingertip's sensed force after the trial's drive
+    step (app.batch.identify), at its time shifted with the release."""
+    spec = result.get("spec") or {}
+    step = float(spec.get("drive_step_m") or 0.0)
+    if step == 0.0:
+        return None
+    at = float(spec["drive_step_at_s"]) + (result.get("release_s") or RELEASE_S) - RELEASE_S
+    return fit_step(series["time_s"], series["force_index_n"], at, step)
+
+
+def _plant_value(field: str, doc: str, unit: str) -> Value:
+    def of(series: Series, result: dict[str, Any]) -> float:
+        fit = _plant_fit(series, result)
+        return math.nan if fit is None else float(getattr(fit, field))
+
+    return Value(f"seed 001 eq. 5 fitted to the index force's step response: {doc}", unit, of_series=of)
+
+
 def _failed_at_rest(r: dict[str, Any]) -> float:
     """1 if the trial failed before its protocol's first perturbation (a push's or the
     shake's onset, shifted with the release): the grasp did not hold even at rest."""
@@ -362,6 +382,10 @@ VALUES: dict[str, Value] = {
         "",
         of_series=lambda s, r: _tracking_gain(s),
     ),
+    "plant_gain_n_per_m": _plant_value("gain", "its gain K", "N/m"),
+    "plant_tau_s": _plant_value("tau_s", "its time constant tau_p", "s"),
+    "plant_delay_s": _plant_value("delay_s", "its dead time", "s"),
+    "plant_fit_rmse_n": _plant_value("rmse_n", "the fit's residual", "N"),
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
         "N",
