@@ -80,7 +80,7 @@ class Uses:
     # Only trials with all of: probe pushes ("push"), a wrist "shake", CPG references ("cpg"),
     # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability",
     # seed 001's random start grasps ("random-start"), its plant identification's drive
-    # steps ("identify").
+    # steps ("identify"), seed 003's finger-base force sensors ("base-ft").
     when: tuple[str, ...] = ()
 
 

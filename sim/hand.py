@@ -385,10 +385,16 @@ def _cap_xml(p: HandParams, f: Finger, place: Place, pad_geom: str) -> str:
 
 
 def _finger_xml(
-    p: HandParams, f: Finger, pos: tuple[float, ...], quat: str = "", place: Place | None = None
+    p: HandParams,
+    f: Finger,
+    pos: tuple[float, ...],
+    quat: str = "",
+    place: Place | None = None,
+    base_site: bool = False,
 ) -> str:
     """Two bodies, MCP and PIP hinges about local y; phalanges along local +x; a sensed
-    finger's pad on its silicone cap (_cap_xml), its FSR at place (default_place if None)."""
+    finger's pad on its silicone cap (_cap_xml), its FSR at place (default_place if None);
+    with base_site, a sensed finger's site at its MCP joint (its base force sensor)."""
     mcp = f"{f.name}_mcp"
     pip = f"{f.name}_pip"
     # k1 = K r1 and k2 = K r2 / c with rest angles -p and -c p make the unloaded finger
@@ -414,13 +420,16 @@ def _finger_xml(
               rgba="0.85 0.72 0.62 1"/>"""
     pad = _cap_xml(p, f, place or default_place(p, f), pad) if sensed else pad
     # The tip site (the controllers' fingertip point) sits on the palmar (-z local) face.
+    base = ""
+    if base_site and sensed:
+        base = f'<site name="{f.name}_base" pos="0 0 0" size="0.002"/>\n      '
     return f"""
     <body name="{f.name}_prox" pos="{_v(pos)}" {quat}>
       <joint name="{mcp}" type="hinge" axis="0 1 0" range="0 {math.radians(p.mcp_range_deg):.6g}"
              stiffness="{k1:.6g}" springref="{ref1:.6g}" damping="0.002"
              frictionloss="{p.joint_friction_nm:.6g}" {_stiction(p)}
              armature="1e-5"/>
-      <geom name="{f.name}_prox_geom" type="capsule" fromto="0 0 0 {f.proximal_m} 0 0"
+      {base}<geom name="{f.name}_prox_geom" type="capsule" fromto="0 0 0 {f.proximal_m} 0 0"
             size="{r}" density="{p.phalanx_density_kg_m3}" {col} condim="4"
             friction="{pad_fr}" priority="1" rgba="0.75 0.75 0.78 1"/>
       <body name="{f.name}_dist" pos="{f.proximal_m} 0 0">
@@ -439,18 +448,27 @@ def hand_body_xml(
     pos_m: tuple[float, float, float],
     quat: tuple[float, float, float, float],
     fsr: Mapping[str, Place] | None = None,
+    base_sites: bool = False,
 ) -> str:
     """The hand subtree: wrist hinge, palm, four fingers and the thumb chain. fsr: where
-    each sensed pad's FSR sits (default_place for a finger it leaves out)."""
+    each sensed pad's FSR sits (default_place for a finger it leaves out); base_sites: a site
+    at each sensed finger's MCP joint, for a force sensor at its base (sim.sensors)."""
     hx, hy, hz = p.palm_half_m
     col = f'contype="{HAND_CONTYPE}" conaffinity="{HAND_CONAFFINITY}"'
     fsr = fsr or {}
-    fingers = "".join(_finger_xml(p, f, f.base_m, place=fsr.get(f.name)) for f in p.fingers)
+    fingers = "".join(
+        _finger_xml(p, f, f.base_m, place=fsr.get(f.name), base_site=base_sites) for f in p.fingers
+    )
     t = p.thumb
     lo, hi = p.thumb_aa_range_deg
     q = _thumb_quat(p.thumb_back_deg)
     thumb_chain = _finger_xml(
-        p, t, (0.0, 0.0, -p.thumb_metacarpal_m), f'quat="{_v(q)}"', place=fsr.get("thumb")
+        p,
+        t,
+        (0.0, 0.0, -p.thumb_metacarpal_m),
+        f'quat="{_v(q)}"',
+        place=fsr.get("thumb"),
+        base_site=base_sites,
     )
     sliders = "".join(
         f"""

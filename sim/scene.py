@@ -31,6 +31,7 @@ from grasplab.sim.objects import (
     Wall,
 )
 from grasplab.sim.perturb import ProbeArm
+from grasplab.sim.sensors import FORCE_SENSORS
 
 HAND_POS_M = (0.0, 0.0, 0.30)
 # The hand on its side: palm frame y is world up, the palm faces world +y.
@@ -80,6 +81,9 @@ class SceneConfig:
         probe: the arm that carries the probe (its Cartesian stiffness and force limit).
         wall: the object's wall in place of the catalogue's, for a scan (objects without
             one ignore it).
+        force_sensor: what the laws' fingertip forces are read from (sim.sensors.
+            FORCE_SENSORS): the FSRs, or a force sensor at each sensed finger's base ("base-ft",
+            seed 003's HIT hand), whose sites and sensors only its scenes carry.
     """
 
     object_name: str = "cup"
@@ -95,6 +99,7 @@ class SceneConfig:
     noslip_iterations: int = 0
     probe: ProbeArm = field(default_factory=ProbeArm)
     wall: Wall | None = None
+    force_sensor: str = "fsr"
 
     def __post_init__(self) -> None:
         if self.start not in STARTS:
@@ -102,6 +107,10 @@ class SceneConfig:
         if self.object_name not in OBJECTS:
             raise SceneError(
                 f"object: unknown name {self.object_name!r}; allowed: {', '.join(OBJECTS)}"
+            )
+        if self.force_sensor not in FORCE_SENSORS:
+            raise SceneError(
+                f"force_sensor: unknown {self.force_sensor!r}; allowed: {', '.join(FORCE_SENSORS)}"
             )
         if self.grasp not in GRASPS:
             raise SceneError(f"grasp: unknown name {self.grasp!r}; allowed: {', '.join(GRASPS)}")
@@ -269,7 +278,7 @@ def _wall_excludes_xml(walls: Mapping[str, Axis]) -> str:
     return f"<contact>{lines}\n  </contact>"
 
 
-def _sensors_xml(walls: Mapping[str, Axis] | None = None) -> str:
+def _sensors_xml(walls: Mapping[str, Axis] | None = None, base_ft: bool = False) -> str:
     """Ground truth for metrics, and drive states for the encoders; order matters to World."""
     lines = []
     for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
@@ -299,9 +308,12 @@ def _sensors_xml(walls: Mapping[str, Axis] | None = None) -> str:
         lines.append(f'<framepos objtype="site" objname="{f}_fsr"/>')
         for j in ("n", "t1", "t2"):
             lines.append(f'<jointpos joint="{f}_cap_{j}"/>')
-    # A giving wall's plates, how far each is pressed in (last: objects without one have none).
+    # A giving wall's plates, how far each is pressed in (objects without one have none).
     for f in walls or ():
         lines.append(f'<jointpos joint="wall_{f}"/>')
+    # Last, named: the finger-base force sensors of a "base-ft" scene (World finds them).
+    for f in ("thumb", "index", "middle") if base_ft else ():
+        lines.append(f'<force name="{f}_base_force" site="{f}_base"/>')
     return "\n    ".join(lines)
 
 
@@ -367,7 +379,7 @@ def scene_xml(
     <light pos="0 0 1.5" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="0.6 0.6 0.01" contype="{FLOOR_CONTYPE}"
           conaffinity="{OBJ_CONTYPE}" rgba="0.85 0.85 0.8 1"/>
-    {hand_body_xml(p, HAND_POS_M, HAND_QUAT, fsr)}
+    {hand_body_xml(p, HAND_POS_M, HAND_QUAT, fsr, base_sites=cfg.force_sensor == "base-ft")}
     <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}" quat="{_v4(quat)}">
       <freejoint name="object_free"/>
       {_object_geom_xml(o, fr, mass)}{_wall_xml(o, fr, walls) if walls else ""}
@@ -396,6 +408,6 @@ def scene_xml(
     {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
-    {_sensors_xml(walls)}
+    {_sensors_xml(walls, cfg.force_sensor == "base-ft")}
   </sensor>
 </mujoco>"""

@@ -144,6 +144,68 @@ FSR_READS = declare(
 )
 READINGS = ("contact", "sensor")
 
+# What the laws' fingertip force is read from: seed 000's FSRs under silicone caps, or (seed
+# 003's HIT hand) "four force/torque sensors (measuring the grasping force of each finger
+# except little finger), which is mounted at the base of finger" (sec. III). The base sensor
+# is MuJoCo's force sensor at the proximal phalanx's joint (sim.world.World.sense): the force
+# the palm exerts on the whole finger, less the finger's own weight (a sensor tared at rest),
+# its magnitude through a first-order low-pass and white noise. A finger's tendon acts as a
+# joint torque, which the base's force does not carry.
+FORCE_SENSORS = ("fsr", "base-ft")
+FT_NOISE_N = declare(
+    "ft.noise",
+    0.02,
+    "N",
+    assumed(
+        "seed 003 gives no figure: a miniature strain-gauge sensor's noise, 0.1 % of a 20 N range"
+    ),
+    uses=Uses(field="ft_noise_n", when=("base-ft",)),
+    scan=(0.0, 0.02, 0.1),
+)
+FT_BANDWIDTH_HZ = declare(
+    "ft.bandwidth",
+    100.0,
+    "Hz",
+    assumed(
+        "seed 003 gives none: a strain-gauge amplifier's low-pass, above the grasp's "
+        "dynamics and under the 2 kHz loop's Nyquist rate"
+    ),
+    uses=Uses(field="ft_bandwidth_hz", when=("base-ft",)),
+    scan=(30.0, 100.0, 300.0),
+)
+FT_THRESHOLD_N = declare(
+    "ft.threshold",
+    0.2,
+    "N",
+    assumed(
+        "seed 003 gives no contact threshold: the FSR's 0.2 N floor, so that the laws' contact "
+        "logic (where a touch begins: any reading above zero) reads both sensors alike; "
+        "without one, the base sensor's noise is taken for a touch in free space"
+    ),
+    uses=Uses(field="ft_threshold_n", when=("base-ft",)),
+    scan=(0.1, 0.2, 0.5),
+)
+
+
+@dataclass(frozen=True)
+class BaseFtParams:
+    """The finger-base force sensors (FORCE_SENSORS' "base-ft").
+
+    Attributes:
+        noise_n: white noise of each reading, N (1 sigma).
+        bandwidth_hz: the first-order low-pass of each reading, Hz.
+        threshold_n: readings below it are zero (no contact), N.
+    """
+
+    noise_n: float = FT_NOISE_N
+    bandwidth_hz: float = FT_BANDWIDTH_HZ
+    threshold_n: float = FT_THRESHOLD_N
+
+    def alpha(self, dt: float) -> float:
+        """The low-pass's step per tick of dt."""
+        tau = 1.0 / (2.0 * math.pi * self.bandwidth_hz)
+        return dt / (tau + dt)
+
 
 @kernel
 def _lens(r1: float, r2: float, d: float) -> float:

@@ -22,7 +22,7 @@ from grasplab.sim.scene import (
     SceneConfig,
     scene_xml,
 )
-from grasplab.sim.sensors import FsrParams
+from grasplab.sim.sensors import BaseFtParams, FsrParams
 from grasplab.sim.tick import (
     FLOOR,
     FOUND,
@@ -111,9 +111,16 @@ class World:
         seed: seeds the sensor noise; same seed, same run.
     """
 
-    def __init__(self, cfg: SceneConfig, fsr: FsrParams | None = None, seed: int = 0) -> None:
+    def __init__(
+        self,
+        cfg: SceneConfig,
+        fsr: FsrParams | None = None,
+        seed: int = 0,
+        ft: BaseFtParams | None = None,
+    ) -> None:
         self.cfg = cfg
         self.fsr = fsr or FsrParams()
+        self.ft = ft or BaseFtParams()
         self.plan: GraspPlan = plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
         # Where the FSRs sit and where a giving wall meets the pads (sim.caps).
         self.fsr_places, self.wall_axes = touch_places(cfg, self.plan)
@@ -154,6 +161,13 @@ class World:
             [[m.joint(f"{f}_cap_{j}").id for j in ("n", "t1", "t2")] for f in SENSED]
         )
         self.set_fsr(self.fsr)
+        self._base_ft = cfg.force_sensor == "base-ft"
+        if self._base_ft:  # the finger-base force sensors (sim.sensors.FORCE_SENSORS)
+            self._ft_adr = [int(m.sensor(f"{f}_base_force").adr[0]) for f in SENSED]
+            self._ft_site = [m.site(f"{f}_base").id for f in SENSED]
+            # The tare: what each base carries of its finger's own weight at rest.
+            bodies = [m.site_bodyid[i] for i in self._ft_site]
+            self._ft_weight = [-m.body_subtreemass[b] * m.opt.gravity for b in bodies]
         fr = cfg.hand.friction
         self._friction = np.array(
             [
@@ -209,6 +223,7 @@ class World:
         # FSR's contact weight (a centred contact's until one is made).
         self._sense_state = np.zeros(SENSE_STATE)
         self._sense_state[WEIGHT:SENSE_STATE] = 1.0
+        self._ft_state = np.zeros(N_SENSED)  # each base reading through its low-pass
         self._perturbations: list[Perturbation] = []
         self._probe_origin: np.ndarray | None = None  # where the push started
         self._probe_u = np.zeros(3)  # and the unit direction it moves along
@@ -270,10 +285,33 @@ class World:
             obs.drive_vel,
             obs.force_n,
         )
+        if self._base_ft:
+            self._base_forces(obs.force_n, self._noise[self._noise_i])
         self._noise_i += 1
         obs.time_s = self.time_s
         if self._tick % _MODEL_TERMS_EVERY == 0:
             self._model_terms(obs)
+
+    def _base_forces(self, out: np.ndarray, noise: np.ndarray) -> None:
+        """Seed 003's grasping force of each sensed finger from the force sensor at its base:
+        the force the palm exerts on the finger, in world axes, less the finger's weight
+        (the tare), its magnitude through the low-pass, plus noise, zero under the threshold."""
+        d, sd, alpha = self.data, self._sd, self.ft.alpha(self.dt)
+        for k in range(N_SENSED):
+            a = self._ft_adr[k]
+            rot = d.site_xmat[self._ft_site[k]].reshape(3, 3)
+            load = rot @ sd[a : a + 3] - self._ft_weight[k]
+            mag = float(np.sqrt(load @ load))
+            self._ft_state[k] += alpha * (mag - self._ft_state[k])
+            v = self._ft_state[k] + self.ft.noise_n * noise[k]
+            out[k] = v if v >= self.ft.threshold_n else 0.0
+
+    def base_force_truth(self, finger: int) -> np.ndarray:
+        """The load at a sensed finger's base as _base_forces reads it before its filter and
+        noise (world axes, N): for the sensor's test against the contacts it carries."""
+        a = self._ft_adr[finger]
+        rot = self.data.site_xmat[self._ft_site[finger]].reshape(3, 3)
+        return rot @ self._sd[a : a + 3] - self._ft_weight[finger]
 
     def _model_maps(self) -> None:
         """Constant maps from joint space to slider level: with x_s = slack + r1 q1 + r2 q2

@@ -101,7 +101,9 @@ def test_a_step_of_the_index_slider_raises_its_pressing_force_as_a_first_order_p
     # little with the tendon's tension): the jump is the step.
     assert after[0] - before[-1] == pytest.approx(step, rel=0.02)
     assert after.max() - after.min() < 0.05 * step
-    rise = float(np.mean(f[(t > at + 0.3) & (t < at + 0.5)]) - np.mean(f[(t > at - 0.1) & (t < at)]))
+    rise = float(
+        np.mean(f[(t > at + 0.3) & (t < at + 0.5)]) - np.mean(f[(t > at - 0.1) & (t < at)])
+    )
     assert rise > 0.2  # the index presses harder
     d = r.to_dict()
     k = VALUES["plant_gain_n_per_m"].of_series(r.series, d)  # type: ignore[misc]

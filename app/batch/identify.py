@@ -183,9 +183,7 @@ def robust_pi(models: list[FirstOrder], hold_s: float) -> RobustPi:
     kp = min(k for k, _ in tunings)
     ki = min(i for _, i in tunings)
     found = [margins(m, kp, ki, hold_s) for m in models]
-    return RobustPi(
-        kp, ki, hold_s, tuple(g for g, _ in found), tuple(p for _, p in found)
-    )
+    return RobustPi(kp, ki, hold_s, tuple(g for g, _ in found), tuple(p for _, p in found))
 
 
 def hold_delay_s(rate_hz: float) -> float:

@@ -43,7 +43,14 @@ from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, GRASP
 from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, WristShake
 from grasplab.sim.quality import grasp_quality
 from grasplab.sim.scene import STARTS, SceneConfig, SceneError
-from grasplab.sim.sensors import FSR_READS, LOAD_SPREAD_RADIUS_M, READINGS, FsrParams
+from grasplab.sim.sensors import (
+    FORCE_SENSORS,
+    FSR_READS,
+    LOAD_SPREAD_RADIUS_M,
+    READINGS,
+    BaseFtParams,
+    FsrParams,
+)
 from grasplab.sim.variability import (
     LEVELS,
     START_ACROSS_MM,
@@ -90,6 +97,9 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "force_sine_period_s": (0.1, 30.0, "s", False),
     "drive_step_m": (-0.005, 0.005, "m", False),
     "drive_step_at_s": (RELEASE_S, 60.0, "s", False),
+    "ft_noise_n": (0.0, 1.0, "N", False),
+    "ft_bandwidth_hz": (1.0, 1000.0, "Hz", False),
+    "ft_threshold_n": (0.0, 2.0, "N", False),
 }
 
 
@@ -153,6 +163,12 @@ class TrialSpec:
     cap_stiffness_n_per_m: float = HandParams.cap_normal_n_per_m
     fsr_load_spread_m: float = LOAD_SPREAD_RADIUS_M
     fsr_reads: str = FSR_READS  # the cap's load normal to the contact, or to the sensor
+    # What the laws read the fingertip forces from (sim.sensors.FORCE_SENSORS): the FSRs, or
+    # seed 003's force sensors at the fingers' bases, with their noise and bandwidth.
+    force_sensor: str = "fsr"
+    ft_noise_n: float = BaseFtParams.noise_n
+    ft_bandwidth_hz: float = BaseFtParams.bandwidth_hz
+    ft_threshold_n: float = BaseFtParams.threshold_n
     # The cup's giving wall (sim.objects.Wall, declared there); objects with a rigid wall
     # ignore them.
     wall_stiffness_n_per_m: float = CUP_WALL_STIFFNESS
@@ -216,6 +232,7 @@ class TrialSpec:
             ("force_profile", self.force_profile, FORCE_PROFILES),
             ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
             ("fsr_reads", self.fsr_reads, READINGS),
+            ("force_sensor", self.force_sensor, FORCE_SENSORS),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
@@ -436,6 +453,7 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
             ),
             hand=HandParams(cap_normal_n_per_m=spec.cap_stiffness_n_per_m),
             wall=Wall(spec.wall_stiffness_n_per_m, spec.crush_deflection_m),
+            force_sensor=spec.force_sensor,
         )
         fsr = FsrParams(
             offset_v=var.fsr_offset_v,
@@ -443,7 +461,8 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
             load_spread_radius_m=spec.fsr_load_spread_m,
             reads=spec.fsr_reads,
         )
-        return World(cfg, fsr, seed=spec.seed), var
+        ft = BaseFtParams(spec.ft_noise_n, spec.ft_bandwidth_hz, spec.ft_threshold_n)
+        return World(cfg, fsr, seed=spec.seed, ft=ft), var
     except SceneError as e:
         raise ParamError(str(e)) from None
 

@@ -28,8 +28,11 @@ def add_commands(sub: Any) -> None:
         f"(preset {PRESET}) are not these, rounded to two significant digits.",
     )
     p.set_defaults(run=run_identify)
-    p.add_argument("--out", default=None, help=f"the experiment's folder (default "
-                   f"grasplab-results/{EXPERIMENT})")
+    p.add_argument(
+        "--out",
+        default=None,
+        help=f"the experiment's folder (default grasplab-results/{EXPERIMENT})",
+    )
     p.add_argument("--workers", type=ranged(1, 64, integer=True), default=2)
     p.add_argument("--resume", action="store_true", help="reuse the folder's finished trials")
     p.add_argument(
@@ -53,6 +56,7 @@ def identified(out: Path, workers: int, resume: bool) -> list[dict[str, Any]]:
     cells = runner.read_trials_csv(out / "trials.csv")
     models = []
     for (row, col), trials in sorted(cells.items()):
+
         def mean(name: str, trials: list[dict[str, float]] = trials) -> float:
             xs = [t[name] for t in trials if math.isfinite(t.get(name, math.nan))]
             return sum(xs) / len(xs) if xs else math.nan
@@ -72,6 +76,13 @@ def identified(out: Path, workers: int, resume: bool) -> list[dict[str, Any]]:
     return models
 
 
+def _number(v: object) -> float:
+    """A preset's numeric parameter."""
+    if not isinstance(v, int | float):
+        raise TypeError(f"not a number: {v!r}")
+    return float(v)
+
+
 def run_identify(args: argparse.Namespace) -> int:
     from grasplab.app.batch.identify import (
         FirstOrder,
@@ -84,7 +95,7 @@ def run_identify(args: argparse.Namespace) -> int:
 
     rate = args.tactile_rate
     if rate is None:
-        rate = float(get_preset("seed001").params["tactile_rate_hz"])
+        rate = _number(get_preset("seed001").params["tactile_rate_hz"])
     out = Path(args.out) if args.out else Path("grasplab-results") / EXPERIMENT
     try:
         models = identified(out, args.workers, args.resume)
@@ -100,7 +111,7 @@ def run_identify(args: argparse.Namespace) -> int:
         return fail(str(e))
     shipped = get_preset(PRESET).params
     fitted = {GAINS[0]: significant(pi.kp), GAINS[1]: significant(pi.ki)}
-    same = all(math.isclose(float(shipped[k]), v, rel_tol=1e-9) for k, v in fitted.items())
+    same = all(math.isclose(_number(shipped[k]), v, rel_tol=1e-9) for k, v in fitted.items())
     report = {
         "experiment": EXPERIMENT,
         "models": [
@@ -141,7 +152,12 @@ def format_report(r: dict[str, Any]) -> str:
         f"{min(m['phase_margin_deg'] for m in r['models']):.1f} deg",
         f"preset {r['preset']}: "
         + ", ".join(f"{k} {v:g}" for k, v in r["shipped"].items())
-        + ("  (the fit's)" if r["same"] else "  (NOT the fit's: " + ", ".join(
-            f"{k} {v:g}" for k, v in r["fitted"].items()) + ")"),
+        + (
+            "  (the fit's)"
+            if r["same"]
+            else "  (NOT the fit's: "
+            + ", ".join(f"{k} {v:g}" for k, v in r["fitted"].items())
+            + ")"
+        ),
     ]
     return "\n".join(lines)

@@ -53,6 +53,7 @@ def _profiles(exp: Experiment, field_names: tuple[str, ...]) -> set[_Profile]:
             "variability": spec.variability != "none",
             "random-start": spec.start_grasp == "random",
             "identify": spec.drive_step_m != 0.0,
+            "base-ft": spec.force_sensor == "base-ft",
         }
         own = frozenset(spec.controller_params) | {f"slip.{k}" for k in spec.slip_params}
         fields = tuple((f, getattr(spec, f)) for f in field_names)

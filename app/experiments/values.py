@@ -267,7 +267,9 @@ def _plant_value(field: str, doc: str, unit: str) -> Value:
         fit = _plant_fit(series, result)
         return math.nan if fit is None else float(getattr(fit, field))
 
-    return Value(f"seed 001 eq. 5 fitted to the index force's step response: {doc}", unit, of_series=of)
+    return Value(
+        f"seed 001 eq. 5 fitted to the index force's step response: {doc}", unit, of_series=of
+    )
 
 
 def _failed_at_rest(r: dict[str, Any]) -> float:

@@ -50,7 +50,7 @@ from grasplab.controllers.spec import (
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
 from grasplab.sim.scene import STARTS
-from grasplab.sim.sensors import READINGS
+from grasplab.sim.sensors import FORCE_SENSORS, READINGS
 from grasplab.sim.variability import LEVELS, START_GRASPS
 
 STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
@@ -329,6 +329,14 @@ def _trial_model(law: str) -> type[BaseModel]:
             Field(
                 defaults["fsr_reads"],
                 description="the load the FSRs read: normal to the contact, or to the sensor",
+            ),
+        ),
+        "force_sensor": (
+            Literal.__getitem__(FORCE_SENSORS),
+            Field(
+                defaults["force_sensor"],
+                description="what the laws read the fingertip forces from: the FSRs, or a "
+                "force sensor at each finger's base (seed 003)",
             ),
         ),
         "variability": (VariabilityLevel, defaults["variability"]),

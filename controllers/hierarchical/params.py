@@ -16,10 +16,11 @@ from grasplab.controllers.spec import (
 )
 
 # Seed 001 computes its finger PIDs robustly over 32 identified plants (eq. 5) and its
-# object-position PID (Fig. 6) by hand, and prints no gains: the lab's are set by hand.
+# object-position PID (Fig. 6) by hand, and prints no gains: the defaults are set by hand;
+# grasplab identify computes the robust ones (preset seed001-identified).
 HAND_SET = assumed(
-    "seed 001 prints no gains (eq. 5's robust PID over 32 plants): as the parallel law's lab "
-    "gains, k_fp K = 1.2 at 3 N/mm"
+    "seed 001 prints no gains: set by hand as the parallel law's lab gains (k_fp K = 1.2 at "
+    "3 N/mm); the PI computed over 32 identified plants (eq. 5) is preset seed001-identified"
 )
 OBJECT_PID = assumed("seed 001 Fig. 6 prints no gains: set by hand to settle alpha_o in about 1 s")
 
