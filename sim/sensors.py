@@ -175,15 +175,16 @@ FT_BANDWIDTH_HZ = declare(
 )
 FT_THRESHOLD_N = declare(
     "ft.threshold",
-    0.2,
+    0.4,
     "N",
-    assumed(
-        "seed 003 gives no contact threshold: the FSR's 0.2 N floor, so that the laws' contact "
-        "logic (where a touch begins: any reading above zero) reads both sensors alike; "
-        "without one, the base sensor's noise is taken for a touch in free space"
+    calibrated(
+        "seed 003 gives no contact threshold: the next 0.1 N above the base sensors' "
+        "free-space peak (0.36 N, the finger's inertia while the PD closes on air at full "
+        "speed; grasplab calibrate), so that a free finger reads no contact (the laws take "
+        "any reading above zero for a touch)"
     ),
     uses=Uses(field="ft_threshold_n", when=("base-ft",)),
-    scan=(0.1, 0.2, 0.5),
+    scan=(0.2, 0.4, 0.6),
 )
 
 

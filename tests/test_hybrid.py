@@ -273,3 +273,22 @@ def test_release_opens_the_hand_and_lets_the_cup_go() -> None:
     assert c.mode == "retraction"
     assert max(rig.obs.drive_pos[[INDEX, MIDDLE, THUMB_FE]]) < 0.001
     assert rig.recorder.m.outcome == "dropped", rig.recorder.m.failure_reason
+
+
+def test_seed002_closure_derives_its_ratio_from_this_hands_planned_wrap() -> None:
+    """Seed 002 sec. VII-C reads the closure ratio off the final grasp's tendon retractions
+    (the KTHand's 18 / 12 mm): the experiment's derived row is this hand's, the fingers' to
+    the thumb's planned slider travel for its object and grasp."""
+    from grasplab.app.experiments.spec import load
+    from grasplab.app.rig import planned_x_ds
+    from grasplab.sim.hand import HandParams
+    from grasplab.sim.plans import plan_grasp
+
+    exp = load("seed002-closure")
+    row = next(r for r in exp.rows if "derived" in r.label)
+    base = exp.declared["trial"]
+    x = planned_x_ds(plan_grasp(base["object"], base["grasp"], HandParams()), HandParams())
+    ratio = (x[0] + x[1]) / 2 / x[2]
+    assert row.trial["controller_params"]["closure_ratio"] == pytest.approx(ratio, abs=0.005)
+    declared = {d.name: d.value for d in exp.assumptions}
+    assert declared["derived_closure_ratio"] == row.trial["controller_params"]["closure_ratio"]

@@ -239,6 +239,53 @@ def stall_force() -> dict[str, Any]:
     }
 
 
+# The finger-base force sensors' contact threshold (ft.threshold): above everything they read
+# in free space, where the finger's own inertia loads its base. Its fastest motion is the PD
+# closing on air at full drive speed (the orange out of reach, start "free"), read without
+# noise; the threshold is the next 0.1 N step above that reading's peak.
+FT_FREE_SPEC = {"object": "orange", "grasp": "tri", "controller": "pd", "start": "free"}
+FT_FREE_S = 2.0
+FT_STEP_N = 0.1
+
+
+def ft_threshold() -> dict[str, Any]:
+    """ft.threshold from the base sensors' free-space peak."""
+    import math
+
+    from grasplab.app.batch.trial import TrialSpec, build_rig
+    from grasplab.sim.hand import SENSED
+    from grasplab.sim.sensors import FT_THRESHOLD_N
+
+    spec = TrialSpec(
+        **FT_FREE_SPEC,  # type: ignore[arg-type]
+        slip=False,
+        pushes=0,
+        variability="none",
+        force_sensor="base-ft",
+        ft_noise_n=0.0,
+        ft_threshold_n=0.0,
+    )
+    rig, _, _ = build_rig(spec)
+    peak = [0.0] * len(SENSED)
+    while rig.world.time_s < FT_FREE_S:
+        rig.tick()
+        peak = [max(a, float(b)) for a, b in zip(peak, rig.obs.force_n, strict=True)]
+    fitted = math.ceil(max(peak) / FT_STEP_N - 1e-9) * FT_STEP_N
+    return {
+        "name": "ft.threshold",
+        "target": "above the base sensors' free-space peak while the PD closes on air at full "
+        "speed, in 0.1 N steps",
+        "fitted": fitted,
+        "shipped": FT_THRESHOLD_N,
+        "unit": "N",
+        "same": math.isclose(fitted, FT_THRESHOLD_N),
+        "residuals": [
+            {"what": f"{f} free-space peak (N)", "sim": x, "paper": fitted, "residual": x - fitted}
+            for f, x in zip(SENSED, peak, strict=True)
+        ],
+    }
+
+
 def by_experiment() -> list[dict[str, str]]:
     """The calibrated register entries that an experiment's trials choose."""
     from grasplab.app.experiments.spec import catalogue, load
@@ -247,7 +294,7 @@ def by_experiment() -> list[dict[str, str]]:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    fits = [fsr_bridge(), *kinematics()]
+    fits = [fsr_bridge(), *kinematics(), ft_threshold()]
     chosen = by_experiment()
     checks = [settling(), stall_force()]
     if args.json:
