@@ -80,7 +80,8 @@ class Uses:
     # Only trials with all of: probe pushes ("push"), a wrist "shake", CPG references ("cpg"),
     # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability",
     # seed 001's random start grasps ("random-start"), its plant identification's drive
-    # steps ("identify"), seed 003's finger-base force sensors ("base-ft").
+    # steps ("identify"), seed 003's finger-base force sensors ("base-ft"),
+    # seed 002's per-link tactile sums ("links").
     when: tuple[str, ...] = ()
 
 

@@ -31,7 +31,7 @@ from grasplab.sim.objects import (
     Wall,
 )
 from grasplab.sim.perturb import ProbeArm
-from grasplab.sim.sensors import FORCE_SENSORS
+from grasplab.sim.sensors import FORCE_SENSORS, LINK_CONTACTS
 
 HAND_POS_M = (0.0, 0.0, 0.30)
 # The hand on its side: palm frame y is world up, the palm faces world +y.
@@ -82,8 +82,9 @@ class SceneConfig:
         wall: the object's wall in place of the catalogue's, for a scan (objects without
             one ignore it).
         force_sensor: what the laws' fingertip forces are read from (sim.sensors.
-            FORCE_SENSORS): the FSRs, or a force sensor at each sensed finger's base ("base-ft",
-            seed 003's HIT hand), whose sites and sensors only its scenes carry.
+            FORCE_SENSORS): the FSRs, a force sensor at each sensed finger's base ("base-ft",
+            seed 003's HIT hand), or the sum of each sensed finger's contact forces over all
+            its links ("links", seed 002's KTHand); only their scenes carry their sensors.
     """
 
     object_name: str = "cup"
@@ -278,7 +279,9 @@ def _wall_excludes_xml(walls: Mapping[str, Axis]) -> str:
     return f"<contact>{lines}\n  </contact>"
 
 
-def _sensors_xml(walls: Mapping[str, Axis] | None = None, base_ft: bool = False) -> str:
+def _sensors_xml(
+    walls: Mapping[str, Axis] | None = None, base_ft: bool = False, links: bool = False
+) -> str:
     """Ground truth for metrics, and drive states for the encoders; order matters to World."""
     lines = []
     for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
@@ -314,6 +317,13 @@ def _sensors_xml(walls: Mapping[str, Axis] | None = None, base_ft: bool = False)
     # Last, named: the finger-base force sensors of a "base-ft" scene (World finds them).
     for f in ("thumb", "index", "middle") if base_ft else ():
         lines.append(f'<force name="{f}_base_force" site="{f}_base"/>')
+    # Or the per-link tactile sums of a "links" scene: each sensed finger's contacts with the
+    # object, every phalanx and its pad, the strongest LINK_CONTACTS (force in contact frame).
+    for f in ("thumb", "index", "middle") if links else ():
+        lines.append(
+            f'<contact name="{f}_links" subtree1="{f}_prox" subtree2="object" data="force" '
+            f'reduce="maxforce" num="{LINK_CONTACTS}"/>'
+        )
     return "\n    ".join(lines)
 
 
@@ -408,6 +418,6 @@ def scene_xml(
     {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
-    {_sensors_xml(walls, cfg.force_sensor == "base-ft")}
+    {_sensors_xml(walls, cfg.force_sensor == "base-ft", cfg.force_sensor == "links")}
   </sensor>
 </mujoco>"""

@@ -9,7 +9,7 @@ import numpy as np
 
 from grasplab.controllers.fixedmath import acos, log10, pow10
 from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import Uses, assumed, calibrated, declare
+from grasplab.controllers.register import Uses, assumed, calibrated, declare, paper
 
 # Table 1's sensitivities S_m, thumb, index, middle, V/N.
 TABLE1_SENSITIVITY_V_PER_N = (0.31, 0.35, 0.27)
@@ -151,7 +151,23 @@ READINGS = ("contact", "sensor")
 # the palm exerts on the whole finger, less the finger's own weight (a sensor tared at rest),
 # its magnitude through a first-order low-pass and white noise. A finger's tendon acts as a
 # joint torque, which the base's force does not carry.
-FORCE_SENSORS = ("fsr", "base-ft")
+#
+# Or (seed 002's KTHand) "a tactile sensor on every phalanx", the forces "for all the links of
+# each finger" summed ("links"): MuJoCo's contact sensor over each sensed finger's subtree
+# against the object, the normal forces of its LINK_CONTACTS strongest contacts summed, through
+# the paper's simulated 0.1 s low-pass.
+FORCE_SENSORS = ("fsr", "base-ft", "links")
+LINK_CONTACTS = 6  # a finger's two phalanges and its pad meet a round object at a few points
+LINKS_FILTER_S = declare(
+    "links.filter",
+    0.1,
+    "s",
+    paper(
+        "seed 002 sec. VII-B: 'the low pass filter for the sensor signal has a time constant "
+        "of ... 0.1 s in the simulations'"
+    ),
+    uses=Uses(when=("links",)),
+)
 FT_NOISE_N = declare(
     "ft.noise",
     0.02,

@@ -22,7 +22,7 @@ from grasplab.sim.scene import (
     SceneConfig,
     scene_xml,
 )
-from grasplab.sim.sensors import BaseFtParams, FsrParams
+from grasplab.sim.sensors import LINK_CONTACTS, LINKS_FILTER_S, BaseFtParams, FsrParams
 from grasplab.sim.tick import (
     FLOOR,
     FOUND,
@@ -168,6 +168,9 @@ class World:
             # The tare: what each base carries of its finger's own weight at rest.
             bodies = [m.site_bodyid[i] for i in self._ft_site]
             self._ft_weight = [-m.body_subtreemass[b] * m.opt.gravity for b in bodies]
+        self._links = cfg.force_sensor == "links"
+        if self._links:  # the per-link tactile sums (sim.sensors.FORCE_SENSORS)
+            self._link_adr = [int(m.sensor(f"{f}_links").adr[0]) for f in SENSED]
         fr = cfg.hand.friction
         self._friction = np.array(
             [
@@ -287,6 +290,8 @@ class World:
         )
         if self._base_ft:
             self._base_forces(obs.force_n, self._noise[self._noise_i])
+        elif self._links:
+            self._link_forces(obs.force_n)
         self._noise_i += 1
         obs.time_s = self.time_s
         if self._tick % _MODEL_TERMS_EVERY == 0:
@@ -305,6 +310,22 @@ class World:
             self._ft_state[k] += alpha * (mag - self._ft_state[k])
             v = self._ft_state[k] + self.ft.noise_n * noise[k]
             out[k] = v if v >= self.ft.threshold_n else 0.0
+
+    def _link_forces(self, out: np.ndarray) -> None:
+        """Seed 002's tactile sum of each sensed finger: the normal forces of its contacts
+        with the object over all its links, through the 0.1 s low-pass (the state shared
+        with the base sensors': one reading model at a time)."""
+        alpha = self.dt / (LINKS_FILTER_S + self.dt)
+        for k in range(N_SENSED):
+            total = self.link_force_truth(k)
+            self._ft_state[k] += alpha * (total - self._ft_state[k])
+            out[k] = self._ft_state[k]
+
+    def link_force_truth(self, finger: int) -> float:
+        """The sum of the normal forces of a sensed finger's contacts with the object, every
+        link's, before the filter, N."""
+        a, sd = self._link_adr[finger], self._sd
+        return float(sum(sd[a + 3 * i] for i in range(LINK_CONTACTS)))
 
     def base_force_truth(self, finger: int) -> np.ndarray:
         """The load at a sensed finger's base as _base_forces reads it before its filter and

@@ -81,3 +81,38 @@ def test_only_base_ft_scenes_carry_the_base_sensors() -> None:
         SceneConfig("cup", "tri", force_sensor="strain")
     with pytest.raises(ParamError, match="force_sensor: unknown 'strain'; allowed: fsr, base-ft"):
         TrialSpec(force_sensor="strain").validate()
+
+
+def _finger_normals(w: World, finger: str) -> list[float]:
+    """The normal force of each of a finger's contacts with the object (mj_contactForce)."""
+    m, d = w.model, w.data
+    root, obj = m.body(f"{finger}_prox").id, m.body("object").id
+    out, f6 = [], np.zeros(6)
+    for i in range(d.ncon):
+        c = d.contact[i]
+        b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+        if (_in_subtree(m, b1, root) and _in_subtree(m, b2, obj)) or (
+            _in_subtree(m, b2, root) and _in_subtree(m, b1, obj)
+        ):
+            mujoco.mj_contactForce(m, d, i, f6)
+            out.append(float(f6[0]))
+    return out
+
+
+def test_the_link_sensor_sums_the_normal_forces_of_every_link_of_a_finger() -> None:
+    """Seed 002's tactile sum: in a power grasp the index touches the bottle with more than
+    one link, and its reading is the sum of all their normal forces."""
+    from grasplab.sim.sensors import LINK_CONTACTS, LINKS_FILTER_S
+
+    cfg = SceneConfig("bottle", "power", start="fixed", force_sensor="links")
+    w = World(cfg, seed=0)
+    rig = Rig(w, make_controller("pd"), force_ref_n=(4.0, 2.0, 2.0))
+    for _ in range(round((0.6 + 10 * LINKS_FILTER_S) / w.dt)):
+        rig.tick()
+    normals = _finger_normals(w, "index")
+    assert 2 <= len(normals) <= LINK_CONTACTS, normals  # the wrap: phalanx and pad
+    assert w.link_force_truth(1) == pytest.approx(sum(normals), rel=1e-9)
+    assert w.link_force_truth(1) > max(normals)  # more than the strongest link alone
+    for k, f in enumerate(FINGERS):
+        total = sum(_finger_normals(w, f))
+        assert rig.obs.force_n[k] == pytest.approx(total, rel=0.02, abs=0.02), f

@@ -87,7 +87,7 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     "fsr_load_spread_m": (0.0015, 0.02, "m", False),
     "wall_stiffness_n_per_m": (50.0, 20_000.0, "N/m", False),
     "crush_deflection_m": (0.001, 0.03, "m", False),
-    "offset_m": (-0.03, 0.03, "m", False),
+    "offset_m": (-0.06, 0.06, "m", False),
     "start_thumb_aa_deg": (0.0, 70.0, "deg", False),
     "start_along_mm": (0.0, 20.0, "mm", False),
     "start_across_mm": (0.0, 12.0, "mm", False),
@@ -163,8 +163,9 @@ class TrialSpec:
     cap_stiffness_n_per_m: float = HandParams.cap_normal_n_per_m
     fsr_load_spread_m: float = LOAD_SPREAD_RADIUS_M
     fsr_reads: str = FSR_READS  # the cap's load normal to the contact, or to the sensor
-    # What the laws read the fingertip forces from (sim.sensors.FORCE_SENSORS): the FSRs, or
-    # seed 003's force sensors at the fingers' bases, with their noise and bandwidth.
+    # What the laws read the fingertip forces from (sim.sensors.FORCE_SENSORS): the FSRs,
+    # seed 003's force sensors at the fingers' bases (with their noise, bandwidth and
+    # threshold), or seed 002's tactile sums over every link of each finger.
     force_sensor: str = "fsr"
     ft_noise_n: float = BaseFtParams.noise_n
     ft_bandwidth_hz: float = BaseFtParams.bandwidth_hz

@@ -335,8 +335,9 @@ def _trial_model(law: str) -> type[BaseModel]:
             Literal.__getitem__(FORCE_SENSORS),
             Field(
                 defaults["force_sensor"],
-                description="what the laws read the fingertip forces from: the FSRs, or a "
-                "force sensor at each finger's base (seed 003)",
+                description="what the laws read the fingertip forces from: the FSRs, a "
+                "force sensor at each finger's base (seed 003), or each finger's tactile sum "
+                "over all its links (seed 002)",
             ),
         ),
         "variability": (VariabilityLevel, defaults["variability"]),
