@@ -279,9 +279,7 @@ def _wall_excludes_xml(walls: Mapping[str, Axis]) -> str:
     return f"<contact>{lines}\n  </contact>"
 
 
-def _sensors_xml(
-    walls: Mapping[str, Axis] | None = None, base_ft: bool = False, links: bool = False
-) -> str:
+def _sensors_xml(walls: Mapping[str, Axis] | None = None, force_sensor: str = "fsr") -> str:
     """Ground truth for metrics, and drive states for the encoders; order matters to World."""
     lines = []
     for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
@@ -315,11 +313,11 @@ def _sensors_xml(
     for f in walls or ():
         lines.append(f'<jointpos joint="wall_{f}"/>')
     # Last, named: the finger-base force sensors of a "base-ft" scene (World finds them).
-    for f in ("thumb", "index", "middle") if base_ft else ():
+    for f in ("thumb", "index", "middle") if force_sensor == "base-ft" else ():
         lines.append(f'<force name="{f}_base_force" site="{f}_base"/>')
     # Or the per-link tactile sums of a "links" scene: each sensed finger's contacts with the
     # object, every phalanx and its pad, the strongest LINK_CONTACTS (force in contact frame).
-    for f in ("thumb", "index", "middle") if links else ():
+    for f in ("thumb", "index", "middle") if force_sensor == "links" else ():
         lines.append(
             f'<contact name="{f}_links" subtree1="{f}_prox" subtree2="object" data="force" '
             f'reduce="maxforce" num="{LINK_CONTACTS}"/>'
@@ -418,6 +416,6 @@ def scene_xml(
     {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
-    {_sensors_xml(walls, cfg.force_sensor == "base-ft", cfg.force_sensor == "links")}
+    {_sensors_xml(walls, cfg.force_sensor)}
   </sensor>
 </mujoco>"""

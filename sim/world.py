@@ -301,11 +301,9 @@ class World:
         """Seed 003's grasping force of each sensed finger from the force sensor at its base:
         the force the palm exerts on the finger, in world axes, less the finger's weight
         (the tare), its magnitude through the low-pass, plus noise, zero under the threshold."""
-        d, sd, alpha = self.data, self._sd, self.ft.alpha(self.dt)
+        alpha = self.ft.alpha(self.dt)
         for k in range(N_SENSED):
-            a = self._ft_adr[k]
-            rot = d.site_xmat[self._ft_site[k]].reshape(3, 3)
-            load = rot @ sd[a : a + 3] - self._ft_weight[k]
+            load = self.base_force_truth(k)
             mag = float(np.sqrt(load @ load))
             self._ft_state[k] += alpha * (mag - self._ft_state[k])
             v = self._ft_state[k] + self.ft.noise_n * noise[k]
@@ -328,8 +326,8 @@ class World:
         return float(sum(sd[a + 3 * i] for i in range(LINK_CONTACTS)))
 
     def base_force_truth(self, finger: int) -> np.ndarray:
-        """The load at a sensed finger's base as _base_forces reads it before its filter and
-        noise (world axes, N): for the sensor's test against the contacts it carries."""
+        """The load at a sensed finger's base before the reading's filter and noise: the
+        palm's force on the finger, in world axes, less its weight, N."""
         a = self._ft_adr[finger]
         rot = self.data.site_xmat[self._ft_site[finger]].reshape(3, 3)
         return rot @ self._sd[a : a + 3] - self._ft_weight[finger]

@@ -4,6 +4,7 @@ PID computed over all its models (app.batch.identify)."""
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 from pathlib import Path
@@ -56,11 +57,7 @@ def identified(out: Path, workers: int, resume: bool) -> list[dict[str, Any]]:
     cells = runner.read_trials_csv(out / "trials.csv")
     models = []
     for (row, col), trials in sorted(cells.items()):
-
-        def mean(name: str, trials: list[dict[str, float]] = trials) -> float:
-            xs = [t[name] for t in trials if math.isfinite(t.get(name, math.nan))]
-            return sum(xs) / len(xs) if xs else math.nan
-
+        mean = functools.partial(_mean, trials)
         gains = [t["plant_gain_n_per_m"] for t in trials]
         models.append(
             {
@@ -74,6 +71,12 @@ def identified(out: Path, workers: int, resume: bool) -> list[dict[str, Any]]:
             }
         )
     return models
+
+
+def _mean(trials: list[dict[str, float]], name: str) -> float:
+    """The mean of a value over a cell's trials that produced it (NaN if none did)."""
+    xs = [t[name] for t in trials if math.isfinite(t.get(name, math.nan))]
+    return sum(xs) / len(xs) if xs else math.nan
 
 
 def _number(v: object) -> float:
