@@ -23,7 +23,7 @@ from grasplab.controllers.interface import (
     Controller,
     Observation,
 )
-from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.controllers.register import Uses, assumed, declare, paper
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
@@ -102,6 +102,16 @@ FOLD_LINE = declare(
     assumed("seed 003 Fig. 5 draws a fold line without numbers; corners 1 s apart"),
     uses=Uses(when=("fold",)),
 )
+# Where the fold line starts (share 0): "the original angle is fixed at 58 deg" (seed 003 sec.
+# 4.2), each flexion drive's slider at that MCP angle on its free closure path (seed 000 eq. 9,
+# clipped to the slider's travel: the thumb's 58 deg lies past it); the thumb's rotation from 0.
+FOLD_START_DEG = declare(
+    "seed003.fold_start",
+    58.0,
+    "deg",
+    paper("seed 003 sec. 4.2: 'the original angle is fixed at 58 deg'"),
+    uses=Uses(when=("fold",)),
+)
 
 
 @dataclass(frozen=True)
@@ -115,6 +125,17 @@ class DriveStep:
     step_m: float = 0.0
     at_s: float = 3.0
     drive: int = 0  # DRIVES[0], the index
+
+
+def fold_start_m(hand: HandParams, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The drives' references at the fold line's share 0: every flexion drive at MCP
+    FOLD_START_DEG on its free path, within its range; the thumb's rotation at 0."""
+    q = math.radians(FOLD_START_DEG)
+    # DRIVES' order; the thumb's flexion by its own pulleys, ring and little by the index's
+    fingers = ("index", "middle", "thumb", "thumb", "ring")
+    out = np.array([hand.slider_m(f, q) for f in fingers])
+    out[THUMB_AA] = 0.0
+    return np.clip(out, lo, hi)
 
 
 def fold_line(t: float) -> float:
@@ -176,6 +197,8 @@ class Rig:
         safety_factor: the default references' multiple of the least force friction allows.
     """
 
+    _fold_start: np.ndarray  # the drives at the fold line's start (set with the references)
+
     def __init__(
         self,
         world: World,
@@ -198,7 +221,17 @@ class Rig:
         self.set_force_refs(force_ref_n)
         self.force_profile = ForceProfile()
         self.drive_step = DriveStep()
-        self.reference_profile = "ramp"  # or "fold" (REFERENCE_PROFILES)
+        self._reference_profile = "ramp"  # or "fold" (REFERENCE_PROFILES)
+        self.reset()
+
+    @property
+    def reference_profile(self) -> str:
+        return self._reference_profile
+
+    @reference_profile.setter
+    def reference_profile(self, name: str) -> None:
+        """x_ds over time; the fold line starts the hand at rest at its start pose."""
+        self._reference_profile = name
         self.reset()
 
     @property
@@ -212,6 +245,8 @@ class Rig:
     def reset(self) -> None:
         """Back to the open hand with the object held by the scene (the weld)."""
         self.world.reset()
+        if self._reference_profile == "fold":  # seed 003: "the original angle is fixed"
+            self.world.pose_drives(self._fold_start)
         self.controller.reset()
         self.detector.reset()
         self.slip.reset()
@@ -257,6 +292,7 @@ class Rig:
         aa = self.x_ds[THUMB_AA] + self.references.thumb_aa_offset_rad
         self.x_ds[THUMB_AA] = min(max(aa, self._drive_lo[THUMB_AA]), self._drive_hi[THUMB_AA])
         # The CPG's theta 0 holds a finger open with its tendon just taut (controllers.cpg).
+        self._fold_start = fold_start_m(self.world.cfg.hand, self._drive_lo, self._drive_hi)
         self._cpg_lo = self._drive_lo.copy()
         flexion = np.arange(len(self._cpg_lo)) != THUMB_AA
         self._cpg_lo[flexion] += self.world.cfg.hand.tendon_slack_m
@@ -353,7 +389,10 @@ class Rig:
         if cpg is not None:  # seed 000's high level: x_ds(t) from the oscillators
             drive_references(cpg, t, self._cpg_lo, self._drive_hi, obs.drive_ref)
         elif self.reference_profile == "fold":  # seed 003 Fig. 5: a fold-line trajectory
-            np.multiply(self.x_ds, fold_line(t), out=obs.drive_ref)
+            # x = start + share (x_ds - start): share 0 the 58 deg start, 1 the plan
+            np.subtract(self.x_ds, self._fold_start, out=obs.drive_ref)
+            obs.drive_ref *= fold_line(t)
+            obs.drive_ref += self._fold_start
             self._ramped = False
         elif not self._ramped:  # the ramp to x_ds, which then stays
             ramp = min(t / CLOSE_RAMP_S, 1.0)

@@ -150,6 +150,10 @@ OBJECTS: dict[str, ObjectSpec] = {
         ObjectSpec("tennis-ball", "sphere", (0.0335,), 0.058, 0.55, None, "seed 001"),
         ObjectSpec("bottle", "cylinder", (0.032, 0.090), 0.200, 0.4, None, "seed 001"),
         ObjectSpec("orange", "sphere", (0.0425,), 0.150, 0.6, None, "seeds 002, 003"),
+        # Seed 002 sec. VII-D: "one week later ... it had shrunk slightly".
+        ObjectSpec("orange-shrunk", "sphere", (0.040,), 0.140, 0.6, None, "seed 002"),
+        # Seed 002 sec. VII-E: a book, "grasped primarily by thumb motion".
+        ObjectSpec("book", "box", (0.012, 0.045, 0.075), 0.20, 0.5, None, "seed 002"),
         # Seed 001's soft objects (Table I): a plush octopus and a sponge, as compliant bodies.
         ObjectSpec("octopus", "sphere", (0.035,), 0.050, 0.8, None, "seed 001", (0.02, 0.012)),
         ObjectSpec(
@@ -218,6 +222,19 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "size_m": paper("seed 002 sec. VII-D: a sphere of 85 mm diameter"),
         "mass_kg": assumed("not given; an 85 mm orange"),
         "friction": _FRICTION,
+    },
+    "orange-shrunk": {
+        "size_m": assumed("seed 002 says 'shrunk slightly': 80 mm, 6 % under the 85 mm orange"),
+        "mass_kg": assumed("the orange's 150 g less a week's water"),
+        "friction": _FRICTION,
+    },
+    "book": {
+        "size_m": assumed(
+            "not given; a pocket book 24 x 90 x 150 mm (A6's page), about the widest this "
+            "hand's pinch plans around"
+        ),
+        "mass_kg": assumed("not given; a 200 g pocket book"),
+        "friction": assumed("not given; paper on silicone, 0.5"),
     },
     "octopus": {
         "size_m": assumed("not given; a palm-sized plush toy"),

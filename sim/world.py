@@ -102,6 +102,11 @@ class Truth:
         return sd
 
 
+# How long a posed hand settles onto its tendons before its clock starts (World.pose_drives).
+POSE_SETTLE_S = 0.2
+_QPOS_SIZE = {0: 7, 1: 4, 2: 1, 3: 1}  # mjtJoint: free, ball, slide, hinge
+
+
 class World:
     """One scene stepped at the 2 kHz control rate (0.5 ms, one step per tick).
 
@@ -148,6 +153,14 @@ class World:
         fingers = {f: (m.joint(f"{f}_mcp").id, m.joint(f"{f}_pip").id) for f in FINGER_NAMES}
         self._finger_dofs = {f: [int(m.jnt_dofadr[j]) for j in js] for f, js in fingers.items()}
         self._finger_qadr = {f: [int(m.jnt_qposadr[j]) for j in js] for f, js in fingers.items()}
+        palm_root = m.body_rootid[self._palm_body]
+        self._hand_qpos = np.concatenate(
+            [
+                np.arange(m.jnt_qposadr[j], m.jnt_qposadr[j] + _QPOS_SIZE[m.jnt_type[j]])
+                for j in range(m.njnt)
+                if m.body_rootid[m.jnt_bodyid[j]] == palm_root
+            ]
+        ).astype(int)
         self._finger_k = {f: m.jnt_stiffness[list(js)].copy() for f, js in fingers.items()}
         self._r = {f: np.array(cfg.hand.pulleys(f)) for f in FINGER_NAMES}
         self._jacs = np.zeros((3, 3, m.nv))  # each pad site's translational Jacobian
@@ -236,6 +249,38 @@ class World:
         self.probe_force_max_n = 0.0
         self.released = False
         self.time_s = 0.0
+
+    def pose_drives(self, drive_m: np.ndarray) -> None:
+        """Start at rest with the drives at drive_m (DRIVE_JOINTS' order) instead of open:
+        each finger on its free closure path where its slider just takes up the tendon
+        (seed 000 eq. 9, q2 = c q1), the thumb's rotation at its angle. For a reset scene."""
+        m, d, hand = self.model, self.data, self.cfg.hand
+        for j, x in zip(DRIVE_JOINTS, drive_m, strict=True):
+            d.qpos[m.jnt_qposadr[m.joint(j).id]] = x
+        for drive, fingers in DRIVE_FINGERS.items():
+            x = float(drive_m[DRIVE_JOINTS.index(f"slider_{drive}")])
+            for f in fingers:
+                q1 = max(0.0, x - hand.tendon_slack_m) / hand.slider_per_mcp_m(f)
+                mcp, pip = self._finger_qadr[f]
+                d.qpos[mcp] = min(q1, math.radians(hand.mcp_range_deg))
+                d.qpos[pip] = min(hand.pip_curl_ratio * q1, math.radians(hand.pip_range_deg))
+        # At rest: the fingers settle onto their tendons (the series springs, the caps, the
+        # joint springs and gravity) with the sliders held, then the clock starts at 0 with
+        # only the hand's joints moved and nothing in motion.
+        start = d.qpos.copy()
+        sliders = [int(m.jnt_qposadr[m.joint(j).id]) for j in DRIVE_JOINTS]
+        slider_dofs = self._drive_dofs
+        for _ in range(round(POSE_SETTLE_S / self.dt)):
+            mujoco.mj_step(m, d)
+            d.qpos[sliders] = start[sliders]
+            d.qvel[slider_dofs] = 0.0
+        hand_q = self._hand_qpos
+        start[hand_q] = d.qpos[hand_q]
+        d.qpos[:] = start
+        d.qvel[:] = 0.0
+        d.act[:] = 0.0
+        d.time = 0.0
+        mujoco.mj_forward(m, d)
 
     def release(self) -> None:
         """Let go of the object (the weld, or the support drops away): from now on only the

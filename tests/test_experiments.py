@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import re
 import subprocess
 import sys
@@ -247,6 +248,10 @@ def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
             {"name": "n", "of": "evaluated", "stat": "count"},
             {"name": "fc", "of": "force_closure", "stat": "count"},
             {"name": "eps", "of": "epsilon", "where": "force_closure"},
+            {"name": "top", "of": "wall_s", "stat": "largest", "paper": [[1.0]]},
+            {"name": "next", "of": "wall_s", "stat": "second-largest"},
+            {"name": "least", "of": "wall_s", "stat": "smallest"},
+            {"name": "mid", "of": "evaluated", "where": "mid_layer", "stat": "count"},
         ],
         "plots": [{"kind": "grid", "metric": "fc"}],
     }
@@ -258,6 +263,15 @@ def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
     assert m["eps"]["n"] == len(closed)
     if closed:
         assert m["eps"]["mean"] == pytest.approx(sum(closed) / len(closed))
+    # Order statistics (seed 002 Fig. 5's best and worst grasps): one trial's value, untested.
+    walls = sorted(float(r["wall_s"]) for r in rows)
+    assert (m["top"]["mean"], m["next"]["mean"], m["least"]["mean"]) == (
+        pytest.approx(walls[-1], abs=1e-3),  # trials.csv keeps wall times to the ms
+        pytest.approx(walls[-2], abs=1e-3),
+        pytest.approx(walls[0], abs=1e-3),
+    )
+    assert m["top"]["sd"] is None and m["top"]["agreement"]["verdict"] == "untested"
+    assert m["mid"]["mean"] == 2.0  # two starts at the plan's height, one 10 mm above
     page = (tmp_path / "report.html").read_text()
     assert "z = +0 mm" in page and "z = +10 mm" in page  # a panel per layer
     assert "Every start within this radius" in page
@@ -318,8 +332,8 @@ def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None
 
 
 def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
-    from grasplab.app.batch.trial import TrialSpec, run_trial
-    from grasplab.app.rig import fold_line
+    from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial
+    from grasplab.app.rig import FOLD_START_DEG, fold_line
 
     assert [fold_line(t) for t in (0.0, 0.5, 1.5, 9.0)] == pytest.approx([0.0, 0.5, 0.7, 0.7])
     spec = TrialSpec(
@@ -330,13 +344,22 @@ def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
         pushes=0,
         duration_s=3.0,
     )
+    # Seed 003: "the original angle is fixed at 58 deg": the index starts there, at rest.
+    rig, _, _ = build_rig(spec)
+    w = rig.world
+    mcp = w.model.joint("index_mcp")
+    assert math.degrees(w.data.qpos[mcp.qposadr[0]]) == pytest.approx(FOLD_START_DEG, abs=1.0)
+    assert float(np.max(np.abs(w.data.qvel))) < 1e-9 and w.time_s == 0.0
     r = run_trial(spec, record=True)
     assert r.series is not None
     assert r.metrics.outcome == "free" and r.metrics.peak_force_n == 0.0  # nothing touched
-    t, pos = r.series["time_s"], r.series["pos_index"]
+    t, pos, ref = r.series["time_s"], r.series["pos_index"], r.series["pos_ref_index"]
+    start, plan = float(pos[0]), float(ref[np.searchsorted(t, 1.0)])
     at = {s: float(pos[np.searchsorted(t, s)]) for s in (1.0, 2.0, 2.9)}
-    assert at[2.0] < 0.6 * at[1.0] and at[2.9] > 0.8 * at[1.0]  # it followed the fold
-    assert 0.0 < r.metrics.mean_position_error_m < 0.003
+    # from the start to the plan by 1 s, back 60 % of the way by 2 s, on to the plan again
+    assert abs(at[1.0] - plan) < 0.3 * abs(start - plan)
+    assert abs(at[2.0] - start) < 0.6 * abs(start - plan)
+    assert abs(at[2.9] - plan) < 0.3 * abs(start - plan)
 
 
 def test_a_fixed_object_stays_where_the_scene_holds_it() -> None:

@@ -33,7 +33,7 @@ from typing import Any
 
 from scipy import stats
 
-from grasplab.app.experiments.spec import Claim, Experiment, Metric, Selection
+from grasplab.app.experiments.spec import ORDER_STATS, Claim, Experiment, Metric, Selection
 
 ALPHA = 0.05  # the verdicts' threshold, declared once
 VERDICTS = ("agrees", "differs", "inconclusive", "no paper value", "untested")
@@ -91,6 +91,8 @@ def cell(
     if not xs:
         return _none("no sim trial gave a value")
     mean, sd = paper
+    if metric.stat in ORDER_STATS:
+        return _none("one trial's value on each side (an order statistic): no spread to test")
     if metric.stat in ("percent", "count"):
         if paper_n is None:
             return _none("the paper's n is not declared")

@@ -32,6 +32,7 @@ from grasplab.app.batch.trial import TrialSpec
 from grasplab.app.experiments import BACKENDS, agreement
 from grasplab.app.experiments.spec import (
     LEARNED,
+    ORDER_STATS,
     CellJob,
     Experiment,
     Metric,
@@ -419,10 +420,16 @@ def _count(progress: Progress, entries: dict[str, dict[str, Any]]) -> None:
 
 
 def _stats(metric: Metric, xs: list[float]) -> dict[str, Any]:
-    """mean: mean, SD, n; percent: 100 x the mean of a 0/1 value; count: its sum."""
+    """mean: mean, SD, n; percent: 100 x the mean of a 0/1 value; count: its sum; an order
+    statistic: that trial's value."""
     finite = [x * metric.scale for x in xs if math.isfinite(x)]
     n = len(finite)
     factor = 100.0 if metric.stat == "percent" else 1.0
+    if metric.stat in ORDER_STATS:  # one trial's value: no SD
+        at = ORDER_STATS[metric.stat]
+        ranked = sorted(finite)
+        x = ranked[at] if len(ranked) > (at if at >= 0 else -at - 1) else math.nan
+        return {"mean": _finite_or_none(x), "sd": None, "n": n, "missing": len(xs) - n}
     if metric.stat == "count":
         mean = float(np.sum(finite))
     else:

@@ -62,7 +62,10 @@ from grasplab.controllers.register import Source
 from grasplab.controllers.spec import ParamError
 from grasplab.sim.variability import START_GRASPS
 
-STATS = ("mean", "percent", "count")
+# mean (SD), percent of a 0/1 value, its count; and order statistics of the cell's trials, the
+# largest and smallest two (seed 002 Fig. 5 shows a grid's best and worst grasps).
+STATS = ("mean", "percent", "count", "largest", "second-largest", "smallest", "second-smallest")
+ORDER_STATS = {"largest": -1, "second-largest": -2, "smallest": 0, "second-smallest": 1}
 PLOT_KINDS = ("bars", "traces", "costs", "grid")
 KINDS = ("trials", "learning")
 TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))

@@ -285,6 +285,34 @@ def _failed_at_rest(r: dict[str, Any]) -> float:
     return float(t < onset)
 
 
+# Seed 002 Fig. 5(e)'s "successful low grasp": a start this far or further below the plan
+# (the grids' lowest layer: seed002-table1-power's 50 mm under the plan; 37.5 mm lies between
+# it and the next one).
+LOW_START_M = 0.0375
+
+
+def _in_layer(r: dict[str, Any], layer: Callable[[float], bool]) -> float:
+    """1 if the trial's start lies in the layer (its vertical offset from the plan)."""
+    spec = r.get("spec")
+    return math.nan if spec is None else float(layer(float(spec["offset_m"][2])))
+
+
+def _ramp_done(series: Series) -> float:
+    """The first time the hybrid law's reference ramp reached 1 (the law trace)."""
+    t, ramp = series.get("law.time_s"), series.get("law.ramp")
+    if t is None or ramp is None:
+        return math.nan
+    done = np.flatnonzero(ramp >= 1.0)
+    return float(t[done[0]]) if done.size else math.nan
+
+
+def _force_sum_end(series: Series) -> float:
+    t = series["time_s"]
+    w = t >= t[-1] - STEADY_S
+    total = sum(series[f"force_{tip}_n"][w] for tip in SENSED)
+    return float(np.mean(total))
+
+
 def _metric_value(name: str) -> Value:
     return Value(f"the trial's {name}", "", of_result=lambda r: _num(r.get(name)))
 
@@ -329,6 +357,50 @@ VALUES: dict[str, Value] = {
         "(seed 002 Table I: a start that collides cannot be approached)",
         "",
         of_result=lambda r: float(bool(r.get("force_closure")) and not r.get("start_contact")),
+    ),
+    "low_closure": Value(
+        "1 for a force-closure grasp from a clear start at least LOW_START_M below the "
+        "planned grasp (seed 002 Fig. 5(e): 'a successful low grasp', the grid's lowest layer)",
+        "",
+        of_result=lambda r: (
+            _in_layer(r, lambda z: z <= -LOW_START_M)
+            * float(bool(r.get("force_closure")) and not r.get("start_contact"))
+        ),
+    ),
+    "hybrid_from_s": Value(
+        "seed 002 Fig. 6: when the hybrid law's hybrid state began (all fingers in contact), "
+        "s after its closing began at the trial's start; NaN if it never did",
+        "s",
+        of_series=lambda s, r: _law_at(s, r, "hybrid_since_s", first=False),
+    ),
+    "mid_layer": Value(
+        "1 for a start at the planned grasp's height (seed 002 sec. VII-B: the grid's layer "
+        "'close to the center of the object in the vertical direction')",
+        "",
+        of_result=lambda r: _in_layer(r, lambda z: abs(z) < 1e-6),
+    ),
+    "low_layer": Value(
+        "1 for a start at least LOW_START_M below the planned grasp (seed 002 Fig. 5(e): the "
+        "grid's lowest layer)",
+        "",
+        of_result=lambda r: _in_layer(r, lambda z: z <= -LOW_START_M),
+    ),
+    "hybrid_reached": Value(
+        "1 if the hybrid law's hybrid state began (every active finger detected contact: "
+        "seed 002 sec. VII-D's orange that never switched from closing)",
+        "",
+        of_series=lambda s, r: float(math.isfinite(_law_at(s, r, "hybrid_since_s", first=False))),
+    ),
+    "hybrid_formed_s": Value(
+        "seed 002 Fig. 6: when the hybrid state's ramp of its references ended, s; NaN if it "
+        "never did",
+        "s",
+        of_series=lambda s, r: _ramp_done(s),
+    ),
+    "force_sum_end_n": Value(
+        "seed 002 Fig. 6: the sum of the sensed fingertip forces, mean over the last second",
+        "N",
+        of_series=lambda s, r: _force_sum_end(s),
     ),
     "grip_sensed_n": Value(
         "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
