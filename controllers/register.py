@@ -81,7 +81,7 @@ class Uses:
     # seed 003's "fold" line, slip prevention on ("slip"), trial-to-trial "variability",
     # seed 001's random start grasps ("random-start"), its plant identification's drive
     # steps ("identify"), seed 003's finger-base force sensors ("base-ft"),
-    # seed 002's per-link tactile sums ("links").
+    # seed 002's per-link tactile sums ("links"), soft objects built with a skin ("skin").
     when: tuple[str, ...] = ()
 
 

@@ -20,7 +20,8 @@ import numpy as np
 from grasplab.controllers.register import assumed, declare
 from grasplab.sim import vec3
 from grasplab.sim.hand import SENSED, Place
-from grasplab.sim.scene import GraspPlan, SceneConfig, scene_xml
+from grasplab.sim.objects import ObjectSpec
+from grasplab.sim.scene import GraspPlan, SceneConfig, SkinPlace, scene_xml
 
 FSR_PLACE = declare(
     "hand.fsr_place",
@@ -36,7 +37,10 @@ FSR_PLACE = declare(
 Axis = tuple[float, float, float]
 
 
-def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], dict[str, Axis]]:
+Touch = tuple[dict[str, Place], dict[str, Axis], dict[str, SkinPlace]]
+
+
+def touch_places(cfg: SceneConfig, plan: GraspPlan) -> Touch:
     """At the plan's touch pose, the object where the plan puts it (upright):
 
     Returns:
@@ -44,7 +48,9 @@ def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], d
         normal there, in the distal body's frame;
         and, for an object whose wall gives, the wall's inward normal where each pad meets
         it (the cylinder's radial direction at the object's nearest point), in the object's
-        frame (empty for a rigid object).
+        frame (empty for a rigid object);
+        and, for a soft object built with a skin (soft_model "skin"), where each pad meets
+        its surface and the surface's outward normal there, in the object's frame.
     """
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, plan))
     d = mujoco.MjData(m)
@@ -69,6 +75,8 @@ def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], d
     target = m.geom("object_geom").id
     places: dict[str, Place] = {}
     walls: dict[str, Axis] = {}
+    skins: dict[str, SkinPlace] = {}
+    skin = cfg.obj.skin is not None and cfg.soft_model == "skin"
     for f in SENSED:
         pad = m.geom(f"{f}_pad").id
         fromto = np.zeros(6)
@@ -77,6 +85,8 @@ def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], d
             rx, ry = float(fromto[3] - centre[0]), float(fromto[4] - centre[1])
             radial = math.hypot(rx, ry)
             walls[f] = (-rx / radial, -ry / radial, 0.0)
+        if skin:  # the object is upright: its frame is the world's
+            skins[f] = _surface_place(cfg.obj, vec3.sub(fromto[3:6], centre))
         body = d.body(f"{f}_dist")
         local = vec3.rotate_back(body.xmat, vec3.sub(fromto[:3], body.xpos))
         # The capsule's axis runs along local +x from 0 to its length: the outward normal
@@ -87,4 +97,17 @@ def touch_places(cfg: SceneConfig, plan: GraspPlan) -> tuple[dict[str, Place], d
         norm = math.sqrt(n[0] ** 2 + n[1] ** 2 + n[2] ** 2)
         unit = (n[0] / norm, n[1] / norm, n[2] / norm)
         places[f] = ((float(local[0]), float(local[1]), float(local[2])), unit)
-    return places, walls
+    return places, walls, skins
+
+
+def _surface_place(o: ObjectSpec, p: Axis) -> SkinPlace:
+    """A point of the object's surface (object frame) and its outward normal there."""
+    if o.shape == "sphere":
+        n = vec3.unit(p)
+        return vec3.scale(n, o.size_m[0]), n
+    if o.shape == "box":  # the face the point lies on
+        k = max(range(3), key=lambda i: abs(p[i]) / o.size_m[i])
+        s = [math.copysign(1.0, p[i]) if i == k else 0.0 for i in range(3)]
+        q = [s[i] * o.size_m[i] if i == k else p[i] for i in range(3)]
+        return (q[0], q[1], q[2]), (s[0], s[1], s[2])
+    raise ValueError(f"object {o.name!r}: a skin on a {o.shape} is not built")

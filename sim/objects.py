@@ -24,6 +24,27 @@ class Wall:
 
 
 @dataclass(frozen=True)
+class Skin:
+    """A soft object's surface where the sensed pads meet it, as a bed of small tiles each on
+    its own sprung slide along the surface's inward normal (a Winkler foundation: every
+    patch of foam gives under its own load, E / h per unit area), so the contact patch
+    grows with the force as more tiles are pressed (sim.scene._skin_xml).
+
+    Attributes:
+        modulus_pa: the foam's or stuffing's compressive modulus E, Pa.
+        depth_m: the depth h of soft material under the surface, the most a tile gives, m.
+    """
+
+    modulus_pa: float
+    depth_m: float
+
+    @property
+    def stiffness_n_per_m3(self) -> float:
+        """The foundation's stiffness per unit area, E / h, N/m^3."""
+        return self.modulus_pa / self.depth_m
+
+
+@dataclass(frozen=True)
 class ObjectSpec:
     """A graspable object.
 
@@ -45,6 +66,8 @@ class ObjectSpec:
             planned, each finger closing on it until it touches (sim.planner.plan_placed);
             None: where its own pinch opposes best.
         wall: a cylinder's wall that gives (Wall); None: rigid.
+        skin: a soft object's deforming surface under the pads (Skin), used where a scene's
+            soft_model is "skin"; otherwise its contacts are the compliant ones above.
     """
 
     name: str
@@ -57,6 +80,7 @@ class ObjectSpec:
     compliance: tuple[float, float] | None = None
     placed_like: str | None = None
     wall: Wall | None = None
+    skin: Skin | None = None
 
     def __post_init__(self) -> None:
         if self.wall is not None and self.shape != "cylinder":
@@ -99,6 +123,29 @@ CUP_CRUSH_DEFLECTION = declare(
     ),
     uses=Uses(("cup",), field="crush_deflection_m"),
     scan=(0.006, 0.010, 0.015),
+)
+# The soft objects' foam and stuffing (seed 001 names a plush octopus and a sponge, nothing
+# of their material): each modulus with its depth gives about the give the compliant contacts
+# have, 12-15 mm under 3 N over a fingertip's 1 cm^2 (E / h A).
+OCTOPUS_SKIN_MODULUS = declare(
+    "object.octopus.skin_modulus",
+    25e3,
+    "Pa",
+    assumed(
+        "not given; polyester stuffing in a plush toy, 10-50 kPa; with 12 mm of it a "
+        "fingertip's 1 cm^2 gives about 14 mm under 3 N, the compliant contact's give"
+    ),
+    uses=Uses(("octopus",), when=("skin",)),
+)
+SPONGE_SKIN_MODULUS = declare(
+    "object.sponge.skin_modulus",
+    30e3,
+    "Pa",
+    assumed(
+        "not given; a kitchen sponge's polyurethane foam, 20-60 kPa; over its 15 mm half "
+        "thickness a fingertip's 1 cm^2 gives about 15 mm under 3 N"
+    ),
+    uses=Uses(("sponge",), when=("skin",)),
 )
 OBJECTS: dict[str, ObjectSpec] = {
     o.name: o
@@ -155,9 +202,27 @@ OBJECTS: dict[str, ObjectSpec] = {
         # Seed 002 sec. VII-E: a book, "grasped primarily by thumb motion".
         ObjectSpec("book", "box", (0.012, 0.045, 0.075), 0.20, 0.5, None, "seed 002"),
         # Seed 001's soft objects (Table I): a plush octopus and a sponge, as compliant bodies.
-        ObjectSpec("octopus", "sphere", (0.035,), 0.050, 0.8, None, "seed 001", (0.02, 0.012)),
         ObjectSpec(
-            "sponge", "box", (0.015, 0.025, 0.04), 0.015, 0.9, None, "seed 001", (0.03, 0.015)
+            "octopus",
+            "sphere",
+            (0.035,),
+            0.050,
+            0.8,
+            None,
+            "seed 001",
+            (0.02, 0.012),
+            skin=Skin(OCTOPUS_SKIN_MODULUS, 0.012),
+        ),
+        ObjectSpec(
+            "sponge",
+            "box",
+            (0.015, 0.025, 0.04),
+            0.015,
+            0.9,
+            None,
+            "seed 001",
+            (0.03, 0.015),
+            skin=Skin(SPONGE_SKIN_MODULUS, 0.015),
         ),
     )
 }
@@ -241,12 +306,14 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "mass_kg": assumed("not given; a plush toy"),
         "friction": assumed("not given; cloth on silicone grips well"),
         "compliance": assumed("not given; a plush toy gives about 12 mm under a few newtons"),
+        "skin_depth": assumed("not given; 12 mm of stuffing over a plush toy's seams"),
     },
     "sponge": {
         "size_m": assumed("not given; a kitchen sponge"),
         "mass_kg": assumed("not given; a kitchen sponge"),
         "friction": assumed("not given; foam on silicone grips well"),
         "compliance": assumed("not given; foam gives about 15 mm under a few newtons"),
+        "skin_depth": assumed("not given; the sponge's half thickness, 15 mm of foam"),
     },
 }
 # Each wall plate's moving mass and damping (sim.scene._wall_xml).
@@ -270,6 +337,7 @@ WALL_DAMPING_RATIO = declare(
 _UNITS = {"size_m": "m", "mass_kg": "kg", "friction": "", "crush_force_n": "N"}
 _UNITS["compliance"] = "s, m"
 _UNITS["placed_like"] = "object"
+_UNITS["skin_depth"] = "m"
 
 
 def _declare_objects() -> None:
@@ -278,12 +346,14 @@ def _declare_objects() -> None:
     for name, o in OBJECTS.items():
         sources = OBJECT_SOURCES.get(name, {})
         for key, unit in _UNITS.items():
-            value = getattr(o, key)
+            value = o.skin.depth_m if key == "skin_depth" and o.skin else getattr(o, key, None)
             if value is None:
                 if key in sources:
                     raise TypeError(f"object {name!r}: a source for {key}, which it has not")
                 continue
-            declare(f"object.{name}.{key}", value, unit, sources.get(key), uses=Uses((name,)))
+            when = ("skin",) if key == "skin_depth" else ()  # only scenes built with it
+            uses = Uses((name,), when=when)
+            declare(f"object.{name}.{key}", value, unit, sources.get(key), uses=uses)
 
 
 _declare_objects()

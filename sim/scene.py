@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.sim import vec3
 from grasplab.sim.hand import (
     FINGER_NAMES,
     SENSED,
@@ -57,6 +58,10 @@ class SceneError(ValueError):
     """A scene that cannot be built: unknown names, or a grasp the hand cannot reach."""
 
 
+# How a soft object gives (SceneConfig.soft_model).
+SOFT_MODELS = ("contact", "skin")
+
+
 @dataclass(frozen=True)
 class SceneConfig:
     """What to build. Friction and placement offsets let seeded trials vary like real ones.
@@ -85,6 +90,10 @@ class SceneConfig:
             FORCE_SENSORS): the FSRs, a force sensor at each sensed finger's base ("base-ft",
             seed 003's HIT hand), or the sum of each sensed finger's contact forces over all
             its links ("links", seed 002's KTHand); only their scenes carry their sensors.
+        soft_model: how a soft object (one with a Skin) gives: "contact", compliant contacts
+            on its rigid shape (the patch does not spread), or "skin", a bed of sprung tiles
+            where each sensed pad meets it (the patch grows with the force); rigid objects
+            ignore it.
     """
 
     object_name: str = "cup"
@@ -101,8 +110,13 @@ class SceneConfig:
     probe: ProbeArm = field(default_factory=ProbeArm)
     wall: Wall | None = None
     force_sensor: str = "fsr"
+    soft_model: str = "contact"
 
     def __post_init__(self) -> None:
+        if self.soft_model not in SOFT_MODELS:
+            raise SceneError(
+                f"soft_model: unknown {self.soft_model!r}; allowed: {', '.join(SOFT_MODELS)}"
+            )
         if self.start not in STARTS:
             raise SceneError(f"start: unknown {self.start!r}; allowed: {', '.join(STARTS)}")
         if self.object_name not in OBJECTS:
@@ -279,7 +293,84 @@ def _wall_excludes_xml(walls: Mapping[str, Axis]) -> str:
     return f"<contact>{lines}\n  </contact>"
 
 
-def _sensors_xml(walls: Mapping[str, Axis] | None = None, force_sensor: str = "fsr") -> str:
+# A soft object's skin (sim.objects.Skin): under each sensed pad a SKIN_TILES x SKIN_TILES
+# bed of SKIN_TILE_M tiles on the surface, each on a slide along its inward normal sprung at
+# E / h times its area, damped at WALL_DAMPING_RATIO, stopped at the skin's depth.
+SKIN_TILES = 5
+SKIN_TILE_M = declare(
+    "object.skin_tile",
+    0.004,
+    "m",
+    assumed(
+        "the skin's resolution: 4 mm tiles, 5 x 5 under each pad (20 mm, wider than the "
+        "pad's contact at the skin's depth), a quarter of a fingertip's width"
+    ),
+    uses=Uses(("octopus", "sponge"), when=("skin",)),
+)
+SKIN_TILE_MASS_KG = 5e-5  # foam a tile carries, and armature: omega dt about 0.3 at 20 N/m
+SKIN_CONTACTS = 2 * SKIN_TILES * SKIN_TILES  # a box tile meets a capsule at up to 2 points
+SkinPlace = tuple[tuple[float, float, float], tuple[float, float, float]]
+
+
+def skin_tiles(o: ObjectSpec, place: SkinPlace) -> list[tuple[Axis, Axis]]:
+    """The tiles of one pad's patch: (centre on the surface, outward normal), object frame.
+    place: where the pad meets the surface and the outward normal there."""
+    (p, n), s = place, SKIN_TILE_M
+    e1 = vec3.unit(vec3.cross(n, (0.0, 0.0, 1.0)) if abs(n[2]) < 0.9 else (1.0, 0.0, 0.0))
+    e2 = vec3.cross(n, e1)
+    half = 0.5 * (SKIN_TILES - 1)
+    out: list[tuple[Axis, Axis]] = []
+    for i in range(SKIN_TILES):
+        for j in range(SKIN_TILES):
+            u, v = (i - half) * s, (j - half) * s
+            q = vec3.add(p, vec3.add(vec3.scale(e1, u), vec3.scale(e2, v)))
+            if o.shape == "sphere":  # onto the sphere, its normal radial
+                normal = vec3.unit(q)
+                out.append((vec3.scale(normal, o.size_m[0]), normal))
+            elif o.shape == "box":  # on the face, inside its edges
+                edge = [o.size_m[k] - 0.5 * s + 1e-9 for k in range(3)]
+                if all(abs(q[k]) <= edge[k] for k in range(3) if not n[k]):
+                    out.append((q, n))
+            else:
+                raise SceneError(f"object {o.name!r}: a skin on a {o.shape} is not built")
+    return out
+
+
+def _skin_xml(o: ObjectSpec, friction: float, skins: Mapping[str, SkinPlace]) -> str:
+    """Each sensed pad's tiles (skin_tiles) as bodies of the object; they meet only the pads
+    (WALL_CONAFFINITY, the rigid body excluded from the pads: _skin_excludes_xml)."""
+    assert o.skin is not None
+    s = SKIN_TILE_M
+    k = o.skin.stiffness_n_per_m3 * s * s
+    c = 2.0 * WALL_DAMPING_RATIO * math.sqrt(k * SKIN_TILE_MASS_KG)
+    solref, solimp = f"{RIGID_CONTACT_S:.6g} 1", f"0.95 0.99 {RIGID_CONTACT_DEPTH_M:.6g}"
+    out = []
+    for f, place in skins.items():
+        for i, (q, n) in enumerate(skin_tiles(o, place)):
+            out.append(
+                f"""
+      <body name="skin_{f}_{i}" pos="{_v3(q)}" zaxis="{_v3(n)}">
+        <inertial pos="0 0 0" mass="{SKIN_TILE_MASS_KG:.6g}" diaginertia="1e-9 1e-9 1e-9"/>
+        <joint name="skin_{f}_{i}" type="slide" axis="0 0 -1" range="0 {o.skin.depth_m:.6g}"
+               stiffness="{k:.6g}" damping="{c:.6g}"/>
+        <geom type="box" size="{0.5 * s:.6g} {0.5 * s:.6g} {0.25 * s:.6g}"
+              pos="0 0 {-0.25 * s:.6g}" mass="0" friction="{friction:.6g} 0.005 0.0001"
+              condim="4" priority="2" contype="0" conaffinity="{WALL_CONAFFINITY}"
+              solref="{solref}" solimp="{solimp}" rgba="0.9 0.55 0.2 1"/>
+      </body>"""
+            )
+    return "".join(out)
+
+
+def _skin_excludes_xml(skins: Mapping[str, SkinPlace]) -> str:
+    """The sensed pads meet the skin's tiles, not the rigid body under them."""
+    lines = "".join(f'\n    <exclude body1="object" body2="{f}_cap"/>' for f in skins)
+    return f"<contact>{lines}\n  </contact>"
+
+
+def _sensors_xml(
+    walls: Mapping[str, Axis] | None = None, force_sensor: str = "fsr", skin: bool = False
+) -> str:
     """Ground truth for metrics, and drive states for the encoders; order matters to World."""
     lines = []
     for n in ("slider_index", "slider_middle", "slider_thumb", "thumb_aa", "slider_ring_little"):
@@ -317,10 +408,17 @@ def _sensors_xml(walls: Mapping[str, Axis] | None = None, force_sensor: str = "f
         lines.append(f'<force name="{f}_base_force" site="{f}_base"/>')
     # Or the per-link tactile sums of a "links" scene: each sensed finger's contacts with the
     # object, every phalanx and its pad, the strongest LINK_CONTACTS (force in contact frame).
+    links = SKIN_CONTACTS if skin else LINK_CONTACTS
     for f in ("thumb", "index", "middle") if force_sensor == "links" else ():
         lines.append(
             f'<contact name="{f}_links" subtree1="{f}_prox" subtree2="object" data="force" '
-            f'reduce="maxforce" num="{LINK_CONTACTS}"/>'
+            f'reduce="maxforce" num="{links}"/>'
+        )
+    # And a skin's: each sensed pad's contacts with the tiles, the pad's truth their sum.
+    for f in ("thumb", "index", "middle") if skin else ():
+        lines.append(
+            f'<contact name="{f}_skin" geom1="{f}_pad" subtree2="object" data="force" '
+            f'reduce="maxforce" num="{SKIN_CONTACTS}"/>'
         )
     return "\n    ".join(lines)
 
@@ -353,14 +451,19 @@ def scene_xml(
     plan: GraspPlan,
     fsr: Mapping[str, Place] | None = None,
     walls: Mapping[str, Axis] | None = None,
+    skins: Mapping[str, SkinPlace] | None = None,
 ) -> str:
     """MJCF of the whole scene; the object starts at its planned place, welded to the palm.
     fsr: where each sensed pad's FSR sits (sim.caps.touch_places; default_place without);
-    walls: where a giving wall meets each sensed pad (the same; a rigid wall without)."""
+    walls: where a giving wall meets each sensed pad (the same; a rigid wall without);
+    skins: where each sensed pad meets a soft object's skin (the same; soft_model "skin")."""
     p = cfg.hand
     o = cfg.obj
     walls = walls if o.wall is not None and walls else None
+    skins = skins if o.skin is not None and cfg.soft_model == "skin" and skins else None
+    tiles = sum(len(skin_tiles(o, place)) for place in skins.values()) if skins else 0
     mass = o.mass_kg * cfg.mass_scale - (WALL_MASS_KG * len(walls) if walls else 0.0)
+    mass -= SKIN_TILE_MASS_KG * tiles
     # Palm frame to world: a quarter turn about x, (x, y, z) -> (x, -z, y).
     ox, oy, oz = plan.object_pos_palm_m
     away = FREE_AWAY_M if cfg.start == "free" else (0.0, 0.0, 0.0)
@@ -390,7 +493,9 @@ def scene_xml(
     {hand_body_xml(p, HAND_POS_M, HAND_QUAT, fsr, base_sites=cfg.force_sensor == "base-ft")}
     <body name="object" pos="{px:.6g} {py:.6g} {pz:.6g}" quat="{_v4(quat)}">
       <freejoint name="object_free"/>
-      {_object_geom_xml(o, fr, mass)}{_wall_xml(o, fr, walls) if walls else ""}
+      {_object_geom_xml(o, fr, mass)}{_wall_xml(o, fr, walls) if walls else ""}{
+        _skin_xml(o, fr, skins) if skins else ""
+    }
     </body>
     <body name="support" mocap="true" pos="{px:.6g} {py:.6g} {support_z:.6g}">
       <geom name="support_geom" type="box" size="{sx} {sy} {sz}" contype="{FLOOR_CONTYPE}"
@@ -405,7 +510,7 @@ def scene_xml(
             solref="{PROBE_CONTACT_S:.6g} 1" mass="{cfg.probe.mass_kg:.6g}"/>
     </body>
   </worldbody>
-  {_wall_excludes_xml(walls) if walls else ""}
+  {_wall_excludes_xml(walls) if walls else ""}{_skin_excludes_xml(skins) if skins else ""}
   <tendon>{hand_tendons_xml(p)}
   </tendon>
   <equality>
@@ -416,6 +521,6 @@ def scene_xml(
     {_probe_actuators_xml(cfg.probe)}
   </actuator>
   <sensor>
-    {_sensors_xml(walls, cfg.force_sensor)}
+    {_sensors_xml(walls, cfg.force_sensor, skin=bool(skins))}
   </sensor>
 </mujoco>"""

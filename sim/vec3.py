@@ -40,3 +40,17 @@ def add(a: Vec, b: Vec) -> Vec3:
 
 def sub(a: Vec, b: Vec) -> Vec3:
     return (float(a[0]) - float(b[0]), float(a[1]) - float(b[1]), float(a[2]) - float(b[2]))
+
+
+def scale(v: Vec, k: float) -> Vec3:
+    return (float(v[0]) * k, float(v[1]) * k, float(v[2]) * k)
+
+
+def cross(a: Vec, b: Vec) -> Vec3:
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+
+def unit(v: Vec) -> Vec3:
+    return scale(v, 1.0 / norm(v))

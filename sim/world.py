@@ -18,6 +18,8 @@ from grasplab.sim.scene import (
     PROBE_JOINTS,
     PROBE_PARK_M,
     PROBE_RADIUS_M,
+    SKIN_CONTACTS,
+    SKIN_TILE_M,
     GraspPlan,
     SceneConfig,
     scene_xml,
@@ -128,8 +130,8 @@ class World:
         self.ft = ft or BaseFtParams()
         self.plan: GraspPlan = plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
         # Where the FSRs sit and where a giving wall meets the pads (sim.caps).
-        self.fsr_places, self.wall_axes = touch_places(cfg, self.plan)
-        xml = scene_xml(cfg, self.plan, self.fsr_places, self.wall_axes)
+        self.fsr_places, self.wall_axes, self.skin_places = touch_places(cfg, self.plan)
+        xml = scene_xml(cfg, self.plan, self.fsr_places, self.wall_axes, self.skin_places)
         self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
@@ -184,6 +186,13 @@ class World:
         self._links = cfg.force_sensor == "links"
         if self._links:  # the per-link tactile sums (sim.sensors.FORCE_SENSORS)
             self._link_adr = [int(m.sensor(f"{f}_links").adr[0]) for f in SENSED]
+        # A skin's contacts: each pad's, summed into its truth after every step.
+        self._skin = bool(self.skin_places)
+        self._link_n = SKIN_CONTACTS if self._skin else LINK_CONTACTS
+        if self._skin:
+            self._skin_adr = [int(m.sensor(f"{f}_skin").adr[0]) for f in SENSED]
+        skin_bodies = {b for b in range(m.nbody) if (m.body(b).name or "").startswith("skin_")}
+        self._skin_geoms = {g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in skin_bodies}
         fr = cfg.hand.friction
         self._friction = np.array(
             [
@@ -368,7 +377,7 @@ class World:
         """The sum of the normal forces of a sensed finger's contacts with the object, every
         link's, before the filter, N."""
         a, sd = self._link_adr[finger], self._sd
-        return float(sum(sd[a + 3 * i] for i in range(LINK_CONTACTS)))
+        return float(sum(sd[a + 3 * i] for i in range(self._link_n)))
 
     def base_force_truth(self, finger: int) -> np.ndarray:
         """The load at a sensed finger's base before the reading's filter and noise: the
@@ -444,10 +453,37 @@ class World:
         if self._perturbations:
             self._apply_perturbations()
         mujoco.mj_step(self.model, self.data)
+        if self._skin:
+            self._sum_skin_contacts()
         self._tick += 1
         self.time_s = self._tick * self.dt
         if self._tick % 20 == 0:
             self.check_divergence()
+
+    def _sum_skin_contacts(self) -> None:
+        """A pad on a skin touches several tiles: its truth (sensordata's pad contact, the
+        strongest) becomes their sum, normal and tangential (the tiles' frames lie within
+        a few degrees of each other), so every reader of the truth sees the pad's whole load."""
+        sd = self._sd
+        for k in range(N_SENSED):
+            a, o = self._skin_adr[k], TIPS + k * TIP_STRIDE
+            forces = sd[a : a + 3 * SKIN_CONTACTS].reshape(SKIN_CONTACTS, 3)
+            sd[o + 1 : o + 4] = forces.sum(axis=0)
+
+    def contact_patch_m2(self, finger: int) -> float:
+        """The area of a sensed pad's contact with a skin: its tiles pressed by that pad (a
+        rigid or compliant object's contact has no area here: 0), m^2."""
+        if not self._skin:
+            return 0.0
+        m, d = self.model, self.data
+        pad = m.geom(f"{SENSED[finger]}_pad").id
+        tiles = set()
+        for i in range(d.ncon):
+            c = d.contact[i]
+            other = int(c.geom2 if c.geom1 == pad else c.geom1)
+            if pad in (c.geom1, c.geom2) and c.dist < 0.0 and other in self._skin_geoms:
+                tiles.add(other)
+        return len(tiles) * SKIN_TILE_M**2
 
     def check_divergence(self) -> None:
         # MuJoCo resets the state itself on a NaN or huge qpos/qvel (and warns): count that

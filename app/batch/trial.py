@@ -42,7 +42,7 @@ from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, GRASPS, OBJECTS, Wall
 from grasplab.sim.perturb import DIRECTIONS, Perturbation, ProbeArm, ProbePush, WristShake
 from grasplab.sim.quality import grasp_quality
-from grasplab.sim.scene import STARTS, SceneConfig, SceneError
+from grasplab.sim.scene import SOFT_MODELS, STARTS, SceneConfig, SceneError
 from grasplab.sim.sensors import (
     FORCE_SENSORS,
     FSR_READS,
@@ -167,6 +167,9 @@ class TrialSpec:
     # seed 003's force sensors at the fingers' bases (with their noise, bandwidth and
     # threshold), or seed 002's tactile sums over every link of each finger.
     force_sensor: str = "fsr"
+    # How a soft object gives (sim.scene.SOFT_MODELS): compliant contacts, or a skin of
+    # sprung tiles whose contact patch grows with the force; rigid objects ignore it.
+    soft_model: str = "contact"
     ft_noise_n: float = BaseFtParams.noise_n
     ft_bandwidth_hz: float = BaseFtParams.bandwidth_hz
     ft_threshold_n: float = BaseFtParams.threshold_n
@@ -234,6 +237,7 @@ class TrialSpec:
             ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
             ("fsr_reads", self.fsr_reads, READINGS),
             ("force_sensor", self.force_sensor, FORCE_SENSORS),
+            ("soft_model", self.soft_model, SOFT_MODELS),
         ):
             if value not in allowed:
                 raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
@@ -455,6 +459,7 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
             hand=HandParams(cap_normal_n_per_m=spec.cap_stiffness_n_per_m),
             wall=Wall(spec.wall_stiffness_n_per_m, spec.crush_deflection_m),
             force_sensor=spec.force_sensor,
+            soft_model=spec.soft_model,
         )
         fsr = FsrParams(
             offset_v=var.fsr_offset_v,

@@ -55,6 +55,7 @@ def _profiles(exp: Experiment, field_names: tuple[str, ...]) -> set[_Profile]:
             "identify": spec.drive_step_m != 0.0,
             "base-ft": spec.force_sensor == "base-ft",
             "links": spec.force_sensor == "links",
+            "skin": spec.soft_model == "skin",
         }
         own = frozenset(spec.controller_params) | {f"slip.{k}" for k in spec.slip_params}
         fields = tuple((f, getattr(spec, f)) for f in field_names)

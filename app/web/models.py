@@ -49,7 +49,7 @@ from grasplab.controllers.spec import (
 )
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
-from grasplab.sim.scene import STARTS
+from grasplab.sim.scene import SOFT_MODELS, STARTS
 from grasplab.sim.sensors import FORCE_SENSORS, READINGS
 from grasplab.sim.variability import LEVELS, START_GRASPS
 
@@ -338,6 +338,14 @@ def _trial_model(law: str) -> type[BaseModel]:
                 description="what the laws read the fingertip forces from: the FSRs, a "
                 "force sensor at each finger's base (seed 003), or each finger's tactile sum "
                 "over all its links (seed 002)",
+            ),
+        ),
+        "soft_model": (
+            Literal.__getitem__(SOFT_MODELS),
+            Field(
+                defaults["soft_model"],
+                description="how a soft object gives: compliant contacts, or a skin of sprung "
+                "tiles whose contact patch grows with the force",
             ),
         ),
         "variability": (VariabilityLevel, defaults["variability"]),
