@@ -291,8 +291,8 @@ class Rig:
         self._drive_lo, self._drive_hi = self.world.drive_range()
         aa = self.x_ds[THUMB_AA] + self.references.thumb_aa_offset_rad
         self.x_ds[THUMB_AA] = min(max(aa, self._drive_lo[THUMB_AA]), self._drive_hi[THUMB_AA])
-        # The CPG's theta 0 holds a finger open with its tendon just taut (controllers.cpg).
         self._fold_start = fold_start_m(self.world.cfg.hand, self._drive_lo, self._drive_hi)
+        # The CPG's theta 0 holds a finger open with its tendon just taut (controllers.cpg).
         self._cpg_lo = self._drive_lo.copy()
         flexion = np.arange(len(self._cpg_lo)) != THUMB_AA
         self._cpg_lo[flexion] += self.world.cfg.hand.tendon_slack_m
