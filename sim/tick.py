@@ -35,6 +35,20 @@ CAP_CONTACT, CAP_NORMAL, CAP_FSR, CAP_PRESS = 0, 3, 6, 9
 # pressed in (thumb, index, middle); a rigid object's sensordata ends before.
 WALL = CAPS + 3 * CAP_STRIDE
 
+
+def sensor_layout(n_walls: int) -> list[int]:
+    """Where sim.scene._sensors_xml's fixed sensors start in sensordata, in their order, by
+    the layout above (a scene's named sensors follow them); World checks its model against
+    it, so that a sensor added out of place fails at build time, not as wrong readings."""
+    out = list(range(TIPS))  # the drives' positions and velocities
+    out += [TIPS + k * TIP_STRIDE for k in range(3)]
+    out += [FOUND + i for i in range(5)] + [PALM, FLOOR, OBJ_POS.start, OBJ_POS.stop]
+    for k in range(3):
+        o = CAPS + k * CAP_STRIDE
+        out += [o + CAP_CONTACT, o + CAP_FSR] + [o + CAP_PRESS + j for j in range(3)]
+    return out + [WALL + k for k in range(n_walls)]
+
+
 # The sensor model's state, one float array: last encoder readings, filtered velocities,
 # the force through each cap's lag, each FSR's last contact weight.
 ENC_PREV, VEL_F, CAP, WEIGHT, SENSE_STATE = 0, 5, 10, 13, 16

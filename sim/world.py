@@ -22,6 +22,7 @@ from grasplab.sim.scene import (
     SKIN_TILE_M,
     GraspPlan,
     SceneConfig,
+    SceneError,
     scene_xml,
 )
 from grasplab.sim.sensors import LINK_CONTACTS, LINKS_FILTER_S, BaseFtParams, FsrParams
@@ -38,6 +39,7 @@ from grasplab.sim.tick import (
     actuate_drives,
     model_terms,
     sense_hand,
+    sensor_layout,
     state_check,
     true_normals,
 )
@@ -104,6 +106,22 @@ class Truth:
         return sd
 
 
+def check_sensor_layout(model: mujoco.MjModel, n_walls: int) -> None:
+    """The model's fixed sensors where the tick's kernels read them (sim.tick.sensor_layout).
+
+    Raises:
+        SceneError: a sensor is out of place (the scene's XML and the layout disagree).
+    """
+    want = sensor_layout(n_walls)
+    have = [int(a) for a in model.sensor_adr[: len(want)]]
+    if have != want:
+        at = next(i for i, (a, b) in enumerate(zip(have, want, strict=False)) if a != b)
+        raise SceneError(
+            f"sensordata layout: sensor {at} starts at {have[at]}, the tick reads it at "
+            f"{want[at]} (sim.tick's layout and sim.scene._sensors_xml disagree)"
+        )
+
+
 # How long a posed hand settles onto its tendons before its clock starts (World.pose_drives).
 POSE_SETTLE_S = 0.2
 _QPOS_SIZE = {0: 7, 1: 4, 2: 1, 3: 1}  # mjtJoint: free, ball, slide, hinge
@@ -133,6 +151,7 @@ class World:
         self.fsr_places, self.wall_axes, self.skin_places = touch_places(cfg, self.plan)
         xml = scene_xml(cfg, self.plan, self.fsr_places, self.wall_axes, self.skin_places)
         self.model = mujoco.MjModel.from_xml_string(xml)
+        check_sensor_layout(self.model, len(self.wall_axes))
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
         m = self.model

@@ -220,3 +220,19 @@ def test_trial_json_reports_an_unperturbed_hold() -> None:
 def test_spec_validation_names_the_field() -> None:
     with pytest.raises(ParamError, match="direction: unknown 'sideways'; allowed: down"):
         TrialSpec(direction="sideways").validate()
+
+
+def test_a_sensor_out_of_place_fails_the_build_not_the_readings() -> None:
+    from grasplab.sim.plans import plan_grasp
+    from grasplab.sim.scene import SceneConfig, SceneError, scene_xml
+    from grasplab.sim.world import World, check_sensor_layout
+
+    cfg = SceneConfig("cup", "tri")
+    world = World(cfg)  # the shipped layout, the cup's wall plates included
+    check_sensor_layout(world.model, len(world.wall_axes))
+    # One more sensor ahead of the pads' contacts shifts everything the tick reads.
+    xml = scene_xml(cfg, plan_grasp("cup", "tri", cfg.hand)).replace(
+        "<sensor>", '<sensor>\n    <jointpos joint="thumb_aa"/>', 1
+    )
+    with pytest.raises(SceneError, match="sensordata layout: sensor 11 starts at 11"):
+        check_sensor_layout(mujoco.MjModel.from_xml_string(xml), 0)
