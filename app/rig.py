@@ -16,15 +16,10 @@ import numpy as np
 
 from grasplab.controllers import make_controller
 from grasplab.controllers.cpg import CpgParams, drive_references
-from grasplab.controllers.interface import (
-    N_SENSED,
-    THUMB_AA,
-    Command,
-    Controller,
-    Observation,
-)
-from grasplab.controllers.register import Uses, assumed, declare, paper
+from grasplab.controllers.interface import Controller
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
+from grasplab.core.register import Uses, assumed, declare, paper
+from grasplab.core.signals import N_SENSED, THUMB_AA, Command, Observation
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.objects import OBJECTS

@@ -38,9 +38,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from grasplab.controllers.interface import N_DOA
-from grasplab.controllers.register import Uses, calibrated, declare
-from grasplab.controllers.spec import param
+from grasplab.core.params import param
+from grasplab.core.register import Uses, calibrated, declare
+from grasplab.core.signals import N_DOA
 
 CONVERGENCE_PER_S = 20.0  # a of the amplitude and centre dynamics
 N_OSC = 5  # N1..N5, in the drives' order (controllers.interface.DOA_NAMES)
@@ -136,7 +136,7 @@ NAMES = tuple(f.name for f in fields(CpgParams))
 
 def bounds() -> tuple[np.ndarray, np.ndarray]:
     """The search box of the 15 parameters (from their specs)."""
-    from grasplab.controllers.spec import param_infos
+    from grasplab.core.params import param_infos
 
     infos = param_infos(CpgParams)
     return np.array([i.min for i in infos]), np.array([i.max for i in infos])
@@ -207,7 +207,7 @@ def _load_presets() -> dict[str, CpgPreset]:
     import tomllib
     from importlib import resources
 
-    from grasplab.controllers.spec import replace_params
+    from grasplab.core.params import replace_params
 
     text = resources.files(__package__).joinpath("cpg_presets.toml").read_text()
     out = {}
@@ -231,7 +231,7 @@ def load_cpg(ref: str) -> CpgParams:
     import json
     from pathlib import Path
 
-    from grasplab.controllers.spec import ParamError, replace_params
+    from grasplab.core.params import ParamError, replace_params
 
     if ref in CPG_PRESETS:
         return CPG_PRESETS[ref].params

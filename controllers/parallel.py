@@ -7,6 +7,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasplab.controllers.interface import (
+    Law,
+    add_tip_loads,
+    dead_zone,
+    force_correction,
+    integral_deadband,
+)
+from grasplab.controllers.pd import SliderPdParams, grasp_positions, grasp_targets, pd_forces
+from grasplab.core.jit import kernel
+from grasplab.core.params import choice, param, register_params
+from grasplab.core.register import Source, assumed, paper
+from grasplab.core.signals import (
     N_DOA,
     N_SENSED,
     O_FORCE,
@@ -15,20 +26,7 @@ from grasplab.controllers.interface import (
     O_SLIP_POS,
     SENSED_DOA,
     Command,
-    Law,
     Observation,
-    add_tip_loads,
-    force_correction,
-)
-from grasplab.controllers.jit import kernel
-from grasplab.controllers.pd import SliderPdParams, grasp_positions, grasp_targets, pd_forces
-from grasplab.controllers.register import Source, assumed, paper
-from grasplab.controllers.spec import (
-    choice,
-    dead_zone,
-    integral_deadband,
-    param,
-    register_params,
 )
 
 

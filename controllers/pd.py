@@ -6,7 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.interface import (
+from grasplab.controllers.interface import Law
+from grasplab.core.jit import kernel
+from grasplab.core.params import param, register_params
+from grasplab.core.register import assumed, paper
+from grasplab.core.signals import (
     N_DOA,
     N_SENSED,
     O_COMPLIANCE,
@@ -25,12 +29,8 @@ from grasplab.controllers.interface import (
     SENSED_DOA,
     THUMB_AA,
     Command,
-    Law,
     Observation,
 )
-from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import param, register_params
 
 ENCODER_COUNTS = 255  # the IH2 reports each slider as 0 (open) .. 255 (closed)
 

@@ -45,9 +45,9 @@ from importlib import resources
 from typing import Any
 
 from grasplab.controllers import CONTROLLERS
-from grasplab.controllers.register import KINDS, Source, Uses, declare
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, ParamValue, param_infos, replace_params
+from grasplab.core.params import ParamError, ParamValue, param_infos, replace_params
+from grasplab.core.register import KINDS, Source, Uses, declare
 
 # Printed units of the seed 000 force gains, m/N per unit (see the module docstring).
 SEED000_FORCE_GAIN_UNIT = 1e-8

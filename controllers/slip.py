@@ -18,7 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.interface import (
+from grasplab.core.jit import kernel
+from grasplab.core.params import choice, param, register_params
+from grasplab.core.register import assumed, paper
+from grasplab.core.signals import (
     N_DOA,
     N_SENSED,
     O_FORCE,
@@ -29,9 +32,6 @@ from grasplab.controllers.interface import (
     SENSED_DOA,
     Observation,
 )
-from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import choice, param, register_params
 
 # Seed 000: "after preprocessing and rectification, a threshold mechanism has been adopted to
 # extract a binary slip signal", with no corners, threshold or hold.

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
+from grasplab.controllers.interface import Law, tactile_rate_param
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import param, register_params, tactile_rate_param
+from grasplab.core.params import param, register_params
+from grasplab.core.register import assumed, paper
+from grasplab.core.signals import N_SENSED, SENSED_DOA, Command, Observation
 
 
 @dataclass(frozen=True)

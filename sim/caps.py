@@ -17,7 +17,7 @@ import math
 import mujoco
 import numpy as np
 
-from grasplab.controllers.register import assumed, declare
+from grasplab.core.register import assumed, declare
 from grasplab.sim import vec3
 from grasplab.sim.hand import SENSED, Place
 from grasplab.sim.objects import ObjectSpec

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from grasplab.controllers.fixedmath import exp
-from grasplab.controllers.jit import kernel
+from grasplab.core.fixedmath import exp
+from grasplab.core.jit import kernel
 
 ENCODER_COUNTS = 255  # the IH2 reports 0 (open) .. 255 (closed) over the travel
 

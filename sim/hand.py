@@ -22,7 +22,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from grasplab.controllers.register import Uses, assumed, calibrated, declare
+from grasplab.core.register import Uses, assumed, calibrated, declare
 from grasplab.sim.drive import DriveFriction
 
 # Contact filtering: the hand touches only the object; see sim/scene.py for the other bits.

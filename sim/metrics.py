@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.interface import (
+from grasplab.core.jit import kernel
+from grasplab.core.signals import (
     O_DRIVE_ACTIVE,
     O_FORCE,
     O_FORCE_REF,
@@ -19,7 +20,6 @@ from grasplab.controllers.interface import (
     Command,
     Observation,
 )
-from grasplab.controllers.jit import kernel
 from grasplab.sim.hand import FINGER_NAMES
 from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS, WALL
 

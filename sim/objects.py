@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.register import Source, Uses, assumed, declare, paper
+from grasplab.core.register import Source, Uses, assumed, declare, paper
 
 
 @dataclass(frozen=True)
@@ -230,7 +230,7 @@ OBJECTS: dict[str, ObjectSpec] = {
 GRASPS = ("bi", "tri", "power")
 
 
-# Where each object's numbers come from (the register, controllers.register): size, mass,
+# Where each object's numbers come from (the register, core.register): size, mass,
 # friction, and where set the crush force and the compliance. Every catalogue object needs
 # all of its entries here, or importing this module fails.
 _FRICTION = assumed("no paper gives it; silicone caps on plastic, shell or cloth, 0.4-0.9")

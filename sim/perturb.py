@@ -7,8 +7,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from grasplab.controllers.register import Uses, assumed, declare
-from grasplab.controllers.spec import ParamError, choice, integer, param, replace_params, vector
+from grasplab.core.params import ParamError, choice, integer, param, replace_params, vector
+from grasplab.core.register import Uses, assumed, declare
 
 DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "down": (0.0, 0.0, -1.0),

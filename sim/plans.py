@@ -10,7 +10,7 @@ import json
 import os
 from pathlib import Path
 
-from grasplab.controllers.jit import cache_dir
+from grasplab.core.jit import cache_dir
 from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.planner import solve_plan
@@ -45,7 +45,7 @@ def shipped() -> dict[str, dict[str, object]]:
 def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     """The grasp's plan (sim.planner.solve_plan): shipped for the catalogue's objects and
     hand; otherwise solved once (0.7-2 s) and kept on disk
-    (controllers.jit.cache_dir) for every later process and worker.
+    (core.jit.cache_dir) for every later process and worker.
 
     Raises:
         SceneError: the hand cannot reach both sides of the object.

@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from grasplab.controllers.register import Uses, assumed, declare
+from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim import vec3
 from grasplab.sim.hand import (
     FINGER_NAMES,

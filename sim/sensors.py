@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.fixedmath import acos, log10, pow10
-from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import Uses, assumed, calibrated, declare, paper
+from grasplab.core.fixedmath import acos, log10, pow10
+from grasplab.core.jit import kernel
+from grasplab.core.register import Uses, assumed, calibrated, declare, paper
 
 # Table 1's sensitivities S_m, thumb, index, middle, V/N.
 TABLE1_SENSITIVITY_V_PER_N = (0.31, 0.35, 0.27)

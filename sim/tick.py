@@ -1,6 +1,6 @@
 """The world's per-tick kernels: the hand's sensors from MuJoCo's sensordata, the model
 terms, the drives' friction into qfrc_applied. One compiled call each, no allocation
-(controllers.jit)."""
+(core.jit)."""
 
 from __future__ import annotations
 
@@ -8,14 +8,8 @@ import math
 
 import numpy as np
 
-from grasplab.controllers.interface import (
-    O_ELASTIC,
-    O_GRAVITY,
-    O_TIP_NORMAL,
-    O_TIP_POS,
-    O_TIP_TO_DRIVE,
-)
-from grasplab.controllers.jit import kernel
+from grasplab.core.jit import kernel
+from grasplab.core.signals import O_ELASTIC, O_GRAVITY, O_TIP_NORMAL, O_TIP_POS, O_TIP_TO_DRIVE
 from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.sensors import fsr_area_weight, fsr_read
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasplab.controllers.register import Uses, assumed, declare
-from grasplab.controllers.spec import ParamInfo, param, param_infos
+from grasplab.core.params import ParamInfo, param, param_infos
+from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim.sensors import TABLE1_RMSE_V
 
 LEVELS = ("none", "default")

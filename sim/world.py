@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from grasplab.controllers.interface import N_DOA, N_SENSED, Command, HandGeometry, Observation
+from grasplab.core.signals import N_DOA, N_SENSED, Command, HandGeometry, Observation
 from grasplab.sim import vec3
 from grasplab.sim.caps import touch_places
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, FINGER_NAMES, SENSED, HandParams

@@ -17,6 +17,7 @@ from scipy import stats
 
 from grasplab.app.experiments import agreement, runner
 from grasplab.app.experiments.assumptions import markdown, register_rows
+from grasplab.app.experiments.declaring import entries
 from grasplab.app.experiments.labels import human, mean_sd
 from grasplab.app.experiments.spec import (
     Metric,
@@ -28,9 +29,9 @@ from grasplab.app.experiments.spec import (
 )
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS, load_presets
-from grasplab.controllers.register import REGISTER, assumed, declare, entries
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, param, param_infos, register_params
+from grasplab.core.params import ParamError, param, param_infos, register_params
+from grasplab.core.register import REGISTER, assumed, declare
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -254,7 +255,7 @@ def test_a_register_entry_without_a_source_is_refused_at_import(tmp_path: Path) 
         declare("test.unsourced", 1.0, "m")
     module = tmp_path / "declares_badly.py"
     module.write_text(
-        "from grasplab.controllers.register import declare\nGAP = declare('test.gap', 0.002, 'm')\n"
+        "from grasplab.core.register import declare\nGAP = declare('test.gap', 0.002, 'm')\n"
     )
     p = subprocess.run(
         [sys.executable, "-c", "import declares_badly"],

@@ -9,7 +9,7 @@ import pytest
 from grasplab.app.batch.trial import TrialSpec
 from grasplab.app.rig import Rig
 from grasplab.controllers import make_controller
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.scene import SceneConfig, SceneError
 from grasplab.sim.sensors import BaseFtParams
 from grasplab.sim.world import World

@@ -10,8 +10,8 @@ import pytest
 
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.rig import Rig
-from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_FE
 from grasplab.controllers.threshold import ThresholdController, ThresholdParams
+from grasplab.core.signals import INDEX, MIDDLE, THUMB_FE
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.sensors import FsrParams
 from grasplab.sim.variability import DEFAULT, NONE, sources

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from grasplab.app.batch.trial import TrialSpec, build_rig
-from grasplab.controllers.fixedmath import acos
-from grasplab.controllers.interface import Observation
+from grasplab.core.fixedmath import acos
+from grasplab.core.signals import Observation
 from grasplab.sim.hand import SENSED, HandParams
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.sensors import (

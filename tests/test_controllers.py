@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from grasplab.controllers import CONTROLLERS
-from grasplab.controllers.interface import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
 from grasplab.controllers.parallel import ParallelController, ParallelParams
 from grasplab.controllers.pd import PdController, PdParams
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams
-from grasplab.controllers.spec import ParamError, param_infos, replace_params
+from grasplab.core.params import ParamError, param_infos, replace_params
+from grasplab.core.signals import INDEX, MIDDLE, THUMB_AA, THUMB_FE, Observation
 
 DT = 0.0005
 

@@ -18,7 +18,7 @@ from grasplab.controllers.cpg import (
     drive_references,
     load_cpg,
 )
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.metrics import ContactCounters
 
 

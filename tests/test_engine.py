@@ -17,7 +17,7 @@ from grasplab.app.live.engine import ConflictError, Engine
 from grasplab.app.live.telemetry import Telemetry
 from grasplab.app.rig import Rig
 from grasplab.controllers.parallel import ParallelParams
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 DT = 0.0005
 CHECK_TICKS = 20  # the world checks for divergence every 10 ms

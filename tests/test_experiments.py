@@ -17,7 +17,7 @@ import pytest
 
 from grasplab.app.experiments import runner
 from grasplab.app.experiments.spec import catalogue, load, override, parse
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 SMALL: dict[str, Any] = {
     "name": "small",

@@ -1,4 +1,4 @@
-"""The tick's exp, log10 and 10^x (controllers.fixedmath): accurate, and the same whichever
+"""The tick's exp, log10 and 10^x (core.fixedmath): accurate, and the same whichever
 build of libm the machine picks."""
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ import sys
 
 import pytest
 
-from grasplab.controllers import fixedmath as fm
+from grasplab.core import fixedmath as fm
 
 # Print digests of the fixed functions, the kernels that use them, and (the control) libm.
 DIGESTS = """
 import hashlib, math, struct
-from grasplab.controllers import fixedmath as fm
+from grasplab.core import fixedmath as fm
 from grasplab.sim.drive import assist_force
 from grasplab.sim.sensors import FsrParams, fsr_force, fsr_voltage
 import numpy as np

@@ -23,7 +23,9 @@ from grasplab.controllers.hierarchical import (
     resultant,
     u_limits,
 )
-from grasplab.controllers.interface import (
+from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, PoseModel
+from grasplab.controllers.threshold import ThresholdController, ThresholdParams, thresholds
+from grasplab.core.signals import (
     INDEX,
     MIDDLE,
     THUMB_AA,
@@ -32,8 +34,6 @@ from grasplab.controllers.interface import (
     HandGeometry,
     Observation,
 )
-from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, PoseModel
-from grasplab.controllers.threshold import ThresholdController, ThresholdParams, thresholds
 from grasplab.sim.hand import HandParams
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World

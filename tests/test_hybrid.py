@@ -14,15 +14,8 @@ from grasplab.controllers.hybrid import (
     transform,
     transformed,
 )
-from grasplab.controllers.interface import (
-    INDEX,
-    MIDDLE,
-    RING_LITTLE,
-    THUMB_AA,
-    THUMB_FE,
-    Observation,
-)
-from grasplab.controllers.spec import param_infos
+from grasplab.core.params import param_infos
+from grasplab.core.signals import INDEX, MIDDLE, RING_LITTLE, THUMB_AA, THUMB_FE, Observation
 from grasplab.sim import quality
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World

@@ -30,16 +30,9 @@ from grasplab.controllers.impedance import (
     smc_force,
     w_update,
 )
-from grasplab.controllers.interface import (
-    INDEX,
-    MIDDLE,
-    RING_LITTLE,
-    THUMB_AA,
-    THUMB_FE,
-    Observation,
-)
 from grasplab.controllers.pd import pd_drive_forces
-from grasplab.controllers.spec import param_infos
+from grasplab.core.params import param_infos
+from grasplab.core.signals import INDEX, MIDDLE, RING_LITTLE, THUMB_AA, THUMB_FE, Observation
 
 DT = 0.0005
 P = ImpedanceParams()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from grasplab.controllers.interface import Command, Observation
+from grasplab.core.signals import Command, Observation
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.world import Truth
 

@@ -63,7 +63,7 @@ def test_every_package_folder_is_listed_for_the_build() -> None:
         tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
     )
     found = {"grasplab"}
-    for top in ("app", "sim", "controllers", "static"):
+    for top in ("app", "sim", "controllers", "core", "static"):
         for init in (root / top).rglob("__init__.py"):
             rel = init.parent.relative_to(root).parts
             found.add(".".join(("grasplab", *rel)))

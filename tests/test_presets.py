@@ -18,7 +18,7 @@ from grasplab.controllers.presets import (
     SEED000_SAMPLE_HZ,
     get_preset,
 )
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 
 def test_seed000_preset_is_the_published_law() -> None:

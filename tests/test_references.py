@@ -10,7 +10,7 @@ import pytest
 from grasplab.app.batch.trial import TrialSpec, run_trial
 from grasplab.app.rig import planned_x_ds
 from grasplab.client import Lab, LabError
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.hand import HandParams
 from grasplab.sim.plans import plan_grasp
 from tests.conftest import wait_for

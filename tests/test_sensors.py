@@ -85,7 +85,7 @@ def test_encoder_counts_span_0_to_255_and_clamp() -> None:
 
 def test_the_world_reads_its_drives_through_the_encoder() -> None:
     """Every reading the laws see lies on the 8-bit grid of its drive's range."""
-    from grasplab.controllers.interface import Observation
+    from grasplab.core.signals import Observation
     from grasplab.sim.scene import SceneConfig
     from grasplab.sim.world import World
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.perturb import ProbePush
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import DivergenceError, World

@@ -11,7 +11,7 @@ import pytest
 from grasplab.app.batch.trial import TrialSpec, build_rig
 from grasplab.app.experiments.spec import load
 from grasplab.app.experiments.values import VALUES
-from grasplab.controllers.interface import THUMB_AA
+from grasplab.core.signals import THUMB_AA
 from grasplab.sim.variability import StartDraw
 
 
@@ -62,7 +62,7 @@ def test_a_fall_before_the_first_perturbation_counts_as_a_fall_at_rest() -> None
 
 
 def test_a_start_grasp_not_known_is_refused_by_name() -> None:
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     with pytest.raises(ParamError, match="start_grasp: unknown 'wild'; allowed: planned, random"):
         TrialSpec(start_grasp="wild").validate()
@@ -74,7 +74,7 @@ def test_the_pose_models_demonstrations_can_start_from_random_grasps() -> None:
     random start draws it from seeds no test trial of Table I uses."""
     from grasplab.app.batch.pose_learning import DEMO_SEED_OFFSET, demo_spec
     from grasplab.app.experiments.spec import PosesSpec, parse
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     exp = load("seed001-table1")
     assert [p.spec for p in exp.learn] == [PosesSpec(6, "random")]

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
-from grasplab.controllers.register import Uses, assumed, declare, paper
+from grasplab.core.register import Uses, assumed, declare, paper
 
 # The conditions of the identification (seed 001: "varying the initial tactile values, the
 # height of the voltage step and the object used", 32 models; the paper names none of them).

@@ -38,9 +38,9 @@ from grasplab.app.rig import References, Rig
 from grasplab.controllers import CONTROLLERS, make_controller
 from grasplab.controllers.cpg import NAMES, CpgParams, bounds, load_cpg
 from grasplab.controllers.presets import get_preset
-from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, replace_params
+from grasplab.core.params import ParamError, replace_params
+from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.variability import LEVELS
 from grasplab.sim.world import DivergenceError, World

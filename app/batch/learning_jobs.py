@@ -11,7 +11,7 @@ from typing import Any
 from grasplab.app.batch.background import BackgroundJobs, Job
 from grasplab.app.batch.learning import LEARNING_VARIABILITY, LearningRun, learn
 from grasplab.controllers.cpg import CPG_PRESETS, NAMES
-from grasplab.controllers.spec import choice, integer, params_dict, replace_params
+from grasplab.core.params import choice, integer, params_dict, replace_params
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.variability import LEVELS
 

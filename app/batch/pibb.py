@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from grasplab.controllers.register import Uses, declare, paper
+from grasplab.core.register import Uses, declare, paper
 
 EXPLORATION_VARIANCE = 0.1  # eq. 1's diagonal covariance sigma ("elements 0.1")
 # Eq. 1's sigma, read in each parameter's own unit (raw, the paper's words) or on the

@@ -26,9 +26,8 @@ from grasplab.controllers import CONTROLLERS, Controller, make_controller
 from grasplab.controllers.cpg import load_cpg
 from grasplab.controllers.interface import numeric_state
 from grasplab.controllers.presets import get_preset
-from grasplab.controllers.register import Uses, assumed, declare
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import (
+from grasplab.core.params import (
     ParamError,
     ParamInfo,
     ParamValue,
@@ -37,6 +36,7 @@ from grasplab.controllers.spec import (
     parse_value,
     replace_params,
 )
+from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, GRASPS, OBJECTS, Wall
@@ -553,7 +553,7 @@ def law_trace(rows: list[tuple[float, dict[str, object]]]) -> dict[str, np.ndarr
     cols: dict[str, np.ndarray] = {f"{LAW_PREFIX}time_s": np.array([t for t, _ in rows])}
     for i, (_, st) in enumerate(rows):
         for k, v in st.items():
-            values = v if isinstance(v, list) else [v]
+            values: list[float] = v if isinstance(v, list) else [float(v)]  # type: ignore[arg-type]
             for j, x in enumerate(values):
                 name = f"{LAW_PREFIX}{k}" if not isinstance(v, list) else f"{LAW_PREFIX}{k}[{j}]"
                 if name not in cols:

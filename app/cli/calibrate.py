@@ -120,7 +120,7 @@ def kinematics() -> list[dict[str, Any]]:
             "seed 000 Table 3's desired positions for the CPG on the cup from Table 5's set",
         ),
     ]
-    out = [
+    out: list[dict[str, object]] = [
         {
             "name": name,
             "target": target,

@@ -7,7 +7,7 @@ import argparse
 import sys
 from collections.abc import Callable
 
-from grasplab.controllers.spec import ParamError, check_range
+from grasplab.core.params import ParamError, check_range
 
 EXIT_BAD_INPUT = 2
 

@@ -122,7 +122,7 @@ def _run_options(p: argparse.ArgumentParser) -> None:
 
 def run_list(args: argparse.Namespace) -> int:
     from grasplab.app.experiments.spec import catalogue, load
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     rows: list[dict[str, Any]] = []
     for name in catalogue():
@@ -165,7 +165,7 @@ def run_experiment(args: argparse.Namespace) -> int:
     from grasplab.app.experiments import runner
     from grasplab.app.experiments.report import write_index
     from grasplab.app.experiments.spec import catalogue, load_with, parse_scan, scanned
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     names = list(catalogue()) if args.name == "all" else [args.name]
     try:
@@ -236,7 +236,7 @@ def run_agreement(args: argparse.Namespace) -> int:
 
     from grasplab.app.experiments.agreement import ALPHA, CLAIM_VERDICTS
     from grasplab.app.experiments.runner import claims_heading, judge_folder
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     folder = Path(args.folder)
     if not folder.is_dir():
@@ -330,7 +330,7 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from grasplab.app.batch.learning import LEARNING_VARIABILITY, initial_mean, learn
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     try:
         initial_mean(args.init)

@@ -94,7 +94,7 @@ def run_identify(args: argparse.Namespace) -> int:
         significant,
     )
     from grasplab.controllers.presets import get_preset
-    from grasplab.controllers.spec import ParamError
+    from grasplab.core.params import ParamError
 
     rate = args.tactile_rate
     if rate is None:

@@ -11,7 +11,7 @@ from grasplab.app.batch.trial import TRIAL_RANGES
 from grasplab.app.cli.common import fail, ranged, vector3
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS
 from grasplab.sim.scene import STARTS

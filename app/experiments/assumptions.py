@@ -1,4 +1,4 @@
-"""`grasplab assumptions`: the register (controllers.register) with the shipped experiments
+"""`grasplab assumptions`: the register (core.register) with the shipped experiments
 that rest on each entry, and the entries the experiment files declare themselves."""
 
 from __future__ import annotations
@@ -9,11 +9,12 @@ from typing import Any
 from grasplab.app.batch.learning import LAW_PRESET, ROLLOUT_PARAMS
 from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.experiments.declaring import entries
 from grasplab.app.experiments.spec import Experiment, catalogue, load
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import get_preset
-from grasplab.controllers.register import Entry, entries
-from grasplab.controllers.spec import param_infos
+from grasplab.core.params import param_infos
+from grasplab.core.register import Entry
 
 
 @dataclass(frozen=True)

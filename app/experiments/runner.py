@@ -43,7 +43,7 @@ from grasplab.app.experiments.spec import (
 )
 from grasplab.app.experiments.tasks import Task, execute, spec_dict, trial_key, version
 from grasplab.app.experiments.values import FAILURES, WALL, trial_values
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 FORMAT = "grasplab-experiment-1"
 TRIALS_DIR = "trials"

@@ -57,9 +57,9 @@ from grasplab.app.batch.trial import LAW_PREFIX, TrialSpec
 from grasplab.app.experiments import ALIASES
 from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS
-from grasplab.controllers.register import KINDS as SOURCE_KINDS
-from grasplab.controllers.register import Source
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
+from grasplab.core.register import KINDS as SOURCE_KINDS
+from grasplab.core.register import Source
 from grasplab.sim.variability import START_GRASPS
 
 # mean (SD), percent of a 0/1 value, its count; and order statistics of the cell's trials, the
@@ -151,7 +151,7 @@ class Scan:
 @dataclass(frozen=True)
 class Declared:
     """An unstated value that lives in the experiment file (a grid's spacing, a start
-    pose): its register entry (controllers.register)."""
+    pose): its register entry (core.register)."""
 
     name: str
     value: Any
@@ -234,7 +234,7 @@ class Experiment:
     scans: tuple[Scan, ...] = ()
     assumptions: tuple[Declared, ...] = ()
     # Register entries this experiment calibrates: its cells choose them, so none of its
-    # numbers may then be compared as a validation (controllers.register).
+    # numbers may then be compared as a validation (core.register).
     calibrates: tuple[str, ...] = ()
 
     def scan_trial_count(self, extra: tuple[Scan, ...] = ()) -> int:
@@ -766,12 +766,12 @@ def _claims(
 
 def _scan(d: Any, where: str) -> Scan:
     """A scan: `path` and `values`, or `register = NAME`: the register entry's scan values
-    (controllers.register), where the range is justified once."""
+    (core.register), where the range is justified once."""
     _keys(d, where, ("path", "values", "register"), ("path",))
     if ("values" in d) == ("register" in d):
         raise ParamError(f"{where}: give values or register (an entry's scan), one of them")
     if "register" in d:
-        from grasplab.controllers.register import entries
+        from grasplab.app.experiments.declaring import entries
 
         known = {e.name: e for e in entries() if e.scan}
         if d["register"] not in known:
@@ -805,7 +805,8 @@ def _declared(d: Any, where: str) -> Declared:
 def _calibrates(names: Any, where: str) -> tuple[str, ...]:
     """The register entries a calibration experiment chooses: each declared, and declared
     as calibrated (a calibrated value names its target; a paper or assumed one has none)."""
-    from grasplab.controllers.register import REGISTER, entries
+    from grasplab.app.experiments.declaring import entries
+    from grasplab.core.register import REGISTER
 
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ParamError(f"{where}: expected a list of register entry names")
@@ -843,7 +844,7 @@ def _effective(spec: Any) -> str:
     """_key without the fields a trial does not use: a register entry's field where the
     trial sets one of the entry's `unless` fields (the safety factor under given force
     references)."""
-    from grasplab.controllers.register import entries  # imports the declaring modules
+    from grasplab.app.experiments.declaring import entries
 
     d = dataclasses.asdict(spec)
     for e in entries():

@@ -31,7 +31,7 @@ from grasplab.app.experiments.spec import PosesSpec
 from grasplab.app.experiments.values import series_values
 
 # What a trial's result depends on, relative to the package root.
-TRIAL_CODE: tuple[str, ...] = ("sim", "controllers", "app/batch", "app/rig.py")
+TRIAL_CODE: tuple[str, ...] = ("core", "sim", "controllers", "app/batch", "app/rig.py")
 TRIAL_CODE += ("app/experiments/values.py", "app/experiments/tasks.py")
 _CODE_SUFFIXES = (".py", ".toml", ".json")
 

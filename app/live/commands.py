@@ -23,7 +23,7 @@ from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, check_field, replace_params
+from grasplab.core.params import ParamError, check_field, replace_params
 from grasplab.sim.perturb import make_perturbations
 
 

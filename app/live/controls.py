@@ -19,7 +19,7 @@ from grasplab.app.live.session import Session
 from grasplab.app.live.trace import LawTrace
 from grasplab.app.rig import SERIES_COLUMNS, Rig
 from grasplab.controllers import CONTROLLERS
-from grasplab.controllers.spec import ParamValue, replace_params
+from grasplab.core.params import ParamValue, replace_params
 from grasplab.sim.world import World
 
 COMMAND_TIMEOUT_S = 10.0

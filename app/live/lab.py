@@ -37,7 +37,7 @@ from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.interface import Controller
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamError, ParamValue, params_dict, replace_params
+from grasplab.core.params import ParamError, ParamValue, params_dict, replace_params
 from grasplab.sim.perturb import make_perturbations
 from grasplab.sim.scene import SceneConfig, SceneError
 from grasplab.sim.world import DivergenceError, World

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.controllers.spec import ParamValue
+from grasplab.core.params import ParamValue
 
 
 class EngineError(RuntimeError):

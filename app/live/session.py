@@ -15,7 +15,7 @@ import numpy as np
 from grasplab import __version__
 from grasplab.app.live import commands as c
 from grasplab.app.rig import SERIES_COLUMNS
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 if TYPE_CHECKING:
     from grasplab.app.live.lab import LiveLab

@@ -1,4 +1,4 @@
-"""The live lab's own inputs, declared once with the parameter spec (controllers.spec): the
+"""The live lab's own inputs, declared once with the parameter spec (core.params): the
 run controls, single steps, the grip and the scene. The engine's commands check against
 them, the HTTP models are generated from them, and the dashboard builds its controls from
 them, so a range or a name cannot disagree between the three."""
@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasplab.controllers.spec import choice, integer, param, switch
+from grasplab.core.params import choice, integer, param, switch
 from grasplab.sim.objects import GRASPS, OBJECTS
 
 REFERENCE_SOURCES = ("planner", "cpg", "object")

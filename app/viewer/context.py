@@ -10,7 +10,7 @@ import viser
 
 from grasplab.app.live.engine import ConflictError, Engine, EngineError
 from grasplab.app.viewer.inputs import Handle
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 
 class PanelContext:

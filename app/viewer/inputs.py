@@ -7,7 +7,7 @@ from typing import Any
 
 import viser
 
-from grasplab.controllers.spec import ParamInfo, ParamValue, param_infos
+from grasplab.core.params import ParamInfo, ParamValue, param_infos
 
 Handle = Any  # a viser GUI input handle
 

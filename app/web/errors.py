@@ -18,7 +18,7 @@ from starlette.routing import Match
 
 from grasplab.app.live.records import ConflictError, EngineError
 from grasplab.controllers import CONTROLLERS
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 from grasplab.sim.perturb import PERTURBATION_KINDS
 
 PROBLEM_TYPE = "application/problem+json"

@@ -2,7 +2,7 @@
 
 Every range, allowed name and field of a request is in its JSON schema, so that what the
 schema allows the server accepts and what it does not the server rejects (422, naming the
-field): the laws' and slip prevention's parameters (controllers.spec), the perturbation
+field): the laws' and slip prevention's parameters (core.params), the perturbation
 requests (sim.perturb, a union tagged by kind), the trial (app.batch.trial, a union tagged
 by the law, each with that law's parameters and presets).
 """
@@ -40,13 +40,7 @@ from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import (
-    ParamInfo,
-    ParamValue,
-    check_range,
-    check_value,
-    param_infos,
-)
+from grasplab.core.params import ParamInfo, ParamValue, check_range, check_value, param_infos
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
 from grasplab.sim.scene import SOFT_MODELS, STARTS

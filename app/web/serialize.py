@@ -7,7 +7,7 @@ from typing import Any
 
 from grasplab.app.live.records import Snapshot
 from grasplab.app.rig import DRIVES, SENSED
-from grasplab.controllers.spec import param_infos
+from grasplab.core.params import param_infos
 
 
 def fingertips(s: Snapshot) -> list[dict[str, Any]]:

@@ -23,20 +23,17 @@ from grasplab.controllers.hierarchical.pose import (
     contact_penalty,
     pose_features,
 )
-from grasplab.controllers.interface import (
+from grasplab.controllers.interface import Law, add_tip_loads, dead_zone, force_correction
+from grasplab.controllers.posegmm import PoseModel
+from grasplab.core.signals import (
     N_DOA,
     N_SENSED,
     RING_LITTLE,
     SENSED_DOA,
     THUMB_AA,
     Command,
-    Law,
     Observation,
-    add_tip_loads,
-    force_correction,
 )
-from grasplab.controllers.posegmm import PoseModel
-from grasplab.controllers.spec import dead_zone
 
 POSE_EVERY = 10  # ticks between pose-layer updates: the kinematic terms change every 5 ms
 

@@ -5,15 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from grasplab.controllers.interface import integral_deadband, tactile_rate_param
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import (
-    integral_deadband,
-    param,
-    register_params,
-    switch,
-    tactile_rate_param,
-)
+from grasplab.core.params import param, register_params, switch
+from grasplab.core.register import assumed, paper
 
 # Seed 001 computes its finger PIDs robustly over 32 identified plants (eq. 5) and its
 # object-position PID (Fig. 6) by hand, and prints no gains: the defaults are set by hand;

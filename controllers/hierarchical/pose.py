@@ -7,7 +7,7 @@ import math
 from collections.abc import Sequence
 
 from grasplab.controllers.hierarchical.grip import FINGERS, centroid, object_angle
-from grasplab.controllers.interface import INDEX, MIDDLE, N_SENSED, THUMB_AA, THUMB_FE, HandGeometry
+from grasplab.core.signals import INDEX, MIDDLE, N_SENSED, THUMB_AA, THUMB_FE, HandGeometry
 
 ENCODER_COUNTS = 255
 

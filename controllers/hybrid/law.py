@@ -19,7 +19,8 @@ from grasplab.controllers.hybrid.transform import (
     transform,
     transformed,
 )
-from grasplab.controllers.interface import (
+from grasplab.controllers.interface import Law, dead_zone
+from grasplab.core.signals import (
     INDEX,
     MIDDLE,
     N_DOA,
@@ -28,10 +29,8 @@ from grasplab.controllers.interface import (
     THUMB_AA,
     THUMB_FE,
     Command,
-    Law,
     Observation,
 )
-from grasplab.controllers.spec import dead_zone
 
 
 class HybridController(Law):

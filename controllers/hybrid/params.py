@@ -5,9 +5,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from grasplab.controllers.interface import DEADBAND_SOURCE
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.register import assumed, paper
-from grasplab.controllers.spec import DEADBAND_SOURCE, param, register_params
+from grasplab.core.params import param, register_params
+from grasplab.core.register import assumed, paper
 
 # Seed 002 gives the transform T (eq. 1) but not the gains D of u_x = D e.
 D_GAIN = assumed("seed 002 prints no D: a 0.1 s time constant on the position rows")

@@ -6,12 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from grasplab.controllers.interface import (
-    INDEX,
-    MIDDLE,
-    THUMB_AA,
-    THUMB_FE,
-)
+from grasplab.core.signals import INDEX, MIDDLE, THUMB_AA, THUMB_FE
 
 # q of seed 002 Sec. V-B, in the paper's order: q1 thumb base rotation, q2 and q3 the two
 # fingers opposing the thumb (the paper's "index" and "ring finger"; here index and middle,

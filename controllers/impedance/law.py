@@ -22,7 +22,8 @@ from grasplab.controllers.impedance.params import (
     ImpedanceParams,
 )
 from grasplab.controllers.impedance.smc import SmcEstimates, smc_adapt, smc_force
-from grasplab.controllers.interface import N_SENSED, SENSED_DOA, Command, Law, Observation
+from grasplab.controllers.interface import Law
+from grasplab.core.signals import N_SENSED, SENSED_DOA, Command, Observation
 
 
 class _Finger:

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from grasplab.controllers.pd import SliderPdParams
-from grasplab.controllers.register import assumed
-from grasplab.controllers.spec import param, register_params
+from grasplab.core.params import param, register_params
+from grasplab.core.register import assumed
 
 # Seed 003 gives the laws (eqs. 2-34) and no numbers for them: every gain below is set here.
 FUZZY = assumed("seed 003's fuzzy observer has no printed membership functions: set by hand")

@@ -12,7 +12,7 @@ from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.inputs import Handle, coerce, param_input
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS
-from grasplab.controllers.spec import ParamInfo, param_infos
+from grasplab.core.params import ParamInfo, param_infos
 
 CUSTOM = "(custom)"  # the preset menu's entry once settings differ from every preset
 

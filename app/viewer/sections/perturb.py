@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.inputs import Handle, coerce, param_input
-from grasplab.controllers.spec import ParamInfo, param_infos, params_dict
+from grasplab.core.params import ParamInfo, param_infos, params_dict
 from grasplab.sim.perturb import REQUESTS
 
 

@@ -8,7 +8,7 @@ from grasplab.app.live.records import Settings
 from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.inputs import Handle, coerce, param_input
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamInfo, param_infos
+from grasplab.core.params import ParamInfo, param_infos
 
 
 class SlipSection:

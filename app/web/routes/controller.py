@@ -15,7 +15,7 @@ from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, json_respo
 from grasplab.app.web.serialize import spec_list
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.presets import PRESETS
-from grasplab.controllers.spec import ParamValue
+from grasplab.core.params import ParamValue
 
 CONFLICT = WRITE | error_responses(409)
 

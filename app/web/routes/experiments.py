@@ -12,7 +12,7 @@ from grasplab.app.experiments.spec import catalogue, load, parse
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 # A posted experiment runs in the lab's few workers: bounded, as every request is.
 MAX_TRIALS = 2000

@@ -11,7 +11,7 @@ from grasplab.app.web import models
 from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
 from grasplab.app.web.serialize import spec_list
 from grasplab.controllers.slip import SlipParams
-from grasplab.controllers.spec import ParamValue
+from grasplab.core.params import ParamValue
 
 
 def router(lab: Lab) -> APIRouter:

@@ -13,7 +13,7 @@ from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import Lab, json_response
-from grasplab.controllers.spec import ParamError
+from grasplab.core.params import ParamError
 
 TELEMETRY_MAX_ROWS = 120_000
 WS_PERIOD_S = 0.05

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from grasplab.controllers.jit import kernel
+from grasplab.core.jit import kernel
 
 # ln 2 split so that k * LN2_HI is exact for |k| < 2^11 (fdlibm's constants).
 LN2_HI = 6.93147180369123816490e-01

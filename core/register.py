@@ -18,7 +18,7 @@ can name the experiments that use it: a trial uses an entry when its object is a
 `objects`, its law among `laws`, its experiment's kind among `kinds` (all of them where a
 tuple is empty) and it has all that `when` names (a learning run's rollouts are CPG grasps
 with nothing else); `field` names the TrialSpec field whose default it is (a trial that sets another
-value does not rest on it), `param` the law parameter (controllers.spec.register_params: every
+value does not rest on it), `param` the law parameter (core.params.register_params: every
 law's parameters are entries, and a preset's values too, controllers.presets).
 """
 
@@ -127,36 +127,3 @@ def declare(
         raise TypeError(f"register entry {name!r} is declared twice")
     REGISTER[name] = entry
     return value
-
-
-# The modules that declare entries: importing them fills the register.
-DECLARING = (
-    "grasplab.controllers.pd",
-    "grasplab.controllers.parallel",
-    "grasplab.controllers.threshold",
-    "grasplab.controllers.hierarchical.params",
-    "grasplab.controllers.hybrid.params",
-    "grasplab.controllers.impedance.params",
-    "grasplab.controllers.presets",
-    "grasplab.sim.hand",
-    "grasplab.sim.objects",
-    "grasplab.sim.scene",
-    "grasplab.sim.caps",
-    "grasplab.sim.perturb",
-    "grasplab.sim.sensors",
-    "grasplab.sim.variability",
-    "grasplab.controllers.cpg",
-    "grasplab.controllers.slip",
-    "grasplab.app.rig",
-    "grasplab.app.batch.trial",
-    "grasplab.app.batch.learning",
-)
-
-
-def entries() -> list[Entry]:
-    """Every declared entry, by name (the declaring modules imported first)."""
-    import importlib
-
-    for module in DECLARING:
-        importlib.import_module(module)
-    return [REGISTER[k] for k in sorted(REGISTER)]

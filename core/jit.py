@@ -6,16 +6,18 @@ over flat arrays instead. A kernel is the same code as the equation it implement
 callable from Python (the calibration, the tests); NUMBA_DISABLE_JIT=1 runs them as plain
 Python.
 
-Kernels read layout constants of other modules (controllers.interface's Observation buffers,
-sim.tick's sensordata) as compile-time constants, which numba's cache does not track; so the
-cache lives in a folder named by a hash of the code of both packages, and changed code never
-meets a stale kernel.
+Kernels read layout constants of other modules (core.signals' Observation buffers, sim.tick's
+sensordata) as compile-time constants, which numba's cache does not track; so the cache lives in
+a folder named by a hash of the code of the packages that hold kernels (core, sim and
+controllers, found by name without importing them), and changed code never meets a stale
+kernel. A NUMBA_CACHE_DIR set by the user is kept.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.util
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -26,14 +28,24 @@ import numba
 F = TypeVar("F", bound=Callable[..., object])
 
 
+# The packages whose modules define kernels or the constants kernels read.
+KERNEL_PACKAGES = ("grasplab.core", "grasplab.sim", "grasplab.controllers")
+
+
+def _folder(package: str) -> Path:
+    spec = importlib.util.find_spec(package)  # imports the parent package only
+    if spec is None or not spec.submodule_search_locations:
+        raise ImportError(f"{package} is not a package")
+    return Path(next(iter(spec.submodule_search_locations))).resolve()
+
+
 @functools.cache
 def code_hash() -> str:
-    """A hash of the code of controllers/ and sim/ (what compiled kernels and cached grasp
-    plans depend on)."""
-    here = Path(__file__).resolve().parent  # controllers/
+    """A hash of the code of the kernel packages (KERNEL_PACKAGES: what compiled kernels and
+    cached grasp plans depend on)."""
     h = hashlib.sha256()
-    for folder in (here, here.parent / "sim"):
-        for f in sorted(folder.rglob("*.py")):
+    for package in KERNEL_PACKAGES:
+        for f in sorted(_folder(package).rglob("*.py")):
             h.update(f.name.encode())
             h.update(f.read_bytes())
     return h.hexdigest()[:16]
@@ -48,8 +60,9 @@ def cache_dir(what: str) -> Path:
     return Path(root) / what / code_hash()
 
 
-# numba reads it when a kernel is made.
-numba.config.CACHE_DIR = str(cache_dir("kernels"))  # type: ignore[attr-defined]
+# numba reads it when a kernel is made; a folder the user chose is theirs.
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    numba.config.CACHE_DIR = str(cache_dir("kernels"))  # type: ignore[attr-defined]
 
 
 def kernel(f: F) -> F:

@@ -15,8 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from grasplab.controllers.jit import kernel
-from grasplab.controllers.register import Source, Uses, assumed, declare
+from grasplab.core.register import Source, Uses, declare
 
 
 class ParamError(ValueError):
@@ -42,7 +41,7 @@ class ParamInfo:
     kind: str = "number"
     label: str = ""
     length: int = 0  # vectors: how many numbers
-    source: Source | None = None  # where the default comes from (controllers.register)
+    source: Source | None = None  # where the default comes from (core.register)
 
     @property
     def allowed(self) -> str:
@@ -235,24 +234,6 @@ def check_range(
     return float(v)
 
 
-DEADBAND_SOURCE = assumed(
-    "a sixth of the force one encoder count moves a fingertip by (about 0.3 N); no paper has a "
-    "dead band"
-)
-
-
-def integral_deadband(
-    default: float = 0.05, *, note: str = "", source: Source = DEADBAND_SOURCE
-) -> Any:
-    """Declare the dead band of a force integral: errors under it are not integrated."""
-    doc = (
-        "force errors under this do not feed the integral: one encoder count moves a "
-        "fingertip by about 0.3 N, so smaller errors make the drive hunt between counts" + note
-    )
-    label = "integral dead band"
-    return param(default, lo=0.0, hi=2.0, unit="N", doc=doc, label=label, source=source)
-
-
 def register_params(
     prefix: str,
     cls: type,
@@ -282,15 +263,6 @@ def register_params(
         field = f"slip.{info.name}" if prefix == "slip" else info.name
         uses = Uses(laws=laws, when=when, param=field)
         declare(f"{prefix}.{info.name}", info.default, info.unit, info.source, uses=uses)
-
-
-@kernel
-def dead_zone(x: float, width: float) -> float:
-    """x shrunk toward zero by width (zero inside +-width): what an integrator on a quantised
-    drive should see, or it hunts between encoder counts."""
-    if width <= 0.0:
-        return x
-    return x - width if x > width else x + width if x < -width else 0.0
 
 
 P = TypeVar("P")
@@ -343,21 +315,3 @@ def parse_value(info: ParamInfo, text: str, *, prefix: str = "") -> ParamValue:
     except ValueError:
         raise ParamError(f"{label}: {text!r} is not a number; {info.allowed}") from None
     return check_value(info, x, prefix=prefix)
-
-
-def tactile_rate_param() -> Any:
-    """Law.tactile_rate_hz's parameter, for the params of a law that may read its fingertips
-    at a rate of its own (seed 001's laws; the rig holds the readings between samples)."""
-    return param(
-        0.0,
-        lo=0.0,
-        hi=2000.0,
-        unit="Hz",
-        doc="the rate the law's fingertip readings are sampled at, held between samples; 0: "
-        "every 2 kHz tick",
-        label="tactile sampling rate",
-        source=assumed(
-            "the lab's FSRs are read every tick; seed 001's iCub sampled its tactile data at "
-            "50 Hz, which its presets set"
-        ),
-    )
