@@ -73,7 +73,8 @@ def test_the_pose_models_demonstrations_can_start_from_random_grasps() -> None:
     [[learn]] poses run takes start_grasp (checked by name), and a demonstration from a
     random start draws it from seeds no test trial of Table I uses."""
     from grasplab.app.batch.pose_learning import DEMO_SEED_OFFSET, demo_spec
-    from grasplab.app.experiments.spec import PosesSpec, parse
+    from grasplab.app.experiments.cells import PosesSpec
+    from grasplab.app.experiments.spec import parse
     from grasplab.core.params import ParamError
 
     exp = load("seed001-table1")

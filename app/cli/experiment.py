@@ -163,8 +163,10 @@ def run_experiment(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from grasplab.app.experiments import runner
+    from grasplab.app.experiments.claims import parse_scan
+    from grasplab.app.experiments.experiment import scanned
     from grasplab.app.experiments.report import write_index
-    from grasplab.app.experiments.spec import catalogue, load_with, parse_scan, scanned
+    from grasplab.app.experiments.spec import catalogue, load_with
     from grasplab.core.params import ParamError
 
     names = list(catalogue()) if args.name == "all" else [args.name]
@@ -235,7 +237,8 @@ def run_agreement(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from grasplab.app.experiments.agreement import ALPHA, CLAIM_VERDICTS
-    from grasplab.app.experiments.runner import claims_heading, judge_folder
+    from grasplab.app.experiments.review import judge_folder
+    from grasplab.app.experiments.text import claims_heading
     from grasplab.core.params import ParamError
 
     folder = Path(args.folder)

@@ -33,7 +33,9 @@ from typing import Any
 
 from scipy import stats
 
-from grasplab.app.experiments.spec import ORDER_STATS, Claim, Experiment, Metric, Selection
+from grasplab.app.experiments.claims import Claim, Selection
+from grasplab.app.experiments.experiment import Experiment
+from grasplab.app.experiments.metrics import ORDER_STATS, Metric
 
 ALPHA = 0.05  # the verdicts' threshold, declared once
 VERDICTS = ("agrees", "differs", "inconclusive", "no paper value", "untested")

@@ -27,12 +27,12 @@ import numpy as np
 from grasplab.app.batch.learning_jobs import LearningSpec, learn_spec
 from grasplab.app.batch.pose_learning import train
 from grasplab.app.batch.trial import TrialSpec, run_trial
-from grasplab.app.experiments.spec import PosesSpec
+from grasplab.app.experiments.cells import PosesSpec
 from grasplab.app.experiments.values import series_values
 
 # What a trial's result depends on, relative to the package root.
 TRIAL_CODE: tuple[str, ...] = ("core", "sim", "controllers", "app/batch", "app/rig.py")
-TRIAL_CODE += ("app/experiments/values.py", "app/experiments/tasks.py")
+TRIAL_CODE += ("app/experiments/values.py", "app/experiments/series.py", "app/experiments/tasks.py")
 _CODE_SUFFIXES = (".py", ".toml", ".json")
 
 

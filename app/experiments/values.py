@@ -16,20 +16,31 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.identify import FirstOrder, fit_step
+from grasplab.app.experiments.series import (
+    Series,
+    force_sum_end,
+    grip_eq4,
+    index_rise,
+    law_at,
+    overshoot,
+    peak_error,
+    plant_fit,
+    ramp_done,
+    rms_error,
+    steady_error,
+    table1_fit,
+    tracking_gain,
+    tracking_rms_deg,
+)
 from grasplab.app.rig import RELEASE_S, SENSED
 from grasplab.sim.metrics import TrialMetrics
-from grasplab.sim.sensors import TABLE1, FsrCalibration, FsrParams
 
 # Outcomes that fail a trial (seed 000 Table 6: a drop or a lost thumb/index contact); an
 # "error" is a trial that could not run.
 FAILURES = ("dropped", "unstable", "crushed", "diverged", "error")
-# Seed 001 sec. III-B: the grip is measured over this window after the release (for a
-# release at RELEASE_S; it shifts with the actual one).
-GRIP_WINDOW_S = (RELEASE_S + 0.5, RELEASE_S + 2.0)
 DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
 
-Series = dict[str, np.ndarray]
+
 # The run's wall time, s: a value like the others (seed 002's timing figure), but the only
 # one that differs between two runs of the same spec.
 WALL = "wall_s"
@@ -53,135 +64,6 @@ def _num(x: Any) -> float:
     return float(x)
 
 
-def _eq4(series: Series, prefix: str, result: dict[str, Any]) -> float:
-    """Seed 001 eq. 4, g = 2/3 f_th + 1/3 (f_ind + f_mid), averaged over GRIP_WINDOW_S."""
-    t = series["time_s"]
-    shift = (result.get("release_s") or RELEASE_S) - RELEASE_S
-    w = (t >= GRIP_WINDOW_S[0] + shift) & (t <= GRIP_WINDOW_S[1] + shift)
-    if not w.any():
-        return math.nan
-    th, ind, mid = (series[f"{prefix}_{f}_n"][w] for f in ("thumb", "index", "middle"))
-    return float(np.mean((2.0 * th + ind + mid) / 3.0))
-
-
-CONTACT_N = 0.3  # a fingertip reading above this counts as contact (the laws' threshold)
-OVERSHOOT_WINDOW_S = 0.5  # seed 003: "small force overshoot just after contact"
-STEADY_S = 1.0  # the end of a trial over which the steady error is averaged
-
-
-def _force_errors(series: Series) -> tuple[np.ndarray, np.ndarray] | None:
-    """(time, f - f_ref) per active tip from its first contact on, NaN before (seed 003 Figs.
-    6-7 plot the sensed force against the desired one)."""
-    t = series["time_s"]
-    errs = []
-    for tip in ("thumb", "index", "middle"):
-        ref, f = series[f"force_ref_{tip}_n"], series[f"force_{tip}_n"]
-        if not (ref > 0.0).any():
-            continue
-        touched = np.flatnonzero(f > CONTACT_N)
-        e = np.full(len(t), np.nan)
-        if touched.size:
-            e[touched[0] :] = (f - ref)[touched[0] :]
-        errs.append(e)
-    if not errs:
-        return None
-    return t, np.array(errs)
-
-
-def _rms(series: Series) -> float:
-    fe = _force_errors(series)
-    if fe is None or np.isnan(fe[1]).all():
-        return math.nan
-    return float(np.sqrt(np.nanmean(fe[1] ** 2)))
-
-
-def _per_tip_after_contact(
-    series: Series, reduce: Callable[[np.ndarray, np.ndarray, float], float | None]
-) -> float:
-    """The largest of reduce(t, e, t_contact) over the active tips that touched (None: that
-    tip gives nothing), NaN when none does."""
-    fe = _force_errors(series)
-    if fe is None:
-        return math.nan
-    t, e = fe
-    out = []
-    for row in e:
-        ok = np.flatnonzero(~np.isnan(row))
-        if ok.size:
-            v = reduce(t, row, float(t[ok[0]]))
-            if v is not None:
-                out.append(v)
-    return max(out) if out else math.nan
-
-
-def _peak(series: Series) -> float:
-    """The largest |sensed - desired| once each tip's contact transient is over
-    (OVERSHOOT_WINDOW_S after its contact): the moment of touching itself, a rise from
-    nothing to the reference, is the overshoot's, not the tracking's."""
-
-    def peak(t: np.ndarray, e: np.ndarray, t0: float) -> float | None:
-        w = t >= t0 + OVERSHOOT_WINDOW_S
-        return float(np.nanmax(np.abs(e[w]))) if w.any() else None
-
-    return _per_tip_after_contact(series, peak)
-
-
-def _index_rise(series: Series) -> float:
-    """Mean index force minus its reference over the last STEADY_S (seed 000 Fig. 10(c): after
-    the slip "its applied force evidently arises"); negative where the index let go."""
-    t = series["time_s"]
-    w = t >= t[-1] - STEADY_S
-    return float(np.mean(series["force_index_n"][w] - series["force_ref_index_n"][w]))
-
-
-def _steady(series: Series) -> float:
-    """Mean |sensed - desired| over the last STEADY_S of the trial."""
-    fe = _force_errors(series)
-    if fe is None:
-        return math.nan
-    t, e = fe
-    w = t >= t[-1] - STEADY_S
-    return float(np.nanmean(np.abs(e[:, w]))) if not np.isnan(e[:, w]).all() else math.nan
-
-
-def _overshoot(series: Series) -> float:
-    """The largest force above the reference within OVERSHOOT_WINDOW_S of each tip's contact."""
-
-    def over(t: np.ndarray, e: np.ndarray, t0: float) -> float:
-        w = (t >= t0) & (t <= t0 + OVERSHOOT_WINDOW_S)
-        return max(0.0, float(np.nanmax(e[w])))
-
-    return _per_tip_after_contact(series, over)
-
-
-# Seed 000 Table 1 calibrated "the whole structure made of fingertip-sensor-cap" against a
-# load cell. In a trial the load cell is the contact's true normal force: the sensed voltage
-# (eq. 11 of the sensed force, exact between the threshold and the range) against eq. 11 of the
-# true force, from FIT_AFTER_S after the release on. One trial's 1.5-7 N do not identify eq.
-# 11's four constants, so its form is held and a gain and an offset are fitted: S_m is the
-# gain times eq. 11's S_m, the RMSE the residual's.
-FIT_AFTER_S = 0.5
-
-
-def _table1_fit(series: Series, result: dict[str, Any], tip: int) -> tuple[float, float] | None:
-    """(S_m, RMSE) of one sensed fingertip's voltage against its true force (V/N, V)."""
-    t = series["time_s"]
-    start = (result.get("release_s") or RELEASE_S) + FIT_AFTER_S
-    sensed = series[f"force_{SENSED[tip]}_n"]
-    true = series[f"true_normal_{SENSED[tip]}_n"]
-    fsr = FsrParams()
-    w = (t >= start) & (sensed > fsr.threshold_n) & (sensed < fsr.range_n) & (true > 0.0)
-    if w.sum() < 2:
-        return None
-    cal: FsrCalibration = TABLE1[tip]
-    v_true = np.array([cal.voltage(float(f)) for f in true[w]])
-    v_sensed = np.array([cal.voltage(float(f)) for f in sensed[w]])
-    design = np.column_stack([v_true, np.ones_like(v_true)])
-    (gain, offset), *_ = np.linalg.lstsq(design, v_sensed, rcond=None)
-    residual = v_sensed - (gain * v_true + offset)
-    return float(gain * cal.sensitivity()), float(np.sqrt(np.mean(residual**2)))
-
-
 def _table1_value(tip: int, which: int) -> Value:
     name = SENSED[tip]
     doc = (
@@ -193,78 +75,20 @@ def _table1_value(tip: int, which: int) -> Value:
     )
 
     def of(series: Series, result: dict[str, Any]) -> float:
-        fit = _table1_fit(series, result, tip)
+        fit = table1_fit(series, result, tip)
         return math.nan if fit is None else fit[which]
 
     return Value(doc, "V/N" if which == 0 else "V", of_series=of)
 
 
-# Seed 001 Fig. 9: the object position alpha_o tracking its sine reference. Read from the
-# law's trace once the high level has run a while (its first TRACK_AFTER_S are the pull from
-# where the grasp formed to the sine).
-TRACK_AFTER_S = 1.0
-
-
-def _tracking(series: Series) -> tuple[np.ndarray, np.ndarray] | None:
-    """(alpha_ref, alpha_o) over the trace from TRACK_AFTER_S after the high level engaged
-    (the law's engaged_s), rad."""
-    t, engaged = series.get("law.time_s"), series.get("law.engaged_s")
-    if t is None or engaged is None or not np.isfinite(engaged).any():
-        return None
-    start = float(engaged[np.isfinite(engaged)][0]) + TRACK_AFTER_S
-    ref, alpha = series["law.alpha_ref_rad"], series["law.alpha_o_rad"]
-    w = (t >= start) & np.isfinite(ref) & np.isfinite(alpha)
-    return (ref[w], alpha[w]) if w.sum() > 1 else None
-
-
-def _tracking_rms_deg(series: Series) -> float:
-    fit = _tracking(series)
-    return (
-        math.nan if fit is None else math.degrees(float(np.sqrt(np.mean((fit[0] - fit[1]) ** 2))))
-    )
-
-
-def _tracking_gain(series: Series) -> float:
-    """alpha_o's part in phase with the reference's swing, over the swing: 1 tracks it."""
-    fit = _tracking(series)
-    if fit is None:
-        return math.nan
-    ref, alpha = fit[0] - fit[0].mean(), fit[1] - fit[1].mean()
-    swing = float(np.dot(ref, ref))
-    return float(np.dot(alpha, ref)) / swing if swing > 0.0 else math.nan
-
-
-def _law_at(series: Series, result: dict[str, Any], key: str, first: bool) -> float:
-    """An entry of the law's state at the release (the grasp formed, the adaptation starts)
-    or at the end."""
-    col = series.get(f"law.{key}")
-    if col is None:
-        return math.nan
-    t = series["law.time_s"]
-    after = t >= (result.get("release_s") or RELEASE_S) if first else np.ones(len(t), bool)
-    ok = np.flatnonzero(~np.isnan(col) & after)
-    return float(col[ok[0] if first else ok[-1]]) if ok.size else math.nan
-
-
 def _law_value(key: str, doc: str, unit: str, first: bool) -> Value:
     when = "at the release" if first else "at the end"
-    return Value(f"{doc} {when}", unit, of_series=lambda s, r: _law_at(s, r, key, first))
-
-
-def _plant_fit(series: Series, result: dict[str, Any]) -> FirstOrder | None:
-    """Seed 001 eq. 5 fitted to the index fingertip's sensed force after the trial's drive
-    step (app.batch.identify), at its time shifted with the release."""
-    spec = result.get("spec") or {}
-    step = float(spec.get("drive_step_m") or 0.0)
-    if step == 0.0:
-        return None
-    at = float(spec["drive_step_at_s"]) + (result.get("release_s") or RELEASE_S) - RELEASE_S
-    return fit_step(series["time_s"], series["force_index_n"], at, step)
+    return Value(f"{doc} {when}", unit, of_series=lambda s, r: law_at(s, r, key, first))
 
 
 def _plant_value(field: str, doc: str, unit: str) -> Value:
     def of(series: Series, result: dict[str, Any]) -> float:
-        fit = _plant_fit(series, result)
+        fit = plant_fit(series, result)
         return math.nan if fit is None else float(getattr(fit, field))
 
     return Value(
@@ -295,22 +119,6 @@ def _in_layer(r: dict[str, Any], layer: Callable[[float], bool]) -> float:
     """1 if the trial's start lies in the layer (its vertical offset from the plan)."""
     spec = r.get("spec")
     return math.nan if spec is None else float(layer(float(spec["offset_m"][2])))
-
-
-def _ramp_done(series: Series) -> float:
-    """The first time the hybrid law's reference ramp reached 1 (the law trace)."""
-    t, ramp = series.get("law.time_s"), series.get("law.ramp")
-    if t is None or ramp is None:
-        return math.nan
-    done = np.flatnonzero(ramp >= 1.0)
-    return float(t[done[0]]) if done.size else math.nan
-
-
-def _force_sum_end(series: Series) -> float:
-    t = series["time_s"]
-    w = t >= t[-1] - STEADY_S
-    total = sum(series[f"force_{tip}_n"][w] for tip in SENSED)
-    return float(np.mean(total))
 
 
 def _metric_value(name: str) -> Value:
@@ -371,7 +179,7 @@ VALUES: dict[str, Value] = {
         "seed 002 Fig. 6: when the hybrid law's hybrid state began (all fingers in contact), "
         "s after its closing began at the trial's start; NaN if it never did",
         "s",
-        of_series=lambda s, r: _law_at(s, r, "hybrid_since_s", first=False),
+        of_series=lambda s, r: law_at(s, r, "hybrid_since_s", first=False),
     ),
     "mid_layer": Value(
         "1 for a start at the planned grasp's height (seed 002 sec. VII-B: the grid's layer "
@@ -389,51 +197,51 @@ VALUES: dict[str, Value] = {
         "1 if the hybrid law's hybrid state began (every active finger detected contact: "
         "seed 002 sec. VII-D's orange that never switched from closing)",
         "",
-        of_series=lambda s, r: float(math.isfinite(_law_at(s, r, "hybrid_since_s", first=False))),
+        of_series=lambda s, r: float(math.isfinite(law_at(s, r, "hybrid_since_s", first=False))),
     ),
     "hybrid_formed_s": Value(
         "seed 002 Fig. 6: when the hybrid state's ramp of its references ended, s; NaN if it "
         "never did",
         "s",
-        of_series=lambda s, r: _ramp_done(s),
+        of_series=lambda s, r: ramp_done(s),
     ),
     "force_sum_end_n": Value(
         "seed 002 Fig. 6: the sum of the sensed fingertip forces, mean over the last second",
         "N",
-        of_series=lambda s, r: _force_sum_end(s),
+        of_series=lambda s, r: force_sum_end(s),
     ),
     "grip_sensed_n": Value(
         "seed 001 eq. 4 on the FSR readings, mean over 0.5-2 s after the release",
         "N",
-        of_series=lambda s, r: _eq4(s, "force", r),
+        of_series=lambda s, r: grip_eq4(s, "force", r),
     ),
     "force_rms_error_n": Value(
         "RMS of the sensed minus the desired fingertip force from each tip's contact on "
         "(seed 003 Figs. 6-7)",
         "N",
-        of_series=lambda s, r: _rms(s),
+        of_series=lambda s, r: rms_error(s),
     ),
     "force_peak_after_n": Value(
         "largest |sensed - desired| fingertip force from 0.5 s after each tip's contact on (a "
         "step of the reference counts in full at its instant)",
         "N",
-        of_series=lambda s, r: _peak(s),
+        of_series=lambda s, r: peak_error(s),
     ),
     "force_steady_error_n": Value(
         "mean |sensed - desired| fingertip force over the last second of the trial",
         "N",
-        of_series=lambda s, r: _steady(s),
+        of_series=lambda s, r: steady_error(s),
     ),
     "index_force_rise_n": Value(
         "mean index force minus its reference over the last second of the trial (seed 000 "
         "Fig. 10(c): raised after a slip)",
         "N",
-        of_series=lambda s, r: _index_rise(s),
+        of_series=lambda s, r: index_rise(s),
     ),
     "force_overshoot_n": Value(
         "largest force above the desired one within 0.5 s of each tip's contact",
         "N",
-        of_series=lambda s, r: _overshoot(s),
+        of_series=lambda s, r: overshoot(s),
     ),
     **{
         f"{name}_{when}": _law_value(key, f"seed 001's {doc} (eq. {eq})", unit, when == "start")
@@ -448,13 +256,13 @@ VALUES: dict[str, Value] = {
     "alpha_tracking_rms_deg": Value(
         "seed 001 Fig. 9: RMS of alpha_o^r - alpha_o from 1 s after the high level engaged",
         "deg",
-        of_series=lambda s, r: _tracking_rms_deg(s),
+        of_series=lambda s, r: tracking_rms_deg(s),
     ),
     "alpha_tracking_gain": Value(
         "seed 001 Fig. 9: alpha_o's swing in phase with its reference's, over the reference's "
         "(1: tracked in full)",
         "",
-        of_series=lambda s, r: _tracking_gain(s),
+        of_series=lambda s, r: tracking_gain(s),
     ),
     "plant_gain_n_per_m": _plant_value("gain", "its gain K", "N/m"),
     "plant_tau_s": _plant_value("tau_s", "its time constant tau_p", "s"),
@@ -463,7 +271,7 @@ VALUES: dict[str, Value] = {
     "grip_true_n": Value(
         "seed 001 eq. 4 on the true normal forces, mean over 0.5-2 s after the release",
         "N",
-        of_series=lambda s, r: _eq4(s, "true_normal", r),
+        of_series=lambda s, r: grip_eq4(s, "true_normal", r),
     ),
 }
 

@@ -13,9 +13,9 @@ from fastapi.responses import HTMLResponse
 from fastapi_offline import FastAPIOffline
 
 from grasplab import __version__
-from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
+from grasplab.app.experiments.jobs import ExperimentJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.web import errors
 from grasplab.app.web.auth import token_guard

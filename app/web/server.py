@@ -14,9 +14,9 @@ from pathlib import Path
 
 import uvicorn
 
-from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
+from grasplab.app.experiments.jobs import ExperimentJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.viewer.scene import Viewer
 from grasplab.app.web.api import create_app

@@ -10,9 +10,9 @@ from fastapi import Request, Response
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
-from grasplab.app.batch.experiment_jobs import ExperimentJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
+from grasplab.app.experiments.jobs import ExperimentJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.web.errors import error_responses
 

@@ -1,0 +1,204 @@
+"""An experiment's table of cells: its rows and columns (each an Axis of trial settings), the
+`[[learn]]` runs its cells may name (`@learned/NAME`), and each cell's repetition made into its
+checked spec (a trial, or in a learning experiment a learning run)."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.experiments.checks import (
+    LEARN_FIELDS,
+    TRIAL_FIELDS,
+    check_keys,
+    check_type,
+    count_or_none,
+    trial_settings,
+)
+from grasplab.core.params import ParamError
+from grasplab.sim.variability import START_GRASPS
+
+LEARNED = "@learned/"  # a [[learn]] run's parameters: a trial's cpg, a learning run's init
+_TUPLE_FIELDS = ("force_ref_n", "offset_m")
+_MERGED = ("controller_params", "slip_params")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A row or a column: its label, its trial settings, per-repetition values."""
+
+    label: str
+    trial: dict[str, Any]
+    vary: dict[str, list[Any]] = field(default_factory=dict)
+    paper_n: int | None = None  # the paper's trials per cell in this row or column
+
+
+@dataclass(frozen=True)
+class CellJob:
+    """One run of an experiment's cell: where it goes in the table and its spec (a trial, or
+    in a learning experiment a learning run)."""
+
+    row: int
+    column: int
+    repetition: int
+    spec: TrialSpec | LearningSpec
+
+
+@dataclass(frozen=True)
+class PosesSpec:
+    """Seed 001's stable-pose model, learned from shaken sim grasps (app.batch.pose_learning,
+    as `grasplab learn-poses`): `seeds` demonstrations per object and alpha_o shift, each
+    from the planned grasp or from a random start grasp (`start_grasp`)."""
+
+    seeds: int = 2
+    start_grasp: str = "planned"
+
+
+PREPARED_KINDS = ("cpg", "poses")  # what a [[learn]] run learns
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A `[[learn]]` run made before the cells, named for `@learned/NAME` references: a CPG
+    (a trial's cpg, a learning run's init) or a pose model (a trial's pose_model)."""
+
+    name: str
+    spec: LearningSpec | PosesSpec
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if k in _MERGED and isinstance(v, dict):
+            out[k] = {**out.get(k, {}), **v}
+        else:
+            out[k] = v
+    return out
+
+
+def _set_path(d: dict[str, Any], path: str, value: Any) -> None:
+    head, _, rest = path.partition(".")
+    if rest:
+        d.setdefault(head, {})[rest] = value
+    else:
+        d[head] = value
+
+
+def cell_settings(trial: dict[str, Any], row: Axis, col: Axis, k: int, seed: int) -> dict[str, Any]:
+    """A cell's settings: [trial], the row's, the column's, the repetition's, its seed."""
+    d = _merge(_merge(trial, row.trial), col.trial)
+    for axis in (row, col):
+        for path, values in axis.vary.items():
+            _set_path(d, path, values[k % len(values)])
+    d["seed"] = seed
+    return d
+
+
+def _learned_ref(value: Any, field_name: str, where: str, names: set[str]) -> str | None:
+    """The NAME of an `@learned/NAME` value (checked against the [[learn]] runs)."""
+    if not isinstance(value, str) or not value.startswith(LEARNED):
+        return None
+    name = value[len(LEARNED) :]
+    if name not in names:
+        allowed = ", ".join(sorted(names)) or "none declared"
+        raise ParamError(
+            f"{where}: {field_name}: {value!r} names no [[learn]] run; allowed: {allowed}"
+        )
+    return name
+
+
+def trial_spec(d: dict[str, Any], where: str, cpgs: set[str], poses: set[str]) -> TrialSpec:
+    for key in _TUPLE_FIELDS:
+        if isinstance(d.get(key), list):
+            d[key] = tuple(d[key])
+    for key in _MERGED:
+        d[key] = {n: tuple(v) if isinstance(v, list) else v for n, v in d.get(key, {}).items()}
+    refs: dict[str, Any] = {}
+    for key, names in (("cpg", cpgs), ("pose_model", poses)):
+        ref = _learned_ref(d.get(key), key, where, names)
+        if ref is not None:
+            refs[key] = LEARNED + ref
+            d[key] = None  # checked once learned; the run's file replaces it (runner)
+    spec = TrialSpec(**d)
+    try:
+        spec.validate()
+    except ParamError as e:
+        raise ParamError(f"{where}: {e}") from None
+    return dataclasses.replace(spec, **refs) if refs else spec
+
+
+def learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpec:
+    ref = _learned_ref(d.get("init"), "init", where, names)
+    spec = LearningSpec(**{**d, "init": "zero"} if ref is not None else d)
+    try:
+        spec.validate()
+    except ParamError as e:
+        raise ParamError(f"{where}: {e}") from None
+    return spec if ref is None else dataclasses.replace(spec, init=LEARNED + ref)
+
+
+def read_axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
+    check_keys(d, where, ("label", "trial", "vary", "paper_n"), ("label",))
+    trial = trial_settings(d.get("trial", {}), f"{where}.trial", fields)
+    vary = d.get("vary", {})
+    if not isinstance(vary, dict):
+        raise ParamError(f"{where}.vary: expected a table of value lists")
+    for path, values in vary.items():
+        head = path.partition(".")[0]
+        if head not in fields or head == "seed":
+            allowed = ", ".join(f for f in fields if f != "seed")
+            raise ParamError(f"{where}.vary.{path}: unknown field; allowed: {allowed}")
+        if not isinstance(values, list) or not values:
+            raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
+        for k, v in enumerate(values):
+            check_type(path, v, f"{where}.vary.{path}[{k}]")
+    n = count_or_none(d.get("paper_n"), f"{where}.paper_n")
+    return Axis(str(d["label"]), trial, dict(vary), n)
+
+
+def read_skip(d: Any, where: str, shape: tuple[int, int]) -> frozenset[tuple[int, int]]:
+    ok = isinstance(d, list) and all(
+        isinstance(c, list) and len(c) == 2 and all(isinstance(x, int) for x in c) for c in d
+    )
+    if not ok:
+        raise ParamError(f"{where}: expected a list of [row, column] pairs")
+    for i, j in d:
+        if not (0 <= i < shape[0] and 0 <= j < shape[1]):
+            raise ParamError(f"{where}: [{i}, {j}] is no cell of the {shape[0]} x {shape[1]} table")
+    return frozenset((i, j) for i, j in d)
+
+
+def read_learn(entries: Any, where: str) -> tuple[Prepared, ...]:
+    if not isinstance(entries, list):
+        raise ParamError(f"{where}: expected [[learn]] tables")
+    out: list[Prepared] = []
+    for i, e in enumerate(entries):
+        at = f"{where}[{i}]"
+        what = e.get("what", "cpg") if isinstance(e, dict) else "cpg"
+        if what not in PREPARED_KINDS:
+            raise ParamError(f"{at}.what: unknown {what!r}; allowed: {', '.join(PREPARED_KINDS)}")
+        if what == "poses":
+            check_keys(e, at, ("name", "what", "seeds", "start_grasp"), ("name",))
+            n = e.get("seeds", 2)
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 20:
+                raise ParamError(f"{at}.seeds: {n!r} is out of range; allowed [1, 20]")
+            start = e.get("start_grasp", "planned")
+            if start not in START_GRASPS:
+                allowed = ", ".join(START_GRASPS)
+                raise ParamError(f"{at}.start_grasp: unknown {start!r}; allowed: {allowed}")
+            spec: LearningSpec | PosesSpec = PosesSpec(n, start)
+        else:
+            check_keys(e, at, ("name", "what", *LEARN_FIELDS), ("name", "object", "grasp"))
+            d = {k: v for k, v in e.items() if k not in ("name", "what")}
+            # A run may start from an earlier one's mean (seed 000 Table 2's "from the cup").
+            cpgs = {p.name for p in out if isinstance(p.spec, LearningSpec)}
+            spec = learning_spec(d, at, cpgs)
+        name = str(e["name"])
+        if any(p.name == name for p in out):
+            raise ParamError(f"{at}.name: {name!r} is declared twice")
+        out.append(Prepared(name, spec))
+    return tuple(out)
