@@ -1,4 +1,4 @@
-"""The papers' experiments: declared (spec), run and cached (runner), reported (report)."""
+"""The papers' experiments: declared (spec), run (runner) and cached (cache), reported (report)."""
 
 BACKENDS = ("local", "ray")  # where an experiment's trials run
 # The experiments that had their own command before the runner, by their old names.

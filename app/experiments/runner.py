@@ -1,6 +1,7 @@
 """Run a declared experiment (app.experiments.spec): its trials in worker processes or as Ray
-tasks, each finished trial cached in the output folder by a hash of its spec, then the
-aggregates, `results.json`, `trials.csv` and `report.html` (app.experiments.report).
+tasks, each finished trial cached in the output folder by a hash of its spec
+(app.experiments.cache), then the aggregates, `results.json`, `trials.csv` and `report.html`
+(app.experiments.report).
 
 The cache key is the trial's full spec and the lab's version: an interrupted run resumes
 where it stopped (`resume`), a re-run with one changed setting runs only the trials it

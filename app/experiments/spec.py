@@ -38,6 +38,10 @@ A cell's trial is [trial], then the row's settings, then the column's (controlle
 slip_params merge key by key), then the repetition's `vary` values, then its seed. Each trial
 is checked by TrialSpec.validate, the declaration the CLI, the API and the dashboard check
 with, so a wrong key or value is one ParamError naming where it is.
+
+This module finds and reads the files (the catalogue, `extends`, `--set`); an Experiment is
+built from the tables by app.experiments.experiment, each table read by its part's module
+(cells, metrics, claims).
 """
 
 from __future__ import annotations
@@ -52,6 +56,9 @@ from grasplab.app.experiments.experiment import Experiment, parse
 from grasplab.app.experiments.override import override
 from grasplab.core.params import ParamError
 
+# The lab imports these from here (the CLI, the web routes, app.batch.bench); Experiment,
+# parse and override live in app.experiments.experiment and app.experiments.override.
+__all__ = ["Experiment", "catalogue", "load", "load_with", "override", "parse"]
 CATALOGUE = "catalogue"  # the package folder of the papers' experiments
 
 

@@ -1,9 +1,9 @@
 """The per-trial values an experiment aggregates, by name.
 
 Most read a finished trial's result (its metrics, the achieved drive positions); a few need
-the recorded series (seed 001's grip strength, eq. 4, over a window after the release). A
-value is a float; a trial that did not produce it (no series after a divergence) gives NaN,
-which the aggregates leave out and count.
+the recorded series (seed 001's grip strength, eq. 4, over a window after the release;
+app.experiments.series computes those). A value is a float; a trial that did not produce it
+(no series after a divergence) gives NaN, which the aggregates leave out and count.
 """
 
 from __future__ import annotations
@@ -39,8 +39,6 @@ from grasplab.sim.metrics import TrialMetrics
 # "error" is a trial that could not run.
 FAILURES = ("dropped", "unstable", "crushed", "diverged", "error")
 DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
-
-
 # The run's wall time, s: a value like the others (seed 002's timing figure), but the only
 # one that differs between two runs of the same spec.
 WALL = "wall_s"
