@@ -8,7 +8,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from grasplab.core.jit import kernel
-from grasplab.core.params import param
+from grasplab.core.params import param, param_infos
 from grasplab.core.register import Source, assumed
 from grasplab.core.signals import (
     N_SENSED,
@@ -91,6 +91,29 @@ class Law:
 
 
 Controller = Law  # the name the rest of the code types a running law with
+
+
+def gain_slots(params_type: type) -> dict[str, int]:
+    """Where each parameter of a params dataclass sits in pack_gains' array: its declaration
+    order. A kernel reads its gains through module-level ints taken from this (numba compiles
+    them in as constants), so the packing and the reads follow the one declaration."""
+    return {info.name: i for i, info in enumerate(param_infos(params_type))}
+
+
+def pack_gains(params: object) -> np.ndarray:
+    """A params dataclass's values in gain_slots' order, as floats: a switch 0 or 1, a choice
+    its index among the choices.
+
+    Raises:
+        TypeError: a vector parameter (it takes more than one slot).
+    """
+    out = []
+    for info in param_infos(type(params)):
+        value = getattr(params, info.name)
+        if info.kind == "vector":
+            raise TypeError(f"{info.name}: a vector does not pack into one gain slot")
+        out.append(float(info.choices.index(value)) if info.kind == "choice" else float(value))
+    return np.array(out)
 
 
 @kernel

@@ -11,7 +11,9 @@ from grasplab.controllers.interface import (
     add_tip_loads,
     dead_zone,
     force_correction,
+    gain_slots,
     integral_deadband,
+    pack_gains,
 )
 from grasplab.controllers.pd import SliderPdParams, grasp_positions, grasp_targets, pd_forces
 from grasplab.core.jit import kernel
@@ -180,7 +182,7 @@ class ParallelController(Law):
     def step(self, obs: Observation, dt: float) -> Command:
         p = self.params
         if p is not self._packed_for:
-            self._packed = _pack(p)
+            self._packed = pack_gains(p)
             self._packed_for = p
         cmd = self._cmd
         parallel_step(
@@ -189,24 +191,16 @@ class ParallelController(Law):
         return cmd
 
 
-def _pack(p: ParallelParams) -> np.ndarray:
-    """The gains in parallel_step's order."""
-    return np.array(
-        [
-            p.kp_n_per_m,
-            p.kd_ns_per_m,
-            p.aa_kp_nm_per_rad,
-            p.aa_kd_nms_per_rad,
-            p.kfp_m_per_n,
-            p.kfi_m_per_ns,
-            p.xfs_max_m,
-            p.closure_offset_m,
-            p.grip_squeeze,
-            p.integral_common,
-            p.integral_deadband_n,
-            float(p.integral_on_slip == "run"),
-        ]
-    )
+# parallel_step's gains: one slot per ParallelParams field, in declaration order (gain_slots,
+# pack_gains); the kernel reads them through these names, which numba compiles in.
+_SLOT = gain_slots(ParallelParams)
+_KP, _KD = _SLOT["kp_n_per_m"], _SLOT["kd_ns_per_m"]
+_AA_KP, _AA_KD = _SLOT["aa_kp_nm_per_rad"], _SLOT["aa_kd_nms_per_rad"]
+_KFP, _KFI, _XFS_MAX = _SLOT["kfp_m_per_n"], _SLOT["kfi_m_per_ns"], _SLOT["xfs_max_m"]
+_OFFSET, _SQUEEZE = _SLOT["closure_offset_m"], _SLOT["grip_squeeze"]
+_COMMON, _DEADBAND = _SLOT["integral_common"], _SLOT["integral_deadband_n"]
+_ON_SLIP = _SLOT["integral_on_slip"]
+_RUN_ON_SLIP = float(pack_gains(ParallelParams(integral_on_slip="run"))[_ON_SLIP])  # as packed
 
 
 @kernel
@@ -220,9 +214,12 @@ def parallel_step(
     target: np.ndarray,
 ) -> None:
     """One tick of eq. 10 with eq. 8's x_fs (ParallelController). loop: the force integrals
-    int (f_d - f) dt (N s), then x_fs (m), per sensed tip; p: _pack's gains."""
-    kp, kd, aa_kp, aa_kd, kfp, kfi, lim = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-    offset, squeeze, w, deadband, run_on_slip = p[7], p[8], p[9], p[10], p[11] > 0.0
+    int (f_d - f) dt (N s), then x_fs (m), per sensed tip; p: the gains, packed by pack_gains
+    and read by their slots (_SLOT)."""
+    kp, kd, aa_kp, aa_kd = p[_KP], p[_KD], p[_AA_KP], p[_AA_KD]
+    kfp, kfi, lim = p[_KFP], p[_KFI], p[_XFS_MAX]
+    offset, squeeze, w, deadband = p[_OFFSET], p[_SQUEEZE], p[_COMMON], p[_DEADBAND]
+    run_on_slip = p[_ON_SLIP] == _RUN_ON_SLIP
     integral, x_fs = loop[:N_SENSED], loop[N_SENSED:]
     active, force, refs = obs_b[O_SENSED_ACTIVE:], obs_f[O_FORCE:], obs_f[O_FORCE_REF:]
     # x_ds + e_s: the planned positions and slip prevention's additional position error.

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import Rig
 from grasplab.controllers import make_controller
 from grasplab.core.params import ParamError

@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import Rig
 from grasplab.controllers.threshold import ThresholdController, ThresholdParams
 from grasplab.core.signals import INDEX, MIDDLE, THUMB_FE

@@ -10,7 +10,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, build_rig
+from grasplab.app.batch.protocol import build_rig
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.core.fixedmath import acos
 from grasplab.core.signals import Observation
 from grasplab.sim.hand import SENSED, HandParams

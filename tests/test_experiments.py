@@ -279,7 +279,8 @@ def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_a_force_step_is_tracked_by_the_impedance_law_and_scored_after_contact() -> None:
-    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.app.experiments.values import series_values
 
     spec = TrialSpec(
@@ -312,7 +313,8 @@ def test_a_force_step_is_tracked_by_the_impedance_law_and_scored_after_contact()
 
 
 def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None:
-    from grasplab.app.batch.trial import TrialSpec, run_trial, write_csv
+    from grasplab.app.batch.trial import run_trial, write_csv
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.app.experiments.values import series_values
 
     spec = TrialSpec(object="tennis-ball", controller="hierarchical", pushes=0, duration_s=2.0)
@@ -332,7 +334,9 @@ def test_a_recorded_trial_keeps_the_laws_state_over_time(tmp_path: Path) -> None
 
 
 def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
-    from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial
+    from grasplab.app.batch.protocol import build_rig
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.app.rig import FOLD_START_DEG, fold_line
 
     assert [fold_line(t) for t in (0.0, 0.5, 1.5, 9.0)] == pytest.approx([0.0, 0.5, 0.7, 0.7])
@@ -363,7 +367,8 @@ def test_free_space_fold_line_is_tracked_away_from_the_object() -> None:
 
 
 def test_a_fixed_object_stays_where_the_scene_holds_it() -> None:
-    from grasplab.app.batch.trial import TrialSpec, build_rig
+    from grasplab.app.batch.protocol import build_rig
+    from grasplab.app.batch.trialspec import TrialSpec
 
     spec = TrialSpec(object="orange", controller="pd", start="fixed", pushes=0, duration_s=2.0)
     rig, _, _ = build_rig(spec)

@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial
+from grasplab.app.batch.protocol import build_rig
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments import runner
 from grasplab.app.experiments.spec import load, parse
 from grasplab.sim.sensors import FsrParams

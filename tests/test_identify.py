@@ -15,7 +15,8 @@ from grasplab.app.batch.identify import (
     robust_pi,
     simc_pi,
 )
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.values import VALUES
 
 

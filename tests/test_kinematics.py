@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.controllers.cpg import TABLE3_CPG_CUP_DESIRED_M, THETA_FULL, fit_theta_full
 from grasplab.sim.hand import HandParams
 from grasplab.sim.kinematics import TABLE3_STOPS_MM, fit_table3, touch_angles

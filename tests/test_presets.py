@@ -9,7 +9,8 @@ import sys
 
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, parse_params, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec, parse_params
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.parallel import ParallelParams
 from grasplab.controllers.presets import (

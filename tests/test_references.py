@@ -7,7 +7,8 @@ import sys
 
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import planned_x_ds
 from grasplab.client import Lab, LabError
 from grasplab.core.params import ParamError

@@ -24,7 +24,8 @@ import pytest
 from scipy.stats import fisher_exact, ttest_ind
 
 from grasplab.app.batch import fingerprint as fp
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.runner import run
 from grasplab.app.experiments.spec import load
 from grasplab.sim import plans

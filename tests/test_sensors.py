@@ -166,7 +166,8 @@ def test_the_fsrs_read_as_table1_says_in_a_light_grasp() -> None:
     """The sensor through its cap in a grasp (seed000-table1's first row, shortened): the 8 cm
     cylinder held fixed, references a sine of 0.2-3.8 N, the placement varied: each sensed
     pad's S_m, fitted against the contact's true normal force, is eq. 11's within 2 %."""
-    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.app.experiments.values import series_values
 
     spec = TrialSpec(

@@ -11,7 +11,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.core.params import ParamError
 from grasplab.sim.perturb import ProbePush
 from grasplab.sim.scene import SceneConfig

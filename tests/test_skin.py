@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, build_rig
+from grasplab.app.batch.protocol import build_rig
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.sim.hand import SENSED
 from grasplab.sim.scene import SKIN_TILE_M
 from grasplab.sim.world import World

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, build_rig
+from grasplab.app.batch.protocol import build_rig
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.spec import load
 from grasplab.app.experiments.values import VALUES
 from grasplab.core.signals import THUMB_AA

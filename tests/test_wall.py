@@ -6,7 +6,9 @@ from __future__ import annotations
 import mujoco
 import pytest
 
-from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial
+from grasplab.app.batch.protocol import build_rig
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.sim.hand import SENSED
 from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, OBJECTS
 from grasplab.sim.scene import SceneConfig

@@ -1,35 +1,33 @@
 """The step-cost benchmark: MuJoCo's step against the full tick loop on the same held grasp,
-and what a trial costs (seed 000 Table 6: one trial, and the whole table on all cores)."""
+and what a trial costs (seed 000 Table 6's trial; the whole table on all cores is the
+command's, app.cli.bench, as it runs an experiment)."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 import time
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from grasplab.app.batch.trial import TrialSpec, build_rig, run_trial, trial_duration_s
+from grasplab.app.batch.protocol import Trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import COL, Rig
 from grasplab.controllers import make_controller
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World
 
-TABLE6 = "seed000-table6"
 # One Table 6 trial: the cup tri-digital under the published law, slip prevention on, one
 # 1 cm probe push at 4 cm/s (the table's third column), seed 0.
 TABLE6_TRIAL = TrialSpec(object="cup", grasp="tri", preset="seed000", speed_mps=0.04)
 
 
-def bench(steps: int, trials: bool = True, repeats: int = 5) -> dict[str, float]:
+def bench(steps: int, repeats: int = 5) -> dict[str, float]:
     """Time the full tick loop on the holding scene and MuJoCo's own timer of the mj_step
     calls inside it (the same steps on the same trajectory: a bare mj_step loop would step
     the grasp without its controller, another trajectory), `repeats` times `steps` ticks,
     and report the median repeat (a shared machine's noise moves single runs by 20-40 %);
-    then a Table 6 trial's wall time and, unless trials is False, the 72 trials of Table 6
-    on all cores."""
+    then a Table 6 trial's wall time."""
     rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
     while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
         rig.tick()
@@ -57,25 +55,7 @@ def bench(steps: int, trials: bool = True, repeats: int = 5) -> dict[str, float]
         run_trial(TABLE6_TRIAL)
         walls.append(time.perf_counter() - t0)
     out["trial_s"] = sorted(walls)[1]
-    if trials:
-        out |= table6_throughput()
     return out
-
-
-def table6_throughput(workers: int | None = None) -> dict[str, float]:
-    """Seed 000's Table 6 experiment (72 trials) on `workers` processes (all cores), from an
-    empty cache: trials per minute and the run's wall time."""
-    from grasplab.app.experiments.runner import run
-    from grasplab.app.experiments.spec import load
-
-    exp = load(TABLE6)
-    n = workers or os.cpu_count() or 1
-    with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
-        t0 = time.perf_counter()
-        results = run(exp, Path(tmp), workers=n)
-        wall = time.perf_counter() - t0
-    count = int(results["trials"])
-    return {"table6_trials": count, "table6_s": wall, "trials_per_min": 60.0 * count / wall}
 
 
 # The settings the convergence curve compares: the Newton solver's tolerance, and the
@@ -100,15 +80,13 @@ def convergence() -> dict[str, list[dict[str, object]]]:
     for name, spec in CURVE_TRIALS.items():
         reference: np.ndarray | None = None
         for tol in TOLERANCES:
-            rig, _, pert = build_rig(spec)
+            trial = Trial.from_spec(spec)
+            rig = trial.rig
             rig.world.model.opt.tolerance = tol
-            rig.reset()
-            rig.after_release(pert)
-            end = trial_duration_s(spec, pert)
+            rig.reset()  # from the start under this tolerance
             iters, rows, row = [], [], np.zeros(len(COL))
             t0 = time.perf_counter()
-            while rig.world.time_s < end + rig.release_delay_s:
-                rig.tick()
+            for _ in trial.ticks():
                 iters.append(int(rig.world.data.solver_niter[0]))
                 rig.write_row(row)
                 rows.append(row[forces].copy())

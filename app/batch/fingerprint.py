@@ -11,7 +11,8 @@ from importlib import metadata
 import mujoco
 import numpy as np
 
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.sim.hand import HandParams
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.world import World

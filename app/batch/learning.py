@@ -33,7 +33,9 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.batch import pibb
-from grasplab.app.batch.trial import TrialSpec, trial_world
+from grasplab.app.batch.learningspec import LEARNING_VARIABILITY
+from grasplab.app.batch.protocol import Trial, trial_world
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import References, Rig
 from grasplab.controllers import CONTROLLERS, make_controller
 from grasplab.controllers.cpg import NAMES, CpgParams, bounds, load_cpg
@@ -51,17 +53,6 @@ ROLLOUT_S = declare(
     "s",
     assumed("seed 000 ties tc_max to the trial's length without giving it; 3 s grasps settle"),
     uses=Uses(kinds=("learning",)),
-)
-LEARNING_VARIABILITY = declare(
-    "learning.variability",
-    "none",
-    "",
-    assumed(
-        "seed 000 learned in simulation without saying with what variation; the rollouts "
-        "all in the planned scene (seed000-table3 also learns under the trials' variability)"
-    ),
-    uses=Uses(kinds=("learning",)),
-    scan=("none", "default"),
 )
 COUNTER_STEP_S = 0.0005  # one counter step: the control tick (sim.scene's timestep, 2 kHz)
 LAW_PRESET = "seed000-pd"
@@ -95,9 +86,8 @@ def rollout_cost(
         spec = TrialSpec(object_name, grasp, start="support", seed=varied, variability="default")
         world, _ = trial_world(spec, np.random.default_rng(varied))
     rig = Rig(world, law, slip, references=References(cpg=CpgParams.from_vector(vector)))
-    try:
-        while world.time_s < duration_s:
-            rig.tick()
+    try:  # the counters run for duration_s from the start, whenever the scene lets go
+        Trial(rig, duration_s, from_start=True).run()
     except DivergenceError:
         return 2.0 * len(world.plan.fingers) * duration_s
     return float(rig.recorder.finish().contact_cost)

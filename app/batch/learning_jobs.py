@@ -9,35 +9,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from grasplab.app.batch.background import BackgroundJobs, Job
-from grasplab.app.batch.learning import LEARNING_VARIABILITY, LearningRun, learn
-from grasplab.controllers.cpg import CPG_PRESETS, NAMES
-from grasplab.core.params import choice, integer, params_dict, replace_params
-from grasplab.sim.objects import GRASPS, OBJECTS
-from grasplab.sim.variability import LEVELS
-
-
-@dataclass(frozen=True)
-class LearningSpec:
-    """A learning run started from the lab (seed 000: M = 50 periods of K = 8 rollouts)."""
-
-    object: str = choice("cylinder80", tuple(OBJECTS), doc="the object to learn a grasp of")
-    grasp: str = choice("tri", GRASPS, doc="the grasp")
-    init: str = choice(
-        "zero",
-        ("zero", *CPG_PRESETS),
-        doc="the initial mean: zero (learning from zero) or a Table 5 preset",
-    )
-    periods: int = integer(50, lo=1, hi=200, unit="periods", doc="M, periods of learning")
-    rollouts: int = integer(8, lo=2, hi=64, unit="rollouts", doc="K, rollouts per period")
-    seed: int = integer(0, lo=0, hi=2**31 - 1, unit="", doc="seeds the exploration")
-    variability: str = choice(
-        LEARNING_VARIABILITY,
-        LEVELS,
-        doc="the rollouts' scenes: none (the planned one) or default (drawn as a trial's)",
-    )
-
-    def validate(self) -> None:
-        replace_params(LearningSpec(), params_dict(self))
+from grasplab.app.batch.learning import LearningRun, learn
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.controllers.cpg import NAMES
 
 
 def learn_spec(spec: LearningSpec, **how: Any) -> LearningRun:

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from grasplab.app.batch.trial import TrialSpec, build_rig
+from grasplab.app.batch.protocol import Trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.controllers.hierarchical import pose_features
 from grasplab.controllers.posegmm import TRI_CONTROLLABLE, TRI_OBJECT, fit_pose_model
 from grasplab.sim.perturb import WristShake
@@ -96,22 +97,19 @@ def demonstrate(
 ) -> Demonstration:
     """Run one shaken grasp and label it.
 
-    The scene is set up by app.batch.trial.build_rig, as for any trial: same seeded
-    variation, the shake's time shifted with the release. The loop is run here rather than through
-    run_trial because the features need the hand's kinematic readings (tip positions) at
-    shake onset, which a TrialResult does not carry.
+    The trial is the spec's (app.batch.protocol.Trial), as any trial's: same seeded
+    variation, the shake's time and the trial's end shifted with the release. Its ticks are
+    read here rather than through run_trial because the features need the hand's kinematic
+    readings (tip positions) at shake onset, which a TrialResult does not carry.
     """
     spec = demo_spec(obj, seed, alpha_shift_rad, safety_factor, start_grasp)
-    rig, _, protocol = build_rig(spec)
-    world = rig.world
-    rig.after_release(protocol)
-    assert spec.duration_s is not None
+    trial = Trial.from_spec(spec)
+    rig, world = trial.rig, trial.world
     features: dict[str, float] | None = None
     onset_pos: tuple[float, float, float] | None = None
     slip = 0.0
     try:
-        while world.time_s < spec.duration_s + rig.release_delay_s:
-            rig.tick()
+        for _ in trial.ticks():
             shake_at = SHAKE_ONSET_S + rig.release_delay_s
             if onset_pos is None and rig.release_s is not None and world.time_s >= shake_at:
                 onset_pos = rig.truth.object_pos_palm_m

@@ -57,7 +57,8 @@ DELTA_HOLD = {"object": "cup", "grasp": "tri", "preset": "seed000-pd", "pushes":
 def stop_past_touch() -> float:
     """delta: the PD's hold of the cup, where its index, middle and thumb end past their
     planned touch (mean of the three), m."""
-    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.app.rig import planned_x_ds
     from grasplab.sim.hand import HandParams
     from grasplab.sim.plans import plan_grasp
@@ -157,7 +158,8 @@ def settling() -> dict[str, Any]:
     """The drives' settling time on the cup against seed 000's "around 0.5 s"."""
     import numpy as np
 
-    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
 
     spec = TrialSpec(**SETTLING_HOLD, variability="none")  # type: ignore[arg-type]
     result = run_trial(spec, record=True)
@@ -252,7 +254,8 @@ def ft_threshold() -> dict[str, Any]:
     """ft.threshold from the base sensors' free-space peak."""
     import math
 
-    from grasplab.app.batch.trial import TrialSpec, build_rig
+    from grasplab.app.batch.protocol import build_rig
+    from grasplab.app.batch.trialspec import TrialSpec
     from grasplab.sim.hand import SENSED
     from grasplab.sim.sensors import FT_THRESHOLD_N
 

@@ -329,7 +329,8 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from grasplab.app.batch.learning import LEARNING_VARIABILITY, initial_mean, learn
+    from grasplab.app.batch.learning import initial_mean, learn
+    from grasplab.app.batch.learningspec import LEARNING_VARIABILITY
     from grasplab.core.params import ParamError
 
     try:

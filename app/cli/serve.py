@@ -93,8 +93,11 @@ def run_bench(args: argparse.Namespace) -> int:
         return 0
     else:
         from grasplab.app.batch.bench import bench
+        from grasplab.app.cli.bench import table6_throughput
 
-        result = dict(bench(args.steps, trials=not args.no_table))
+        result = dict(bench(args.steps))
+        if not args.no_table:
+            result |= table6_throughput()
     if args.json:
         print(json.dumps(result))
         return 0

@@ -7,7 +7,7 @@ import argparse
 import json
 from typing import Any
 
-from grasplab.app.batch.trial import TRIAL_RANGES
+from grasplab.app.batch.trialspec import TRIAL_RANGES
 from grasplab.app.cli.common import fail, ranged, vector3
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
@@ -113,7 +113,8 @@ def add_commands(sub: Any) -> None:
 
 
 def run_trial_command(args: argparse.Namespace) -> int:
-    from grasplab.app.batch.trial import TrialSpec, parse_params, run_trial, write_csv
+    from grasplab.app.batch.trial import run_trial, write_csv
+    from grasplab.app.batch.trialspec import TrialSpec, parse_params
 
     try:
         law = TrialSpec(controller=args.controller, preset=args.preset).law

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from grasplab.app.batch.learning import LAW_PRESET, ROLLOUT_PARAMS
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.declaring import entries
 from grasplab.app.experiments.spec import Experiment, catalogue, load
 from grasplab.controllers import CONTROLLERS

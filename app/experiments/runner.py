@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments import BACKENDS, agreement
 from grasplab.app.experiments.spec import (
     LEARNED,

@@ -52,8 +52,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import LAW_PREFIX, TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trial import LAW_PREFIX
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments import ALIASES
 from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.app.rig import SERIES_COLUMNS

@@ -24,14 +24,16 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning_jobs import LearningSpec, learn_spec
+from grasplab.app.batch.learning_jobs import learn_spec
+from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.batch.pose_learning import train
-from grasplab.app.batch.trial import TrialSpec, run_trial
+from grasplab.app.batch.trial import run_trial
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.spec import PosesSpec
 from grasplab.app.experiments.values import series_values
 
 # What a trial's result depends on, relative to the package root.
-TRIAL_CODE: tuple[str, ...] = ("core", "sim", "controllers", "app/batch", "app/rig.py")
+TRIAL_CODE: tuple[str, ...] = ("core", "sim", "controllers", "app/batch", "app/rig")
 TRIAL_CODE += ("app/experiments/values.py", "app/experiments/tasks.py")
 _CODE_SUFFIXES = (".py", ".toml", ".json")
 

@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from grasplab.app.batch.trial import attach_pose_model
+from grasplab.app.batch.protocol import attach_pose_model
 from grasplab.app.live.commands import (
     Act,
     ApplyPreset,

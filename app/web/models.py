@@ -26,8 +26,8 @@ from pydantic import (
 )
 from pydantic_core import core_schema
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TRIAL_RANGES, TrialSpec
 from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
     GripControls,

@@ -32,7 +32,8 @@ CHECKPOINT_EVERY = 20  # a row every 10 ms of the first ticks, to say where a tr
 
 
 def main() -> None:
-    from grasplab.app.batch.trial import TrialSpec, run_trial
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.batch.trialspec import TrialSpec
 
     trials: dict[str, object] = {}
     for name, fields in fp.TRIALS.items():

@@ -8,7 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning_jobs import LearningJob, LearningJobs, LearningSpec
+from grasplab.app.batch.learning_jobs import LearningJob, LearningJobs
+from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.live.records import Settings
 from grasplab.app.viewer.context import PanelContext
 from grasplab.controllers.cpg import CPG_PRESETS

@@ -7,7 +7,7 @@ from typing import Any
 
 from fastapi import APIRouter, HTTPException, Path, Request
 
-from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import WRITE, Lab, body_of, read_json, validate

@@ -1,4 +1,4 @@
-"""One grasp being run: the world, its controller, the slip detector and the metrics, ticked.
+"""The tick loop: a world with its controller, the slip detector and the metrics, ticked (Rig).
 
 The headless trial runner and the live engine both step a Rig, so a grasp behaves the same
 in a script, in an experiment and in the browser.
@@ -8,23 +8,24 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import itertools
-import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from grasplab.app.rig.forces import DEFAULT_SAFETY, ForceProfile, default_force_refs
+from grasplab.app.rig.references import (
+    DriveStep,
+    References,
+    fold_line,
+    fold_start_m,
+    planned_x_ds,
+)
 from grasplab.controllers import make_controller
-from grasplab.controllers.cpg import CpgParams, drive_references
+from grasplab.controllers.cpg import drive_references
 from grasplab.controllers.interface import Controller
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
-from grasplab.core.register import Uses, assumed, declare, paper
 from grasplab.core.signals import N_SENSED, THUMB_AA, Command, Observation
-from grasplab.sim.hand import HandParams
 from grasplab.sim.metrics import MetricsRecorder
-from grasplab.sim.objects import OBJECTS
 from grasplab.sim.perturb import Perturbation
-from grasplab.sim.scene import GraspPlan, slider_refs_m
 from grasplab.sim.world import Truth, World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
@@ -38,19 +39,6 @@ STEADY_WINDOW_S = 0.1  # forces steady: each active tip's reading within a band 
 STEADY_BAND_N = 0.05  # ... of this width plus STEADY_BAND_REL of its mean
 STEADY_BAND_REL = 0.05
 _STEADY_EVERY = 10  # ticks between samples of the steadiness window
-GRAVITY = 9.81
-# Ring and little carry no sensor: in a power grasp their slider goes this far past touch.
-RING_SQUEEZE_M = 0.001
-# Table 6's and Table I's grip: seed 000 chose its references "appositely ... quite low"
-# (S000:L317) without giving them; seed 001 gives none for Table I.
-DEFAULT_SAFETY = declare(
-    "trial.safety_factor",
-    1.6,
-    "x m g / mu",
-    assumed("'appositely chosen quite low' (seed 000), no value: 1.6 times the least grip"),
-    uses=Uses(field="safety_factor", unless=("force_ref_n",)),
-    scan=(1.2, 1.6, 2.4),  # from just above the least grip friction allows to half as much again
-)
 
 SENSED = ("thumb", "index", "middle")
 DRIVES = ("index", "middle", "thumb_fe", "thumb_aa", "ring_little")
@@ -64,120 +52,6 @@ SERIES_COLUMNS = (
     + [f"true_normal_{f}_n" for f in SENSED]
 )
 COL = {c: i for i, c in enumerate(SERIES_COLUMNS)}
-
-
-@dataclass(frozen=True)
-class References:
-    """Where a grasp's slider references x_ds come from.
-
-    Attributes:
-        cpg: seed 000's CPG parameters: x_ds(t) from its oscillators (controllers.cpg).
-        fixed_x_ds: fixed drive references (the planned positions of another object), in
-            the drives' order; ramped in like the planner's.
-        source: a name for reports ("planner", "cpg:cup-tri", "cup's positions").
-        thumb_aa_offset_rad: added to the thumb A/A reference of the planner's or the fixed
-            positions, within its range (seed 001's random start grasps); the CPG's own.
-    With neither, the planner's touch positions for this object.
-    """
-
-    cpg: CpgParams | None = None
-    fixed_x_ds: tuple[float, ...] | None = None
-    source: str = "planner"
-    thumb_aa_offset_rad: float = 0.0
-
-
-FORCE_PROFILES = ("constant", "step", "sine")
-REFERENCE_PROFILES = ("ramp", "fold")
-# Seed 003 Fig. 5's fold line, as (time s, share of the planned positions): the fingers close
-# and open along straight segments, turning at each point.
-FOLD_LINE = declare(
-    "seed003.fold_line",
-    ((0.0, 0.0), (1.0, 1.0), (2.0, 0.4), (3.0, 1.0), (4.0, 0.4), (5.0, 0.7)),
-    "(s, share)",
-    assumed("seed 003 Fig. 5 draws a fold line without numbers; corners 1 s apart"),
-    uses=Uses(when=("fold",)),
-)
-# Where the fold line starts (share 0): "the original angle is fixed at 58 deg" (seed 003 sec.
-# 4.2), each flexion drive's slider at that MCP angle on its free closure path (seed 000 eq. 9,
-# clipped to the slider's travel: the thumb's 58 deg lies past it); the thumb's rotation from 0.
-FOLD_START_DEG = declare(
-    "seed003.fold_start",
-    58.0,
-    "deg",
-    paper("seed 003 sec. 4.2: 'the original angle is fixed at 58 deg'"),
-    uses=Uses(when=("fold",)),
-)
-
-
-@dataclass(frozen=True)
-class DriveStep:
-    """A step of `step_m` added at `at_s` to the reference of drive `drive` (an index of
-    DRIVES): seed 001 sec. II-B identifies its force plant from steps on the index finger's
-    input while its fingertip presses an object (app.batch.identify). With the planner's or
-    fixed references only (a CPG or the fold line recompute theirs each tick). Times are for
-    a release at RELEASE_S and shift with the actual one, as protocol times do."""
-
-    step_m: float = 0.0
-    at_s: float = 3.0
-    drive: int = 0  # DRIVES[0], the index
-
-
-def fold_start_m(hand: HandParams, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The drives' references at the fold line's share 0: every flexion drive at MCP
-    FOLD_START_DEG on its free path, within its range; the thumb's rotation at 0."""
-    q = math.radians(FOLD_START_DEG)
-    # DRIVES' order; the thumb's flexion by its own pulleys, ring and little by the index's
-    fingers = ("index", "middle", "thumb", "thumb", "ring")
-    out = np.array([hand.slider_m(f, q) for f in fingers])
-    out[THUMB_AA] = 0.0
-    return np.clip(out, lo, hi)
-
-
-def fold_line(t: float) -> float:
-    """The fold line's share at t (its last value after the last point)."""
-    for (t0, a), (t1, b) in itertools.pairwise(FOLD_LINE):
-        if t < t1:
-            return a + (b - a) * (t - t0) / (t1 - t0)
-    return FOLD_LINE[-1][1]
-
-
-@dataclass(frozen=True)
-class ForceProfile:
-    """The desired fingertip forces over time as a multiple of the trial's references (seed
-    003 Figs. 6 and 7): constant; a step to `scale` times them at `at_s`; or, from `at_s`
-    on, a sine of relative amplitude `amplitude` and period `period_s` about them. Times
-    are for a release at RELEASE_S and shift with the actual one, as protocol times do."""
-
-    kind: str = "constant"
-    at_s: float = 3.0
-    scale: float = 2.0
-    amplitude: float = 0.5
-    period_s: float = 2.0
-
-    def factor(self, t: float) -> float:
-        if self.kind == "constant" or t < self.at_s:
-            return 1.0
-        if self.kind == "step":
-            return self.scale
-        return 1.0 + self.amplitude * math.sin(2.0 * math.pi * (t - self.at_s) / self.period_s)
-
-
-def default_force_refs(object_name: str, grasp: str, safety: float) -> tuple[float, float, float]:
-    """Low, "precarious" references (seed 000 Fig. 10): total normal force = safety * m g / mu,
-    half on the thumb, the other half shared by the opposing sensed fingers, and never under
-    the FSR's 0.3 N working floor."""
-    o = OBJECTS[object_name]
-    total = safety * o.mass_kg * GRAVITY / o.friction
-    return grip_refs(0.5 * total, grasp)
-
-
-def grip_refs(thumb_n: float, grasp: str) -> tuple[float, float, float]:
-    """Fingertip references for a grip strength given as the thumb's force: the opposing
-    sensed fingers share the same force (seed 001 eq. 8 with g = f_th), never under 0.3 N."""
-    others = 1 if grasp == "bi" else 2
-    thumb = max(thumb_n, 0.3)
-    finger = max(thumb_n / others, 0.3)
-    return (thumb, finger, finger if grasp != "bi" else 0.0)
 
 
 class Rig:
@@ -433,26 +307,6 @@ class Rig:
         row[19] = self.world.probe_travel_m
         row[20] = self.recorder.slip_distance_m
         self.world.true_normals(row[21:24])
-
-
-def planned_x_ds(plan: GraspPlan, hand: HandParams) -> tuple[float, ...]:
-    """The planner's drive references for a plan: the touch positions (seed 000 eq. 9), the
-    ring and little a little past theirs in a power grasp, the plan's thumb rotation."""
-    index, middle, thumb, ring = slider_refs_m(plan, hand)
-    travel = hand.slider_travel_m
-    ring_ref = ring + RING_SQUEEZE_M if "ring" in plan.fingers else 0.0
-    refs = [min(x, travel) for x in (index, middle, thumb, 0.0, ring_ref)]
-    refs[THUMB_AA] = plan.thumb_aa_rad
-    return tuple(refs)
-
-
-def references_from(object_name: str, grasp: str, hand: HandParams) -> References:
-    """Another object's planned slider positions, used as fixed references (seed 000 Table
-    3: the PD control with the plastic cup's predetermined positions on other objects)."""
-    from grasplab.sim.plans import plan_grasp
-
-    plan = plan_grasp(object_name, grasp, hand)
-    return References(fixed_x_ds=planned_x_ds(plan, hand), source=f"{object_name}'s positions")
 
 
 def build_controller(name: str, params: object | None = None) -> Controller:
