@@ -78,8 +78,8 @@ class Trial:
 
     @property
     def max_ticks(self) -> int:
-        """The most ticks the loop runs: end_s's before the release (the latest end) over
-        the tick."""
+        """The most ticks the loop runs: the latest end (end_s while the scene has not let
+        go) in ticks."""
         return round(self.end_s / self.rig.world.dt)
 
     def ticks(self) -> Iterator[int]:
