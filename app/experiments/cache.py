@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.experiments.cells import PosesSpec
 from grasplab.app.experiments.tasks import Task, spec_dict
 

@@ -9,8 +9,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.checks import (
     LEARN_FIELDS,
     TRIAL_FIELDS,

@@ -8,8 +8,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.core.params import ParamError
 
 TRIAL_FIELDS = tuple(f.name for f in dataclasses.fields(TrialSpec))

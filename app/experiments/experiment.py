@@ -9,8 +9,8 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.cells import (
     Axis,
     CellJob,

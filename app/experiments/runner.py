@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from grasplab.app.batch.learning_jobs import LearningSpec
-from grasplab.app.batch.trial import TrialSpec
+from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments import BACKENDS
 from grasplab.app.experiments.backends import run_tasks
 from grasplab.app.experiments.cache import Cache, write_atomic
