@@ -25,7 +25,8 @@ from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.objects import OBJECTS
 from grasplab.sim.perturb import Perturbation
 from grasplab.sim.scene import GraspPlan, slider_refs_m
-from grasplab.sim.world import Truth, World
+from grasplab.sim.truth import Truth
+from grasplab.sim.world import World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
 # The scene lets go of the object once the fingertip forces are steady (seed 000: the arm

@@ -7,7 +7,7 @@ It does not say where on the pad that was. The lab centres each FSR where its pa
 object at the plan's touch pose, the object at its planned place and orientation (not the
 trial's varied one: the sensor is on the hand), so what moves a contact off the sensor is what
 happens in the trial: the placement and tilt the trial draws, the fingers' rolling as they
-squeeze, a push. The cap's slides follow the pad's normal there (sim.hand._cap_xml).
+squeeze, a push. The cap's slides follow the pad's normal there (sim.fingers._cap_xml).
 """
 
 from __future__ import annotations
@@ -19,9 +19,12 @@ import numpy as np
 
 from grasplab.core.register import assumed, declare
 from grasplab.sim import vec3
-from grasplab.sim.hand import SENSED, Place
+from grasplab.sim.fingers import Place
+from grasplab.sim.hand import SENSED
+from grasplab.sim.mjcf import scene_xml
 from grasplab.sim.objects import ObjectSpec
-from grasplab.sim.scene import GraspPlan, SceneConfig, SkinPlace, scene_xml
+from grasplab.sim.scene import GraspPlan, SceneConfig
+from grasplab.sim.surfaces import SkinPlace
 
 FSR_PLACE = declare(
     "hand.fsr_place",

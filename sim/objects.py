@@ -11,7 +11,7 @@ from grasplab.core.register import Source, Uses, assumed, declare, paper
 class Wall:
     """A thin wall that gives under a fingertip (a plastic cup's): where each sensed pad
     meets it, the wall is a sprung, damped plate on a slide along the inward normal
-    (sim.scene), and the object is crushed when any plate is pressed in past
+    (sim.surfaces), and the object is crushed when any plate is pressed in past
     crush_deflection_m, not by a force.
 
     Attributes:
@@ -28,7 +28,7 @@ class Skin:
     """A soft object's surface where the sensed pads meet it, as a bed of small tiles each on
     its own sprung slide along the surface's inward normal (a Winkler foundation: every
     patch of foam gives under its own load, E / h per unit area), so the contact patch
-    grows with the force as more tiles are pressed (sim.scene._skin_xml).
+    grows with the force as more tiles are pressed (sim.surfaces.skin_xml).
 
     Attributes:
         modulus_pa: the foam's or stuffing's compressive modulus E, Pa.
@@ -316,7 +316,7 @@ OBJECT_SOURCES: dict[str, dict[str, Source]] = {
         "skin_depth": assumed("not given; the sponge's half thickness, 15 mm of foam"),
     },
 }
-# Each wall plate's moving mass and damping (sim.scene._wall_xml).
+# Each wall plate's moving mass and damping (sim.surfaces.wall_xml).
 WALL_MASS_KG = declare(
     "object.wall_mass",
     0.002,

@@ -11,10 +11,13 @@ import mujoco
 import numpy as np
 from scipy.optimize import brentq, minimize, root
 
+from grasplab.core.signals import N_SENSED
 from grasplab.sim import vec3
-from grasplab.sim.hand import FINGER_NAMES, HandParams, pad_point
+from grasplab.sim.fingers import pad_point
+from grasplab.sim.hand import FINGER_NAMES, SENSED, HandParams
+from grasplab.sim.mjcf import scene_xml
 from grasplab.sim.objects import OBJECTS
-from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError, scene_xml
+from grasplab.sim.scene import GRASP_FINGERS, GraspPlan, SceneConfig, SceneError
 
 # A power grasp holds the object against the palm: the palm is the surface the fingers press
 # it onto. Planned 3 mm off it, the fingers' forces were not in balance while the weld held
@@ -58,8 +61,8 @@ def _pad_points(
     mujoco.mj_kinematics(m, d)
     palm = d.body("palm")
     rot = palm.xmat
-    out = np.empty((3, 2, 3))
-    for i, f in enumerate(("thumb", "index", "middle")):
+    out = np.empty((N_SENSED, 2, 3))
+    for i, f in enumerate(SENSED):
         body = d.body(f"{f}_dist")
         gid = m.geom(f"{f}_pad").id
         length = 2.0 * float(m.geom_size[gid, 1])
@@ -257,12 +260,23 @@ def _plan_power(cfg: SceneConfig) -> GraspPlan:
     )
 
 
-def solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
+def solve_plan(
+    object_name: str, grasp: str, hand: HandParams, like: GraspPlan | None = None
+) -> GraspPlan:
     """Place the object where the grasp's fingertips meet its sides.
 
     For bi- and tri-digital grasps, solve for the finger curl, thumb curl and thumb A/A angle
     that put the pads at the object's mid height on opposite sides of it. A power grasp puts
     the object against the palm, fingers and thumb wrapping it.
+
+    Args:
+        like: for an object placed like another (ObjectSpec.placed_like), that object's plan
+            for the grasp (sim.plans.plan_grasp gives it): the pinch is planned on its place
+            (plan_placed). Not used for a power grasp.
+
+    Raises:
+        SceneError: the hand cannot reach the grasp.
+        ValueError: an object placed like another, pinched, without that one's plan.
     """
     o = OBJECTS[object_name]
     fingers = GRASP_FINGERS[grasp]
@@ -270,9 +284,9 @@ def solve_plan(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     if grasp == "power":
         return _plan_power(cfg)
     if o.placed_like is not None:
-        from grasplab.sim.plans import plan_grasp
-
-        return plan_placed(object_name, grasp, hand, plan_grasp(o.placed_like, grasp, hand))
+        if like is None:
+            raise ValueError(f"{object_name} is placed like {o.placed_like}: give its plan")
+        return plan_placed(object_name, grasp, hand, like)
     m = mujoco.MjModel.from_xml_string(scene_xml(cfg, GraspPlan((0.1, 0.0, -0.1), 0.0, fingers)))
     d = mujoco.MjData(m)
     index_y = hand.fingers[0].base_m[1]

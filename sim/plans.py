@@ -14,7 +14,7 @@ from grasplab.core.jit import cache_dir
 from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.planner import solve_plan
-from grasplab.sim.scene import GraspPlan, SceneError
+from grasplab.sim.scene import GraspPlan, SceneConfig, SceneError
 
 # The catalogue's plans (`grasplab plans --write` computes them): data, the same on every
 # machine, where a solve on the machine at hand still rests on its libm (README
@@ -59,6 +59,16 @@ def plan_grasp(object_name: str, grasp: str, hand: HandParams) -> GraspPlan:
     return plan_from(entry["plan"])  # type: ignore[arg-type]
 
 
+def plan_scene(cfg: SceneConfig) -> GraspPlan:
+    """The grasp plan of a scene (plan_grasp): what World takes. Picklable, so a worker
+    can plan a scene while another one runs.
+
+    Raises:
+        SceneError: the hand cannot reach the grasp.
+    """
+    return plan_grasp(cfg.object_name, cfg.grasp, cfg.hand)
+
+
 def _cached(key: str, object_name: str, grasp: str, hand: HandParams) -> dict[str, object]:
     path = cache_dir("plans") / f"{key}.json"
     try:
@@ -75,7 +85,11 @@ def _cached(key: str, object_name: str, grasp: str, hand: HandParams) -> dict[st
 def solved(key: str, object_name: str, grasp: str, hand: HandParams) -> dict[str, object]:
     """A plan's entry as solved here: {"key", "plan"} or {"key", "error"}."""
     try:
-        return {"key": key, "plan": dataclasses.asdict(solve_plan(object_name, grasp, hand))}
+        like = OBJECTS[object_name].placed_like
+        # An object placed like another is pinched on that one's plan (sim.planner).
+        like_plan = plan_grasp(like, grasp, hand) if like is not None and grasp != "power" else None
+        plan = solve_plan(object_name, grasp, hand, like_plan)
+        return {"key": key, "plan": dataclasses.asdict(plan)}
     except SceneError as e:
         return {"key": key, "error": str(e)}
 

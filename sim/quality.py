@@ -61,7 +61,7 @@ def contacts(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int) ->
         if c.efc_address < 0:
             continue
         b1, b2 = int(model.geom_bodyid[c.geom1]), int(model.geom_bodyid[c.geom2])
-        # A giving wall's plates (sim.scene._wall_xml) are bodies inside the object's.
+        # A giving wall's plates (sim.surfaces.wall_xml) are bodies inside the object's.
         b1 = object_body_id if int(model.body_rootid[b1]) == object_body_id else b1
         b2 = object_body_id if int(model.body_rootid[b2]) == object_body_id else b2
         if object_body_id not in (b1, b2):

@@ -147,7 +147,7 @@ READINGS = ("contact", "sensor")
 # What the laws' fingertip force is read from: seed 000's FSRs under silicone caps, or (seed
 # 003's HIT hand) "four force/torque sensors (measuring the grasping force of each finger
 # except little finger), which is mounted at the base of finger" (sec. III). The base sensor
-# is MuJoCo's force sensor at the proximal phalanx's joint (sim.world.World.sense): the force
+# is MuJoCo's force sensor at the proximal phalanx's joint (sim.sensing.HandSensors): the force
 # the palm exerts on the whole finger, less the finger's own weight (a sensor tared at rest),
 # its magnitude through a first-order low-pass and white noise. A finger's tendon acts as a
 # joint torque, which the base's force does not carry.

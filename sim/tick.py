@@ -13,7 +13,7 @@ from grasplab.core.signals import O_ELASTIC, O_GRAVITY, O_TIP_NORMAL, O_TIP_POS,
 from grasplab.sim.drive import assist_force, encoder_reading
 from grasplab.sim.sensors import fsr_area_weight, fsr_read
 
-# Layout of sensordata, as written by sim.scene._sensors_xml: the five drives' positions
+# Layout of sensordata, as written by sim.sensordata.sensors_xml: the five drives' positions
 # (0-4) and velocities (5-9), then per sensed pad:
 TIPS = 10
 TIP_STRIDE = 7  # found, force (n, t1, t2), linvel (n, t1, t2)
@@ -31,7 +31,7 @@ WALL = CAPS + 3 * CAP_STRIDE
 
 
 def sensor_layout(n_walls: int) -> list[int]:
-    """Where sim.scene._sensors_xml's fixed sensors start in sensordata, in their order, by
+    """Where sim.sensordata.sensors_xml's fixed sensors start in sensordata, in their order, by
     the layout above (a scene's named sensors follow them); World checks its model against
     it, so that a sensor added out of place fails at build time, not as wrong readings."""
     out = list(range(TIPS))  # the drives' positions and velocities
@@ -46,9 +46,10 @@ def sensor_layout(n_walls: int) -> list[int]:
 # The sensor model's state, one float array: last encoder readings, filtered velocities,
 # the force through each cap's lag, each FSR's last contact weight.
 ENC_PREV, VEL_F, CAP, WEIGHT, SENSE_STATE = 0, 5, 10, 13, 16
-# The FSR row's entries (World._fsr_row): noise, threshold, range, lag factor, offsets (3),
-# drifts (3), the caps' normal and shear stiffness, the FSR's active radius, the caps' load
-# spread, and which load the FSR reads (1: normal to the contact, 0: normal to the sensor).
+# The FSR row's entries (sim.sensing.HandSensors._fsr_row): noise, threshold, range, lag
+# factor, offsets (3), drifts (3), the caps' normal and shear stiffness, the FSR's active
+# radius, the caps' load spread, and which load the FSR reads (1: normal to the contact, 0:
+# normal to the sensor).
 FSR_OFFSET, FSR_DRIFT, FSR_CAP_K, FSR_CAP_KT, FSR_RADIUS, FSR_SPREAD, FSR_ALONG_CONTACT = (
     4,
     7,
@@ -193,7 +194,7 @@ def model_terms(
     xmat: np.ndarray,
     xpos: np.ndarray,
 ) -> None:
-    """The hand's model terms into the observation's floats (World._model_terms): gravity
+    """The hand's model terms into the observation's floats (sim.terms.ModelTerms.fill): gravity
     T_g and spring T_e at slider level (w_bias qfrc_bias, w_spring (qpos - qpos_spring)),
     each sensed pad's J^T n on its slider, and the pads' centres and outward normals in the
     palm frame.

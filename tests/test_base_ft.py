@@ -46,7 +46,7 @@ def test_the_base_sensor_carries_the_contact_forces_on_its_finger() -> None:
     """Pressed on the fixed cup, each base reads the finger's contacts (the palm holds the
     finger against them: the same force, opposite), and its reading settles on that load."""
     cfg = SceneConfig("cup", "tri", start="fixed", force_sensor="base-ft")
-    w = World(cfg, seed=0, ft=BaseFtParams(noise_n=0.0))
+    w = World.build(cfg, seed=0, ft=BaseFtParams(noise_n=0.0))
     rig = Rig(w, make_controller("pd"), force_ref_n=(2.0, 1.0, 1.0))
     for _ in range(round(2.0 / w.dt)):
         rig.tick()
@@ -62,7 +62,7 @@ def test_the_base_sensor_reads_nothing_in_free_space_at_rest() -> None:
     under a tenth of that weight, and the reading is zero. (While the finger accelerates, its
     inertia loads the base: a real sensor there reads it too.)"""
     cfg = SceneConfig("orange", "tri", start="free", force_sensor="base-ft")
-    w = World(cfg, seed=0, ft=BaseFtParams(noise_n=0.0))
+    w = World.build(cfg, seed=0, ft=BaseFtParams(noise_n=0.0))
     rig = Rig(w, make_controller("pd"))
     for _ in range(round(1.5 / w.dt)):
         rig.tick()
@@ -74,8 +74,8 @@ def test_the_base_sensor_reads_nothing_in_free_space_at_rest() -> None:
 
 
 def test_only_base_ft_scenes_carry_the_base_sensors() -> None:
-    plain = World(SceneConfig("cup", "tri"))
-    based = World(SceneConfig("cup", "tri", force_sensor="base-ft"))
+    plain = World.build(SceneConfig("cup", "tri"))
+    based = World.build(SceneConfig("cup", "tri", force_sensor="base-ft"))
     assert based.model.nsensordata == plain.model.nsensordata + 3 * len(FINGERS)
     with pytest.raises(SceneError, match="force_sensor: unknown 'strain'; allowed: fsr, base-ft"):
         SceneConfig("cup", "tri", force_sensor="strain")
@@ -105,7 +105,7 @@ def test_the_link_sensor_sums_the_normal_forces_of_every_link_of_a_finger() -> N
     from grasplab.sim.sensors import LINK_CONTACTS, LINKS_FILTER_S
 
     cfg = SceneConfig("bottle", "power", start="fixed", force_sensor="links")
-    w = World(cfg, seed=0)
+    w = World.build(cfg, seed=0)
     rig = Rig(w, make_controller("pd"), force_ref_n=(4.0, 2.0, 2.0))
     for _ in range(round((0.6 + 10 * LINKS_FILTER_S) / w.dt)):
         rig.tick()

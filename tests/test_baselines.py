@@ -32,18 +32,19 @@ def _creep_rad_s(joint_xml: str) -> float:
 
 
 def test_the_hands_joint_friction_sticks_where_mujocos_default_creeps() -> None:
-    from grasplab.sim.hand import HandParams, _stiction
+    from grasplab.sim.fingers import stiction_xml
+    from grasplab.sim.hand import HandParams
 
     # MuJoCo's default frictionloss lets a finger joint creep under half its friction level.
     assert _creep_rad_s("") > 0.1
     # The hand's joints stick: the stopped fingers cannot roll along the object.
-    assert abs(_creep_rad_s(_stiction(HandParams()))) < 1e-4
+    assert abs(_creep_rad_s(stiction_xml(HandParams()))) < 1e-4
 
 
 @pytest.mark.slow
 def test_a_stopped_threshold_grasp_keeps_its_sliders_and_its_grip_for_5_s() -> None:
     ctrl = ThresholdController()
-    rig = Rig(World(SceneConfig("cup", "tri")), ctrl)
+    rig = Rig(World.build(SceneConfig("cup", "tri")), ctrl)
     rig.slip_enabled = False
     while rig.release_s is None or rig.world.time_s < rig.release_s + 0.5:
         rig.tick()
@@ -66,7 +67,7 @@ def test_the_scene_lets_go_only_once_every_threshold_ramp_has_stopped() -> None:
     still closes it reads a steady zero, and a release on steady forces alone dropped the egg
     (ThresholdController.grasp_formed)."""
     ctrl = ThresholdController()
-    rig = Rig(World(SceneConfig("egg", "tri")), ctrl)
+    rig = Rig(World.build(SceneConfig("egg", "tri")), ctrl)
     rig.slip_enabled = False
     while rig.release_s is None:
         rig.tick()
@@ -83,7 +84,7 @@ def test_the_scene_lets_go_only_once_every_threshold_ramp_has_stopped() -> None:
 def _threshold_grip(lag_s: float) -> tuple[float, float]:
     """Thumb threshold and the thumb's true normal force 0.5 s after it stopped."""
     ctrl = ThresholdController(ThresholdParams(grip_n=2.0))
-    world = World(SceneConfig("cup", "tri"), FsrParams(lag_s=lag_s, noise_v=0.0), seed=0)
+    world = World.build(SceneConfig("cup", "tri"), FsrParams(lag_s=lag_s, noise_v=0.0), seed=0)
     rig = Rig(world, ctrl)
     while ctrl.stopped_s[0] is None:
         rig.tick()

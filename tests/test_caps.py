@@ -1,4 +1,4 @@
-"""The silicone caps over the sensed pads (sim.hand._cap_xml) and the FSRs under them
+"""The silicone caps over the sensed pads (sim.fingers._cap_xml) and the FSRs under them
 (sim.tick.sense_hand, sim.sensors.fsr_area_weight, sim.caps.touch_places)."""
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def _pressed(world: World, finger: str, joint: str, force_n: float) -> float:
 @pytest.mark.parametrize("finger", SENSED)
 def test_a_cap_deflects_by_its_declared_stiffness_normal_and_across(finger: str) -> None:
     hand = HandParams()
-    world = World(SceneConfig("cup", "tri", start="free", hand=hand), QUIET)
+    world = World.build(SceneConfig("cup", "tri", start="free", hand=hand), QUIET)
     # The finger leans on its extension stop, so the load is the cap's alone.
     push = 2.0
     normal = _pressed(world, finger, "n", push)
@@ -64,7 +64,7 @@ def test_a_cap_deflects_by_its_declared_stiffness_normal_and_across(finger: str)
 
 
 def test_the_fsr_reads_the_caps_spring_force_through_eq11() -> None:
-    world = World(SceneConfig("cup", "tri", start="free"), QUIET)
+    world = World.build(SceneConfig("cup", "tri", start="free"), QUIET)
     obs = Observation()
     push = 3.0
     _pressed(world, "index", "n", push)
@@ -93,7 +93,9 @@ def _read_at(world: World, distance_m: float, press_m: float) -> float:
 
 @pytest.mark.parametrize("spread", [FSR_ACTIVE_RADIUS_M, 0.004, 0.008])
 def test_a_contact_off_the_active_disc_is_read_by_its_share_on_it(spread: float) -> None:
-    world = World(SceneConfig("cup", "tri"), FsrParams(noise_v=0.0, load_spread_radius_m=spread))
+    world = World.build(
+        SceneConfig("cup", "tri"), FsrParams(noise_v=0.0, load_spread_radius_m=spread)
+    )
     k = world.cfg.hand.cap_normal_n_per_m
     press = 2.0 / k  # 2 N on the cap
     centred = _read_at(world, 0.0, press)
@@ -153,7 +155,7 @@ def test_a_trials_fsr_errors_have_table1s_rms() -> None:
 
 
 def test_the_caps_sit_on_the_sensed_pads_only() -> None:
-    world = World(SceneConfig("cup", "power"), QUIET)
+    world = World.build(SceneConfig("cup", "power"), QUIET)
     m = world.model
     for f in ("thumb", "index", "middle", "ring", "little"):
         has_cap = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{f}_cap") >= 0

@@ -269,7 +269,7 @@ def test_state_has_no_side_effects_on_the_grasp(name: str) -> None:
 
     runs = []
     for ask in (False, True):
-        rig = Rig(World(SceneConfig("cup", "tri")), build_controller(name))
+        rig = Rig(World.build(SceneConfig("cup", "tri")), build_controller(name))
         forces = []
         for _ in range(1600):  # 0.8 s: closing, and the grasp forming
             rig.tick()

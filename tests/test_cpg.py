@@ -19,7 +19,7 @@ from grasplab.controllers.cpg import (
     load_cpg,
 )
 from grasplab.core.params import ParamError
-from grasplab.sim.metrics import ContactCounters
+from grasplab.sim.counters import ContactCounters
 
 
 def test_pibb_softmax_weights_and_new_mean_by_hand() -> None:

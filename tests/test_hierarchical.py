@@ -95,7 +95,7 @@ def test_partition_is_eq8_and_solves_eq7() -> None:
 
 def test_the_world_tells_the_law_its_hand_geometry_from_the_hand_model() -> None:
     hand = HandParams(pad_radius_ratio=0.9)
-    world = World(SceneConfig("cup", "tri", hand=hand))
+    world = World.build(SceneConfig("cup", "tri", hand=hand))
     obs = Observation()
     world.sense(obs)
     middle = hand.fingers[1]
@@ -108,7 +108,7 @@ def test_the_world_tells_the_law_its_hand_geometry_from_the_hand_model() -> None
     assert obs.drive_min[THUMB_AA] == pytest.approx(math.radians(hand.thumb_aa_range_deg[0]))
     # The interface's defaults are those of the default hand (pure tests use them).
     default = Observation()
-    World(SceneConfig("cup", "tri")).sense(default)
+    World.build(SceneConfig("cup", "tri")).sense(default)
     assert default.hand.pad_radius_m == pytest.approx(HandGeometry().pad_radius_m, abs=1e-4)
     assert default.hand.thumb_base_xz_m == pytest.approx(HandGeometry().thumb_base_xz_m)
 
@@ -280,7 +280,7 @@ def test_threshold_baseline_stops_at_x_and_half_x() -> None:
 
 
 def _hold(obj: str, ctrl: HierarchicalController | ThresholdController) -> Rig:
-    rig = Rig(World(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)
+    rig = Rig(World.build(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)
     while rig.world.time_s < 4.0:  # 3 s on the fingers alone after the 1 s hand-over
         rig.tick()
     return rig
@@ -314,7 +314,7 @@ def test_threshold_baseline_holds_the_egg_3_s_after_release() -> None:
 def test_object_position_and_grip_track_their_references() -> None:
     # Start pose shifted 0.05 rad toward the thumb, grip strength 3 N.
     ctrl = HierarchicalController(HierarchicalParams(alpha_shift_rad=0.05, grip_n=3.0))
-    rig = Rig(World(SceneConfig("cup", "tri")), ctrl, safety_factor=3.0)
+    rig = Rig(World.build(SceneConfig("cup", "tri")), ctrl, safety_factor=3.0)
     rig.slip_enabled = False  # the object moving on purpose is not to be taken for slip
     grips, errors = [], []
     while rig.world.time_s < 4.0:

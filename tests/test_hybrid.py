@@ -212,7 +212,7 @@ def test_every_hybrid_parameter_is_declared_with_unit_and_range() -> None:
 
 def _hold(obj: str) -> tuple[Rig, HybridController]:
     c = HybridController()
-    rig = Rig(World(SceneConfig(obj, "tri")), c, safety_factor=3.0)
+    rig = Rig(World.build(SceneConfig(obj, "tri")), c, safety_factor=3.0)
     while rig.world.time_s < 4.0:
         rig.tick()
     return rig, c
@@ -255,7 +255,7 @@ def test_held_cup_is_force_closure_from_its_true_contacts() -> None:
 @pytest.mark.slow
 def test_release_opens_the_hand_and_lets_the_cup_go() -> None:
     c = HybridController()
-    rig = Rig(World(SceneConfig("cup", "tri")), c, safety_factor=3.0)
+    rig = Rig(World.build(SceneConfig("cup", "tri")), c, safety_factor=3.0)
     while rig.release_s is None or rig.world.time_s < rig.release_s + 0.5:
         rig.tick()  # the scene lets go once the grasp has formed (the 2 s ramp is done)
     assert rig.recorder.m.outcome == "held"

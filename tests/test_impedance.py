@@ -337,7 +337,7 @@ def _grasp(obj: str) -> Run:
     from grasplab.sim.world import World
 
     ctrl = ImpedanceController()
-    rig = Rig(World(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)
+    rig = Rig(World.build(SceneConfig(obj, "tri")), ctrl, safety_factor=3.0)
     rig.slip_enabled = False  # the law's own force tracking, without slip prevention's raise
     forces, states, tick = [], [], 0
     while rig.world.time_s < 4.0:

@@ -6,7 +6,7 @@ import pytest
 
 from grasplab.core.signals import Command, Observation
 from grasplab.sim.metrics import MetricsRecorder
-from grasplab.sim.world import Truth
+from grasplab.sim.truth import Truth
 
 TRUTH = Truth(
     normal_n=(1.0, 0.5, 0.5),

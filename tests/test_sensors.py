@@ -89,7 +89,7 @@ def test_the_world_reads_its_drives_through_the_encoder() -> None:
     from grasplab.sim.scene import SceneConfig
     from grasplab.sim.world import World
 
-    w = World(SceneConfig("cup", "tri"))
+    w = World.build(SceneConfig("cup", "tri"))
     obs = Observation()
     for _ in range(40):
         w.step()

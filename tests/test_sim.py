@@ -19,7 +19,7 @@ from grasplab.sim.world import DivergenceError, World
 
 
 def test_hand_has_11_dof_and_5_actuated_drives() -> None:
-    w = World(SceneConfig("highlighter", "bi"))
+    w = World.build(SceneConfig("highlighter", "bi"))
     m = w.model
     hinges = [
         m.joint(i).name for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE
@@ -36,7 +36,7 @@ def test_hand_has_11_dof_and_5_actuated_drives() -> None:
 
 
 def test_free_finger_closes_along_its_underactuated_path() -> None:
-    w = World(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))  # object out of reach
+    w = World.build(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))  # object out of reach
     m, d = w.model, w.data
     h = w.cfg.hand
     target = h.tendon_slack_m + 0.008  # 8 mm past the slack
@@ -56,7 +56,7 @@ def test_free_finger_closes_along_its_underactuated_path() -> None:
 def test_a_slack_tendon_leaves_the_finger_open() -> None:
     """Within its slack (sim.hand, hand.tendon_slack) the slider moves and the finger does
     not: the tendon takes up only past it."""
-    w = World(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))
+    w = World.build(SceneConfig("cup", "tri", offset_m=(0.4, 0.0, 0.0)))
     m, d = w.model, w.data
     inside = 0.8 * w.cfg.hand.tendon_slack_m
     for _ in range(3000):
@@ -72,7 +72,7 @@ def test_a_slack_tendon_leaves_the_finger_open() -> None:
 def test_probe_follows_its_stroke_where_nothing_resists() -> None:
     """The arm (sim.perturb.ProbeArm) tracks its commanded stroke through its spring-damper:
     a push that starts 5 cm short of the cup, watched over its first second in the air."""
-    w = World(SceneConfig("cup", "tri"))
+    w = World.build(SceneConfig("cup", "tri"))
     push = ProbePush(onset_s=0.05, distance_m=0.01, speed_mps=0.04, gap_m=0.05)
     w.add_perturbation(push)
     seen = []
@@ -130,7 +130,7 @@ def test_fingers_reach_the_force_references_before_release() -> None:
 
 
 def test_divergence_is_detected_not_reported_as_numbers() -> None:
-    w = World(SceneConfig("cup", "tri"))
+    w = World.build(SceneConfig("cup", "tri"))
     w.data.qvel[:] = np.nan
     with pytest.raises(DivergenceError, match="NaN"):
         w.check_divergence()
@@ -223,12 +223,14 @@ def test_spec_validation_names_the_field() -> None:
 
 
 def test_a_sensor_out_of_place_fails_the_build_not_the_readings() -> None:
+    from grasplab.sim.mjcf import scene_xml
     from grasplab.sim.plans import plan_grasp
-    from grasplab.sim.scene import SceneConfig, SceneError, scene_xml
-    from grasplab.sim.world import World, check_sensor_layout
+    from grasplab.sim.scene import SceneConfig, SceneError
+    from grasplab.sim.sensordata import check_sensor_layout
+    from grasplab.sim.world import World
 
     cfg = SceneConfig("cup", "tri")
-    world = World(cfg)  # the shipped layout, the cup's wall plates included
+    world = World.build(cfg)  # the shipped layout, the cup's wall plates included
     check_sensor_layout(world.model, len(world.wall_axes))
     # One more sensor ahead of the pads' contacts shifts everything the tick reads.
     xml = scene_xml(cfg, plan_grasp("cup", "tri", cfg.hand)).replace(

@@ -1,4 +1,4 @@
-"""Soft objects that conform (sim.objects.Skin, sim.scene._skin_xml): under each sensed pad a
+"""Soft objects that conform (sim.objects.Skin, sim.surfaces.skin_xml): under each sensed pad a
 bed of sprung tiles, so the contact patch grows with the force, and each pad's truth is the
 sum of its contacts with the tiles."""
 
@@ -10,7 +10,7 @@ import pytest
 
 from grasplab.app.batch.trial import TrialSpec, build_rig
 from grasplab.sim.hand import SENSED
-from grasplab.sim.scene import SKIN_TILE_M
+from grasplab.sim.surfaces import SKIN_TILE_M
 from grasplab.sim.world import World
 
 INDEX = SENSED.index("index")

@@ -1,4 +1,4 @@
-"""The cup's giving wall (sim.objects.Wall, sim.scene._wall_xml): plates on sprung slides
+"""The cup's giving wall (sim.objects.Wall, sim.surfaces.wall_xml): plates on sprung slides
 where the sensed pads meet it, and "crushed" judged by how far a plate is pressed in."""
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def test_the_cup_is_crushed_by_its_walls_deflection_not_a_force() -> None:
 
 
 def test_a_rigid_object_has_no_plates_and_keeps_its_crush_force() -> None:
-    world = World(SceneConfig("egg", "tri", start="fixed"))
+    world = World.build(SceneConfig("egg", "tri", start="fixed"))
     assert world.wall_axes == {}
     assert not any(
         mujoco.mj_id2name(world.model, mujoco.mjtObj.mjOBJ_BODY, b).startswith("wall_")

@@ -30,7 +30,7 @@ def bench(steps: int, trials: bool = True, repeats: int = 5) -> dict[str, float]
     and report the median repeat (a shared machine's noise moves single runs by 20-40 %);
     then a Table 6 trial's wall time and, unless trials is False, the 72 trials of Table 6
     on all cores."""
-    rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
+    rig = Rig(World.build(SceneConfig("cup", "tri")), make_controller("parallel"))
     while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
         rig.tick()
     timer = rig.world.data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
@@ -134,7 +134,7 @@ def convergence() -> dict[str, list[dict[str, object]]]:
 def _ccd_curve() -> list[dict[str, object]]:
     out: list[dict[str, object]] = []
     for obj, grasp in (("cup", "tri"), ("egg", "bi"), ("highlighter", "bi")):
-        rig = Rig(World(SceneConfig(obj, grasp)), make_controller("parallel"))
+        rig = Rig(World.build(SceneConfig(obj, grasp)), make_controller("parallel"))
         m, d = rig.world.model, rig.world.data
         errs: dict[int, float] = dict.fromkeys(CCD_ITERATIONS, 0.0)
         while rig.world.time_s < 3.0:

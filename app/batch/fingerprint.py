@@ -52,7 +52,7 @@ def fixed_control_run(object_name: str = "cup", grasp: str = "tri") -> dict[str,
     """MuJoCo alone: the scene built from the shipped plan, the drives' actuators held at
     FIXED_CTRL, mj_step for FIXED_STEPS[0] steps with the object held, then FIXED_STEPS[1]
     after the scene lets go. Returns qpos, qvel and sensordata of every step."""
-    w = World(SceneConfig(object_name, grasp, HandParams()))
+    w = World.build(SceneConfig(object_name, grasp, HandParams()))
     m, d = w.model, w.data
     steps = sum(FIXED_STEPS)
     out = {k: np.empty((steps, n)) for k, n in (("qpos", m.nq), ("qvel", m.nv))}

@@ -113,7 +113,7 @@ def _world(object_name: str, grasp: str) -> World:
     in this process."""
     key = (object_name, grasp)
     if key not in _WORLDS:
-        _WORLDS[key] = World(SceneConfig(object_name, grasp, start="support"))
+        _WORLDS[key] = World.build(SceneConfig(object_name, grasp, start="support"))
     return _WORLDS[key]
 
 

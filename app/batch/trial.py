@@ -468,7 +468,7 @@ def trial_world(spec: TrialSpec, rng: np.random.Generator) -> tuple[World, Draw]
             reads=spec.fsr_reads,
         )
         ft = BaseFtParams(spec.ft_noise_n, spec.ft_bandwidth_hz, spec.ft_threshold_n)
-        return World(cfg, fsr, seed=spec.seed, ft=ft), var
+        return World.build(cfg, fsr, seed=spec.seed, ft=ft), var
     except SceneError as e:
         raise ParamError(str(e)) from None
 

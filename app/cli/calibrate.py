@@ -211,7 +211,7 @@ def stall_force() -> dict[str, Any]:
 
     rows: list[dict[str, Any]] = []
     for name, grasp in STALL_OBJECTS:
-        world = World(SceneConfig(name, grasp, start="fixed"))
+        world = World.build(SceneConfig(name, grasp, start="fixed"))
         m, d = world.model, world.data
         for motor in ("motor_index", "motor_middle", "motor_thumb_fe"):
             d.ctrl[m.actuator(motor).id] = m.actuator(motor).ctrlrange[1]

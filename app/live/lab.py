@@ -59,7 +59,7 @@ def build_world(object_name: str, grasp: str, seed: int) -> World:
     """
     SetScene(object=object_name, grasp=grasp).check()
     try:
-        return World(SceneConfig(object_name, grasp), seed=seed)
+        return World.build(SceneConfig(object_name, grasp), seed=seed)
     except SceneError as e:
         raise ParamError(str(e)) from None
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.records import Health, Snapshot
-from grasplab.sim.metrics import TRUE_SLIP_SPEED_MPS
+from grasplab.sim.tally import TRUE_SLIP_SPEED_MPS
 
 
 def take_snapshot(
