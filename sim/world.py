@@ -93,8 +93,9 @@ class World:
                 if m.body_rootid[m.jnt_bodyid[j]] == palm_root
             ]
         ).astype(int)
-        self._terms = ModelTerms(m, self.data, cfg.hand, self._tip_sites, self.drive_range())
-        drive_span = np.full(N_DOA, self._travel)
+        drive_range = self.drive_range()
+        self._terms = ModelTerms(m, self.data, cfg.hand, self._tip_sites, drive_range)
+        drive_span = np.full(N_DOA, self._travel)  # the encoders' (not hi - lo: its digits)
         drive_span[THUMB_AA] = self._aa_span
         self._skin = bool(self.skin_places)
         self._sensors = HandSensors(
@@ -103,7 +104,7 @@ class World:
             cfg.hand,
             cfg.force_sensor,
             self._skin,
-            self.drive_range()[0],
+            drive_range[0],
             drive_span,
             fsr or FsrParams(),
             self.ft,
