@@ -22,7 +22,7 @@ def test_a_trial_runs_its_duration_past_the_actual_release() -> None:
 
 
 def test_a_rollout_runs_its_duration_from_the_start_whenever_the_scene_lets_go() -> None:
-    world = World(SceneConfig("cup", "tri", start="support"))
+    world = World.build(SceneConfig("cup", "tri", start="support"))
     trial = Trial(Rig(world, make_controller("parallel")), 0.05, from_start=True).run()
     assert trial.ticks_run == round(0.05 / world.dt) == 100
     assert world.time_s == pytest.approx(0.05) and not world.released

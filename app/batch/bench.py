@@ -28,7 +28,7 @@ def bench(steps: int, repeats: int = 5) -> dict[str, float]:
     the grasp without its controller, another trajectory), `repeats` times `steps` ticks,
     and report the median repeat (a shared machine's noise moves single runs by 20-40 %);
     then a Table 6 trial's wall time."""
-    rig = Rig(World(SceneConfig("cup", "tri")), make_controller("parallel"))
+    rig = Rig(World.build(SceneConfig("cup", "tri")), make_controller("parallel"))
     while rig.world.time_s < 2.0:  # the grasp formed and handed over to the fingers
         rig.tick()
     timer = rig.world.data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)]
@@ -112,7 +112,7 @@ def convergence() -> dict[str, list[dict[str, object]]]:
 def _ccd_curve() -> list[dict[str, object]]:
     out: list[dict[str, object]] = []
     for obj, grasp in (("cup", "tri"), ("egg", "bi"), ("highlighter", "bi")):
-        rig = Rig(World(SceneConfig(obj, grasp)), make_controller("parallel"))
+        rig = Rig(World.build(SceneConfig(obj, grasp)), make_controller("parallel"))
         m, d = rig.world.model, rig.world.data
         errs: dict[int, float] = dict.fromkeys(CCD_ITERATIONS, 0.0)
         while rig.world.time_s < 3.0:

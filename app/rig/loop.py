@@ -26,7 +26,8 @@ from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_
 from grasplab.core.signals import N_SENSED, THUMB_AA, Command, Observation
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.perturb import Perturbation
-from grasplab.sim.world import Truth, World
+from grasplab.sim.truth import Truth
+from grasplab.sim.world import World
 
 CLOSE_RAMP_S = 0.3  # x_ds ramps from open to the planned touch positions
 # The scene lets go of the object once the fingertip forces are steady (seed 000: the arm
