@@ -140,8 +140,19 @@ def vector(
     return _field(default, meta | {"length": len(default), "source": source})
 
 
+_INFOS: dict[type, tuple[ParamInfo, ...]] = {}
+
+
 def param_infos(cls: type) -> tuple[ParamInfo, ...]:
-    """The spec of every parameter field of a params dataclass, in declaration order."""
+    """The spec of every parameter field of a params dataclass, in declaration order (read
+    once per class: an experiment's expansion asks tens of thousands of times)."""
+    infos = _INFOS.get(cls)
+    if infos is None:
+        infos = _INFOS[cls] = _read_infos(cls)
+    return infos
+
+
+def _read_infos(cls: type) -> tuple[ParamInfo, ...]:
     infos = []
     for f in dataclasses.fields(cls):
         if "unit" not in f.metadata:
@@ -177,22 +188,21 @@ def check_value(info: ParamInfo, value: object, *, prefix: str = "") -> ParamVal
     """Return value in the parameter's own type, or raise ParamError naming the field and
     what it allows."""
     label = f"{prefix}{info.name}"
-    allowed = info.allowed
     if info.kind == "choice":
         if isinstance(value, str) and value in info.choices:
             return value
-        raise ParamError(f"{label}: unknown {value!r}; {allowed}")
+        raise ParamError(f"{label}: unknown {value!r}; {info.allowed}")
     if info.kind == "switch":
         if isinstance(value, bool):
             return value
-        raise ParamError(f"{label}: expected true or false, got {value!r}; {allowed}")
+        raise ParamError(f"{label}: expected true or false, got {value!r}; {info.allowed}")
     if info.kind == "integer":
         if not _integral(value):
-            raise ParamError(f"{label}: {value!r} is not an integer; {allowed}")
+            raise ParamError(f"{label}: {value!r} is not an integer; {info.allowed}")
         return int(_number(info, label, value))
     if info.kind == "vector":
         if not isinstance(value, list | tuple) or len(value) != info.length:
-            raise ParamError(f"{label}: {value!r} is not {info.length} numbers; {allowed}")
+            raise ParamError(f"{label}: {value!r} is not {info.length} numbers; {info.allowed}")
         return tuple(_number(info, f"{label}[{i}]", v) for i, v in enumerate(value))
     return _number(info, label, value)
 
@@ -223,6 +233,9 @@ def check_range(
 ) -> float:
     """Return v as a float, or raise ParamError: not a (finite, integral) number, or outside
     [lo, hi]. The message starts with the name (none when empty) and gives the range."""
+    number = isinstance(v, int | float) and not isinstance(v, bool)
+    if number and (not integer or _integral(v)) and math.isfinite(v) and lo <= v <= hi:  # type: ignore[arg-type,operator]
+        return float(v)  # type: ignore[arg-type]
     allowed = f"allowed [{_fmt(lo)}, {_fmt(hi)}] {unit}".rstrip()
     prefix = f"{name}: " if name else ""
     if integer and not _integral(v):

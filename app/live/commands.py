@@ -107,6 +107,26 @@ class SetForceRefs(Command):
 
 
 @dataclass(frozen=True)
+class SetGrip(Command):
+    """A grip strength (the thumb's force; the opposing fingers share it, seed 001 eq. 8), some
+    fingers' own forces (the others kept), or back to the object's default. Merged with the
+    references running when the engine applies it, so two partial changes never lose one."""
+
+    kind: ClassVar[str] = "set_grip"
+    grip_n: float | None = None
+    thumb_n: float | None = None
+    index_n: float | None = None
+    middle_n: float | None = None
+    default: bool = False
+
+    def check(self) -> None:
+        for name in ("grip_n", "thumb_n", "index_n", "middle_n"):
+            if (v := getattr(self, name)) is not None:
+                check_field(GripControls, name, v)
+        check_field(GripControls, "default", self.default)
+
+
+@dataclass(frozen=True)
 class SetScene(Command):
     kind: ClassVar[str] = "set_scene"
     object: str = "cup"
@@ -196,6 +216,7 @@ COMMANDS: dict[str, type[Command]] = {
         SetSlip,
         SetSlipParams,
         SetForceRefs,
+        SetGrip,
         SetScene,
         SetReferences,
         Reset,

@@ -130,6 +130,12 @@ class EngineControls:
         """Desired fingertip forces (thumb, index, middle), N; None: the object's default."""
         return tuple(self.submit(c.SetForceRefs(refs=refs)))
 
+    def set_grip(self, **grip: float | bool | None) -> tuple[float, ...]:
+        """A grip strength (grip_n), some fingers' forces (thumb_n, index_n, middle_n; the
+        others kept) or default=True, merged with the running references on the engine
+        thread."""
+        return tuple(self.submit(c.SetGrip(**grip)))  # type: ignore[arg-type]
+
     def set_scene(self, object_name: str, grasp: str) -> tuple[str, str]:
         """Change object and grasp: the world is built here, in the caller's thread (planning
         takes up to a few seconds), then swapped in by the engine."""

@@ -24,6 +24,7 @@ from grasplab.app.live.commands import (
     Reset,
     SetController,
     SetForceRefs,
+    SetGrip,
     SetParams,
     SetReferences,
     SetScene,
@@ -31,7 +32,7 @@ from grasplab.app.live.commands import (
     SetSlipParams,
 )
 from grasplab.app.live.records import EngineEvent, PerturbationRecord, Settings
-from grasplab.app.rig import References, Rig, build_controller, references_from
+from grasplab.app.rig import References, Rig, build_controller, grip_refs, references_from
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.interface import Controller
@@ -215,6 +216,26 @@ class LiveLab:
         self.changed()
         return out
 
+    def _set_grip(self, cmd: SetGrip, _: World | None) -> tuple[float, ...]:
+        refs: tuple[float, float, float] | None
+        if cmd.default:
+            refs = None
+        elif cmd.grip_n is not None:
+            refs = grip_refs(cmd.grip_n, self.rig.grasp)
+        else:
+            given = (cmd.thumb_n, cmd.index_n, cmd.middle_n)
+            if all(v is None for v in given):
+                return self.rig.force_ref_n  # nothing asked: nothing changes
+            now = self.rig.force_ref_n
+            refs = (
+                now[0] if cmd.thumb_n is None else cmd.thumb_n,
+                now[1] if cmd.index_n is None else cmd.index_n,
+                now[2] if cmd.middle_n is None else cmd.middle_n,
+            )
+        out = self.rig.set_force_refs(refs)
+        self.changed()
+        return out
+
     def _set_scene(self, cmd: SetScene, prepared: World | None) -> tuple[str, str]:
         world = prepared or build_world(cmd.object, cmd.grasp, self.seed)
         custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
@@ -358,6 +379,7 @@ _HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
     SetSlip: LiveLab._set_slip,
     SetSlipParams: LiveLab._set_slip_params,
     SetForceRefs: LiveLab._set_force_refs,
+    SetGrip: LiveLab._set_grip,
     SetScene: LiveLab._set_scene,
     SetReferences: LiveLab._set_references,
     Reset: LiveLab._reset,

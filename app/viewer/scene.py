@@ -6,6 +6,7 @@ inside server.atomic(): poses at about 40 Hz, plots at 10 Hz, GUI values at 5 Hz
 
 from __future__ import annotations
 
+import functools
 import logging
 import threading
 import time
@@ -37,16 +38,18 @@ COLOR_FAILED = (200, 30, 30)
 TIP_NAMES = ("thumb", "index", "middle")
 
 
-def _mesh(geom_type: int, size: np.ndarray) -> trimesh.Trimesh | None:
-    """A MuJoCo primitive as a triangle mesh in the geom's frame (axis along z)."""
+@functools.cache
+def _mesh(geom_type: int, size: tuple[float, ...]) -> trimesh.Trimesh | None:
+    """A MuJoCo primitive as a triangle mesh in the geom's frame (axis along z), made once per
+    shape (the hand's are the same in every scene)."""
     t = mujoco.mjtGeom
     if geom_type == t.mjGEOM_BOX:
-        return trimesh.creation.box(extents=2.0 * size)
+        return trimesh.creation.box(extents=2.0 * np.array(size))
     if geom_type == t.mjGEOM_SPHERE:
         return trimesh.creation.icosphere(subdivisions=2, radius=float(size[0]))
     if geom_type == t.mjGEOM_ELLIPSOID:
         m = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
-        m.apply_scale(size)
+        m.apply_scale(np.array(size))
         return m
     if geom_type == t.mjGEOM_CYLINDER:
         return trimesh.creation.cylinder(radius=float(size[0]), height=2.0 * float(size[1]))
@@ -99,6 +102,9 @@ class Viewer:
         self.frames_published = 0
         self.plots = PlotSet(engine)
         load_tab_icons()
+        self._frames: dict[str, viser.FrameHandle] = {}
+        self._nodes: dict[str, tuple[object, viser.MeshHandle]] = {}
+        self._overlay: tuple[viser.LabelHandle, viser.SceneNodeHandle] | None = None
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
@@ -109,12 +115,18 @@ class Viewer:
     # --- scene -----------------------------------------------------------------------------
 
     def _build_scene(self, snap: Snapshot) -> _SceneHandles:
-        """Scene nodes for every visible body, created once per scene (object) version."""
+        """Scene nodes for every visible body, made when a scene (object) version first needs
+        them: a node whose body, geometry, colour and placement are unchanged is kept, so a
+        scene change sends only the new object's nodes (a full rebuild held the GIL for a
+        quarter of a second, long enough for the engine to drop ticks)."""
         model = snap.model
         scene = self.server.scene
-        scene.reset()
-        scene.set_up_direction("+z")
-        scene.add_grid("/floor", width=0.6, height=0.6, cell_size=0.02, section_size=0.1)
+        if not self._nodes:
+            scene.reset()
+            scene.set_up_direction("+z")
+            scene.add_grid("/floor", width=0.6, height=0.6, cell_size=0.02, section_size=0.1)
+        old_frames, old_nodes = self._frames, self._nodes
+        self._frames, self._nodes = {}, {}
         bodies: dict[int, viser.FrameHandle] = {}
         pads: list[viser.MeshHandle] = []
         object_mesh = None
@@ -123,43 +135,61 @@ class Viewer:
             b = int(model.geom_bodyid[g])
             if b == 0 or model.geom_group[g] >= 3:
                 continue  # the floor plane, and the slider and cable internals
-            mesh = _mesh(int(model.geom_type[g]), model.geom_size[g])
-            if mesh is None:
+            geom_type, size = int(model.geom_type[g]), tuple(float(x) for x in model.geom_size[g])
+            if _mesh(geom_type, size) is None:
                 continue
+            body = f"/world/{model.body(b).name}"
             if b not in bodies:
-                bodies[b] = scene.add_frame(
-                    f"/world/{model.body(b).name}",
-                    show_axes=False,
-                    position=snap.body_pos[b],
-                    wxyz=snap.body_quat[b],
-                )
-            name = model.geom(g).name or f"geom{g}"
+                frame = old_frames.pop(body, None) or scene.add_frame(body, show_axes=False)
+                frame.position, frame.wxyz = snap.body_pos[b], snap.body_quat[b]
+                bodies[b] = self._frames[body] = frame
+            path = f"{body}/{model.geom(g).name or f'geom{g}'}"
             rgba = model.geom_rgba[g]
-            handle = scene.add_mesh_simple(
-                f"/world/{model.body(b).name}/{name}",
-                vertices=mesh.vertices.astype(np.float32),
-                faces=mesh.faces.astype(np.uint32),
-                color=(int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2])),
-                position=model.geom_pos[g],
-                wxyz=model.geom_quat[g],
-            )
-            if name.endswith("_pad") and name[:-4] in TIP_NAMES:
+            color = (int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2]))
+            key = (geom_type, size, tuple(model.geom_pos[g]), tuple(model.geom_quat[g]))
+            kept = old_nodes.pop(path, None)
+            if kept is not None and kept[0] == key:
+                handle = kept[1]
+                if handle.color != color:
+                    handle.color = color
+            else:
+                if kept is not None:
+                    kept[1].remove()
+                mesh = _mesh(geom_type, size)
+                assert mesh is not None
+                handle = scene.add_mesh_simple(
+                    path,
+                    vertices=mesh.vertices.astype(np.float32),
+                    faces=mesh.faces.astype(np.uint32),
+                    color=color,
+                    position=model.geom_pos[g],
+                    wxyz=model.geom_quat[g],
+                )
+            self._nodes[path] = (key, handle)
+            if path.endswith("_pad") and path.split("/")[-1][:-4] in TIP_NAMES:
                 pads.append(handle)
             if b == obj_id:
                 object_mesh = handle
+        for _, handle in old_nodes.values():  # what the new scene does not have
+            handle.remove()
+        for frame in old_frames.values():
+            frame.remove()
         pads.sort(key=lambda h: TIP_NAMES.index(h.name.split("/")[-1][:-4]))
-        label = scene.add_label(
-            f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
-        )
+        if self._overlay is None:
+            status = scene.add_label(
+                f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
+            )
+            forces = scene.add_arrows(
+                "/forces",
+                points=np.zeros((3, 2, 3), dtype=np.float32),
+                colors=np.array([COLOR_CONTACT] * 3, dtype=np.uint8),
+                shaft_radius=0.0015,
+                head_radius=0.003,
+                head_length=0.005,
+            )
+            self._overlay = (status, forces)
+        label, arrows = self._overlay
         label.visible = False
-        arrows = scene.add_arrows(
-            "/forces",
-            points=np.zeros((3, 2, 3), dtype=np.float32),
-            colors=np.array([COLOR_CONTACT] * 3, dtype=np.uint8),
-            shaft_radius=0.0015,
-            head_radius=0.003,
-            head_length=0.005,
-        )
         return _SceneHandles(bodies, pads, object_mesh, label, arrows, snap.settings.scene_version)
 
     def _publish_poses(self, snap: Snapshot) -> None:

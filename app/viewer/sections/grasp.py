@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from grasplab.app.live.records import Settings
 from grasplab.app.live.settings import FORCE_MAX_N, GripControls, SceneControls
-from grasplab.app.rig import grip_refs
 from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.inputs import Handle, spec_input
 
@@ -19,7 +18,7 @@ class GraspSection:
         ctx.control(self.grasp, lambda v: e.set_scene(str(self.object.value), str(v)))
         self.grip = ctx.control(
             spec_input(gui, GripControls, "grip_n", st.force_ref_n[0]),
-            lambda v: e.set_force_refs(grip_refs(float(v), str(self.grasp.value))),
+            lambda v: e.set_grip(grip_n=float(v)),
         )
         ctx.button("Default grip", lambda: e.set_force_refs(None))
         self.slip = ctx.control(

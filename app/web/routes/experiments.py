@@ -3,6 +3,10 @@ in the lab's worker processes; its progress, then its results and its report."""
 
 from __future__ import annotations
 
+import asyncio
+import multiprocessing
+import threading
+from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Path, Request
@@ -17,10 +21,81 @@ from grasplab.core.params import ParamError
 # A posted experiment runs in the lab's few workers: bounded, as every request is.
 MAX_TRIALS = 2000
 MAX_QUEUED = 4  # experiments queued or running at once
+# A posted spec is expanded trial by trial to be checked: bounded before it is read, so that a
+# large body is refused without costing the lab (the base run's trials times the scans'
+# values is what the expansion visits).
+MAX_EXPANDED = 20 * MAX_TRIALS
+CATALOGUE_TIMEOUT_S = 120.0
+
+
+def catalogue_listing() -> list[dict[str, Any]]:
+    """The shipped experiments: name, paper, figure, what they measure, trial count (reading
+    the 28 files expands every trial: seconds of CPU, run in a process of its own)."""
+    out = []
+    for name in catalogue():
+        exp = load(name)
+        out.append(
+            {
+                "name": name,
+                "paper": exp.paper,
+                "figure": exp.figure,
+                "measures": exp.measures,
+                "trials": exp.trial_count,
+            }
+        )
+    return out
+
+
+class _Listing:
+    """The catalogue's listing, read once in a spawned process (not a thread of the lab's:
+    seconds under the GIL would make the engine drop ticks), started when the router is made
+    for a lab with experiment workers, and again after a failure."""
+
+    def __init__(self) -> None:
+        self._future: Future[list[dict[str, Any]]] | None = None
+        self._lock = threading.Lock()
+
+    def future(self) -> Future[list[dict[str, Any]]]:
+        with self._lock:
+            fut = self._future
+            if fut is None or (fut.done() and fut.exception() is not None):
+                pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+                fut = self._future = pool.submit(catalogue_listing)
+                pool.shutdown(wait=False)  # the process ends with its one job
+            return fut
+
+
+def _spec_size(spec: dict[str, Any]) -> int:
+    """An upper bound of the runs a posted spec's check expands, from its raw tables: the
+    cells times the seeds, times one plus the scans' values."""
+
+    def count(x: object, default: int = 1) -> int:
+        return len(x) if isinstance(x, list) else default
+
+    seeds = spec.get("seeds", 1)
+    n_seeds = seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else count(seeds)
+    base = count(spec.get("rows"), 0) * count(spec.get("columns")) * max(n_seeds, 1)
+    scans = spec.get("scan", [])
+    values = sum(count(sc.get("values"), 0) for sc in scans if isinstance(sc, dict))
+    return base * (1 + values) if isinstance(scans, list) else base
+
+
+def _parse_checked(body: dict[str, Any]) -> Any:
+    exp = load(body["name"]) if "name" in body else parse(body["spec"], "spec")
+    count = exp.trial_count + exp.scan_trial_count()  # a scan runs the table per value
+    if count > MAX_TRIALS:
+        raise ParamError(
+            f"spec: {count} trials is too many for the lab; allowed up to "
+            f"{MAX_TRIALS} (run larger ones with grasplab experiment run)"
+        )
+    return exp
 
 
 def router(lab: Lab) -> APIRouter:
     r = APIRouter(tags=["experiments"])
+    listing = _Listing()
+    if lab.experiments is not None:
+        listing.future()  # ready by the time someone asks
 
     @r.get("/api/experiments", responses=READ)
     def list_experiments() -> list[dict[str, Any]]:
@@ -32,21 +107,13 @@ def router(lab: Lab) -> APIRouter:
         ]
 
     @r.get("/api/experiment-catalogue", responses=READ)
-    def list_catalogue() -> list[dict[str, Any]]:
+    async def list_catalogue() -> list[dict[str, Any]]:
         """The papers' experiments shipped with the lab: name, paper, figure, trial count."""
-        out = []
-        for name in catalogue():
-            exp = load(name)
-            out.append(
-                {
-                    "name": name,
-                    "paper": exp.paper,
-                    "figure": exp.figure,
-                    "measures": exp.measures,
-                    "trials": exp.trial_count,
-                }
-            )
-        return out
+        fut = asyncio.wrap_future(listing.future())
+        try:
+            return await asyncio.wait_for(asyncio.shield(fut), CATALOGUE_TIMEOUT_S)
+        except TimeoutError:
+            raise HTTPException(503, "experiment-catalogue: still being read; retry") from None
 
     @r.post(
         "/api/experiments",
@@ -67,13 +134,12 @@ def router(lab: Lab) -> APIRouter:
             raise HTTPException(
                 429, f"experiments: {len(busy)} queued or running; allowed {MAX_QUEUED} at once"
             )
-        exp = load(body["name"]) if "name" in body else parse(body["spec"], "spec")
-        count = exp.trial_count + exp.scan_trial_count()  # a scan runs the table per value
-        if count > MAX_TRIALS:
+        if "spec" in body and (size := _spec_size(body["spec"])) > MAX_EXPANDED:
             raise ParamError(
-                f"spec: {count} trials is too many for the lab; allowed up to "
-                f"{MAX_TRIALS} (run larger ones with grasplab experiment run)"
+                f"spec: up to {size} trials to check is too many for the lab; allowed up to "
+                f"{MAX_TRIALS} trials (run larger ones with grasplab experiment run)"
             )
+        exp = await asyncio.to_thread(_parse_checked, body)  # off the event loop
         return lab.experiments.submit(exp).to_dict()
 
     @r.get("/api/experiments/{job_id}", responses=error_responses(404, 422))
