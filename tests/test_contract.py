@@ -44,14 +44,6 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
                 # did once: an error in the tool, not in the API.
                 "--workers",
                 "1",
-                "--request-timeout",
-                "30",
-                # A scene change plans the new grasp in the request (sim.planner: a multi-start
-                # optimisation, up to about 10 s for the bottle on this 2-core machine, more
-                # under load): the response-time check's default 10 s would flag the planner,
-                # not the contract. Issue 13 (throughput) owns that latency.
-                "--max-response-time",
-                "30",
                 "--no-color",
             ],
             capture_output=True,
@@ -63,10 +55,11 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
         assert p.returncode == 0, f"schemathesis found failures:\n{summary}\n{p.stderr[-2000:]}"
         with served.client() as c:  # whatever the run left, the engine still steps
             assert c.patch("/api/run", json={"paused": False, "speed": 1.0}).status_code == 200
-            before = c.get("/api/state").json()["health"]["ticks"]
-            time.sleep(1.0)
-            after = c.get("/api/state").json()["health"]["ticks"]
-        assert after > before, "the engine stopped stepping"
+            before = c.get("/api/state").json()["health"]
+            time.sleep(2.0)
+            after = c.get("/api/state").json()["health"]
+        assert after["ticks"] > before["ticks"], "the engine stopped stepping"
+        print(f"contract: engine afterwards at {after['rtf']:.2f} of real time, {after}")
     finally:
         log = stop_server(served)
     assert "Traceback" not in log, log[-4000:]

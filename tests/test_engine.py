@@ -12,6 +12,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
+from grasplab.app.live.commands import from_dict
 from grasplab.app.live.controls import COMMAND_TIMEOUT_S
 from grasplab.app.live.engine import ConflictError, Engine
 from grasplab.app.live.telemetry import Telemetry
@@ -204,3 +205,28 @@ def test_a_command_that_changes_nothing_is_not_logged(engine: Engine) -> None:
     assert len(engine.lab.log) == n
     engine.set_params({"kd_ns_per_m": float(kd) + 1.0})  # type: ignore[arg-type]
     assert len(engine.lab.log) == n + 1 and engine.lab.log[-1][1].kind == "set_params"
+
+
+def test_concurrent_partial_grips_both_land_and_replay(engine: Engine) -> None:
+    """Two partial grip changes at once: each is merged with the references running when
+    the engine applies it, so neither overwrites the other with a stale copy."""
+    before = engine.snapshot().settings.force_ref_n
+    t1 = threading.Thread(target=engine.set_grip, kwargs={"thumb_n": 2.5})
+    t2 = threading.Thread(target=engine.set_grip, kwargs={"middle_n": 1.75})
+    t1.start()
+    t2.start()
+    t1.join()
+    t2.join()
+    refs = engine.snapshot().settings.force_ref_n
+    assert (refs[0], refs[1], refs[2]) == (2.5, before[1], 1.75)
+    logged = [cmd for _, cmd in engine.session().commands if cmd.kind == "set_grip"]
+    asked = {k for cmd in logged for k, v in cmd.to_dict().items() if v not in (None, False)}
+    assert asked == {"kind", "thumb_n", "middle_n"}  # logged as asked, to be merged on replay
+    assert [from_dict(cmd.to_dict()) for cmd in logged] == logged
+
+
+def test_a_bad_grip_names_its_field_and_changes_nothing(engine: Engine) -> None:
+    before = engine.snapshot().settings.force_ref_n
+    with pytest.raises(ParamError, match=r"index_n: -1 is out of range; allowed \[0, 20\] N"):
+        engine.set_grip(index_n=-1.0)
+    assert engine.snapshot().settings.force_ref_n == before

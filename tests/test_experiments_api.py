@@ -37,6 +37,16 @@ def test_the_catalogue_lists_the_shipped_experiments(lab: Lab) -> None:
             },
             "spec: 4000 trials is too many for the lab; allowed up to 2000",
         ),
+        (  # refused from its size before a trial is expanded
+            {
+                "spec": {
+                    **SMALL,
+                    "seeds": 1000,
+                    "scan": [{"path": "trial.pushes", "values": list(range(1, 100))}],
+                }
+            },
+            "trials to check is too many for the lab; allowed up to 2000 trials",
+        ),
     ],
 )
 def test_a_bad_experiment_request_is_422_naming_the_field(

@@ -18,7 +18,7 @@ import numpy as np
 
 from grasplab.app.live import commands as c
 from grasplab.app.live.controls import EngineControls, Job
-from grasplab.app.live.lab import LiveLab
+from grasplab.app.live.lab import LIVE_SAFETY, LiveLab, build_world
 from grasplab.app.live.quality import QualityWorker
 from grasplab.app.live.records import (
     ConflictError,
@@ -29,7 +29,9 @@ from grasplab.app.live.records import (
 from grasplab.app.live.snapshot import take_snapshot
 from grasplab.app.live.telemetry import Telemetry
 from grasplab.app.live.trace import LawTrace
-from grasplab.app.rig import SERIES_COLUMNS, Rig
+from grasplab.app.rig import SERIES_COLUMNS, Rig, build_controller
+from grasplab.controllers import CONTROLLERS
+from grasplab.controllers.slip import SlipParams
 from grasplab.sim.world import World
 
 __all__ = ["ConflictError", "Engine", "EngineError", "Snapshot"]
@@ -39,6 +41,7 @@ PUBLISH_PERIOD_S = 0.01  # snapshots at 100 Hz, and at once after a command
 MAX_BEHIND_S = 0.2  # further behind schedule than this: skip ahead and count dropped ticks
 TELEMETRY_S = 60.0
 RECORDING_MAX_S = 600.0
+WARM_UP_TICKS = 20  # per law, before the clock starts (Engine.warm_up)
 
 
 class Engine(EngineControls):
@@ -95,10 +98,22 @@ class Engine(EngineControls):
     def start(self) -> None:
         if self._thread is not None:
             return
+        self.warm_up()
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="grasplab-engine", daemon=True)
         self._thread.start()
         self.quality.start()
+
+    def warm_up(self) -> None:
+        """Tick a throwaway copy of the lab's scene with every law before the clock runs:
+        the tick's kernels load from their cache (or compile, once per version of the code,
+        about 20 s) here instead of as ticks the engine would drop."""
+        world = build_world(self.lab.rig.object_name, self.lab.rig.grasp, 0)
+        for name in CONTROLLERS:
+            rig = Rig(world, build_controller(name), SlipParams(), None, LIVE_SAFETY)
+            rig.slip_enabled = True
+            for _ in range(WARM_UP_TICKS):
+                rig.tick()
 
     def stop(self, timeout: float = 5.0) -> None:
         self._stop.set()

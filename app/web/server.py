@@ -68,9 +68,10 @@ def build_lab(
     pose_model: str | None = None,
     results: Path | None = None,
 ) -> Lab:
-    """Start the engine and the viewer; the API server is configured, not yet running."""
+    """Start the engine and the viewer; the API server is configured, not yet running. The
+    engine's clock starts last: what is set up before it (worker processes, the viewer's
+    scene) costs it no ticks."""
     engine = Engine(object_name, grasp, pose_model=pose_model)
-    engine.start()
     jobs = TrialJobs(workers)
     learning = LearningJobs(workers)
     experiments = ExperimentJobs(workers, results)
@@ -78,6 +79,7 @@ def build_lab(
     viewer.start()
     app = create_app(engine, jobs, learning, experiments, token=token, viser_port=viewer.port)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
+    engine.start()
     return Lab(engine, viewer, jobs, uvicorn.Server(config), learning, experiments)
 
 
