@@ -19,6 +19,7 @@ import functools
 import hashlib
 import importlib.util
 import os
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar, cast
@@ -51,13 +52,39 @@ def code_hash() -> str:
     return h.hexdigest()[:16]
 
 
+KEEP_VERSIONS = 4  # the newest versions' caches kept of each kind (a checkout's branches)
+
+
 def cache_dir(what: str) -> Path:
     """Where this version of the code keeps what it computed once (`kernels`, `plans`):
-    $GRASPLAB_CACHE/WHAT/HASH, by default under the user's cache folder."""
+    $GRASPLAB_CACHE/WHAT/HASH, by default under the user's cache folder. The first use in a
+    process marks it used and prunes all but the KEEP_VERSIONS most recently used."""
     root = os.environ.get("GRASPLAB_CACHE")
     if root is None:
         root = str(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "grasplab")
-    return Path(root) / what / code_hash()
+    path = Path(root) / what / code_hash()
+    _used(path)
+    return path
+
+
+@functools.cache
+def _used(path: Path) -> None:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        os.utime(path)
+        prune(path.parent, KEEP_VERSIONS)
+    except OSError:  # a read-only cache is still a cache
+        pass
+
+
+def prune(folder: Path, keep: int) -> list[Path]:
+    """Remove all but the `keep` most recently used version folders in folder; the removed."""
+    versions = sorted(
+        (p for p in folder.iterdir() if p.is_dir()), key=lambda p: p.stat().st_mtime, reverse=True
+    )
+    for old in versions[keep:]:
+        shutil.rmtree(old, ignore_errors=True)
+    return versions[keep:]
 
 
 # numba reads it when a kernel is made; a folder the user chose is theirs.

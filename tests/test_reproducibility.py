@@ -157,3 +157,34 @@ def test_table6_outcomes_agree_with_the_recording(tmp_path: Path) -> None:
     for cell, (a, b) in cells.items():
         p = float(fisher_exact([_held(a), _held(b)]).pvalue)
         assert p >= ALPHA, f"cell {cell}: held {_held(a)} against {_held(b)}, p = {p:.2g}"
+
+
+_PLAIN_PYTHON_RUN = """
+import numpy as np
+from grasplab.app.batch import fingerprint as fp
+from grasplab.app.batch.trial import TrialSpec, run_trial
+r = run_trial(TrialSpec(**{**fp.TRIALS["cup-push"], "duration_s": 1.0}), record=True)
+print(fp.digest({k: np.asarray(v, dtype=float) for k, v in r.series.items()}))
+"""
+
+
+@pytest.mark.slow
+def test_the_kernels_run_as_plain_python_to_the_same_trajectory() -> None:
+    """NUMBA_DISABLE_JIT=1 (a debugger's way in) runs every kernel as the Python it is
+    written in: the same trial, digit for digit."""
+    import os
+    import subprocess
+    import sys
+
+    def digest(**env: str) -> str:
+        out = subprocess.run(
+            [sys.executable, "-c", _PLAIN_PYTHON_RUN],
+            env={**os.environ, **env},
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.split()[-1]
+
+    assert digest(NUMBA_DISABLE_JIT="1") == digest()
