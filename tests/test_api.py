@@ -79,6 +79,8 @@ def test_grip_strength_sets_the_fingertip_references(lab: Lab) -> None:
     assert s["settings"]["force_ref_n"] == [1.2, 0.6, 0.6]
     g = lab.set_grip(index_n=0.9)
     assert (g["thumb_n"], g["index_n"]) == (1.2, 0.9)
+    # null is "not given" (the schema allows it): nothing changes
+    assert lab.request("PUT", "/api/grip", json={"default": None, "thumb_n": None}) == g
     assert lab.set_grip(default=True) == default
 
 

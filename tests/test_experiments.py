@@ -261,8 +261,8 @@ def test_counts_a_filtered_mean_and_the_grid_map(tmp_path: Path) -> None:
     closed = [float(r["epsilon"]) for r in rows if r["force_closure"] == "1.0"]
     assert m["n"]["mean"] == 3.0 and m["fc"]["mean"] == len(closed)
     assert m["eps"]["n"] == len(closed)
-    if closed:
-        assert m["eps"]["mean"] == pytest.approx(sum(closed) / len(closed))
+    assert closed, "no start closed the grasp: the epsilon mean is not tested"
+    assert m["eps"]["mean"] == pytest.approx(sum(closed) / len(closed))
     # Order statistics (seed 002 Fig. 5's best and worst grasps): one trial's value, untested.
     walls = sorted(float(r["wall_s"]) for r in rows)
     assert (m["top"]["mean"], m["next"]["mean"], m["least"]["mean"]) == (

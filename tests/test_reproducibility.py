@@ -163,7 +163,7 @@ _PLAIN_PYTHON_RUN = """
 import numpy as np
 from grasplab.app.batch import fingerprint as fp
 from grasplab.app.batch.trial import TrialSpec, run_trial
-r = run_trial(TrialSpec(**{**fp.TRIALS["cup-push"], "duration_s": 1.0}), record=True)
+r = run_trial(TrialSpec(**{**fp.TRIALS["cup-push"], "duration_s": 1.2}), record=True)
 print(fp.digest({k: np.asarray(v, dtype=float) for k, v in r.series.items()}))
 """
 

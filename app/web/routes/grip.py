@@ -35,7 +35,8 @@ def router(lab: Lab) -> APIRouter:
         """A grip strength (the thumb's force; the opposing fingers share it), some fingers'
         own forces (the others kept), or default: true. An empty body changes nothing."""
         body = validate(models.GRIP_IN, await read_json(request))
-        await engine.submit_async(c.SetGrip(**body))  # merged on the engine thread
+        given = {k: v for k, v in body.items() if v is not None}  # null: not given
+        await engine.submit_async(c.SetGrip(**given))  # merged on the engine thread
         return grip_dict()
 
     return r
