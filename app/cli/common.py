@@ -7,7 +7,7 @@ import argparse
 import sys
 from collections.abc import Callable
 
-from grasplab.core.params import ParamError, check_range
+from grasplab.core.params import ParamError, ParamInfo, check_range, param_infos
 
 EXIT_BAD_INPUT = 2
 
@@ -62,3 +62,46 @@ def vector3(unit: str, names: str = "x,y,z") -> Callable[[str], tuple[float, flo
         return (a, b, c)
 
     return parse
+
+
+def spec_options(
+    parser: argparse.ArgumentParser,
+    spec: type,
+    names: tuple[str, ...],
+    *,
+    required: tuple[str, ...] = (),
+    defaults: dict[str, object] | None = None,
+) -> None:
+    """Options generated from a spec'd dataclass's declarations (core.params): --NAME with the
+    field's type, range or choices, default and doc, so that the command line allows what the
+    HTTP schema and the dashboard allow, by construction. defaults: where the command's own
+    default differs (None: "the declared one, resolved later")."""
+    infos = {i.name: i for i in param_infos(spec)}
+    for name in names:
+        info = infos[name]
+        flag = "--" + name.replace("_", "-")
+        default = (defaults or {}).get(name, info.default)
+        kw: dict[str, object] = {"help": _help(info, name in required), "dest": name}
+        if name in required:
+            kw["required"] = True
+        else:
+            kw["default"] = default
+        if info.kind == "choice":
+            kw["choices"] = list(info.choices)
+        elif info.kind == "switch":
+            kw["action"] = argparse.BooleanOptionalAction
+        elif info.kind in ("number", "integer"):
+            kw["type"] = ranged(info.min, info.max, info.unit, info.kind == "integer")
+            kw["metavar"] = info.unit.upper().replace(" ", "_") or "N"
+        else:
+            raise TypeError(f"{spec.__name__}.{name}: no option for a {info.kind}")
+        parser.add_argument(flag, **kw)  # type: ignore[arg-type]
+
+
+def _help(info: ParamInfo, required: bool) -> str:
+    text = info.doc
+    if info.kind in ("number", "integer"):
+        text += f"; {info.allowed}"
+    if not required and info.kind != "switch":
+        text += f" (default: {info.default})"
+    return text.replace("%", "%%")

@@ -7,10 +7,10 @@ import argparse
 import json
 from typing import Any
 
-from grasplab.app.cli.common import fail, ranged
+from grasplab.app.batch.learning_jobs import LearningSpec
+from grasplab.app.cli.common import fail, ranged, spec_options
 from grasplab.app.experiments import ALIASES, BACKENDS
 from grasplab.controllers.cpg import CPG_PRESETS
-from grasplab.sim.objects import GRASPS, OBJECTS
 
 
 def add_commands(sub: Any) -> None:
@@ -51,8 +51,7 @@ def add_commands(sub: Any) -> None:
         "cpg", help="seed 000's CPG trajectories by PIBB (eqs. 1-6): K rollouts per period"
     )
     lc.set_defaults(run=run_learn_cpg)
-    lc.add_argument("--object", required=True, choices=list(OBJECTS))
-    lc.add_argument("--grasp", required=True, choices=list(GRASPS))
+    spec_options(lc, LearningSpec, ("object", "grasp"), required=("object", "grasp"))
     lc.add_argument(
         "--init",
         default="zero",
@@ -60,16 +59,7 @@ def add_commands(sub: Any) -> None:
         help="the initial mean: zero, a learned file, or a Table 5 preset "
         f"({', '.join(CPG_PRESETS)})",
     )
-    lc.add_argument("--periods", type=ranged(1, 1000, integer=True), default=50, help="M")
-    lc.add_argument("--rollouts", type=ranged(2, 64, integer=True), default=8, help="K")
-    lc.add_argument("--seed", type=ranged(0, 2**32 - 1, integer=True), default=0)
-    lc.add_argument(
-        "--variability",
-        choices=("none", "default"),  # sim.variability.LEVELS, not imported for --help's sake
-        default=None,
-        help="the rollouts' scenes: none (the planned one) or default (drawn as a trial's); "
-        "the register's learning.variability if not given",
-    )
+    spec_options(lc, LearningSpec, ("periods", "rollouts", "seed", "variability"))
     lc.add_argument("--workers", type=ranged(1, 64, integer=True), default=1)
     lc.add_argument("--out", required=True, help="the run's file (JSON), written each period")
     lc.add_argument("--resume", action="store_true", help="go on from --out's last period")
@@ -332,7 +322,7 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from grasplab.app.batch.learning import LEARNING_VARIABILITY, initial_mean, learn
+    from grasplab.app.batch.learning import initial_mean, learn
     from grasplab.core.params import ParamError
 
     try:
@@ -362,7 +352,7 @@ def run_learn_cpg(args: argparse.Namespace) -> int:
             periods=args.periods,
             rollouts=args.rollouts,
             seed=args.seed,
-            variability=args.variability or LEARNING_VARIABILITY,
+            variability=args.variability,
             workers=args.workers,
             out=out,
             resume=args.resume,
