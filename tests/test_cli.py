@@ -35,7 +35,7 @@ def test_every_option_in_the_readmes_synopses_is_the_parsers() -> None:
     missing = []
     for line in synopses:
         parser: argparse.ArgumentParser = build_parser()
-        path = []
+        path: list[str] = []
         for word in line.split()[1:]:
             sub = _subparsers(parser)
             if word not in sub:
