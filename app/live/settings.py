@@ -11,6 +11,8 @@ from grasplab.core.params import choice, integer, param, switch
 from grasplab.sim.objects import GRASPS, OBJECTS
 
 REFERENCE_SOURCES = ("planner", "cpg", "object")
+# What the lab's API also takes: a learning job's result, resolved to its CPG by the route.
+LAB_REFERENCE_SOURCES = (*REFERENCE_SOURCES, "job")
 FORCE_MAX_N = 20.0  # the FSR's measurement range (seed 000): no reference beyond it
 
 

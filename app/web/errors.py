@@ -17,6 +17,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
 from grasplab.app.live.records import ConflictError, EngineError
+from grasplab.app.live.settings import LAB_REFERENCE_SOURCES
 from grasplab.controllers import CONTROLLERS
 from grasplab.core.params import ParamError
 from grasplab.sim.perturb import PERTURBATION_KINDS
@@ -26,7 +27,7 @@ PROBLEM_TYPE = "application/problem+json"
 # in an error's location.
 UNION_TAGS = frozenset(CONTROLLERS) | frozenset(PERTURBATION_KINDS)
 # The tags of the references union (PUT /api/references; a trial's `references`).
-REFERENCE_TAGS = frozenset(("planner", "cpg", "job", "object"))
+REFERENCE_TAGS = frozenset(LAB_REFERENCE_SOURCES)
 
 
 class FieldError(BaseModel):

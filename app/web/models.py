@@ -30,11 +30,13 @@ from grasplab.app.batch.learning_jobs import LearningSpec
 from grasplab.app.batch.trial import TRIAL_RANGES, TrialSpec
 from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
+    LAB_REFERENCE_SOURCES,
     GripControls,
     RunControls,
     SceneControls,
     StepControls,
 )
+from grasplab.app.live.settings import REFERENCE_SOURCES as LIVE_REFERENCE_SOURCES
 from grasplab.app.rig import FORCE_PROFILES, REFERENCE_PROFILES
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
@@ -277,19 +279,16 @@ def _references_model(source: str, field: tuple[str, Any, str] | None) -> type[B
 
 
 # Where x_ds comes from, a union told apart by `source`; each variant names what it needs.
-REFERENCE_MODELS = {
-    "planner": _references_model("planner", None),
-    "cpg": _references_model("cpg", ("preset", CpgPresetName, "a seed 000 Table 5 preset")),
-    "job": _references_model(
-        "job", ("job", Annotated[int, Range(1, 2**31 - 1, integer=True)], "a learning job")
-    ),
-    "object": _references_model(
-        "object", ("object", ObjectName, "the object whose planned slider positions")
-    ),
+_REFERENCE_NEEDS: dict[str, tuple[str, Any, str] | None] = {
+    "planner": None,
+    "cpg": ("preset", CpgPresetName, "a seed 000 Table 5 preset"),
+    "job": ("job", Annotated[int, Range(1, 2**31 - 1, integer=True)], "a learning job"),
+    "object": ("object", ObjectName, "the object whose planned slider positions"),
 }
-REFERENCE_SOURCES = tuple(REFERENCE_MODELS)
+REFERENCE_MODELS = {k: _references_model(k, _REFERENCE_NEEDS[k]) for k in LAB_REFERENCE_SOURCES}
+REFERENCE_SOURCES = LAB_REFERENCE_SOURCES
 # A trial runs in a worker, away from the lab's learning jobs: planner, preset or object.
-_TRIAL_REFS = tuple(REFERENCE_MODELS[k] for k in ("planner", "cpg", "object"))
+_TRIAL_REFS = tuple(REFERENCE_MODELS[k] for k in LIVE_REFERENCE_SOURCES)
 TrialReferences: Any = Annotated[Union.__getitem__(_TRIAL_REFS), Field(discriminator="source")]
 
 
