@@ -18,8 +18,7 @@ from grasplab.app.live.records import EngineError, PerturbationRecord, Snapshot
 from grasplab.app.live.session import Session
 from grasplab.app.live.trace import LawTrace
 from grasplab.app.rig import SERIES_COLUMNS, Rig
-from grasplab.controllers import CONTROLLERS
-from grasplab.core.params import ParamValue, replace_params
+from grasplab.core.params import ParamValue
 from grasplab.sim.world import World
 
 COMMAND_TIMEOUT_S = 10.0
@@ -85,24 +84,20 @@ class EngineControls:
         except TimeoutError:
             raise self._no_answer(fut) from None
 
-    def _params_command(self, overrides: dict[str, object], replace: bool) -> c.SetParams:
-        # Checked here against the law running now (a bad value fails at once, naming the
-        # field); applied on the engine thread to the law running then.
-        replace_params(CONTROLLERS[self.lab.controller_name].params_type(), overrides)
-        return c.SetParams(dict(overrides), replace)
-
     def set_params(
         self, overrides: dict[str, object], replace: bool = False
     ) -> dict[str, ParamValue]:
-        """Change gains of the running law (replace: the others go back to default)."""
-        result: dict[str, ParamValue] = self.submit(self._params_command(overrides, replace))
+        """Change gains of the running law (replace: the others go back to default). Checked
+        once, on the engine thread against the law running then: a bad value raises here,
+        naming the field, and changes nothing."""
+        result: dict[str, ParamValue] = self.submit(c.SetParams(dict(overrides), replace))
         return result
 
     async def set_params_async(
         self, overrides: dict[str, object], replace: bool = False
     ) -> dict[str, ParamValue]:
         """set_params() for an event loop."""
-        cmd = self._params_command(overrides, replace)
+        cmd = c.SetParams(dict(overrides), replace)
         result: dict[str, ParamValue] = await self.submit_async(cmd)
         return result
 
