@@ -271,6 +271,16 @@ def test_token_guards_every_state_change_and_ctrl_c_frees_the_ports() -> None:
             assert e.value.status == 401
             assert owner.set_run(speed=0.5)["speed"] == 0.5
             assert anon.run()["speed"] == 0.5
+            # The other header a client may send it in (a browser's fetch without auth).
+            for token, status in (("wrong", 401), ("s3cret", 200)):
+                r = httpx.patch(
+                    f"{s.url}/api/run",
+                    json={"speed": 0.75},
+                    headers={"X-Grasplab-Token": token},
+                    timeout=10.0,
+                )
+                assert r.status_code == status, r.text
+            assert anon.run()["speed"] == 0.75
     finally:
         out = stop_server(s)
     assert s.proc.returncode == 0 and "grasplab: stopped" in out
@@ -318,3 +328,20 @@ def test_a_recorded_session_replays_headless_bit_for_bit(lab: Lab, tmp_path: Pat
     )
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["controller"] == "hierarchical"
+
+
+def test_non_finite_numbers_go_out_as_null_in_valid_json() -> None:
+    """JSON has no NaN: a state entry not yet defined must not make the body unreadable to
+    a strict parser (JavaScript's JSON.parse, jq)."""
+    from grasplab.app.web.routes.common import json_response
+
+    body = json_response({"a": float("nan"), "b": [1.5, float("inf")], "c": {"d": -float("inf")}})
+    assert json.loads(bytes(body.body), parse_constant=_refuse) == {
+        "a": None,
+        "b": [1.5, None],
+        "c": {"d": None},
+    }
+
+
+def _refuse(name: str) -> None:
+    raise AssertionError(f"{name} in a JSON body")

@@ -69,7 +69,8 @@ def test_live_references_switch_and_start_the_grasp_again(lab: Lab) -> None:
     with pytest.raises(LabError, match="preset: required") as e:
         lab.set_references("cpg")
     assert e.value.status == 422
-    with pytest.raises(LabError, match="source: unknown 'oracle'; allowed: planner, cpg, object, job"):
+    allowed = "allowed: planner, cpg, object, job"
+    with pytest.raises(LabError, match=f"source: unknown 'oracle'; {allowed}"):
         lab.set_references("oracle")
     with pytest.raises(LabError, match="preset: unknown 'nosuch'; allowed: cup-tri"):
         lab.set_references("cpg", preset="nosuch")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,8 +35,24 @@ class Lab:
 
 def json_response(data: Any) -> Response:
     """Plain data serialised directly: FastAPI's generic encoder walk costs more than the
-    rest of the request."""
-    return Response(json.dumps(data), media_type="application/json")
+    rest of the request. JSON has no NaN or infinity: such a value (a law's state entry not
+    yet defined, a diverged reading) goes out as null."""
+    try:
+        text = json.dumps(data, allow_nan=False)
+    except ValueError:  # the rare body with a non-finite number: walk it once
+        text = json.dumps(finite(data), allow_nan=False)
+    return Response(text, media_type="application/json")
+
+
+def finite(data: Any) -> Any:
+    """data with every NaN and infinity replaced by None."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: finite(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [finite(v) for v in data]
+    return data
 
 
 async def read_json(request: Request) -> Any:
