@@ -42,6 +42,7 @@ class ParamInfo:
     label: str = ""
     length: int = 0  # vectors: how many numbers
     source: Source | None = None  # where the default comes from (core.register)
+    optional: bool = False  # None is a value: "not given" (the default decides later)
 
     @property
     def allowed(self) -> str:
@@ -69,7 +70,7 @@ def _field(default: Any, meta: dict[str, Any]) -> Any:
 
 
 def param(
-    default: float,
+    default: float | None,
     *,
     lo: float,
     hi: float,
@@ -77,12 +78,16 @@ def param(
     doc: str,
     label: str = "",
     source: Source | None = None,
+    optional: bool = False,
 ) -> Any:
-    """Declare a number in [lo, hi]; source: where its default comes from (the register)."""
-    if not lo <= default <= hi:
+    """Declare a number in [lo, hi]; source: where its default comes from (the register);
+    optional: None allowed (and the default may be None)."""
+    if default is None and not optional:
+        raise ValueError("default None for a number that is not optional")
+    if default is not None and not lo <= default <= hi:
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
     meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "source": source}
-    return _field(default, meta)
+    return _field(default, meta | {"optional": optional})
 
 
 def integer(
@@ -124,7 +129,7 @@ def choice(
 
 
 def vector(
-    default: tuple[float, ...],
+    default: tuple[float, ...] | None,
     *,
     lo: float,
     hi: float,
@@ -132,12 +137,15 @@ def vector(
     doc: str,
     label: str = "",
     source: Source | None = None,
+    length: int = 0,
 ) -> Any:
-    """Declare a fixed-length list of numbers, each in [lo, hi]."""
-    if not all(lo <= v <= hi for v in default):
+    """Declare a fixed-length list of numbers, each in [lo, hi]; a default of None (with its
+    length given) makes it optional."""
+    if default is not None and not all(lo <= v <= hi for v in default):
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
+    size = len(default) if default is not None else length
     meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "kind": "vector"}
-    return _field(default, meta | {"length": len(default), "source": source})
+    return _field(default, meta | {"length": size, "source": source, "optional": default is None})
 
 
 _INFOS: dict[type, tuple[ParamInfo, ...]] = {}
@@ -160,7 +168,7 @@ def _read_infos(cls: type) -> tuple[ParamInfo, ...]:
         md = f.metadata
         kind = md.get("kind", "number")
         default: Any = f.default
-        if kind == "number":
+        if kind == "number" and default is not None:
             default = float(default)
         infos.append(
             ParamInfo(
@@ -175,6 +183,7 @@ def _read_infos(cls: type) -> tuple[ParamInfo, ...]:
                 label=md.get("label", ""),
                 length=md.get("length", 0),
                 source=md.get("source"),
+                optional=md.get("optional", False),
             )
         )
     return tuple(infos)

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from grasplab.app.batch.learningspec import LearningSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.cli import build_parser
 from grasplab.core.params import param_infos
 
@@ -62,3 +63,25 @@ def test_learn_cpgs_limits_are_the_learning_specs(capsys: pytest.CaptureFixture[
         with pytest.raises(SystemExit):
             parser.parse_args([*cmd, flag, str(top + 1)])
         assert info.allowed in capsys.readouterr().err
+
+
+def test_trial_options_are_the_trial_specs(capsys: pytest.CaptureFixture[str]) -> None:
+    """Every declared field of a trial has its option, with the declared bounds and the
+    declared message beyond them; what the command line builds validates as a TrialSpec."""
+    parser = build_parser()
+    infos = param_infos(TrialSpec)
+    args = parser.parse_args(["trial"])
+    assert set(args.declared) == {i.name for i in infos}
+    for info in infos:
+        flag = "--" + info.name.replace("_", "-")
+        if info.kind in ("number", "integer"):
+            top = int(info.max) if info.kind == "integer" else info.max
+            assert getattr(parser.parse_args(["trial", flag, str(top)]), info.name) == top
+            beyond = str(int(info.max) + 1 if info.kind == "integer" else info.max * 1.5 + 1)
+            with pytest.raises(SystemExit):
+                parser.parse_args(["trial", flag, beyond])
+            assert info.allowed in capsys.readouterr().err
+        elif info.kind == "choice":
+            for value in info.choices:
+                assert getattr(parser.parse_args(["trial", flag, value]), info.name) == value
+    TrialSpec(**{i.name: getattr(args, i.name) for i in infos}).validate()

@@ -25,10 +25,15 @@ from grasplab.core.params import (
     ParamError,
     ParamInfo,
     ParamValue,
-    check_range,
+    check_value,
+    choice,
+    integer,
+    param,
     param_infos,
     parse_value,
     replace_params,
+    switch,
+    vector,
 )
 from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim.hand import HandParams
@@ -56,144 +61,258 @@ from grasplab.sim.variability import (
 
 DEFAULT_CONTROLLER = "parallel"
 SLIP_PREFIX = "slip."
-# The numeric fields of a trial: (low, high, unit, integer), one declaration for the checks,
-# the HTTP schema and its errors. Tuples are checked element by element.
-TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
-    "speed_mps": (0.001, 0.2, "m/s", False),
-    "distance_m": (0.0, 0.05, "m", False),
-    "pushes": (0, 10, "", True),
-    "seed": (0, 2**32 - 1, "", True),
-    "push_onset_s": (RELEASE_S + 0.2, 30.0, "s", False),
-    "push_interval_s": (0.2, 10.0, "s", False),
-    "duration_s": (RELEASE_S + 0.1, 120.0, "s", False),
-    "force_ref_n": (0.0, 20.0, "N", False),
-    "safety_factor": (0.5, 20.0, "", False),
-    "friction_scale": (0.2, 5.0, "", False),
-    "probe_stiffness_n_per_m": (50.0, 50_000.0, "N/m", False),
-    "probe_force_limit_n": (0.5, 100.0, "N", False),
-    "cap_stiffness_n_per_m": (1000.0, 100_000.0, "N/m", False),
-    "fsr_load_spread_m": (0.0015, 0.02, "m", False),
-    "wall_stiffness_n_per_m": (50.0, 20_000.0, "N/m", False),
-    "crush_deflection_m": (0.001, 0.03, "m", False),
-    "offset_m": (-0.06, 0.06, "m", False),
-    "start_thumb_aa_deg": (0.0, 70.0, "deg", False),
-    "start_along_mm": (0.0, 20.0, "mm", False),
-    "start_across_mm": (0.0, 12.0, "mm", False),
-    "force_profile_at_s": (RELEASE_S, 60.0, "s", False),
-    "force_step_scale": (0.0, 5.0, "", False),
-    "force_sine_amplitude": (0.0, 1.0, "", False),
-    "force_sine_period_s": (0.1, 30.0, "s", False),
-    "drive_step_m": (-0.005, 0.005, "m", False),
-    "drive_step_at_s": (RELEASE_S, 60.0, "s", False),
-    "ft_noise_n": (0.0, 1.0, "N", False),
-    "ft_bandwidth_hz": (1.0, 1000.0, "Hz", False),
-    "ft_threshold_n": (0.0, 2.0, "N", False),
-}
 
 
 @dataclass(frozen=True)
 class TrialSpec:
-    """One trial, as the command line and the API describe it (SI units).
+    """One trial, as the command line and the API describe it (SI units). Each field that
+    takes a plain value is declared here once, with its range or choices, unit and meaning
+    (core.params): the checks, the HTTP schema and the command line's options come from it.
 
     Protocol times (push onsets, duration) assume the scene lets go of the object at
     app.rig.RELEASE_S; they shift with the actual release (once the forces are steady).
     """
 
-    object: str = "cup"
-    grasp: str = "tri"
+    object: str = choice("cup", tuple(OBJECTS), doc="the object in the hand")
+    grasp: str = choice("tri", GRASPS, doc="the grasp type (seed 000 Fig. 8)")
     controller: str | None = None  # the preset's law, else parallel
     preset: str | None = None  # a named configuration (controllers/presets.toml)
-    slip: bool = True
-    speed_mps: float = 0.04
-    distance_m: float = 0.01
-    pushes: int = 1
-    seed: int = 0
-    direction: str = declare(
-        "trial.direction",
-        "down",
-        "",
-        assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
-        uses=Uses(field="direction", when=("push",)),
-        scan=("down", "up", "forward"),  # along the grip's friction, against it, across
+    slip: bool = switch(True, doc="slip prevention on (seed 000 eq. 10's e_s)")
+    speed_mps: float = param(
+        0.04, lo=0.001, hi=0.2, unit="m/s", doc="the probe's speed (seed 000: 2 and 4 cm/s)"
     )
-    push_onset_s: float = declare(
-        "trial.push_onset",
-        2.0,
-        "s",
-        assumed("seed 000: 'as soon as the forces reached a steady state'; 1 s after release"),
-        uses=Uses(field="push_onset_s", when=("push",)),
+    distance_m: float = param(
+        0.01, lo=0.0, hi=0.05, unit="m", doc="the probe's stroke (seed 000: 1 cm)"
     )
-    push_interval_s: float = declare(
-        "trial.push_interval",
-        1.5,
-        "s",
-        assumed("seed 000 gives two pushes, not the time between them; the grip settles in 1 s"),
-        uses=Uses(field="push_interval_s", when=("push",)),
+    pushes: int = integer(1, lo=0, hi=10, unit="", doc="probe pushes after the release")
+    seed: int = integer(
+        0, lo=0, hi=2**32 - 1, unit="", doc="seeds the trial's variation and sensor noise"
     )
-    duration_s: float | None = None
-    force_ref_n: tuple[float, float, float] | None = None
-    safety_factor: float = DEFAULT_SAFETY
+    direction: str = choice(
+        declare(
+            "trial.direction",
+            "down",
+            "",
+            assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
+            uses=Uses(field="direction", when=("push",)),
+            scan=("down", "up", "forward"),  # along the grip's friction, against it, across
+        ),
+        tuple(DIRECTIONS),
+        doc="which way the probe pushes",
+    )
+    push_onset_s: float = param(
+        declare(
+            "trial.push_onset",
+            2.0,
+            "s",
+            assumed("seed 000: 'as soon as the forces reached a steady state'; 1 s after release"),
+            uses=Uses(field="push_onset_s", when=("push",)),
+        ),
+        lo=RELEASE_S + 0.2,
+        hi=30.0,
+        unit="s",
+        doc="the first push, from the start (shifted with the release)",
+    )
+    push_interval_s: float = param(
+        declare(
+            "trial.push_interval",
+            1.5,
+            "s",
+            assumed(
+                "seed 000 gives two pushes, not the time between them; the grip settles in 1 s"
+            ),
+            uses=Uses(field="push_interval_s", when=("push",)),
+        ),
+        lo=0.2,
+        hi=10.0,
+        unit="s",
+        doc="the time between pushes",
+    )
+    duration_s: float | None = param(
+        None,
+        lo=RELEASE_S + 0.1,
+        hi=120.0,
+        unit="s",
+        doc="the trial's length; none: 2 s past the last perturbation, at least 5 s",
+        optional=True,
+    )
+    force_ref_n: tuple[float, float, float] | None = vector(
+        None,
+        lo=0.0,
+        hi=20.0,
+        unit="N",
+        length=3,
+        doc="desired fingertip forces thumb, index, middle; none: the object's default",
+    )
+    safety_factor: float = param(
+        DEFAULT_SAFETY,
+        lo=0.5,
+        hi=20.0,
+        unit="",
+        doc="the default grip, as a multiple of the least normal force friction allows",
+    )
     # The object's friction as a multiple of the catalogue's, for a scan of the friction no
     # paper gives: the grip's references keep the catalogue's (the law does not know it).
-    friction_scale: float = declare(
-        "trial.friction_scale",
-        1.0,
-        "x catalogue",
-        assumed("no paper gives a friction; the catalogue's as they are"),
-        uses=Uses(field="friction_scale"),
-        scan=(0.7, 1.0, 1.4),  # silicone on plastic or shell: dry and clean to dusty or damp
+    friction_scale: float = param(
+        declare(
+            "trial.friction_scale",
+            1.0,
+            "x catalogue",
+            assumed("no paper gives a friction; the catalogue's as they are"),
+            uses=Uses(field="friction_scale"),
+            scan=(0.7, 1.0, 1.4),  # silicone on plastic or shell: dry and clean to dusty or damp
+        ),
+        lo=0.2,
+        hi=5.0,
+        unit="",
+        doc="the object's friction, as a multiple of the catalogue's",
     )
     # The arm that carries the probe (sim.perturb.ProbeArm, where the defaults are declared).
-    probe_stiffness_n_per_m: float = ProbeArm.stiffness_n_per_m
-    probe_force_limit_n: float = ProbeArm.force_limit_n
+    probe_stiffness_n_per_m: float = param(
+        ProbeArm.stiffness_n_per_m,
+        lo=50.0,
+        hi=50_000.0,
+        unit="N/m",
+        doc="the stiffness of the arm that carries the probe",
+    )
+    probe_force_limit_n: float = param(
+        ProbeArm.force_limit_n, lo=0.5, hi=100.0, unit="N", doc="the probe arm's force limit"
+    )
     # The silicone caps (sim.hand.HandParams.cap_normal_n_per_m) and how far they spread a
     # contact's load over the FSR (sim.sensors.LOAD_SPREAD_RADIUS_M), where they are declared.
-    cap_stiffness_n_per_m: float = HandParams.cap_normal_n_per_m
-    fsr_load_spread_m: float = LOAD_SPREAD_RADIUS_M
-    fsr_reads: str = FSR_READS  # the cap's load normal to the contact, or to the sensor
-    # What the laws read the fingertip forces from (sim.sensors.FORCE_SENSORS): the FSRs,
-    # seed 003's force sensors at the fingers' bases (with their noise, bandwidth and
-    # threshold), or seed 002's tactile sums over every link of each finger.
-    force_sensor: str = "fsr"
-    # How a soft object gives (sim.scene.SOFT_MODELS): compliant contacts, or a skin of
-    # sprung tiles whose contact patch grows with the force; rigid objects ignore it.
-    soft_model: str = "contact"
-    ft_noise_n: float = BaseFtParams.noise_n
-    ft_bandwidth_hz: float = BaseFtParams.bandwidth_hz
-    ft_threshold_n: float = BaseFtParams.threshold_n
-    # The cup's giving wall (sim.objects.Wall, declared there); objects with a rigid wall
-    # ignore them.
-    wall_stiffness_n_per_m: float = CUP_WALL_STIFFNESS
-    crush_deflection_m: float = CUP_CRUSH_DEFLECTION
-    shake: bool = False
-    variability: str = "default"
-    start: str = "weld"
-    offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    cap_stiffness_n_per_m: float = param(
+        HandParams.cap_normal_n_per_m,
+        lo=1000.0,
+        hi=100_000.0,
+        unit="N/m",
+        doc="the silicone caps' normal stiffness",
+    )
+    fsr_load_spread_m: float = param(
+        LOAD_SPREAD_RADIUS_M,
+        lo=0.0015,
+        hi=0.02,
+        unit="m",
+        doc="how far a cap spreads a contact's load over the FSR",
+    )
+    fsr_reads: str = choice(
+        FSR_READS, READINGS, doc="the load the FSRs read: normal to the contact, or to the sensor"
+    )
+    # What the laws read the fingertip forces from (sim.sensors.FORCE_SENSORS).
+    force_sensor: str = choice(
+        "fsr",
+        FORCE_SENSORS,
+        doc="what the laws read the fingertip forces from: the FSRs, a force sensor at each "
+        "finger's base (seed 003), or each finger's tactile sum over all its links (seed 002)",
+    )
+    # How a soft object gives (sim.scene.SOFT_MODELS); rigid objects ignore it.
+    soft_model: str = choice(
+        "contact",
+        SOFT_MODELS,
+        doc="how a soft object gives: compliant contacts, or a skin of sprung tiles whose "
+        "contact patch grows with the force",
+    )
+    ft_noise_n: float = param(
+        BaseFtParams.noise_n, lo=0.0, hi=1.0, unit="N", doc="the base force sensors' noise"
+    )
+    ft_bandwidth_hz: float = param(
+        BaseFtParams.bandwidth_hz,
+        lo=1.0,
+        hi=1000.0,
+        unit="Hz",
+        doc="the base force sensors' bandwidth",
+    )
+    ft_threshold_n: float = param(
+        BaseFtParams.threshold_n,
+        lo=0.0,
+        hi=2.0,
+        unit="N",
+        doc="the base force reading over which a finger counts as touching",
+    )
+    # The cup's giving wall (sim.objects.Wall, declared there); rigid walls ignore them.
+    wall_stiffness_n_per_m: float = param(
+        CUP_WALL_STIFFNESS,
+        lo=50.0,
+        hi=20_000.0,
+        unit="N/m",
+        doc="the cup's giving wall: its stiffness",
+    )
+    crush_deflection_m: float = param(
+        CUP_CRUSH_DEFLECTION,
+        lo=0.001,
+        hi=0.03,
+        unit="m",
+        doc="the cup's wall deflection past which it creases (crushed)",
+    )
+    shake: bool = switch(False, doc="add seed 001's wrist shake")
+    variability: str = choice(
+        "default", LEVELS, doc="seeded trial-to-trial variation from its physical sources"
+    )
+    start: str = choice(
+        "weld",
+        STARTS,
+        doc="weld: the scene holds the object until the grasp forms; support: it rests on a "
+        "support that drops away; free: the object out of reach (free space); fixed: the "
+        "object held where it is placed, as a load cell",
+    )
+    offset_m: tuple[float, float, float] = vector(
+        (0.0, 0.0, 0.0),
+        lo=-0.06,
+        hi=0.06,
+        unit="m",
+        doc="where the object sits from where the planner expects it (world axes)",
+    )
     # Seed 001's random start grasps (sim.variability.start_draw): the same for a seed under
     # every law; the magnitudes apply only to a "random" start.
-    start_grasp: str = "planned"
-    start_thumb_aa_deg: float = START_THUMB_AA_DEG
-    start_along_mm: float = START_ALONG_MM
-    start_across_mm: float = START_ACROSS_MM
+    start_grasp: str = choice(
+        "planned",
+        START_GRASPS,
+        doc="the planner's grasp, or the seed's random start grasp (seed 001)",
+    )
+    start_thumb_aa_deg: float = param(
+        START_THUMB_AA_DEG, lo=0.0, hi=70.0, unit="deg", doc="a random start: the thumb A/A turn"
+    )
+    start_along_mm: float = param(
+        START_ALONG_MM, lo=0.0, hi=20.0, unit="mm", doc="a random start: along the fingers"
+    )
+    start_across_mm: float = param(
+        START_ACROSS_MM, lo=0.0, hi=12.0, unit="mm", doc="a random start: across the pads"
+    )
     controller_params: Mapping[str, ParamValue] = field(default_factory=dict)
     slip_params: Mapping[str, ParamValue] = field(default_factory=dict)
     pose_model: str | None = None  # seed 001's stable-pose GMM file, for hierarchical
     cpg: str | None = None  # x_ds from seed 000's CPG: a preset (Table 5) or a learned file
     references_from: str | None = None  # x_ds: another object's planned slider positions
-    # The desired forces over time (seed 003 Figs. 6-7, app.rig.ForceProfile): constant, a
-    # step to force_step_scale times them, or a sine about them, from force_profile_at_s on.
-    force_profile: str = "constant"
+    # The desired forces over time (seed 003 Figs. 6-7, app.rig.ForceProfile).
+    force_profile: str = choice(
+        "constant",
+        FORCE_PROFILES,
+        doc="the desired forces over time: constant, a step, or a sine about them",
+    )
     # x_ds over time: the planner's ramp to the touch positions, or seed 003 Fig. 5's fold
     # line through shares of them (app.rig.FOLD_LINE; start "free" for free space).
-    reference_profile: str = "ramp"
-    force_profile_at_s: float = 3.0
-    force_step_scale: float = 2.0
-    force_sine_amplitude: float = 0.5
-    force_sine_period_s: float = 2.0
-    # A step added to the index slider's reference at drive_step_at_s (app.rig.DriveStep):
-    # seed 001's plant identification (app.batch.identify).
-    drive_step_m: float = 0.0
-    drive_step_at_s: float = 3.0
+    reference_profile: str = choice(
+        "ramp", REFERENCE_PROFILES, doc="x_ds over time: the planner's ramp, or Fig. 5's fold"
+    )
+    force_profile_at_s: float = param(
+        3.0, lo=RELEASE_S, hi=60.0, unit="s", doc="when the force profile starts"
+    )
+    force_step_scale: float = param(
+        2.0, lo=0.0, hi=5.0, unit="", doc="a step profile: the forces times this"
+    )
+    force_sine_amplitude: float = param(
+        0.5, lo=0.0, hi=1.0, unit="", doc="a sine profile: its amplitude, a share of the forces"
+    )
+    force_sine_period_s: float = param(
+        2.0, lo=0.1, hi=30.0, unit="s", doc="a sine profile: its period"
+    )
+    # A step added to the index slider's reference (app.rig.DriveStep): seed 001's plant
+    # identification (app.batch.identify).
+    drive_step_m: float = param(
+        0.0, lo=-0.005, hi=0.005, unit="m", doc="a step added to the index slider's reference"
+    )
+    drive_step_at_s: float = param(
+        3.0, lo=RELEASE_S, hi=60.0, unit="s", doc="when the index slider's step comes"
+    )
 
     @property
     def law(self) -> str:
@@ -214,21 +333,11 @@ class TrialSpec:
 
     def validate(self) -> None:
         """Raise ParamError naming the first bad field and what it allows."""
-        for name, value, allowed in (
-            ("object", self.object, tuple(OBJECTS)),
-            ("grasp", self.grasp, GRASPS),
-            ("direction", self.direction, tuple(DIRECTIONS)),
-            ("variability", self.variability, LEVELS),
-            ("start", self.start, STARTS),
-            ("start_grasp", self.start_grasp, START_GRASPS),
-            ("force_profile", self.force_profile, FORCE_PROFILES),
-            ("reference_profile", self.reference_profile, REFERENCE_PROFILES),
-            ("fsr_reads", self.fsr_reads, READINGS),
-            ("force_sensor", self.force_sensor, FORCE_SENSORS),
-            ("soft_model", self.soft_model, SOFT_MODELS),
-        ):
-            if value not in allowed:
-                raise ParamError(f"{name}: unknown {value!r}; allowed: {', '.join(allowed)}")
+        for info in param_infos(TrialSpec):
+            value = getattr(self, info.name)
+            if value is None and info.optional:
+                continue
+            check_value(info, value)
         if self.controller is not None and self.controller not in CONTROLLERS:
             names = ", ".join(CONTROLLERS)
             raise ParamError(f"controller: unknown {self.controller!r}; allowed: {names}")
@@ -239,14 +348,6 @@ class TrialSpec:
                     f"controller: {self.controller!r}, but preset {self.preset!r} configures "
                     f"{law!r}; give one of them, or the same law"
                 )
-        for name, (lo, hi, unit, integer) in TRIAL_RANGES.items():
-            value = getattr(self, name)
-            if value is None:
-                continue
-            values = value if isinstance(value, tuple) else (value,)
-            for i, v in enumerate(values):
-                label = f"{name}[{i}]" if isinstance(value, tuple) else name
-                check_range(label, v, lo, hi, unit, integer)
         self.law_params()
         self.detector_params()
         self._check_references()
@@ -293,6 +394,15 @@ class TrialSpec:
             onset = self.push_onset_s + i * self.push_interval_s + delay
             out.append(ProbePush(onset, self.distance_m, self.speed_mps, self.direction, off, tilt))
         return out
+
+
+# The numeric fields' ranges: (low, high, unit, integer), read from the declarations above
+# (for the experiment files' checks; vectors are checked element by element).
+TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
+    i.name: (i.min, i.max, i.unit, i.kind == "integer")
+    for i in param_infos(TrialSpec)
+    if i.kind in ("number", "integer", "vector")
+}
 
 
 def param_catalogue(law: str) -> dict[str, ParamInfo]:

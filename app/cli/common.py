@@ -67,41 +67,65 @@ def vector3(unit: str, names: str = "x,y,z") -> Callable[[str], tuple[float, flo
 def spec_options(
     parser: argparse.ArgumentParser,
     spec: type,
-    names: tuple[str, ...],
+    names: tuple[str, ...] | None = None,
     *,
     required: tuple[str, ...] = (),
-    defaults: dict[str, object] | None = None,
-) -> None:
+    flags: dict[str, tuple[str, ...]] | None = None,
+) -> tuple[str, ...]:
     """Options generated from a spec'd dataclass's declarations (core.params): --NAME with the
     field's type, range or choices, default and doc, so that the command line allows what the
-    HTTP schema and the dashboard allow, by construction. defaults: where the command's own
-    default differs (None: "the declared one, resolved later")."""
+    HTTP schema and the dashboard allow, by construction. names: which fields (default: every
+    declared one); flags: other spellings of a field's option (--speed for speed_mps).
+    Returns the fields given options."""
     infos = {i.name: i for i in param_infos(spec)}
-    for name in names:
+    chosen = tuple(infos) if names is None else names
+    for name in chosen:
         info = infos[name]
-        flag = "--" + name.replace("_", "-")
-        default = (defaults or {}).get(name, info.default)
+        spellings = ("--" + name.replace("_", "-"), *(flags or {}).get(name, ()))
         kw: dict[str, object] = {"help": _help(info, name in required), "dest": name}
         if name in required:
             kw["required"] = True
         else:
-            kw["default"] = default
+            kw["default"] = info.default
         if info.kind == "choice":
             kw["choices"] = list(info.choices)
         elif info.kind == "switch":
             kw["action"] = argparse.BooleanOptionalAction
         elif info.kind in ("number", "integer"):
             kw["type"] = ranged(info.min, info.max, info.unit, info.kind == "integer")
-            kw["metavar"] = info.unit.upper().replace(" ", "_") or "N"
+            kw["metavar"] = _metavar(info)
+        elif info.kind == "vector":
+            kw["type"] = numbers(info.length, info.min, info.max, info.unit)
+            kw["metavar"] = ",".join([_metavar(info)] * info.length)
         else:
             raise TypeError(f"{spec.__name__}.{name}: no option for a {info.kind}")
-        parser.add_argument(flag, **kw)  # type: ignore[arg-type]
+        parser.add_argument(*spellings, **kw)  # type: ignore[arg-type]
+    return chosen
+
+
+def _metavar(info: ParamInfo) -> str:
+    return info.unit.upper().replace("/", "_").replace(" ", "_") or "N"
 
 
 def _help(info: ParamInfo, required: bool) -> str:
     text = info.doc
-    if info.kind in ("number", "integer"):
+    if info.kind in ("number", "integer", "vector"):
         text += f"; {info.allowed}"
-    if not required and info.kind != "switch":
-        text += f" (default: {info.default})"
+    if not required and info.kind != "switch" and info.default is not None:
+        default = info.default
+        shown = ",".join(f"{v:g}" for v in default) if isinstance(default, tuple) else default
+        text += f" (default: {shown})"
     return text.replace("%", "%%")
+
+
+def numbers(n: int, lo: float, hi: float, unit: str = "") -> Callable[[str], tuple[float, ...]]:
+    """An option type: n comma-separated numbers, each in [lo, hi]."""
+    each = ranged(lo, hi, unit)
+
+    def parse(text: str) -> tuple[float, ...]:
+        parts = text.split(",")
+        if len(parts) != n:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {n} comma-separated numbers")
+        return tuple(float(each(p)) for p in parts)
+
+    return parse

@@ -7,28 +7,33 @@ import argparse
 import json
 from typing import Any
 
-from grasplab.app.batch.trialspec import TRIAL_RANGES
-from grasplab.app.cli.common import fail, ranged, vector3
+from grasplab.app.batch.trialspec import TrialSpec
+from grasplab.app.cli.common import fail, spec_options
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.core.params import ParamError
-from grasplab.sim.objects import GRASPS, OBJECTS
-from grasplab.sim.perturb import DIRECTIONS
-from grasplab.sim.scene import STARTS
-from grasplab.sim.variability import LEVELS, START_GRASPS
+from grasplab.sim.objects import OBJECTS
 
-
-def _trial_type(field: str) -> Any:
-    """The option type of a trial field, from the trial's one range declaration."""
-    lo, hi, unit, integer = TRIAL_RANGES[field]
-    return ranged(lo, hi, unit, integer)
+# Shorter spellings of some generated options (the names the README has always shown).
+TRIAL_FLAGS: dict[str, tuple[str, ...]] = {
+    "speed_mps": ("--speed",),
+    "distance_m": ("--distance",),
+    "push_onset_s": ("--onset",),
+    "duration_s": ("--duration",),
+    "force_ref_n": ("--force-ref",),
+    "offset_m": ("--offset",),
+}
 
 
 def add_commands(sub: Any) -> None:
-    t = sub.add_parser("trial", help="run one perturbation trial headless")
+    t = sub.add_parser(
+        "trial",
+        help="run one perturbation trial headless",
+        description="One perturbation trial headless. Every option from --object on is "
+        "generated from the trial's declarations (app.batch.trialspec.TrialSpec), the same "
+        "that POST /api/trials validates against.",
+    )
     t.set_defaults(run=run_trial_command)
-    t.add_argument("--object", default="cup", choices=list(OBJECTS))
-    t.add_argument("--grasp", default="tri", choices=list(GRASPS))
     t.add_argument(
         "--controller", default=None, choices=list(CONTROLLERS), help="default: the preset's law"
     )
@@ -40,50 +45,6 @@ def add_commands(sub: Any) -> None:
         metavar="NAME=VALUE",
         help="set one parameter of the law, or of slip prevention as slip.NAME (repeatable; "
         "after the preset)",
-    )
-    t.add_argument("--slip", default="on", choices=["on", "off"])
-    t.add_argument("--speed", type=_trial_type("speed_mps"), default=0.04, help="probe, m/s")
-    t.add_argument("--distance", type=_trial_type("distance_m"), default=0.01, help="stroke, m")
-    t.add_argument("--pushes", type=_trial_type("pushes"), default=1)
-    t.add_argument("--direction", default="down", choices=list(DIRECTIONS))
-    t.add_argument("--seed", type=_trial_type("seed"), default=0)
-    t.add_argument("--duration", type=_trial_type("duration_s"), default=None, help="length, s")
-    t.add_argument("--onset", type=_trial_type("push_onset_s"), default=2.0, help="first push, s")
-    t.add_argument(
-        "--force-ref",
-        type=vector3("N", "thumb,index,middle"),
-        default=None,
-        help="thumb,index,middle N",
-    )
-    t.add_argument("--shake", action="store_true", help="add the seed 001 wrist shake")
-    t.add_argument(
-        "--variability",
-        default="default",
-        choices=list(LEVELS),
-        help="seeded trial-to-trial variation from its physical sources (README)",
-    )
-    t.add_argument("--no-variability", action="store_true", help="the same as --variability none")
-    t.add_argument(
-        "--start",
-        default="weld",
-        choices=list(STARTS),
-        help="weld: the scene holds the object until the grasp forms; support: it rests on a "
-        "support that drops away, so a grasp can fail to form",
-    )
-    t.add_argument(
-        "--start-grasp",
-        default="planned",
-        choices=list(START_GRASPS),
-        help="planned: the planner's grasp; random: the seed's random start grasp (seed 001: "
-        "the thumb A/A turned, the object shifted along the fingers and across the pads, the "
-        "same for every law; magnitudes start.* in grasplab assumptions)",
-    )
-    t.add_argument(
-        "--offset",
-        type=vector3("m"),
-        default=(0.0, 0.0, 0.0),
-        metavar="X,Y,Z",
-        help="where the object sits from where the planner expects it, m (world axes)",
     )
     t.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     refs = t.add_mutually_exclusive_group()
@@ -98,8 +59,10 @@ def add_commands(sub: Any) -> None:
         choices=list(OBJECTS),
         help="x_ds: the planned slider positions of another object (seed 000 Table 3)",
     )
+    t.add_argument("--no-variability", action="store_true", help="the same as --variability none")
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    t.set_defaults(declared=spec_options(t, TrialSpec, flags=TRIAL_FLAGS))
 
     rp = sub.add_parser("replay", help="re-run a live session (GET /api/session) headless")
     rp.set_defaults(run=run_replay)
@@ -119,25 +82,13 @@ def run_trial_command(args: argparse.Namespace) -> int:
     try:
         law = TrialSpec(controller=args.controller, preset=args.preset).law
         law_params, slip_params = parse_params(law, args.param)
+        declared = {name: getattr(args, name) for name in args.declared}
+        if args.no_variability:
+            declared["variability"] = "none"
         spec = TrialSpec(
-            object=args.object,
-            grasp=args.grasp,
+            **declared,
             controller=args.controller,
             preset=args.preset,
-            slip=args.slip == "on",
-            speed_mps=args.speed,
-            distance_m=args.distance,
-            pushes=args.pushes,
-            seed=args.seed,
-            direction=args.direction,
-            duration_s=args.duration,
-            push_onset_s=args.onset,
-            force_ref_n=args.force_ref,
-            shake=args.shake,
-            variability="none" if args.no_variability else args.variability,
-            start=args.start,
-            start_grasp=args.start_grasp,
-            offset_m=args.offset,
             controller_params=law_params,
             slip_params=slip_params,
             pose_model=args.pose_model,

@@ -9,7 +9,6 @@ by the law, each with that law's parameters and presets).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
@@ -27,7 +26,7 @@ from pydantic import (
 from pydantic_core import core_schema
 
 from grasplab.app.batch.learningspec import LearningSpec
-from grasplab.app.batch.trialspec import TRIAL_RANGES, TrialSpec
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
     LAB_REFERENCE_SOURCES,
@@ -37,7 +36,6 @@ from grasplab.app.live.settings import (
     StepControls,
 )
 from grasplab.app.live.settings import REFERENCE_SOURCES as LIVE_REFERENCE_SOURCES
-from grasplab.app.rig import FORCE_PROFILES, REFERENCE_PROFILES
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
@@ -45,8 +43,8 @@ from grasplab.controllers.slip import SlipParams
 from grasplab.core.params import ParamInfo, ParamValue, check_range, check_value, param_infos
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
-from grasplab.sim.scene import SOFT_MODELS, STARTS
-from grasplab.sim.sensors import FORCE_SENSORS, READINGS
+from grasplab.sim.scene import STARTS
+from grasplab.sim.sensors import READINGS
 from grasplab.sim.variability import LEVELS, START_GRASPS
 
 STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
@@ -88,6 +86,24 @@ def _spec_type(info: ParamInfo) -> tuple[Any, dict[str, Any]]:
     return float, bounds
 
 
+def declared_field(info: ParamInfo, *, partial: bool = False, required: bool = False) -> Any:
+    """A pydantic field (type, Field) from one declaration (core.params): its kind and range
+    or choices, unit, meaning and default; partial: null leaves it out (a PATCH); optional
+    declarations take null too."""
+    base, extra = _spec_type(info)
+    nullable = partial or info.optional
+    if nullable and "enum" in extra:
+        extra = {"enum": [*extra["enum"], None]}  # null: not given
+    meta = Field(
+        default=... if required else None if partial else info.default,
+        title=info.title,
+        description=info.doc,
+        json_schema_extra=extra,
+    )
+    kind = base | None if nullable else base
+    return (Annotated[kind, BeforeValidator(_checker(info))], meta)
+
+
 def params_model(
     cls: type, title: str, *, partial: bool, also: tuple[str, ...] = (), required: bool = False
 ) -> type[BaseModel]:
@@ -95,22 +111,7 @@ def params_model(
     unit; partial (PATCH) makes every field optional, required makes every field needed;
     also: fields a subclass adds."""
     infos = param_infos(cls)
-    fields: dict[str, Any] = {}
-    for info in infos:
-        base, extra = _spec_type(info)
-        if partial and "enum" in extra:
-            extra = {"enum": [*extra["enum"], None]}  # a PATCH may leave it out as null
-        default: Any = info.default
-        if isinstance(default, tuple):
-            default = list(default)
-        meta = Field(
-            default=... if required else None if partial else default,
-            title=info.title,
-            description=info.doc,
-            json_schema_extra=extra,
-        )
-        kind = base | None if partial else base
-        fields[info.name] = (Annotated[kind, BeforeValidator(_checker(info))], meta)
+    fields = {i.name: declared_field(i, partial=partial, required=required) for i in infos}
     names = tuple(i.name for i in infos) + also
     model: type[BaseModel] = create_model(
         title,
@@ -292,86 +293,24 @@ _TRIAL_REFS = tuple(REFERENCE_MODELS[k] for k in LIVE_REFERENCE_SOURCES)
 TrialReferences: Any = Annotated[Union.__getitem__(_TRIAL_REFS), Field(discriminator="source")]
 
 
-def _ranged(name: str, optional: bool = False) -> Any:
-    lo, hi, unit, integer = TRIAL_RANGES[name]
-    kind: Any = int if integer else float
-    if optional:
-        kind = kind | None
-    return Annotated[kind, Range(lo, hi, unit, integer)]
-
-
 def _trial_model(law: str) -> type[BaseModel]:
-    """The trial request of one law: TrialSpec's fields, `controller` the tag, its own
-    presets and parameters only."""
-    defaults = {f.name: f.default for f in dataclasses.fields(TrialSpec)}
+    """The trial request of one law: TrialSpec's declared fields as declared, `controller`
+    the tag, its own presets and parameters only, and where x_ds comes from."""
     presets = tuple(n for n, p in PRESETS.items() if p.law == law)
-    three = Field(min_length=3, max_length=3)  # JSON arrays, one value per finger or axis
-    triple: Any = Annotated[list.__class_getitem__(_ranged("force_ref_n")), three]
-    offset: Any = Annotated[list.__class_getitem__(_ranged("offset_m")), three]
     tag: Any = Literal[law]
     names: Any = Literal.__getitem__(presets) if presets else None
     preset_type: Any = names | None if presets else None
     fields: dict[str, Any] = {
         "controller": (tag, Field(description="the law (the union's tag)")),
         "preset": (preset_type, Field(None, description="one of this law's presets")),
-        "object": (ObjectName, defaults["object"]),
-        "grasp": (GraspName, defaults["grasp"]),
-        "direction": (Direction, defaults["direction"]),
-        "fsr_reads": (
-            FsrReading,
-            Field(
-                defaults["fsr_reads"],
-                description="the load the FSRs read: normal to the contact, or to the sensor",
-            ),
-        ),
-        "force_sensor": (
-            Literal.__getitem__(FORCE_SENSORS),
-            Field(
-                defaults["force_sensor"],
-                description="what the laws read the fingertip forces from: the FSRs, a "
-                "force sensor at each finger's base (seed 003), or each finger's tactile sum "
-                "over all its links (seed 002)",
-            ),
-        ),
-        "soft_model": (
-            Literal.__getitem__(SOFT_MODELS),
-            Field(
-                defaults["soft_model"],
-                description="how a soft object gives: compliant contacts, or a skin of sprung "
-                "tiles whose contact patch grows with the force",
-            ),
-        ),
-        "variability": (VariabilityLevel, defaults["variability"]),
-        "start": (StartMode, defaults["start"]),
-        "start_grasp": (
-            StartGrasp,
-            Field(
-                defaults["start_grasp"],
-                description="the planned grasp, or the seed's random start grasp (seed 001)",
-            ),
-        ),
-        "slip": (bool, defaults["slip"]),
-        "shake": (bool, defaults["shake"]),
-        "force_profile": (
-            Literal.__getitem__(FORCE_PROFILES),
-            Field(defaults["force_profile"], description="the desired forces over time"),
-        ),
-        "reference_profile": (
-            Literal.__getitem__(REFERENCE_PROFILES),
-            Field(defaults["reference_profile"], description="x_ds over time"),
-        ),
-        "force_ref_n": (triple | None, None),
         "references": (
             TrialReferences | None,
             Field(None, description="where x_ds comes from (default: the planner)"),
         ),
-        "offset_m": (offset, [*TrialSpec.offset_m]),
         "controller_params": (CONTROLLER_PATCH[law], Field(default_factory=CONTROLLER_PATCH[law])),
         "slip_params": (SLIP_PATCH, Field(default_factory=SLIP_PATCH)),
     }
-    for name in TRIAL_RANGES:
-        if name not in fields:
-            fields[name] = (_ranged(name, defaults[name] is None), defaults[name])
+    fields |= {i.name: declared_field(i) for i in param_infos(TrialSpec)}
     model: type[BaseModel] = create_model(f"{law.capitalize()}TrialIn", __config__=STRICT, **fields)
     return model
 
