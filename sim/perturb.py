@@ -19,6 +19,47 @@ DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "right": (0.0, -1.0, 0.0),
 }
 
+# The push of seed 000 ("the object was pushed by 1 cm at 2 or 4 cm/s"), declared once: the
+# live lab's push requests (PushRequest), a trial's pushes (app.batch.trialspec.TrialSpec) and
+# the probe itself (ProbePush) take their defaults and ranges from here.
+PUSH_DISTANCE_M = 0.01
+PUSH_SPEED_MPS = 0.04
+PUSH_DIRECTION = declare(
+    "trial.direction",
+    "down",
+    "",
+    assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
+    uses=Uses(field="direction", when=("push",)),
+    scan=("down", "up", "forward"),  # along the grip's friction, against it, across
+)
+PUSH_INTERVAL_S = declare(
+    "trial.push_interval",
+    1.5,
+    "s",
+    assumed("seed 000 gives two pushes, not the time between them; the grip settles in 1 s"),
+    uses=Uses(field="push_interval_s", when=("push",)),
+)
+
+
+def push_distance(label: str = "") -> Any:
+    doc = "how far the probe moves the object (seed 000: 1 cm)"
+    return param(PUSH_DISTANCE_M, lo=0.0, hi=0.05, unit="m", doc=doc, label=label)
+
+
+def push_speed(label: str = "") -> Any:
+    doc = "the probe's speed (seed 000: 2 or 4 cm/s)"
+    return param(PUSH_SPEED_MPS, lo=0.001, hi=0.2, unit="m/s", doc=doc, label=label)
+
+
+def push_direction(label: str = "") -> Any:
+    doc = "the push's direction in the world frame"
+    return choice(PUSH_DIRECTION, tuple(DIRECTIONS), doc=doc, label=label)
+
+
+def push_interval(label: str = "") -> Any:
+    doc = "the time between the pushes' starts"
+    return param(PUSH_INTERVAL_S, lo=0.2, hi=10.0, unit="s", doc=doc, label=label)
+
 
 @dataclass(frozen=True)
 class ProbePush:
@@ -38,9 +79,9 @@ class ProbePush:
     """
 
     onset_s: float
-    distance_m: float = 0.01
-    speed_mps: float = 0.04
-    direction: str = "down"
+    distance_m: float = PUSH_DISTANCE_M
+    speed_mps: float = PUSH_SPEED_MPS
+    direction: str = PUSH_DIRECTION
     offset_m: tuple[float, float] = (0.0, 0.0)
     tilt_rad: tuple[float, float] = (0.0, 0.0)
     gap_m: float = declare(
@@ -175,21 +216,13 @@ class PushRequest:
     """A request for probe pushes (seed 000): onsets counted from now."""
 
     delay_s: float = _delay()
-    distance_m: float = param(
-        0.01, lo=0.0, hi=0.05, unit="m", doc="how far the probe moves the object", label="distance"
-    )
-    speed_mps: float = param(
-        0.04, lo=0.001, hi=0.2, unit="m/s", doc="probe speed (seed 000: 2 or 4 cm/s)", label="speed"
-    )
-    direction: str = choice(
-        "down", tuple(DIRECTIONS), doc="push direction in the world frame", label="direction"
-    )
+    distance_m: float = push_distance("distance")
+    speed_mps: float = push_speed("speed")
+    direction: str = push_direction("direction")
     count: int = integer(
         1, lo=1, hi=10, unit="pushes", doc="how many pushes (seed 000: two)", label="count"
     )
-    interval_s: float = param(
-        1.5, lo=0.2, hi=10.0, unit="s", doc="time between the pushes' starts", label="interval"
-    )
+    interval_s: float = push_interval("interval")
 
 
 @dataclass(frozen=True)

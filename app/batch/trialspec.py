@@ -38,7 +38,14 @@ from grasplab.core.params import (
 from grasplab.core.register import Uses, assumed, declare
 from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import CUP_CRUSH_DEFLECTION, CUP_WALL_STIFFNESS, GRASPS, OBJECTS
-from grasplab.sim.perturb import DIRECTIONS, ProbeArm, ProbePush
+from grasplab.sim.perturb import (
+    ProbeArm,
+    ProbePush,
+    push_direction,
+    push_distance,
+    push_interval,
+    push_speed,
+)
 from grasplab.sim.scene import SOFT_MODELS, STARTS
 from grasplab.sim.sensors import (
     FORCE_SENSORS,
@@ -78,28 +85,13 @@ class TrialSpec:
     controller: str | None = None  # the preset's law, else parallel
     preset: str | None = None  # a named configuration (controllers/presets.toml)
     slip: bool = switch(True, doc="slip prevention on (seed 000 eq. 10's e_s)")
-    speed_mps: float = param(
-        0.04, lo=0.001, hi=0.2, unit="m/s", doc="the probe's speed (seed 000: 2 and 4 cm/s)"
-    )
-    distance_m: float = param(
-        0.01, lo=0.0, hi=0.05, unit="m", doc="the probe's stroke (seed 000: 1 cm)"
-    )
+    speed_mps: float = push_speed()
+    distance_m: float = push_distance()
     pushes: int = integer(1, lo=0, hi=10, unit="", doc="probe pushes after the release")
     seed: int = integer(
         0, lo=0, hi=2**32 - 1, unit="", doc="seeds the trial's variation and sensor noise"
     )
-    direction: str = choice(
-        declare(
-            "trial.direction",
-            "down",
-            "",
-            assumed("seed 000 does not say which way the probe pushed; down, against the grip"),
-            uses=Uses(field="direction", when=("push",)),
-            scan=("down", "up", "forward"),  # along the grip's friction, against it, across
-        ),
-        tuple(DIRECTIONS),
-        doc="which way the probe pushes",
-    )
+    direction: str = push_direction()
     push_onset_s: float = param(
         declare(
             "trial.push_onset",
@@ -113,21 +105,7 @@ class TrialSpec:
         unit="s",
         doc="the first push, from the start (shifted with the release)",
     )
-    push_interval_s: float = param(
-        declare(
-            "trial.push_interval",
-            1.5,
-            "s",
-            assumed(
-                "seed 000 gives two pushes, not the time between them; the grip settles in 1 s"
-            ),
-            uses=Uses(field="push_interval_s", when=("push",)),
-        ),
-        lo=0.2,
-        hi=10.0,
-        unit="s",
-        doc="the time between pushes",
-    )
+    push_interval_s: float = push_interval()
     duration_s: float | None = param(
         None,
         lo=RELEASE_S + 0.1,
