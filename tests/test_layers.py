@@ -124,3 +124,22 @@ def test_no_module_is_over_400_lines() -> None:
         if (n := len(f.read_text().splitlines())) > 400
     }
     assert not long, f"modules over 400 lines: {long}"
+
+
+def test_every_module_that_declares_register_entries_is_listed() -> None:
+    """`grasplab assumptions` imports the listed modules to fill the register: one that
+    declares and is not listed shows its entries only when something else imports it."""
+    from grasplab.app.experiments.declaring import DECLARING
+
+    declaring = {
+        m
+        for m, f in _modules().items()
+        if m.split(".")[0] != "core"
+        and any(f"{call}(" in f.read_text() for call in ("declare", "register_params"))
+        and not m.endswith("declaring")
+    }
+    listed = {d.removeprefix("grasplab.") for d in DECLARING}
+    assert declaring == listed, {
+        "unlisted": declaring - listed,
+        "declare nothing": listed - declaring,
+    }

@@ -9,8 +9,9 @@ import sys
 
 import pytest
 
+from grasplab.app.batch.paramitems import parse_params
 from grasplab.app.batch.trial import run_trial
-from grasplab.app.batch.trialspec import TrialSpec, parse_params
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.parallel import ParallelParams
 from grasplab.controllers.presets import (

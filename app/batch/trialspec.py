@@ -1,5 +1,5 @@
-"""A trial as the command line and the API describe it (TrialSpec), checked against its
-declared ranges, and the law parameters its `--param` items name."""
+"""A trial as the command line and the API describe it (TrialSpec): every plain input
+declared once, with its range or choices, unit and meaning."""
 
 from __future__ import annotations
 
@@ -23,14 +23,12 @@ from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.core.params import (
     ParamError,
-    ParamInfo,
     ParamValue,
     check_value,
     choice,
     integer,
     param,
     param_infos,
-    parse_value,
     replace_params,
     switch,
     vector,
@@ -381,36 +379,3 @@ TRIAL_RANGES: dict[str, tuple[float, float, str, bool]] = {
     for i in param_infos(TrialSpec)
     if i.kind in ("number", "integer", "vector")
 }
-
-
-def param_catalogue(law: str) -> dict[str, ParamInfo]:
-    """Every name `--param` takes for a law: its parameters, and slip prevention's as
-    slip.NAME."""
-    out = {i.name: i for i in param_infos(CONTROLLERS[law].params_type)}
-    out |= {SLIP_PREFIX + i.name: i for i in param_infos(SlipParams)}
-    return out
-
-
-def parse_params(law: str, items: list[str]) -> tuple[dict[str, ParamValue], dict[str, ParamValue]]:
-    """NAME=VALUE items (the command line's --param) as (law overrides, slip overrides).
-
-    Raises:
-        ParamError: one line naming the item and what it allows.
-    """
-    known = param_catalogue(law)
-    law_over: dict[str, ParamValue] = {}
-    slip_over: dict[str, ParamValue] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        name = name.strip()
-        if not sep:
-            raise ParamError(f"param: {item!r} is not NAME=VALUE")
-        if name not in known:
-            raise ParamError(f"param: unknown {name!r} for {law}; known: {', '.join(known)}")
-        if name.startswith(SLIP_PREFIX):
-            slip_over[name.removeprefix(SLIP_PREFIX)] = parse_value(
-                known[name], text.strip(), prefix=SLIP_PREFIX
-            )
-        else:
-            law_over[name] = parse_value(known[name], text.strip(), prefix="param ")
-    return law_over, slip_over

@@ -76,8 +76,9 @@ def add_commands(sub: Any) -> None:
 
 
 def run_trial_command(args: argparse.Namespace) -> int:
+    from grasplab.app.batch.paramitems import parse_params
     from grasplab.app.batch.trial import run_trial, write_csv
-    from grasplab.app.batch.trialspec import TrialSpec, parse_params
+    from grasplab.app.batch.trialspec import TrialSpec
 
     try:
         law = TrialSpec(controller=args.controller, preset=args.preset).law
