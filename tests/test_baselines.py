@@ -126,6 +126,9 @@ def test_variability_none_repeats_the_trial_and_default_varies_it_by_seed() -> N
     assert v["friction_scale"] == 1.0 and v["mass_scale"] == 1.0
     assert [abs(x) for x in v["offset_m"]] == [0.0, 0.0, 0.0]  # type: ignore[attr-defined]
     assert none[0].metrics.outcome == none[1].metrics.outcome == "held"
+    assert none[1].variation == v  # no draw: every seed's scene is the same
+    again = run_trial(TrialSpec(**base, seed=1, variability="none"))  # type: ignore[arg-type]
+    assert repr(again.metrics) == repr(none[0].metrics)  # the same trial, digit for digit
     some = [run_trial(TrialSpec(**base, seed=s)) for s in (1, 2)]  # type: ignore[arg-type]
     a, b = (r.variation for r in some)
     assert a["friction_scale"] != b["friction_scale"] and a["offset_m"] != b["offset_m"]

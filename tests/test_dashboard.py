@@ -132,7 +132,7 @@ def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Bro
         page.wait_for_timeout(1500)  # let the charts show the push
         shot = ARTIFACTS / "dashboard.png"
         page.screenshot(path=str(shot))
-        assert shot.stat().st_size > 10_000
+        _assert_drawn(shot)
         page.close()
         api.put("/api/grip", json={"default": True})
 
@@ -320,3 +320,15 @@ def test_the_header_lists_experiments_with_progress_and_their_reports(
             120.0,
         )
         page.close()
+
+
+def _assert_drawn(shot: Path) -> None:
+    """The screenshot shows a drawn scene, not a blank or single-colour page: the 3D view's
+    left half (the hand, the object, the floor grid) holds many colours."""
+    from PIL import Image
+
+    with Image.open(shot) as im:
+        w, h = im.size
+        view = im.convert("RGB").crop((0, 0, w // 2, h))
+        colours = view.getcolors(maxcolors=1 << 20) or []
+    assert len(colours) > 200, f"the 3D view shows {len(colours)} colours"
