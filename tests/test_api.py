@@ -345,3 +345,23 @@ def test_non_finite_numbers_go_out_as_null_in_valid_json() -> None:
 
 def _refuse(name: str) -> None:
     raise AssertionError(f"{name} in a JSON body")
+
+
+def test_a_full_trial_queue_answers_429_naming_the_limit() -> None:
+    """Past the queue's bound a trial is refused with 429 (and says the bound), not queued
+    without end; the lab answers meanwhile."""
+    from grasplab.app.batch.jobs import TrialJobs
+
+    s = start_server()
+    try:
+        body = {"controller": "parallel", "pushes": 0, "duration_s": 120.0}
+        codes = []
+        for _ in range(TrialJobs.MAX_QUEUED + 2):
+            r = httpx.post(f"{s.url}/api/trials", json=body, timeout=30.0)
+            codes.append(r.status_code)
+        assert codes[: TrialJobs.MAX_QUEUED] == [202] * TrialJobs.MAX_QUEUED
+        assert codes[TrialJobs.MAX_QUEUED :] == [429, 429]
+        assert f"at most {TrialJobs.MAX_QUEUED}" in r.json()["detail"]
+        assert httpx.get(f"{s.url}/api/state", timeout=10.0).json()["health"]["ticks"] > 0
+    finally:
+        stop_server(s)
