@@ -309,7 +309,7 @@ def test_a_recorded_session_replays_headless_bit_for_bit(lab: Lab, tmp_path: Pat
     live = lab.telemetry(every=1, max_rows=120_000).rows  # this episode, from its first tick
     session = Session.from_dict(lab.session())
     kinds = [c.kind for _, c in session.commands]
-    for k in ("reset", "set_force_refs", "set_params", "perturb", "set_controller"):
+    for k in ("reset", "set_grip", "set_params", "perturb", "set_controller"):
         assert k in kinds
     result = replay(session)
     assert result.errors == []

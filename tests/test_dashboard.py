@@ -216,7 +216,7 @@ def test_a_session_recorded_in_the_dashboard_replays_headless_bit_for_bit(
     finally:
         stop_server(s)
     kinds = [c.kind for _, c in session.commands]
-    for k in ("set_force_refs", "set_params", "perturb", "set_controller"):
+    for k in ("set_grip", "set_params", "perturb", "set_controller"):
         assert k in kinds, kinds
     result = replay(session)
     assert result.errors == []
