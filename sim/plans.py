@@ -133,3 +133,17 @@ def _write_atomic(path: Path, text: str) -> None:
         os.replace(tmp, path)
     except OSError:
         pass  # a read-only cache folder: plan again next time
+
+
+@functools.cache
+def reachable_objects(grasp: str, hand: HandParams) -> tuple[str, ...]:
+    """The catalogue's objects the hand can hold in this grasp: those whose plan is not an
+    error (shipped for the catalogue's hand; solved and cached for another)."""
+    out = []
+    for name in OBJECTS:
+        try:
+            plan_grasp(name, grasp, hand)
+        except SceneError:
+            continue
+        out.append(name)
+    return tuple(out)

@@ -111,3 +111,23 @@ def test_bad_requests_get_422_and_the_engine_runs_on(
 def test_allowed_names_are_listed_for_unknown_scene_names(lab: Lab) -> None:
     with pytest.raises(LabError, match="allowed: cup, highlighter, egg, cylinder80"):
         lab.set_scene("melon", "tri")
+
+
+def test_the_scene_schema_allows_only_the_grasps_the_hand_can_reach(lab: Lab) -> None:
+    """A scene the schema allows is one the lab can build: per grasp, the objects with a plan
+    (the book is too thick for the pinch); asked anyway, the lab says why, and keeps its
+    scene."""
+    schema = lab.request("GET", "/openapi.json")
+    body = schema["paths"]["/api/scene"]["put"]["requestBody"]["content"]["application/json"]
+    variants = body["schema"]["anyOf"][0]["anyOf"]
+    allowed = {
+        v["properties"]["grasp"]["const"]: v["properties"]["object"]["enum"] for v in variants
+    }
+    assert allowed == lab.request("GET", "/api/scene")["reachable"]
+    assert "book" not in allowed["bi"] and "book" in allowed["tri"]
+    before = lab.request("GET", "/api/scene")["object"]
+    with pytest.raises(
+        LabError, match=r"grasp: the hand cannot reach both sides of the book \(bi\)"
+    ):
+        lab.set_scene("book", "bi")
+    assert lab.request("GET", "/api/scene")["object"] == before

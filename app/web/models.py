@@ -41,8 +41,10 @@ from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
 from grasplab.core.params import ParamInfo, ParamValue, check_range, check_value, param_infos
+from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
+from grasplab.sim.plans import reachable_objects
 from grasplab.sim.scene import STARTS
 from grasplab.sim.sensors import READINGS
 from grasplab.sim.variability import LEVELS, START_GRASPS
@@ -229,7 +231,26 @@ class SlipIn(_Strict):
 # The live lab's own inputs (app.live.settings). A grip body may set a strength, some
 # fingers, or default; an empty one changes nothing.
 GRIP_IN = params_model(GripControls, "GripIn", partial=True)
-SCENE_IN = params_model(SceneControls, "SceneIn", partial=False, required=True)
+# Not every object can be held in every grasp (the hand cannot reach both sides of a book in
+# a pinch): the schema lists, per grasp, the objects whose plan exists, so a request the
+# schema allows is one the lab can build.
+REACHABLE = {g: reachable_objects(g, HandParams()) for g in GRASPS}
+_SCENE_BASE = params_model(SceneControls, "SceneBase", partial=False, required=True)
+
+
+class SCENE_IN(_SCENE_BASE):  # type: ignore[valid-type,misc]  # a model built at import
+    model_config = ConfigDict(
+        **STRICT,
+        title="SceneIn",
+        json_schema_extra={
+            "anyOf": [
+                {"properties": {"grasp": {"const": g}, "object": {"enum": list(objs)}}}
+                for g, objs in REACHABLE.items()
+            ]
+        },
+    )
+
+
 RUN_PATCH = params_model(RunControls, "RunPatch", partial=True)
 STEPS_IN = params_model(StepControls, "StepsIn", partial=False)
 LEARNING_IN = params_model(LearningSpec, "LearningIn", partial=False)

@@ -24,6 +24,7 @@ def router(lab: Lab) -> APIRouter:
             "grasp": st.grasp,
             "objects": list(OBJECTS),
             "grasps": list(GRASPS),
+            "reachable": {g: list(objs) for g, objs in models.REACHABLE.items()},
         }
 
     @r.put("/api/scene", responses=WRITE, openapi_extra=body_of({"scene": models.SCENE_IN}))
