@@ -47,6 +47,7 @@ def _wait(pred: object, timeout: float = 45.0) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("lab")  # the shared server back at its defaults first
 def test_dashboard_slider_and_push_reach_the_engine(server: Served, browser: Browser) -> None:
     with server.client() as api:
         api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
@@ -236,6 +237,7 @@ def _pick(page: object, label_text: str, option: str) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("lab")  # the shared server back at its defaults first
 def test_references_menu_and_a_learning_run_from_the_dashboard(
     server: Served, browser: Browser
 ) -> None:
@@ -256,9 +258,12 @@ def test_references_menu_and_a_learning_run_from_the_dashboard(
         # progress bar fills, the status names it, and its cost shows in the Learning tab.
         periods = page.locator("label", has_text="periods M")
         page.locator(f'[id="{periods.get_attribute("for")}"] [role=slider]').press("Home")
+        # The server is shared by this file's tests: the new job is the one after those
+        # already listed, whatever ran before.
+        known = {j["id"] for j in api.get("/api/learning").json()}
         page.get_by_role("button", name="Learn the CPG for this scene").click()
-        _wait(lambda: len(api.get("/api/learning").json()) == 1)
-        job = api.get("/api/learning").json()[0]
+        _wait(lambda: {j["id"] for j in api.get("/api/learning").json()} - known)
+        job = next(j for j in api.get("/api/learning").json() if j["id"] not in known)
         assert (job["spec"]["object"], job["spec"]["periods"]) == ("cup", 1)
         _wait(lambda: api.get(f"/api/learning/{job['id']}").json()["status"] == "done", 120.0)
         done = api.get(f"/api/learning/{job['id']}").json()
@@ -283,17 +288,21 @@ def test_references_menu_and_a_learning_run_from_the_dashboard(
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("lab")  # the shared server back at its defaults first
 def test_the_header_lists_experiments_with_progress_and_their_reports(
     server: Served, browser: Browser
 ) -> None:
     from tests.test_experiments import SMALL
 
     with server.client() as api:
-        job = api.post("/api/experiments", json={"spec": {**SMALL, "seeds": 1}}).json()
+        # The server is shared with other files' tests: this experiment has a name of its
+        # own, and the one the Run button starts is the one after those already listed.
+        spec = {**SMALL, "name": "dashboard-small", "seeds": 1}
+        job = api.post("/api/experiments", json={"spec": spec}).json()
         page = browser.new_page(viewport={"width": 1600, "height": 1000})
         page.goto(server.url + "/")
         page.locator("#experiment-count").click()  # the drop-down in the header
-        row = page.locator("#experiments tr", has_text="small: none")
+        row = page.locator("#experiments tr", has_text="dashboard-small: none")
         row.wait_for(timeout=30_000)
         bar = row.locator("progress")
         assert bar.get_attribute("max") == "2"
@@ -304,16 +313,17 @@ def test_the_header_lists_experiments_with_progress_and_their_reports(
             link.click()
         report = opened.value
         report.wait_for_load_state()
-        assert report.locator("h1").inner_text() == "small"
+        assert report.locator("h1").inner_text() == "dashboard-small"
         assert report.locator("svg").count() == 2
         report.close()
 
         # The Run button starts the experiment picked in the menu; cancelled here at once.
         page.locator("#experiment-name").select_option("seed000-table6")
+        known = {e["id"] for e in api.get("/api/experiments").json()}
         page.get_by_role("button", name="Run").click()
-        _wait(lambda: len(api.get("/api/experiments").json()) == 2)
-        started = api.get("/api/experiments").json()[-1]
-        assert started["name"] == "seed000-table6" and started["id"] == job["id"] + 1
+        _wait(lambda: {e["id"] for e in api.get("/api/experiments").json()} - known)
+        started = next(e for e in api.get("/api/experiments").json() if e["id"] not in known)
+        assert started["name"] == "seed000-table6" and started["id"] > job["id"]
         api.delete(f"/api/experiments/{started['id']}").raise_for_status()
         _wait(
             lambda: api.get(f"/api/experiments/{started['id']}").json()["status"] == "cancelled",
