@@ -146,7 +146,7 @@ def test_divergence_is_detected_not_reported_as_numbers() -> None:
         (["--speed", "nan"], "speed: nan is not a finite number; allowed [0.001, 0.2] m/s"),
         (["--distance", "1"], "distance: 1 is out of range; allowed [0, 0.05] m"),
         (["--pushes", "-1"], "pushes: -1 is out of range"),
-        (["--force-ref", "1,2"], "is not three numbers thumb,index,middle (N)"),
+        (["--force-ref", "1,2"], "is not 3 numbers; allowed: 3 numbers, each in [0, 20] N"),
         (["--param", "gain=1"], "param: unknown 'gain' for parallel; known: kp_n_per_m"),
         (["--param", "kfp_m_per_n"], "param: 'kfp_m_per_n' is not NAME=VALUE"),
         (
@@ -164,7 +164,7 @@ def test_divergence_is_detected_not_reported_as_numbers() -> None:
         ),
         (["--preset", "seed001", "--param", "kfp_m_per_n=nan"], "param kfp_m_per_n: nan"),
         (["--variability", "some"], "--variability: invalid choice: 'some'"),
-        (["--offset", "1,2"], "is not three numbers x,y,z"),
+        (["--offset", "1,2"], "is not 3 numbers; allowed: 3 numbers, each in [-0.06, 0.06] m"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_no_traceback(args: list[str], needle: str) -> None:

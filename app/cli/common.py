@@ -95,7 +95,7 @@ def spec_options(
             kw["type"] = ranged(info.min, info.max, info.unit, info.kind == "integer")
             kw["metavar"] = _metavar(info)
         elif info.kind == "vector":
-            kw["type"] = numbers(info.length, info.min, info.max, info.unit)
+            kw["type"] = numbers(info.length, info.min, info.max, info.unit, info.allowed)
             kw["metavar"] = ",".join([_metavar(info)] * info.length)
         else:
             raise TypeError(f"{spec.__name__}.{name}: no option for a {info.kind}")
@@ -118,14 +118,17 @@ def _help(info: ParamInfo, required: bool) -> str:
     return text.replace("%", "%%")
 
 
-def numbers(n: int, lo: float, hi: float, unit: str = "") -> Callable[[str], tuple[float, ...]]:
-    """An option type: n comma-separated numbers, each in [lo, hi]."""
+def numbers(
+    n: int, lo: float, hi: float, unit: str = "", allowed: str = ""
+) -> Callable[[str], tuple[float, ...]]:
+    """An option type: n comma-separated numbers, each in [lo, hi]; allowed: what the error
+    says is allowed (the declaration's words)."""
     each = ranged(lo, hi, unit)
 
     def parse(text: str) -> tuple[float, ...]:
         parts = text.split(",")
         if len(parts) != n:
-            raise argparse.ArgumentTypeError(f"{text!r} is not {n} comma-separated numbers")
+            raise argparse.ArgumentTypeError(f"{text!r} is not {n} numbers; {allowed}".rstrip("; "))
         return tuple(float(each(p)) for p in parts)
 
     return parse
