@@ -98,3 +98,23 @@ def test_a_learning_job_runs_off_the_engine_and_its_cpg_goes_on_the_hand(lab: La
     with pytest.raises(LabError, match="periods: 0 is out of range"):
         lab.start_learning(object="cup", grasp="tri", periods=0)
     lab.set_references("planner")
+
+
+def test_references_the_grasp_cannot_take_are_refused_and_a_scene_change_falls_back(
+    lab: Lab,
+) -> None:
+    """x_ds from an object the grasp cannot hold (the book in a pinch) is refused, naming
+    it, and changes nothing; references that the next scene cannot take give way to the
+    planner's, with an event, and the scene change goes through (it was a 500 that left
+    every later scene change failing)."""
+    lab.set_scene("cup", "bi")
+    with pytest.raises(LabError, match=r"object: the hand cannot reach both sides of the book"):
+        lab.set_references("object", object="book")
+    assert lab.references()["source"] == "planner"
+    lab.set_scene("cup", "tri")
+    lab.set_references("object", object="book")  # the book can be held in tri
+    assert lab.references()["source"] == "object"
+    assert lab.set_scene("cup", "bi")["grasp"] == "bi"
+    assert lab.references()["source"] == "planner"
+    assert "so x_ds from the planner" in lab.state()["events"][-1]["message"]
+    assert lab.set_scene("cup", "tri")["grasp"] == "tri"

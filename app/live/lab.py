@@ -238,32 +238,48 @@ class LiveLab:
 
     def _set_scene(self, cmd: SetScene, prepared: World | None) -> tuple[str, str]:
         world = prepared or build_world(cmd.object, cmd.grasp, self.seed)
+        # x_ds from another object may not exist in the new grasp (the book has no pinch):
+        # then the planner's, and an event says so; nothing is changed before this is known.
+        fallback = ""
+        try:
+            references = self._references(self.references_cmd, cmd.grasp)
+        except ParamError as e:
+            references, fallback = None, f"; {e}, so x_ds from the planner"
+            self.references_cmd = SetReferences()
         custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
         self.rig = Rig(
             world, self._law(self.controller_name), self.slip_params, custom, LIVE_SAFETY
         )
-        self.rig.set_references(self._references())
+        self.rig.set_references(references)
         self.rig.slip_enabled = self.slip_enabled
         self.scene_version += 1
-        self.new_episode("scene", f"scene changed to {cmd.object} ({cmd.grasp})")
+        self.new_episode("scene", f"scene changed to {cmd.object} ({cmd.grasp}){fallback}")
         return cmd.object, cmd.grasp
 
     def _set_references(self, cmd: SetReferences, _: World | None) -> str:
+        references = self._references(cmd, self.rig.grasp)  # a bad one changes nothing
         self.references_cmd = cmd
-        self.rig.set_references(self._references())
+        self.rig.set_references(references)
         self.rig.reset()
         self.changed()
         label = self.rig.references.source
         self.new_episode("references", f"references from {label}; grasp reset")
         return label
 
-    def _references(self) -> References | None:
-        cmd = self.references_cmd
+    def _references(self, cmd: SetReferences, grasp: str) -> References | None:
+        """The references cmd asks for, in this grasp.
+
+        Raises:
+            ParamError: bad CPG parameters, or an object the hand cannot grasp so.
+        """
         if cmd.source == "cpg":
             params = replace_params(CpgParams(), cmd.cpg, prefix="cpg.")
             return References(cpg=params, source=f"cpg {cmd.label}".strip())
         if cmd.source == "object":
-            return references_from(cmd.object, self.rig.grasp, self.rig.world.cfg.hand)
+            try:
+                return references_from(cmd.object, grasp, self.rig.world.cfg.hand)
+            except SceneError as e:
+                raise ParamError(f"object: {str(e).removeprefix('grasp: ')}") from None
         return None
 
     def _reset(self, cmd: Reset, _: World | None) -> None:
