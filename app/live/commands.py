@@ -19,12 +19,15 @@ from grasplab.app.live.settings import (
     SceneControls,
     StepControls,
 )
+from grasplab.app.rig import References, references_from
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.core.params import ParamError, check_field, replace_params
+from grasplab.sim.hand import HandParams
 from grasplab.sim.perturb import make_perturbations
+from grasplab.sim.scene import SceneError
 
 
 @dataclass(frozen=True)
@@ -157,6 +160,22 @@ class SetReferences(Command):
             replace_params(CpgParams(), self.cpg, prefix="cpg.")
         if self.source == "object":
             check_field(SceneControls, "object", self.object)
+
+    def references(self, grasp: str, hand: HandParams) -> References | None:
+        """The references asked for, in this grasp (None: the planner's).
+
+        Raises:
+            ParamError: bad CPG parameters, or an object the hand cannot grasp so.
+        """
+        if self.source == "cpg":
+            params = replace_params(CpgParams(), self.cpg, prefix="cpg.")
+            return References(cpg=params, source=f"cpg {self.label}".strip())
+        if self.source == "object":
+            try:
+                return references_from(self.object, grasp, hand)
+            except SceneError as e:
+                raise ParamError(f"object: {str(e).removeprefix('grasp: ')}") from None
+        return None
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,8 @@ from grasplab.app.live.commands import (
     SetSlipParams,
 )
 from grasplab.app.live.records import EngineEvent, PerturbationRecord, Settings
-from grasplab.app.rig import References, Rig, build_controller, grip_refs, references_from
+from grasplab.app.rig import Rig, build_controller, grip_refs
 from grasplab.controllers import CONTROLLERS
-from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.interface import Controller
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
@@ -242,7 +241,7 @@ class LiveLab:
         # then the planner's, and an event says so; nothing is changed before this is known.
         fallback = ""
         try:
-            references = self._references(self.references_cmd, cmd.grasp)
+            references = self.references_cmd.references(cmd.grasp, self.rig.world.cfg.hand)
         except ParamError as e:
             references, fallback = None, f"; {e}, so x_ds from the planner"
             self.references_cmd = SetReferences()
@@ -257,7 +256,7 @@ class LiveLab:
         return cmd.object, cmd.grasp
 
     def _set_references(self, cmd: SetReferences, _: World | None) -> str:
-        references = self._references(cmd, self.rig.grasp)  # a bad one changes nothing
+        references = cmd.references(self.rig.grasp, self.rig.world.cfg.hand)  # bad: no change
         self.references_cmd = cmd
         self.rig.set_references(references)
         self.rig.reset()
@@ -265,22 +264,6 @@ class LiveLab:
         label = self.rig.references.source
         self.new_episode("references", f"references from {label}; grasp reset")
         return label
-
-    def _references(self, cmd: SetReferences, grasp: str) -> References | None:
-        """The references cmd asks for, in this grasp.
-
-        Raises:
-            ParamError: bad CPG parameters, or an object the hand cannot grasp so.
-        """
-        if cmd.source == "cpg":
-            params = replace_params(CpgParams(), cmd.cpg, prefix="cpg.")
-            return References(cpg=params, source=f"cpg {cmd.label}".strip())
-        if cmd.source == "object":
-            try:
-                return references_from(cmd.object, grasp, self.rig.world.cfg.hand)
-            except SceneError as e:
-                raise ParamError(f"object: {str(e).removeprefix('grasp: ')}") from None
-        return None
 
     def _reset(self, cmd: Reset, _: World | None) -> None:
         self.rig.reset()
