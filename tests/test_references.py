@@ -108,8 +108,11 @@ def test_references_the_grasp_cannot_take_are_refused_and_a_scene_change_falls_b
     planner's, with an event, and the scene change goes through (it was a 500 that left
     every later scene change failing)."""
     lab.set_scene("cup", "bi")
-    with pytest.raises(LabError, match=r"object: the hand cannot reach both sides of the book"):
+    with pytest.raises(
+        LabError, match=r"object: the hand cannot reach both sides of the book"
+    ) as e:
         lab.set_references("object", object="book")
+    assert e.value.status == 409  # valid, but not in the grasp the lab holds now
     assert lab.references()["source"] == "planner"
     lab.set_scene("cup", "tri")
     lab.set_references("object", object="book")  # the book can be held in tri

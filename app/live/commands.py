@@ -12,6 +12,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from grasplab.app.live.records import ConflictError
 from grasplab.app.live.settings import (
     REFERENCE_SOURCES,
     GripControls,
@@ -165,7 +166,9 @@ class SetReferences(Command):
         """The references asked for, in this grasp (None: the planner's).
 
         Raises:
-            ParamError: bad CPG parameters, or an object the hand cannot grasp so.
+            ParamError: bad CPG parameters.
+            ConflictError: an object the hand cannot grasp so (a valid request, refused for
+                the grasp the lab holds now: 409).
         """
         if self.source == "cpg":
             params = replace_params(CpgParams(), self.cpg, prefix="cpg.")
@@ -174,7 +177,8 @@ class SetReferences(Command):
             try:
                 return references_from(self.object, grasp, hand)
             except SceneError as e:
-                raise ParamError(f"object: {str(e).removeprefix('grasp: ')}") from None
+                why = str(e).removeprefix("grasp: ")
+                raise ConflictError(f"object: {why}; the lab holds its object in {grasp}") from None
         return None
 
 

@@ -31,7 +31,7 @@ from grasplab.app.live.commands import (
     SetSlip,
     SetSlipParams,
 )
-from grasplab.app.live.records import EngineEvent, PerturbationRecord, Settings
+from grasplab.app.live.records import ConflictError, EngineEvent, PerturbationRecord, Settings
 from grasplab.app.rig import Rig, build_controller, grip_refs
 from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.interface import Controller
@@ -242,7 +242,7 @@ class LiveLab:
         fallback = ""
         try:
             references = self.references_cmd.references(cmd.grasp, self.rig.world.cfg.hand)
-        except ParamError as e:
+        except (ParamError, ConflictError) as e:
             references, fallback = None, f"; {e}, so x_ds from the planner"
             self.references_cmd = SetReferences()
         custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
