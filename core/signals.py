@@ -127,7 +127,8 @@ OBS_FLOATS = (
 OBS_FLAGS = (("sensed_active", N_SENSED), ("drive_active", N_DOA), ("slip", N_SENSED))
 
 
-def _offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
+def offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
+    """Where each (name, size) field starts in a flat buffer that holds them in order."""
     out, o = [], 0
     for _, n in fields:
         out.append(o)
@@ -153,8 +154,8 @@ def _offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
     O_STICTION,
     O_TIP_POS,
     O_TIP_NORMAL,
-) = _offsets(OBS_FLOATS)
-O_SENSED_ACTIVE, O_DRIVE_ACTIVE, O_SLIP = _offsets(OBS_FLAGS)
+) = offsets(OBS_FLOATS)
+O_SENSED_ACTIVE, O_DRIVE_ACTIVE, O_SLIP = offsets(OBS_FLAGS)
 
 
 @dataclass

@@ -20,6 +20,7 @@ from grasplab.core.signals import (
     O_SENSED_ACTIVE,
     O_SLIP,
     THUMB_AA,
+    offsets,
 )
 from grasplab.sim.tick import OBJ_POS, TIP_STRIDE, TIPS, WALL
 
@@ -52,14 +53,6 @@ ACC_FIELDS = (
 )
 
 
-def _offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
-    out, o = [], 0
-    for _, n in fields:
-        out.append(o)
-        o += n
-    return tuple(out)
-
-
 # Where each starts: the kernels' names for them (compile-time constants).
 (
     FORCE_ERROR,
@@ -80,7 +73,7 @@ def _offsets(fields: tuple[tuple[str, int], ...]) -> tuple[int, ...]:
     FAILURE_X,
     SLIDING_SINCE,
     PEAK_WALL,
-) = _offsets(ACC_FIELDS)
+) = offsets(ACC_FIELDS)
 ACC_SIZE = sum(n for _, n in ACC_FIELDS)
 
 
