@@ -4,12 +4,14 @@ controller."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from grasplab.core.signals import N_SENSED
 from grasplab.sim.hand import FINGER_NAMES
+from grasplab.sim.tally import TRUE_SLIP_HOLD_S, TRUE_SLIP_SPEED_MPS
 from grasplab.sim.tick import FLOOR, FOUND, OBJ_POS, PALM, TIP_STRIDE, TIPS
 
 
@@ -66,3 +68,31 @@ def read_truth(sd: np.ndarray) -> Truth:
         floor_contact=v[FLOOR] > 0.0,
         object_pos_palm_m=(v[OBJ_POS.start], v[OBJ_POS.start + 1], v[OBJ_POS.start + 2]),
     )
+
+
+def pads_sliding(truth: Truth, sensed: Sequence[bool]) -> bool:
+    """A sensed pad of the grasp slides on the object faster than TRUE_SLIP_SPEED_MPS (the
+    rule sim.tally's true onset applies at each tick)."""
+    speeds = truth.slip_speed_mps
+    return any(s and v > TRUE_SLIP_SPEED_MPS for s, v in zip(sensed, speeds, strict=True))
+
+
+def true_slips(
+    times_s: Sequence[float], sliding: Sequence[bool], hold_s: float = TRUE_SLIP_HOLD_S
+) -> list[tuple[float, float]]:
+    """Each true slip, its first and last tick: every run of sliding ticks (pads_sliding)
+    that lasts hold_s. sim.tally keeps only the first onset, which is most often the pads
+    settling as the scene lets go of the object; a detector's latency is judged against the
+    onset of the slip it answers (the first after a perturbation's start, say)."""
+    slips: list[tuple[float, float]] = []
+    since: float | None = None
+    last = 0.0
+    for t, s in zip([*times_s, math.inf], [*sliding, False], strict=True):
+        if s:
+            since = t if since is None else since
+            last = t
+        elif since is not None:
+            if last - since >= hold_s:
+                slips.append((since, last))
+            since = None
+    return slips
