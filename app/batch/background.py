@@ -1,17 +1,17 @@
 """Long jobs started from the live lab (learning runs, experiments): queued, run one at a
-time in a thread of their own that hands the heavy work to worker processes, so the engine
-thread never waits on them. A job that raises is `failed` with its reason; the lab goes on."""
+time in a thread of their own that hands the heavy work to the lab's worker processes
+(app.batch.pool, a lane per kind of job), so the engine thread never waits on them. A job
+that raises is `failed` with its reason; the lab goes on."""
 
 from __future__ import annotations
 
-import multiprocessing
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Generic, TypeVar
 
-from grasplab.app.batch.jobs import stop_pool
+from grasplab.app.batch.pool import Lane, WorkerPool
 
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 
@@ -32,16 +32,17 @@ J = TypeVar("J", bound=Job)
 
 
 class BackgroundJobs(Generic[J]):
-    """A queue of jobs of one kind; subclasses say how one runs (`run_job`)."""
+    """A queue of jobs of one kind, their tasks in the pool's lane named `kind`; subclasses
+    say how one runs (`run_job`)."""
 
     kind = "job"  # for messages: "learning job 3: not found"
 
-    def __init__(self, workers: int = 1) -> None:
-        self._workers = workers
+    def __init__(self, pool: WorkerPool) -> None:
+        self.workers = pool.workers
+        self.lane: Lane = pool.lane(self.kind)  # where its tasks run
         self._jobs: dict[int, J] = {}
         self._lock = threading.Lock()
         self._next = 1
-        self._pool: ProcessPoolExecutor | None = None
         self._queue: list[J] = []
         self._thread: threading.Thread | None = None
         self._closing = False
@@ -61,7 +62,7 @@ class BackgroundJobs(Generic[J]):
                 self._thread.start()
         return job
 
-    def run_job(self, job: J, pool: ProcessPoolExecutor) -> None:
+    def run_job(self, job: J, pool: Executor) -> None:
         raise NotImplementedError
 
     def _work(self) -> None:
@@ -70,16 +71,12 @@ class BackgroundJobs(Generic[J]):
                 if not self._queue or self._closing:
                     return
                 job = self._queue.pop(0)
-                if self._pool is None:
-                    ctx = multiprocessing.get_context("spawn")
-                    self._pool = ProcessPoolExecutor(self._workers, mp_context=ctx)
-                pool = self._pool
             if job.cancel.is_set():  # cancelled while queued
                 job.status, job.finished = "cancelled", time.time()
                 continue
             job.status = "running"
             try:
-                self.run_job(job, pool)
+                self.run_job(job, self.lane)
                 job.status = "cancelled" if job.cancel.is_set() else "done"
             except Exception as e:  # reported with the job; the lab goes on
                 job.status = "cancelled" if job.cancel.is_set() else "failed"
@@ -98,10 +95,8 @@ class BackgroundJobs(Generic[J]):
             return list(self._jobs.values())
 
     def shutdown(self) -> None:
+        """Cancel every job (the pool's owner stops the workers, also those mid-task)."""
         with self._lock:
             self._closing = True
             for job in self._jobs.values():
                 job.cancel.set()
-            pool = self._pool
-        if pool is not None:
-            stop_pool(pool)

@@ -4,7 +4,7 @@ lab's worker processes."""
 from __future__ import annotations
 
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -55,7 +55,7 @@ class LearningJob(Job):
 
 
 class LearningJobs(BackgroundJobs[LearningJob]):
-    """The lab's learning runs, one at a time, rollouts in `workers` processes."""
+    """The lab's learning runs, one at a time, rollouts in the lab's worker pool."""
 
     kind = "learning job"
 
@@ -63,7 +63,7 @@ class LearningJobs(BackgroundJobs[LearningJob]):
         spec.validate()
         return self.enqueue(LearningJob(self.next_id(), time.time(), spec=spec))
 
-    def run_job(self, job: LearningJob, pool: ProcessPoolExecutor) -> None:
+    def run_job(self, job: LearningJob, pool: Executor) -> None:
         def on_period(_: int, cost: float) -> None:
             job.costs.append(cost)
 

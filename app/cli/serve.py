@@ -19,7 +19,10 @@ def add_commands(sub: Any) -> None:
     s.add_argument("--viser-port", type=port, default=8080, help="viser 3D viewer")
     s.add_argument("--token", default=None, help="needed to change state (or GRASPLAB_TOKEN)")
     s.add_argument(
-        "--workers", type=ranged(1, 16, integer=True), default=1, help="processes for trials"
+        "--workers",
+        type=ranged(1, 16, integer=True),
+        default=1,
+        help="worker processes, shared by trials, learning and experiments",
     )
     s.add_argument("--pose-model", default=None, help="hierarchical: a learn-poses model file")
     s.add_argument(

@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from grasplab.app.batch.background import BackgroundJobs, Job
+from grasplab.app.batch.pool import WorkerPool
 from grasplab.app.experiments import runner
 from grasplab.app.experiments.spec import Experiment
 
@@ -52,15 +53,15 @@ class ExperimentJob(Job):
 
 
 class ExperimentJobs(BackgroundJobs[ExperimentJob]):
-    """The lab's experiments, one at a time, trials in `workers` processes.
+    """The lab's experiments, one at a time, trials in the lab's worker pool.
 
     folder: where each run's output folder goes (default: a temporary folder of this
     server's, gone with the machine's temporary files)."""
 
     kind = "experiment"
 
-    def __init__(self, workers: int = 1, folder: Path | None = None) -> None:
-        super().__init__(workers)
+    def __init__(self, pool: WorkerPool, folder: Path | None = None) -> None:
+        super().__init__(pool)
         self.folder = folder or Path(tempfile.mkdtemp(prefix="grasplab-experiments-"))
 
     def submit(self, exp: Experiment) -> ExperimentJob:
@@ -68,7 +69,7 @@ class ExperimentJobs(BackgroundJobs[ExperimentJob]):
         job = ExperimentJob(n, time.time(), experiment=exp, out=self.folder / f"{n}-{exp.name}")
         return self.enqueue(job)
 
-    def run_job(self, job: ExperimentJob, pool: ProcessPoolExecutor) -> None:
+    def run_job(self, job: ExperimentJob, pool: Executor) -> None:
         assert job.experiment is not None
 
         def on_trial(p: runner.Progress) -> None:
@@ -77,7 +78,7 @@ class ExperimentJobs(BackgroundJobs[ExperimentJob]):
         job.results = runner.run(
             job.experiment,
             job.out,
-            workers=self._workers,
+            workers=self.workers,
             executor=pool,
             on_trial=on_trial,
             stop=job.cancel.is_set,

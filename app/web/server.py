@@ -16,6 +16,7 @@ import uvicorn
 
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
+from grasplab.app.batch.pool import WorkerPool
 from grasplab.app.experiments.jobs import ExperimentJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.viewer.scene import Viewer
@@ -48,6 +49,7 @@ class Lab:
     server: uvicorn.Server
     learning: LearningJobs
     experiments: ExperimentJobs
+    pool: WorkerPool  # the worker processes all three kinds of job share
 
     def stop(self) -> None:
         self.viewer.stop()
@@ -55,6 +57,7 @@ class Lab:
         self.jobs.shutdown()
         self.learning.shutdown()
         self.experiments.shutdown()
+        self.pool.shutdown()
 
 
 def build_lab(
@@ -72,15 +75,16 @@ def build_lab(
     engine's clock starts last: what is set up before it (worker processes, the viewer's
     scene) costs it no ticks."""
     engine = Engine(object_name, grasp, pose_model=pose_model)
-    jobs = TrialJobs(workers)
-    learning = LearningJobs(workers)
-    experiments = ExperimentJobs(workers, results)
+    pool = WorkerPool(workers)
+    jobs = TrialJobs(pool)
+    learning = LearningJobs(pool)
+    experiments = ExperimentJobs(pool, results)
     viewer = Viewer(engine, host=host, port=viser_port, token=token, learning=learning)
     viewer.start()
     app = create_app(engine, jobs, learning, experiments, token=token, viser_port=viewer.port)
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
     engine.start()
-    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning, experiments)
+    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning, experiments, pool)
 
 
 def serve(

@@ -6,7 +6,7 @@ from __future__ import annotations
 import asyncio
 import multiprocessing
 import threading
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Path, Request
@@ -47,18 +47,23 @@ def catalogue_listing() -> list[dict[str, Any]]:
 
 
 class _Listing:
-    """The catalogue's listing, read once in a spawned process (not a thread of the lab's:
-    seconds under the GIL would make the engine drop ticks), started when the router is made
-    for a lab with experiment workers, and again after a failure."""
+    """The catalogue's listing, read once in a worker process (not a thread of the lab's:
+    seconds under the GIL would make the engine drop ticks): the lab's workers, else a
+    spawned process of its own; started when the router is made for a lab with
+    experiment workers, and again after a failure."""
 
-    def __init__(self) -> None:
+    def __init__(self, workers: Executor | None = None) -> None:
         self._future: Future[list[dict[str, Any]]] | None = None
         self._lock = threading.Lock()
+        self._workers = workers
 
     def future(self) -> Future[list[dict[str, Any]]]:
         with self._lock:
             fut = self._future
             if fut is None or (fut.done() and fut.exception() is not None):
+                if self._workers is not None:
+                    fut = self._future = self._workers.submit(catalogue_listing)
+                    return fut
                 pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
                 fut = self._future = pool.submit(catalogue_listing)
                 pool.shutdown(wait=False)  # the process ends with its one job
@@ -93,7 +98,10 @@ def _parse_checked(body: dict[str, Any]) -> Any:
 
 def router(lab: Lab) -> APIRouter:
     r = APIRouter(tags=["experiments"])
-    listing = _Listing()
+    # In the lab's workers, in a lane of its own: it waits for no experiment's trials.
+    listing = _Listing(
+        None if lab.experiments is None else lab.experiments.lane.pool.lane("catalogue")
+    )
     if lab.experiments is not None:
         listing.future()  # ready by the time someone asks
 
