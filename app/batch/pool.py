@@ -14,6 +14,8 @@ mid-task (killed, out of memory, a crash in native code) fails that task alone w
 `WorkerDied`, its pid and exit code, and a new process takes its place for the next task;
 the other workers' tasks run on. Stopping the pool terminates the workers, also one mid-task,
 through the processes' own `terminate()`: all of it public API of the standard library.
+(concurrent.futures' ProcessPoolExecutor has no public way to stop a task mid-run or to say
+which worker died and how, and one death breaks it for every task in it.)
 """
 
 from __future__ import annotations
@@ -166,35 +168,47 @@ class WorkerPool:
                 self._cond.wait()
             return None
 
-    def _start(self, slot: int) -> tuple[Any, Connection]:
-        mine, theirs = self._ctx.Pipe()
-        proc = self._ctx.Process(target=_serve, args=(theirs,), name=f"grasplab-worker-{slot}")
-        proc.start()
-        theirs.close()  # the parent keeps its end only: EOF here once the worker dies
+    def _start(self, slot: int) -> tuple[Any, Connection] | None:
+        """A new worker process for a slot; None once the pool stops (under the lock, so
+        that stopping sees every process started)."""
         with self._cond:
+            if self._closing:
+                return None
+            mine, theirs = self._ctx.Pipe()
+            proc = self._ctx.Process(target=_serve, args=(theirs,), name=f"grasplab-worker-{slot}")
+            proc.start()
+            theirs.close()  # the parent keeps its end only: EOF here once the worker dies
             self._procs[slot] = proc
-        return proc, mine
+            return proc, mine
 
     def _slot(self, slot: int) -> None:
         """One worker's keeper: hand it a task, wait for the result or its death."""
         proc: Any = None
         conn: Connection | None = None
         while (task := self._next()) is not None:
-            if not task.future.set_running_or_notify_cancel():
-                continue  # cancelled while queued
+            fut = task.future
+            if fut.cancelled():
+                continue
             if proc is None or conn is None or not proc.is_alive():  # also one died idle
                 if conn is not None:
                     conn.close()
                     proc.join(STOP_WAIT_S)
-                proc, conn = self._start(slot)
-            task.future.worker_pid = proc.pid
+                started = self._start(slot)
+                if started is None:
+                    fut.cancel()
+                    break
+                proc, conn = started
+            fut.worker_pid = proc.pid  # before it says running: a running task has its pid
+            if not fut.set_running_or_notify_cancel():  # cancelled meanwhile
+                fut.worker_pid = None
+                continue
             if self._run(task, proc, conn):
                 continue
             conn.close()
             proc.join(STOP_WAIT_S)
             with self._cond:
                 stopped = self._closing
-            task.future.set_exception(WorkerDied(proc.pid, proc.exitcode, stopped))
+            fut.set_exception(WorkerDied(proc.pid, proc.exitcode, stopped))
             proc = conn = None
         if conn is not None:
             conn.close()  # the worker reads EOF and ends
