@@ -53,7 +53,7 @@ def test_a_killed_trial_worker_fails_its_trial_and_the_pool_serves_on(own_server
         failed = lab.wait_trial(long["id"], timeout=60.0)
         assert failed["status"] == "failed" and failed["outcome"] == "failed"
         assert f"pid {pid}" in failed["error"] and "SIGKILL" in failed["error"]
-        # The trial that had not started runs on the replacement pool, and so do new ones.
+        # The trial that had not started runs on the new worker, and so do new ones.
         assert lab.wait_trial(waiting["id"], timeout=120.0)["status"] == "done"
         after = lab.run_trial(controller="pd", pushes=0, duration_s=1.3, seed=3, timeout=120.0)
         assert after["status"] == "done" and after["worker_pid"] != pid
