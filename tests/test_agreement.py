@@ -100,9 +100,9 @@ def test_claims_and_scans_are_checked_where_declared() -> None:
     with pytest.raises(ParamError, match=r"claims\[0\]\.a\.columns: 7 is out of range"):
         parse(declared, "t")
     declared["claims"] = [{"name": "x", "expect": "less", "a": {"columns": 1}}]
-    with pytest.raises(ParamError, match=r"give b .* or than"):
+    with pytest.raises(ParamError, match=r"claims\[0\]: give b or than, one of them"):
         parse(declared, "t")
-    with pytest.raises(ParamError, match=r"scan\.values: expected a list of at least two"):
+    with pytest.raises(ParamError, match=r"scan\.values: expected a list of at least 2 entries"):
         parse_scan("trial.safety_factor=1.3")
     del declared["claims"]
     declared["scan"] = [{"path": "trial.safety_factor", "values": [1.3, 99.0]}]

@@ -60,12 +60,16 @@ def _results(path: Path) -> dict[str, Any]:
         ({"trial": {"speed_mps": 3.0}}, "speed_mps: 3 is out of range; allowed [0.001, 0.2] m/s"),
         (
             {"rows": [{"label": "t", "trial": {"object": "teapot"}}, SMALL["rows"][1]]},
-            "rows[0] 't', columns[0] 'slip on': object: unknown 'teapot'; allowed: cup,",
+            "small.rows[0].trial.object: unknown 'teapot'; allowed: cup,",
+        ),
+        (  # settings each valid that do not fit together: the cell says where
+            {"rows": [{"label": "t", "trial": {"controller": "hybrid"}}, SMALL["rows"][1]]},
+            "rows[0] 't', columns[0] 'slip on': controller: 'hybrid', but preset 'seed000'",
         ),
         ({"seeds": 0}, "small.seeds: expected a count in [1, 1000] or a list of seeds"),
         ({"trial": {"slip": "yes"}}, "small.trial.slip: expected true or false, got 'yes'"),
-        ({"trial": {"offset_m": [1, 2]}}, "small.trial.offset_m: expected three numbers"),
-        ({"plots": [{"kind": "traces", "row": "a"}]}, "plots[0].row: expected an integer"),
+        ({"trial": {"offset_m": [1, 2]}}, "small.trial.offset_m: [1, 2] is not 3 numbers"),
+        ({"plots": [{"kind": "traces", "row": "a"}]}, "plots[0].row: expected an integer, got 'a'"),
         ({"colour": "red"}, "small.colour: unknown key; allowed: name,"),
         ({"metrics": [{"name": "x", "of": "grip"}]}, "metrics[0].of: unknown 'grip'; allowed:"),
         (
@@ -95,7 +99,7 @@ def test_a_bad_file_on_the_command_line_exits_2_with_one_line(tmp_path: Path) ->
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1
-    assert "rows[0] 'a', columns[0] 'all': speed_mps: 9 is out of range" in lines[0]
+    assert "bad.toml.rows[0].trial.speed_mps: 9 is out of range" in lines[0]
 
 
 def test_every_shipped_experiment_loads_with_the_papers_values() -> None:
@@ -115,7 +119,7 @@ def test_set_changes_one_setting_and_is_checked_again() -> None:
     assert d["rows"][1]["trial"]["object"] == "cylinder20"
     assert SMALL["rows"][1]["trial"]["object"] == "highlighter"  # a copy
     assert override(SMALL, "seeds=3")["seeds"] == 3
-    with pytest.raises(ParamError, match=r"rows\[1\] 'highlighter', columns\[0\] 'slip on': "):
+    with pytest.raises(ParamError, match=r"small.rows\[1\].trial.distance_m: 1 is out of range"):
         parse(override(SMALL, "rows[1].trial.distance_m=1"), "small")
     with pytest.raises(ParamError, match="no entry '5'"):
         override(SMALL, "rows[5].trial.object=cup")

@@ -170,10 +170,10 @@ def test_a_calibration_chooses_declared_calibrated_values_and_counts_as_no_agree
     assert exp.calibrates == ("preset.seed000.kfi_m_per_ns", "preset.seed000.integral_on_slip")
     declared = copy.deepcopy(exp.declared)
     declared["calibrates"] = ["preset.seed000.kp_n_per_m"]  # the paper's: nothing to choose
-    with pytest.raises(ParamError, match=r"calibrates: 'preset.seed000.kp_n_per_m' is declared"):
+    with pytest.raises(ParamError, match=r"\[0\]: 'preset.seed000.kp_n_per_m' is declared paper"):
         parse(declared, "t")
     declared["calibrates"] = ["hand.no_such_value"]
-    with pytest.raises(ParamError, match=r"calibrates: 'hand.no_such_value' is not a register"):
+    with pytest.raises(ParamError, match=r"\[0\]: 'hand.no_such_value' is not a register"):
         parse(declared, "t")
     # Criteria met or not, a calibration's cells take no claim's direction: its numbers chose
     # the value, so they cannot also agree with the paper.

@@ -11,18 +11,9 @@ from typing import Any
 
 from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.batch.trialspec import TrialSpec
-from grasplab.app.experiments.checks import (
-    LEARN_FIELDS,
-    TRIAL_FIELDS,
-    check_keys,
-    check_type,
-    count_or_none,
-    trial_settings,
-)
+from grasplab.app.experiments.schema import LEARNED
 from grasplab.core.params import ParamError
-from grasplab.sim.variability import START_GRASPS
 
-LEARNED = "@learned/"  # a [[learn]] run's parameters: a trial's cpg, a learning run's init
 _TUPLE_FIELDS = ("force_ref_n", "offset_m")
 _MERGED = ("controller_params", "slip_params")
 
@@ -56,9 +47,6 @@ class PosesSpec:
 
     seeds: int = 2
     start_grasp: str = "planned"
-
-
-PREPARED_KINDS = ("cpg", "poses")  # what a [[learn]] run learns
 
 
 @dataclass(frozen=True)
@@ -141,58 +129,36 @@ def learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpe
     return spec if ref is None else dataclasses.replace(spec, init=LEARNED + ref)
 
 
-def read_axis(d: Any, where: str, fields: tuple[str, ...] = TRIAL_FIELDS) -> Axis:
-    check_keys(d, where, ("label", "trial", "vary", "paper_n"), ("label",))
-    trial = trial_settings(d.get("trial", {}), f"{where}.trial", fields)
-    vary = d.get("vary", {})
-    if not isinstance(vary, dict):
-        raise ParamError(f"{where}.vary: expected a table of value lists")
-    for path, values in vary.items():
-        head = path.partition(".")[0]
-        if head not in fields or head == "seed":
-            allowed = ", ".join(f for f in fields if f != "seed")
-            raise ParamError(f"{where}.vary.{path}: unknown field; allowed: {allowed}")
-        if not isinstance(values, list) or not values:
-            raise ParamError(f"{where}.vary.{path}: expected a non-empty list of values")
-        for k, v in enumerate(values):
-            check_type(path, v, f"{where}.vary.{path}[{k}]")
-    n = count_or_none(d.get("paper_n"), f"{where}.paper_n")
-    return Axis(str(d["label"]), trial, dict(vary), n)
+def count_or_none(v: Any) -> int | None:
+    """A paper's trials per cell as a file gives it: a count, or "" (or absent) for none."""
+    return None if v is None or v == "" else int(v)
 
 
-def read_skip(d: Any, where: str, shape: tuple[int, int]) -> frozenset[tuple[int, int]]:
-    ok = isinstance(d, list) and all(
-        isinstance(c, list) and len(c) == 2 and all(isinstance(x, int) for x in c) for c in d
-    )
-    if not ok:
-        raise ParamError(f"{where}: expected a list of [row, column] pairs")
+# The readers below take tables their models have checked (app.experiments.document): what
+# they still check relates one table to another.
+
+
+def read_axis(d: dict[str, Any]) -> Axis:
+    vary = {path: list(values) for path, values in d.get("vary", {}).items()}
+    return Axis(str(d["label"]), dict(d.get("trial", {})), vary, count_or_none(d.get("paper_n")))
+
+
+def read_skip(d: list[list[int]], where: str, shape: tuple[int, int]) -> frozenset[tuple[int, int]]:
     for i, j in d:
-        if not (0 <= i < shape[0] and 0 <= j < shape[1]):
+        if not (i < shape[0] and j < shape[1]):
             raise ParamError(f"{where}: [{i}, {j}] is no cell of the {shape[0]} x {shape[1]} table")
     return frozenset((i, j) for i, j in d)
 
 
-def read_learn(entries: Any, where: str) -> tuple[Prepared, ...]:
-    if not isinstance(entries, list):
-        raise ParamError(f"{where}: expected [[learn]] tables")
+def read_learn(entries: list[dict[str, Any]], where: str) -> tuple[Prepared, ...]:
     out: list[Prepared] = []
     for i, e in enumerate(entries):
         at = f"{where}[{i}]"
-        what = e.get("what", "cpg") if isinstance(e, dict) else "cpg"
-        if what not in PREPARED_KINDS:
-            raise ParamError(f"{at}.what: unknown {what!r}; allowed: {', '.join(PREPARED_KINDS)}")
-        if what == "poses":
-            check_keys(e, at, ("name", "what", "seeds", "start_grasp"), ("name",))
-            n = e.get("seeds", 2)
-            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 20:
-                raise ParamError(f"{at}.seeds: {n!r} is out of range; allowed [1, 20]")
-            start = e.get("start_grasp", "planned")
-            if start not in START_GRASPS:
-                allowed = ", ".join(START_GRASPS)
-                raise ParamError(f"{at}.start_grasp: unknown {start!r}; allowed: {allowed}")
-            spec: LearningSpec | PosesSpec = PosesSpec(n, start)
+        if e.get("what") == "poses":
+            spec: LearningSpec | PosesSpec = PosesSpec(
+                e.get("seeds", 2), e.get("start_grasp", "planned")
+            )
         else:
-            check_keys(e, at, ("name", "what", *LEARN_FIELDS), ("name", "object", "grasp"))
             d = {k: v for k, v in e.items() if k not in ("name", "what")}
             # A run may start from an earlier one's mean (seed 000 Table 2's "from the cup").
             cpgs = {p.name for p in out if isinstance(p.spec, LearningSpec)}

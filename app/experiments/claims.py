@@ -8,14 +8,12 @@ import tomllib
 from dataclasses import dataclass
 from typing import Any
 
-from grasplab.app.experiments.checks import check_keys, indexes, is_number
 from grasplab.app.experiments.declaring import entries
+from grasplab.app.experiments.document import Scan as ScanTable
 from grasplab.app.experiments.metrics import Metric
+from grasplab.app.experiments.schema import check
 from grasplab.core.params import ParamError
-from grasplab.core.register import KINDS as SOURCE_KINDS
-from grasplab.core.register import REGISTER, Source
-
-EXPECT = ("less", "greater")  # a claim's direction: the first selection's values below the other's
+from grasplab.core.register import Source
 
 
 @dataclass(frozen=True)
@@ -64,40 +62,42 @@ class Declared:
     source: Source
 
 
+# The readers below take tables their models have checked (app.experiments.document): what
+# they still check is the names of other tables and the cells inside the table.
+
+
+def _indexes(v: Any, where: str, n: int) -> tuple[int, ...] | None:
+    if v is None:
+        return None
+    items = v if isinstance(v, list) else [v]
+    for x in items:
+        if not x < n:
+            raise ParamError(f"{where}: {x} is out of range; allowed [0, {n - 1}]")
+    return tuple(items)
+
+
 def _selection(
-    d: Any, where: str, metric: str, names: list[str], shape: tuple[int, int]
+    d: dict[str, Any], where: str, metric: str, names: list[str], shape: tuple[int, int]
 ) -> Selection:
-    check_keys(d, where, ("metric", "rows", "columns"))
-    name = d.get("metric", metric)
+    name = d.get("metric") or metric
     if name not in names:
         raise ParamError(f"{where}.metric: unknown {name!r}; allowed: {', '.join(names)}")
-    rows = indexes(d.get("rows"), f"{where}.rows", shape[0])
-    cols = indexes(d.get("columns"), f"{where}.columns", shape[1])
+    rows = _indexes(d.get("rows"), f"{where}.rows", shape[0])
+    cols = _indexes(d.get("columns"), f"{where}.columns", shape[1])
     return Selection(str(name), rows, cols)
 
 
 def read_claims(
-    entries: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]
+    entries: list[dict[str, Any]], where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]
 ) -> tuple[Claim, ...]:
-    if not isinstance(entries, list):
-        raise ParamError(f"{where}: expected [[claims]] tables")
     names = [m.name for m in metrics]
     out: list[Claim] = []
     for k, d in enumerate(entries):
         at = f"{where}[{k}]"
-        check_keys(
-            d, at, ("name", "metric", "expect", "a", "b", "than", "text"), ("name", "expect", "a")
-        )
-        if d["expect"] not in EXPECT:
-            raise ParamError(f"{at}.expect: unknown {d['expect']!r}; allowed: {', '.join(EXPECT)}")
-        if ("b" in d) == ("than" in d):
-            raise ParamError(f"{at}: give b (cells to compare with) or than (a value), one of them")
-        metric = d.get("metric", names[0])
+        metric = d.get("metric") or names[0]
         a = _selection(d["a"], f"{at}.a", metric, names, shape)
         b = _selection(d["b"], f"{at}.b", metric, names, shape) if "b" in d else None
         than = d.get("than")
-        if than is not None and not is_number(than):
-            raise ParamError(f"{at}.than: expected a number, got {than!r}")
         if any(c.name == d["name"] for c in out):
             raise ParamError(f"{at}.name: {d['name']!r} is declared twice")
         out.append(
@@ -113,26 +113,13 @@ def read_claims(
     return tuple(out)
 
 
-def read_scan(d: Any, where: str) -> Scan:
+def read_scan(d: dict[str, Any]) -> Scan:
     """A scan: `path` and `values`, or `register = NAME`: the register entry's scan values
     (core.register), where the range is justified once."""
-    check_keys(d, where, ("path", "values", "register"), ("path",))
-    if ("values" in d) == ("register" in d):
-        raise ParamError(f"{where}: give values or register (an entry's scan), one of them")
     if "register" in d:
         known = {e.name: e for e in entries() if e.scan}
-        if d["register"] not in known:
-            allowed = ", ".join(known)
-            raise ParamError(
-                f"{where}.register: no scan declared for {d['register']!r}; allowed: {allowed}"
-            )
-        d = {**d, "values": list(known[d["register"]].scan)}
-    values = d["values"]
-    if not isinstance(d["path"], str) or not d["path"]:
-        raise ParamError(f"{where}.path: expected a setting's path, e.g. trial.safety_factor")
-    if not isinstance(values, list) or len(values) < 2:
-        raise ParamError(f"{where}.values: expected a list of at least two values")
-    return Scan(d["path"], tuple(values))
+        return Scan(d["path"], tuple(known[d["register"]].scan))
+    return Scan(d["path"], tuple(d["values"]))
 
 
 def parse_scan(text: str) -> Scan:
@@ -148,33 +135,14 @@ def parse_scan(text: str) -> Scan:
         values: list[Any] = tomllib.loads(f"v = [{rest}]")["v"]
     except tomllib.TOMLDecodeError:  # bare words: down,up,forward
         values = [item.strip() for item in rest.split(",")]
-    return read_scan({"path": path, "values": values}, "scan")
+    d = {"path": path, "values": values}
+    check(ScanTable, d, "scan")
+    return read_scan(d)
 
 
-def read_declared(d: Any, where: str) -> Declared:
-    check_keys(
-        d, where, ("name", "value", "unit", "source", "text"), ("name", "value", "source", "text")
-    )
-    if d["source"] not in SOURCE_KINDS:
-        allowed = ", ".join(SOURCE_KINDS)
-        raise ParamError(f"{where}.source: unknown {d['source']!r}; allowed: {allowed}")
+def read_declared(d: dict[str, Any], where: str) -> Declared:
     try:
         source = Source(d["source"], str(d["text"]))
     except TypeError as e:
         raise ParamError(f"{where}.text: {e}") from None
     return Declared(str(d["name"]), d["value"], str(d.get("unit", "")), source)
-
-
-def read_calibrates(names: Any, where: str) -> tuple[str, ...]:
-    """The register entries a calibration experiment chooses: each declared, and declared
-    as calibrated (a calibrated value names its target; a paper or assumed one has none)."""
-    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-        raise ParamError(f"{where}: expected a list of register entry names")
-    entries()
-    for n in names:
-        if n not in REGISTER:
-            raise ParamError(f"{where}: {n!r} is not a register entry (grasplab assumptions)")
-        if REGISTER[n].source.kind != "calibrated":
-            kind = REGISTER[n].source.kind
-            raise ParamError(f"{where}: {n!r} is declared {kind}, not calibrated")
-    return tuple(names)

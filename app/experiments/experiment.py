@@ -17,39 +17,27 @@ from grasplab.app.experiments.cells import (
     PosesSpec,
     Prepared,
     cell_settings,
+    count_or_none,
     learning_spec,
     read_axis,
     read_learn,
     read_skip,
     trial_spec,
 )
-from grasplab.app.experiments.checks import (
-    LEARN_FIELDS,
-    TRIAL_FIELDS,
-    check_keys,
-    count_or_none,
-    table_list,
-    trial_settings,
-)
 from grasplab.app.experiments.claims import (
     Claim,
     Declared,
     Scan,
-    read_calibrates,
     read_claims,
     read_declared,
     read_scan,
 )
 from grasplab.app.experiments.declaring import entries
+from grasplab.app.experiments.document import check_file
 from grasplab.app.experiments.metrics import Metric, Plot, read_metric, read_plot
 from grasplab.app.experiments.override import override, scan_assignment
 from grasplab.app.experiments.values import VALUES
 from grasplab.core.params import ParamError
-
-KINDS = ("trials", "learning")
-_TOP: tuple[str, ...] = ("name", "paper", "figure", "measures", "seeds", "trial", "rows")
-_TOP += ("columns", "metrics", "plots", "kind", "learn", "skip", "paper_n", "claims", "scan")
-_TOP += ("extends", "assumptions", "calibrates")
 
 
 @dataclass(frozen=True)
@@ -142,55 +130,35 @@ class Experiment:
 
 
 def parse(declared: dict[str, Any], where: str) -> Experiment:
-    """An Experiment from a TOML file's tables; raises ParamError naming the bad entry."""
-    check_keys(declared, where, _TOP, ("name", "rows", "metrics"))
+    """An Experiment from a file's tables; raises ParamError naming the bad entry. The
+    tables are checked against their models first (app.experiments.document), so what is
+    read below is of the declared shape; what relates one table to another is checked here
+    and by the modules that read each part."""
+    check_file(declared, where)
+    if "extends" in declared:  # its tables are the shipped one's, then its own: spec.load
+        raise ParamError(f"{where}.extends: read it with the experiment it extends")
     seeds = declared.get("seeds", 1)
-    if isinstance(seeds, int) and not isinstance(seeds, bool) and 1 <= seeds <= 1000:
-        seed_list = tuple(range(seeds))
-    elif (
-        isinstance(seeds, list)
-        and seeds
-        and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
-    ):
-        seed_list = tuple(seeds)
-    else:
-        raise ParamError(f"{where}.seeds: expected a count in [1, 1000] or a list of seeds")
+    seed_list = tuple(range(seeds)) if isinstance(seeds, int) else tuple(seeds)
     kind = declared.get("kind", "trials")
-    if kind not in KINDS:
-        raise ParamError(f"{where}.kind: unknown {kind!r}; allowed: {', '.join(KINDS)}")
-    fields = LEARN_FIELDS if kind == "learning" else TRIAL_FIELDS
-    trial = trial_settings(declared.get("trial", {}), f"{where}.trial", fields)
+    trial = dict(declared.get("trial", {}))
     learn = read_learn(declared.get("learn", []), f"{where}.learn")
-    rows = declared["rows"]
-    if not isinstance(rows, list) or not rows:
-        raise ParamError(f"{where}.rows: expected at least one [[rows]] table")
-    row_axes = tuple(read_axis(r, f"{where}.rows[{i}]", fields) for i, r in enumerate(rows))
-    cols = declared.get("columns", [{"label": "all"}])
-    if not isinstance(cols, list) or not cols:
-        raise ParamError(f"{where}.columns: expected at least one [[columns]] table")
-    col_axes = tuple(read_axis(c, f"{where}.columns[{j}]", fields) for j, c in enumerate(cols))
+    row_axes = tuple(read_axis(r) for r in declared["rows"])
+    col_axes = tuple(read_axis(c) for c in declared.get("columns", [{"label": "all"}]))
     shape = (len(row_axes), len(col_axes))
     skip = read_skip(declared.get("skip", []), f"{where}.skip", shape)
-    ms = declared["metrics"]
-    if not isinstance(ms, list) or not ms:
-        raise ParamError(f"{where}.metrics: expected at least one [[metrics]] table")
-    metrics = tuple(read_metric(m, f"{where}.metrics[{i}]", shape, kind) for i, m in enumerate(ms))
-    if not isinstance(declared.get("plots", []), list):
-        raise ParamError(f"{where}.plots: expected [[plots]] tables")
+    metrics = tuple(
+        read_metric(m, f"{where}.metrics[{i}]", shape, kind)
+        for i, m in enumerate(declared["metrics"])
+    )
     plots = tuple(
         read_plot(p, f"{where}.plots[{i}]", metrics, shape)
         for i, p in enumerate(declared.get("plots", []))
     )
-    if kind == "learning" and any(p.kind == "traces" for p in plots):
-        raise ParamError(f"{where}.plots: a learning experiment draws bars and costs, no traces")
     claims = read_claims(declared.get("claims", []), f"{where}.claims", metrics, shape)
-    scans = tuple(
-        read_scan(x, f"{where}.scan[{k}]")
-        for k, x in enumerate(table_list(declared, "scan", where))
-    )
+    scans = tuple(read_scan(x) for x in declared.get("scan", []))
     assumptions = tuple(
         read_declared(x, f"{where}.assumptions[{k}]")
-        for k, x in enumerate(table_list(declared, "assumptions", where))
+        for k, x in enumerate(declared.get("assumptions", []))
     )
     exp = Experiment(
         name=str(declared["name"]),
@@ -207,11 +175,11 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
         kind=kind,
         learn=learn,
         skip=skip,
-        paper_n=count_or_none(declared.get("paper_n"), f"{where}.paper_n"),
+        paper_n=count_or_none(declared.get("paper_n")),
         claims=claims,
         scans=scans,
         assumptions=assumptions,
-        calibrates=read_calibrates(declared.get("calibrates", []), f"{where}.calibrates"),
+        calibrates=tuple(declared.get("calibrates", [])),
     )
     for k, sc in enumerate(scans):  # each scanned value must make a valid experiment
         check_scan(exp, sc, f"{where}.scan[{k}]")

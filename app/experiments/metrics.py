@@ -8,16 +8,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from grasplab.app.batch.trial import LAW_PREFIX
-from grasplab.app.experiments.checks import check_keys, count_or_none
-from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
+from grasplab.app.experiments.cells import count_or_none
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.core.params import ParamError
 
-# mean (SD), percent of a 0/1 value, its count; and order statistics of the cell's trials, the
-# largest and smallest two (seed 002 Fig. 5 shows a grid's best and worst grasps).
-STATS = ("mean", "percent", "count", "largest", "second-largest", "smallest", "second-smallest")
+# The order statistics of STATS (app.experiments.schema): the cell's largest and smallest two
+# (seed 002 Fig. 5 shows a grid's best and worst grasps).
 ORDER_STATS = {"largest": -1, "second-largest": -2, "smallest": 0, "second-smallest": 1}
-PLOT_KINDS = ("bars", "traces", "costs", "grid")
 
 
 @dataclass(frozen=True)
@@ -64,64 +61,44 @@ class Plot:
         return [p for p in self.series if p.startswith(LAW_PREFIX)]
 
 
-def _paper_cell(v: Any, where: str) -> tuple[float, float | None] | None:
-    if v == "" or v is None:
+def _paper_cell(v: Any) -> tuple[float, float | None] | None:
+    if v == "":
         return None
-    if isinstance(v, bool):
-        raise ParamError(f'{where}: expected a number, [mean, sd] or ""')
-    if isinstance(v, int | float):
-        return (float(v), None)
-    if (
-        isinstance(v, list)
-        and len(v) == 2
-        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
-    ):
+    if isinstance(v, list):
         return (float(v[0]), float(v[1]))
-    raise ParamError(f'{where}: expected a number, [mean, sd] or ""')
+    return (float(v), None)
 
 
-def read_metric(d: Any, where: str, shape: tuple[int, int], kind: str = "trials") -> Metric:
-    allowed_keys: tuple[str, ...] = ("name", "of", "stat", "label", "scale", "where", "paper")
-    allowed_keys += ("paper_n", "agreement", "why")
-    check_keys(d, where, allowed_keys, ("name", "of"))
-    values = LEARNING_VALUES if kind == "learning" else VALUES
-    for key in ("of", "where"):
-        if key in d and d[key] not in values:
-            raise ParamError(f"{where}.{key}: unknown {d[key]!r}; allowed: {', '.join(values)}")
-    stat = d.get("stat", "mean")
-    if stat not in STATS:
-        raise ParamError(f"{where}.stat: unknown {stat!r}; allowed: {', '.join(STATS)}")
+# The readers below take tables their models have checked (app.experiments.document): what
+# they still check is the table's shape and the names of other tables.
+
+
+def read_metric(d: dict[str, Any], where: str, shape: tuple[int, int], kind: str) -> Metric:
     paper = None
     if "paper" in d:
         rows = d["paper"]
-        if not isinstance(rows, list) or len(rows) != shape[0]:
+        if len(rows) != shape[0]:
             raise ParamError(f"{where}.paper: expected {shape[0]} rows (one per [[rows]])")
         out = []
         for i, r in enumerate(rows):
-            if not isinstance(r, list) or len(r) != shape[1]:
+            if len(r) != shape[1]:
                 raise ParamError(
                     f"{where}.paper[{i}]: expected {shape[1]} values (one per [[columns]])"
                 )
-            out.append(tuple(_paper_cell(v, f"{where}.paper[{i}][{j}]") for j, v in enumerate(r)))
+            out.append(tuple(_paper_cell(v) for v in r))
         paper = tuple(out)
-    scale = d.get("scale", 1.0)
-    if isinstance(scale, bool) or not isinstance(scale, int | float) or scale == 0:
-        raise ParamError(f"{where}.scale: expected a non-zero number")
-    paper_n = _paper_n(d.get("paper_n"), f"{where}.paper_n", shape)
     compare = d.get("agreement", "test")
-    if compare not in ("test", "none"):
-        raise ParamError(f"{where}.agreement: unknown {compare!r}; allowed: test, none")
     if compare == "none" and not str(d.get("why", "")).strip():
         raise ParamError(f'{where}.why: required with agreement = "none" (why not compared)')
     return Metric(
         str(d["name"]),
         str(d["of"]),
-        stat,
+        d.get("stat", "mean"),
         str(d.get("label", "")),
-        float(scale),
+        float(d.get("scale", 1.0)),
         d.get("where"),
         paper,
-        paper_n,
+        _paper_n(d.get("paper_n"), f"{where}.paper_n", shape),
         compare == "test",
         str(d.get("why", "")),
     )
@@ -134,47 +111,34 @@ def _paper_n(
     if v is None:
         return None
     if not isinstance(v, list):
-        n = count_or_none(v, where)
+        n = count_or_none(v)
         return tuple((n,) * shape[1] for _ in range(shape[0]))
-    if len(v) != shape[0] or not all(isinstance(r, list) and len(r) == shape[1] for r in v):
+    if len(v) != shape[0] or not all(len(r) == shape[1] for r in v):
         raise ParamError(f"{where}: expected a count, or {shape[0]} rows of {shape[1]} counts")
-    return tuple(
-        tuple(count_or_none(x, f"{where}[{i}][{j}]") for j, x in enumerate(r))
-        for i, r in enumerate(v)
-    )
+    return tuple(tuple(count_or_none(x) for x in r) for r in v)
 
 
-def read_plot(d: Any, where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]) -> Plot:
-    check_keys(d, where, ("kind", "metric", "row", "column", "seed", "series", "title"), ("kind",))
-    kind = d["kind"]
-    if kind not in PLOT_KINDS:
-        raise ParamError(f"{where}.kind: unknown {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
+def _metric_name(d: dict[str, Any], where: str, names: list[str]) -> str:
+    if d["metric"] not in names:
+        raise ParamError(f"{where}.metric: unknown {d['metric']!r}; allowed: {', '.join(names)}")
+    return str(d["metric"])
+
+
+def read_plot(
+    d: dict[str, Any], where: str, metrics: tuple[Metric, ...], shape: tuple[int, int]
+) -> Plot:
+    kind, title = d["kind"], str(d.get("title", ""))
     names = [m.name for m in metrics]
-    if kind == "bars":
-        if d.get("metric") not in names:
-            raise ParamError(
-                f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
-            )
-        return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
+    if kind in ("bars", "grid"):  # grid: each trial's start offset by layer (seed 002)
+        return Plot(kind, metric=_metric_name(d, where, names), title=title)
     if kind == "costs":  # a learning experiment's cost curves, one per cell (seed 000 Fig. 9)
-        return Plot(kind, title=str(d.get("title", "")))
-    if kind == "grid":  # each trial's start offset, by layer, marked by a value (seed 002)
-        if d.get("metric") not in names:
-            raise ParamError(
-                f"{where}.metric: unknown {d.get('metric')!r}; allowed: {', '.join(names)}"
-            )
-        return Plot(kind, metric=str(d["metric"]), title=str(d.get("title", "")))
-    for key in ("row", "column", "seed"):
-        if key in d and not (isinstance(d[key], int) and not isinstance(d[key], bool)):
-            raise ParamError(f"{where}.{key}: expected an integer, got {d[key]!r}")
-    row, col, rep = int(d.get("row", 0)), int(d.get("column", 0)), int(d.get("seed", 0))
+        return Plot(kind, title=title)
+    row, col, rep = d.get("row", 0), d.get("column", 0), d.get("seed", 0)
     for key, value, n in (("row", row, shape[0]), ("column", col, shape[1])):
-        if not 0 <= value < n:
+        if not value < n:
             raise ParamError(f"{where}.{key}: {value} is out of range; allowed [0, {n - 1}]")
-    series = d.get("series", [])
-    if not isinstance(series, list) or not series or not all(isinstance(x, str) for x in series):
-        raise ParamError(f"{where}.series: expected a list of series column patterns")
-    plot = Plot(kind, row=row, column=col, seed=rep, series=tuple(series), title=d.get("title", ""))
+    series = d["series"]
+    plot = Plot(kind, row=row, column=col, seed=rep, series=tuple(series), title=title)
     if len(plot.columns()) < 2 and not plot.law_patterns():
         raise ParamError(
             f"{where}.series: {series} match no recorded column; allowed: "

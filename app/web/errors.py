@@ -16,6 +16,7 @@ from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
+from grasplab.app.experiments.schema import message as table_message
 from grasplab.app.live.records import ConflictError, EngineError
 from grasplab.app.live.settings import LAB_REFERENCE_SOURCES
 from grasplab.controllers import CONTROLLERS
@@ -84,6 +85,11 @@ def format_errors(errors: list[Any]) -> list[dict[str, Any]]:
     out = []
     for e in errors:
         loc = [str(p) for p in e.get("loc", ()) if p not in ("body", "query", "path")]
+        if loc[:1] == ["spec"]:  # a posted experiment's tables: as a file's error says it
+            inner = [p for p in e.get("loc", ()) if p not in ("body",)][1:]
+            text = table_message({**e, "loc": tuple(inner)}, "spec")
+            out.append({"field": text.partition(": ")[0], "message": text})
+            continue
         # A tagged union puts the chosen variant's tag into the location: drop it.
         if len(loc) > 1 and loc[0] in UNION_TAGS:
             loc = loc[1:]

@@ -9,24 +9,22 @@ by the law, each with that law's parameters and presets).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import (
     AfterValidator,
     BaseModel,
-    BeforeValidator,
     ConfigDict,
     Field,
     GetCoreSchemaHandler,
     GetJsonSchemaHandler,
     create_model,
-    model_validator,
 )
 from pydantic_core import core_schema
 
 from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.batch.trialspec import TrialSpec
+from grasplab.app.experiments.document import ExperimentFile
 from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
     LAB_REFERENCE_SOURCES,
@@ -40,7 +38,8 @@ from grasplab.controllers import CONTROLLERS
 from grasplab.controllers.cpg import CPG_PRESETS
 from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
-from grasplab.core.params import ParamInfo, ParamValue, check_range, check_value, param_infos
+from grasplab.core.models import STRICT, declared_field, params_model
+from grasplab.core.params import check_range, param_infos
 from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
@@ -48,81 +47,6 @@ from grasplab.sim.plans import reachable_objects
 from grasplab.sim.scene import STARTS
 from grasplab.sim.sensors import READINGS
 from grasplab.sim.variability import LEVELS, START_GRASPS
-
-STRICT = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
-
-
-def _checker(info: ParamInfo) -> Any:
-    def check(v: object) -> ParamValue | None:
-        return None if v is None else check_value(info, v)
-
-    return check
-
-
-def _forbid_unknown(allowed: tuple[str, ...]) -> Any:
-    """A before-validator that names unknown fields and the ones that exist."""
-
-    def check(cls: type, data: object) -> object:
-        if isinstance(data, Mapping):
-            unknown = [k for k in data if k not in allowed]
-            if unknown:
-                raise ValueError(f"{unknown[0]}: unknown parameter; allowed: {', '.join(allowed)}")
-        return data
-
-    return model_validator(mode="before")(check)
-
-
-def _spec_type(info: ParamInfo) -> tuple[Any, dict[str, Any]]:
-    """The Python type and the extra JSON schema of one spec'd parameter."""
-    if info.kind == "choice":
-        return str, {"enum": list(info.choices)}
-    if info.kind == "switch":
-        return bool, {}
-    bounds = {"minimum": info.min, "maximum": info.max, "unit": info.unit}
-    if info.kind == "integer":
-        return int, bounds
-    if info.kind == "vector":
-        item = {"type": "number", "minimum": info.min, "maximum": info.max}
-        n = info.length
-        return tuple[float, ...], {"items": item, "minItems": n, "maxItems": n, "unit": info.unit}
-    return float, bounds
-
-
-def declared_field(info: ParamInfo, *, partial: bool = False, required: bool = False) -> Any:
-    """A pydantic field (type, Field) from one declaration (core.params): its kind and range
-    or choices, unit, meaning and default; partial: null leaves it out (a PATCH); optional
-    declarations take null too."""
-    base, extra = _spec_type(info)
-    nullable = partial or info.optional
-    if nullable and "enum" in extra:
-        extra = {"enum": [*extra["enum"], None]}  # null: not given
-    meta = Field(
-        default=... if required else None if partial else info.default,
-        title=info.title,
-        description=info.doc,
-        json_schema_extra=extra,
-    )
-    kind = base | None if nullable else base
-    return (Annotated[kind, BeforeValidator(_checker(info))], meta)
-
-
-def params_model(
-    cls: type, title: str, *, partial: bool, also: tuple[str, ...] = (), required: bool = False
-) -> type[BaseModel]:
-    """A pydantic model of a params dataclass: every field of its kind and range, with its
-    unit; partial (PATCH) makes every field optional, required makes every field needed;
-    also: fields a subclass adds."""
-    infos = param_infos(cls)
-    fields = {i.name: declared_field(i, partial=partial, required=required) for i in infos}
-    names = tuple(i.name for i in infos) + also
-    model: type[BaseModel] = create_model(
-        title,
-        __config__=STRICT,
-        __validators__={"unknown": _forbid_unknown(names)},
-        **fields,
-    )
-    return model
-
 
 CONTROLLER_PARAMS = {
     name: params_model(c.params_type, f"{name.capitalize()}Params", partial=False)
@@ -261,16 +185,13 @@ class RecordingIn(_Strict):
 
 
 class ExperimentIn(_Strict):
-    """A shipped experiment by name, or an experiment's tables (app.experiments.spec): one of
-    the two."""
+    """A shipped experiment by name, or an experiment's tables (app.experiments.document's
+    schema: every table's keys, types, ranges and names): one of the two."""
 
     model_config = ConfigDict(**STRICT, json_schema_extra={"minProperties": 1, "maxProperties": 1})
     name: ExperimentName = Field(None, description="a shipped experiment (its catalogue)")
     # Absent rather than null: the schema allows one of the two keys, neither null.
-    spec: dict[str, Any] = Field(
-        None,  # type: ignore[arg-type]
-        description="the tables of an experiment file, as JSON",
-    )
+    spec: ExperimentFile = Field(None, description="the tables of an experiment file, as JSON")
 
 
 def _request_model(kind: str, cls: type) -> type[BaseModel]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from dataclasses import dataclass
@@ -72,9 +73,30 @@ def validate(model: type[BaseModel], body: Any) -> dict[str, Any]:
         raise RequestValidationError(e.errors()) from None
 
 
+def _inlined(schema: dict[str, Any]) -> dict[str, Any]:
+    """A JSON schema with its `$defs` written in where they are referred to: a request
+    body's schema sits inside the OpenAPI document, where `#/$defs/...` would point at the
+    document's root (the models are not recursive)."""
+    defs = schema.pop("$defs", {})
+
+    def walk(x: Any) -> Any:
+        if isinstance(x, dict):
+            ref = x.get("$ref", "")
+            if ref.startswith("#/$defs/"):
+                return walk(copy.deepcopy(defs[ref.removeprefix("#/$defs/")]))
+            return {k: walk(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [walk(v) for v in x]
+        return x
+
+    out: dict[str, Any] = walk(schema)
+    return out
+
+
 def body_of(models: dict[str, type[BaseModel]]) -> dict[str, Any]:
-    """OpenAPI request body for routes whose model depends on the running law."""
-    schemas = [m.model_json_schema() for m in models.values()]
+    """OpenAPI request body for routes whose model depends on the running law (or that
+    read their body themselves)."""
+    schemas = [_inlined(m.model_json_schema()) for m in models.values()]
     return {
         "requestBody": {
             "required": True,
