@@ -256,7 +256,7 @@ def test_references_menu_and_a_learning_run_from_the_dashboard(
 
         # One learning period started by the button: its job runs off the engine thread, the
         # progress bar fills, the status names it, and its cost shows in the Learning tab.
-        periods = page.locator("label", has_text="periods M")
+        periods = page.locator("label", has_text="M (periods)")
         page.locator(f'[id="{periods.get_attribute("for")}"] [role=slider]').press("Home")
         # The server is shared by this file's tests: the new job is the one after those
         # already listed, whatever ran before.

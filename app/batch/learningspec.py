@@ -34,8 +34,12 @@ class LearningSpec:
         ("zero", *CPG_PRESETS),
         doc="the initial mean: zero (learning from zero) or a Table 5 preset",
     )
-    periods: int = integer(50, lo=1, hi=200, unit="periods", doc="M, periods of learning")
-    rollouts: int = integer(8, lo=2, hi=64, unit="rollouts", doc="K, rollouts per period")
+    periods: int = integer(
+        50, lo=1, hi=200, unit="periods", label="M", doc="M, periods of learning (seed 000: 50)"
+    )
+    rollouts: int = integer(
+        8, lo=2, hi=64, unit="rollouts", label="K", doc="K, rollouts per period (seed 000: 8)"
+    )
     seed: int = integer(0, lo=0, hi=2**31 - 1, unit="", doc="seeds the exploration")
     variability: str = choice(
         LEARNING_VARIABILITY,

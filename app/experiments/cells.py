@@ -138,8 +138,11 @@ def count_or_none(v: Any) -> int | None:
 # they still check relates one table to another.
 
 
-def read_axis(d: dict[str, Any]) -> Axis:
+def read_axis(d: dict[str, Any], where: str) -> Axis:
     vary = {path: list(values) for path, values in d.get("vary", {}).items()}
+    for path in vary:
+        if path != path.strip():  # the schema's pattern ends with `$`, which allows a newline
+            raise ParamError(f"{where}.vary.{path.strip()}: the key has spaces or a line end")
     return Axis(str(d["label"]), dict(d.get("trial", {})), vary, count_or_none(d.get("paper_n")))
 
 

@@ -142,8 +142,9 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
     kind = declared.get("kind", "trials")
     trial = dict(declared.get("trial", {}))
     learn = read_learn(declared.get("learn", []), f"{where}.learn")
-    row_axes = tuple(read_axis(r) for r in declared["rows"])
-    col_axes = tuple(read_axis(c) for c in declared.get("columns", [{"label": "all"}]))
+    row_axes = tuple(read_axis(r, f"{where}.rows[{i}]") for i, r in enumerate(declared["rows"]))
+    cols = declared.get("columns", [{"label": "all"}])
+    col_axes = tuple(read_axis(c, f"{where}.columns[{j}]") for j, c in enumerate(cols))
     shape = (len(row_axes), len(col_axes))
     skip = read_skip(declared.get("skip", []), f"{where}.skip", shape)
     metrics = tuple(

@@ -63,7 +63,11 @@ class Table(BaseModel):
     """A table of an experiment file: its own keys only, each value of its declared type (no
     coercion: "1" is not a number, true is not 1)."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
+    # Patterns read as a JSON schema validator in Python reads them (its `$` also matches
+    # before a final newline), so that the models and the schema agree on every string.
+    model_config = ConfigDict(
+        extra="forbid", allow_inf_nan=False, strict=True, regex_engine="python-re"
+    )
 
     @model_validator(mode="before")
     @classmethod

@@ -12,10 +12,13 @@ from grasplab.app.batch.learning_jobs import LearningJob, LearningJobs
 from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.live.records import Settings
 from grasplab.app.viewer.context import PanelContext
+from grasplab.app.viewer.inputs import Handle, coerce, param_input
 from grasplab.controllers.cpg import CPG_PRESETS
+from grasplab.core.params import ParamInfo, param_infos, params_dict
 from grasplab.sim.objects import OBJECTS
 
 PLANNER = "planner"
+_RUN_SETTINGS = ("init", "periods", "rollouts", "variability")  # a learning run's own
 
 
 def _choices(jobs: list[LearningJob]) -> tuple[str, ...]:
@@ -41,12 +44,18 @@ class LearningSection:
             ),
             lambda v: self._use(str(v)),
         )
-        self.periods: Any = None
+        self.inputs: dict[str, tuple[ParamInfo, Handle]] = {}
         self.bar: Any = None
         self.status: Any = None
         if learning is not None:
-            self.periods = gui.add_slider("periods M", 1, 50, 1, 10, hint="seed 000: 50")
-            ctx.controls.append(self.periods)
+            # A run's own settings, as LearningSpec declares them (the scene gives the
+            # object and the grasp; the seed stays the default, as the CLI's does).
+            defaults = params_dict(LearningSpec())
+            for info in param_infos(LearningSpec):
+                if info.name in _RUN_SETTINGS:
+                    handle = param_input(gui, info, defaults[info.name])
+                    ctx.controls.append(handle)
+                    self.inputs[info.name] = (info, handle)
             ctx.button("Learn the CPG for this scene", self._start, color="green")
             self.bar = gui.add_progress_bar(0.0, animated=False)
             self.status = gui.add_markdown("*no learning run yet*")
@@ -71,7 +80,8 @@ class LearningSection:
         if self.learning is None:
             return None
         st = self.ctx.engine.snapshot().settings
-        spec = LearningSpec(object=st.object, grasp=st.grasp, periods=int(self.periods.value))
+        run = {name: coerce(info, h.value) for name, (info, h) in self.inputs.items()}
+        spec = LearningSpec(object=st.object, grasp=st.grasp, **run)  # type: ignore[arg-type]
         job = self.learning.submit(spec)
         self._job_id = job.id
         return job
