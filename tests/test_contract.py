@@ -26,9 +26,7 @@ def test_schemathesis_finds_no_failure_against_a_real_server(tmp_path: Path) -> 
     try:
         p = subprocess.run(
             [
-                exe,
-                "--config-file",
-                str(Path(__file__).with_name("schemathesis.toml")),
+                exe,  # schemathesis's default settings, no per-operation exceptions
                 "run",
                 f"{served.url}/openapi.json",
                 "--checks",

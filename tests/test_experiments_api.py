@@ -23,30 +23,9 @@ def test_the_catalogue_lists_the_shipped_experiments(lab: Lab) -> None:
         ({"spec": {**SMALL, "seeds": "many"}}, "spec.seeds: expected a count in [1, 1000]"),
         (
             {"spec": {**SMALL, "trial": {"pushes": 99}}},
-            "rows[0] 'cup', columns[0] 'slip on': pushes: 99 is out of range",
+            "spec.trial.pushes: 99 is out of range; allowed [0, 10]",
         ),
-        (
-            {
-                "spec": {
-                    **SMALL,
-                    "seeds": 1000,
-                    "columns": [{"label": "a"}, {"label": "b"}],
-                    "metrics": [{"name": "h", "of": "held"}],
-                    "plots": [],
-                }
-            },
-            "spec: 4000 trials is too many for the lab; allowed up to 2000",
-        ),
-        (  # refused from its size before a trial is expanded
-            {
-                "spec": {
-                    **SMALL,
-                    "seeds": 1000,
-                    "scan": [{"path": "trial.pushes", "values": list(range(1, 100))}],
-                }
-            },
-            "trials to check is too many for the lab; allowed up to 2000 trials",
-        ),
+        ({"spec": {**SMALL, "colour": "red"}}, "spec.colour: unknown key; allowed: name,"),
     ],
 )
 def test_a_bad_experiment_request_is_422_naming_the_field(
@@ -58,6 +37,44 @@ def test_a_bad_experiment_request_is_422_naming_the_field(
     assert e.value.status == 422
     assert message in e.value.problem["detail"]
     assert len(lab.experiments()) == before  # nothing started
+    assert lab.state()["health"]["ticks"] > 0  # the engine answers
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        (  # a paper matrix of another shape than the table's
+            {**SMALL, "metrics": [{"name": "h", "of": "held", "paper": [[1]]}], "plots": []},
+            "spec.metrics[0].paper: expected 2 rows (one per [[rows]])",
+        ),
+        (  # settings each valid that do not fit together
+            {**SMALL, "columns": [{"label": "c", "trial": {"controller": "hybrid"}}]},
+            "columns[0] 'c': controller: 'hybrid', but preset 'seed000' configures",
+        ),
+        (
+            {
+                **SMALL,
+                "seeds": 1000,
+                "columns": [{"label": "a"}, {"label": "b"}],
+                "metrics": [{"name": "h", "of": "held"}],
+                "plots": [],
+            },
+            "spec: 4000 trials is too many for the lab; allowed up to 2000",
+        ),
+        (  # refused from its size before a trial is expanded
+            {**SMALL, "seeds": 1000, "scan": [{"path": "trial.pushes", "values": list(range(99))}]},
+            "trials to check is too many for the lab; allowed up to 2000 trials",
+        ),
+    ],
+)
+def test_tables_their_schema_allows_that_do_not_fit_fail_as_a_job_naming_the_entry(
+    lab: Lab, spec: dict[str, object], message: str
+) -> None:
+    """Accepted (the schema holds), read in a worker, failed with the entry at fault."""
+    job = lab.start_experiment(spec=spec)
+    done = lab.wait_experiment(job["id"], timeout=120.0, poll_s=0.2)
+    assert done["status"] == "failed" and done["done"] == 0
+    assert message in done["error"]
     assert lab.state()["health"]["ticks"] > 0  # the engine answers
 
 

@@ -52,13 +52,14 @@ from pathlib import Path
 from typing import Any
 
 from grasplab.app.experiments import ALIASES
+from grasplab.app.experiments.document import check_file
 from grasplab.app.experiments.experiment import Experiment, parse
 from grasplab.app.experiments.override import override
 from grasplab.core.params import ParamError
 
 # The lab imports these from here (the CLI, the web routes, app.batch.bench); Experiment,
 # parse and override live in app.experiments.experiment and app.experiments.override.
-__all__ = ["Experiment", "catalogue", "load", "load_with", "override", "parse"]
+__all__ = ["Experiment", "catalogue", "load", "load_with", "override", "parse", "read", "tables"]
 CATALOGUE = "catalogue"  # the package folder of the papers' experiments
 
 
@@ -72,15 +73,15 @@ def catalogue() -> dict[str, Path]:
     return out
 
 
-def load(ref: str) -> Experiment:
-    """A shipped experiment by name (or an old alias), or a TOML file.
+def tables(ref: str) -> tuple[dict[str, Any], str]:
+    """A shipped experiment's file (by name or an old alias) or a TOML file, as read: its
+    tables and the file's name (for error locations).
 
     Raises:
-        ParamError: an unknown name, a file that does not parse, or a bad entry in it.
+        ParamError: an unknown name, or a file that does not parse.
     """
     names = catalogue()
-    name = ALIASES.get(ref, ref)
-    path = names.get(name)
+    path = names.get(ALIASES.get(ref, ref))
     if path is None:
         path = Path(ref)
         if not path.is_file():
@@ -89,24 +90,37 @@ def load(ref: str) -> Experiment:
                 "nor a file"
             )
     try:
-        declared = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text()), path.name
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise ParamError(f"experiment: cannot read {str(path)!r}: {e}") from None
-    declared = _extended(declared, path.name, names)
-    exp = parse(declared, path.name)
-    if path == names.get(name) and exp.name != name:
-        raise ParamError(f"{path.name}: name {exp.name!r} differs from the file's")
+
+
+def load(ref: str) -> Experiment:
+    """A shipped experiment by name (or an old alias), or a TOML file.
+
+    Raises:
+        ParamError: an unknown name, a file that does not parse, or a bad entry in it.
+    """
+    declared, where = tables(ref)
+    exp = read(declared, where)
+    name = ALIASES.get(ref, ref)
+    if name in catalogue() and exp.name != name:
+        raise ParamError(f"{where}: name {exp.name!r} differs from the file's")
     return exp
 
 
-def _extended(declared: dict[str, Any], where: str, names: dict[str, Path]) -> dict[str, Any]:
+def read(declared: dict[str, Any], where: str) -> Experiment:
+    """An Experiment from a file's tables, a shipped one's first where it `extends` one."""
+    check_file(declared, where)  # the file's own tables, before they join another's
+    return parse(extended(declared, where, catalogue()), where)
+
+
+def extended(declared: dict[str, Any], where: str, names: dict[str, Path]) -> dict[str, Any]:
     """A file with `extends = "NAME"`: the shipped experiment NAME's tables, then this file's
     (a sensitivity experiment is its base with [[scan]] tables and a name of its own)."""
     base = declared.get("extends")
     if base is None:
         return declared
-    if base not in names:
-        raise ParamError(f"{where}.extends: unknown {base!r}; allowed: {', '.join(names)}")
     parent = tomllib.loads(names[base].read_text())
     if "extends" in parent:
         raise ParamError(f"{where}.extends: {base!r} extends another experiment itself")

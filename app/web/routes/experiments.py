@@ -12,19 +12,13 @@ from typing import Any
 from fastapi import APIRouter, HTTPException, Path, Request
 from fastapi.responses import HTMLResponse
 
-from grasplab.app.experiments.spec import catalogue, load, parse
+from grasplab.app.experiments.spec import catalogue, load, tables
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
 from grasplab.core.params import ParamError
 
-# A posted experiment runs in the lab's few workers: bounded, as every request is.
-MAX_TRIALS = 2000
 MAX_QUEUED = 4  # experiments queued or running at once
-# A posted spec is expanded trial by trial to be checked: bounded before it is read, so that a
-# large body is refused without costing the lab (the base run's trials times the scans'
-# values is what the expansion visits).
-MAX_EXPANDED = 20 * MAX_TRIALS
 CATALOGUE_TIMEOUT_S = 120.0
 
 
@@ -70,32 +64,6 @@ class _Listing:
             return fut
 
 
-def _spec_size(spec: dict[str, Any]) -> int:
-    """An upper bound of the runs a posted spec's check expands, from its raw tables: the
-    cells times the seeds, times one plus the scans' values."""
-
-    def count(x: object, default: int = 1) -> int:
-        return len(x) if isinstance(x, list) else default
-
-    seeds = spec.get("seeds", 1)
-    n_seeds = seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else count(seeds)
-    base = count(spec.get("rows"), 0) * count(spec.get("columns")) * max(n_seeds, 1)
-    scans = spec.get("scan", [])
-    values = sum(count(sc.get("values"), 0) for sc in scans if isinstance(sc, dict))
-    return base * (1 + values) if isinstance(scans, list) else base
-
-
-def _parse_checked(body: dict[str, Any]) -> Any:
-    exp = load(body["name"]) if "name" in body else parse(body["spec"], "spec")
-    count = exp.trial_count + exp.scan_trial_count()  # a scan runs the table per value
-    if count > MAX_TRIALS:
-        raise ParamError(
-            f"spec: {count} trials is too many for the lab; allowed up to "
-            f"{MAX_TRIALS} (run larger ones with grasplab experiment run)"
-        )
-    return exp
-
-
 def router(lab: Lab) -> APIRouter:
     r = APIRouter(tags=["experiments"])
     # In the lab's workers, in a lane of its own: it waits for no experiment's trials.
@@ -131,10 +99,15 @@ def router(lab: Lab) -> APIRouter:
     )
     async def post_experiment(request: Request) -> dict[str, Any]:
         """Run a shipped experiment ({"name": ...}) or a posted one ({"spec": {...}}, the
-        tables of an experiment file as JSON); poll GET /api/experiments/{id}."""
+        tables of an experiment file as JSON, under their schema); poll GET
+        /api/experiments/{id}. The tables are read in a worker: what their schema cannot
+        say (a paper matrix of the wrong shape, a cell outside the table, settings that do
+        not fit together, more than the lab's trials) fails the job, its error naming the
+        entry."""
         if lab.experiments is None:
             raise HTTPException(503, "experiments: this server runs no experiment workers")
-        body = validate(models.ExperimentIn, await read_json(request))
+        raw = await read_json(request)
+        body = validate(models.ExperimentIn, raw)
         if ("name" in body) == ("spec" in body):
             raise ParamError("name: give either name (a shipped experiment) or spec, not both")
         busy = [j for j in lab.experiments.list() if j.status in ("queued", "running")]
@@ -142,13 +115,8 @@ def router(lab: Lab) -> APIRouter:
             raise HTTPException(
                 429, f"experiments: {len(busy)} queued or running; allowed {MAX_QUEUED} at once"
             )
-        if "spec" in body and (size := _spec_size(body["spec"])) > MAX_EXPANDED:
-            raise ParamError(
-                f"spec: up to {size} trials to check is too many for the lab; allowed up to "
-                f"{MAX_TRIALS} trials (run larger ones with grasplab experiment run)"
-            )
-        exp = await asyncio.to_thread(_parse_checked, body)  # off the event loop
-        return lab.experiments.submit(exp).to_dict()
+        declared, where = tables(body["name"]) if "name" in body else (raw["spec"], "spec")
+        return lab.experiments.submit(declared, where).to_dict()
 
     @r.get("/api/experiments/{job_id}", responses=error_responses(404, 422))
     def get_experiment(job_id: int = Path(ge=1, le=2**31 - 1)) -> dict[str, Any]:
