@@ -180,6 +180,9 @@ def _one_of_schema(a: str, b: str) -> dict[str, Any]:
     return {"oneOf": [{"required": [a]}, {"required": [b]}]}
 
 
+# A key a table may leave out, with no value a table could give for it instead: TOML has no
+# null, so neither has the schema (JSON's null is refused).
+ABSENT: Any = None
 _CLOSED: Any = {"additionalProperties": False}  # a vary table's keys: the pattern's only
 
 
@@ -192,12 +195,12 @@ class Axis(Table):
 
 
 class TrialsAxis(Axis):
-    trial: TrialSettings | None = None
+    trial: TrialSettings = Field(ABSENT)
     vary: dict[TrialVaryKey, Values] = Field(default_factory=dict, json_schema_extra=_CLOSED)
 
 
 class LearningAxis(Axis):
-    trial: LearningSettings | None = None
+    trial: LearningSettings = Field(ABSENT)
     vary: dict[LearningVaryKey, Values] = Field(default_factory=dict, json_schema_extra=_CLOSED)
 
 
@@ -209,7 +212,7 @@ class Metric(Table):
     stat: Stat = "mean"
     label: str = ""
     scale: Scale = 1.0  # on each trial's value (1000: m shown as mm)
-    paper: list[list[PaperCell]] | None = None  # rows x columns: a number, [mean, sd] or ""
+    paper: list[list[PaperCell]] = Field(ABSENT)  # rows x columns: a number, [mean, sd] or ""
     paper_n: PaperN = None
     agreement: Literal["test", "none"] = "test"
     why: str = ""  # why not compared, with agreement = "none"
@@ -217,12 +220,12 @@ class Metric(Table):
 
 class TrialsMetric(Metric):
     of: TrialValue
-    where: TrialValue | None = None  # only the trials whose value is 1
+    where: TrialValue = Field(ABSENT)  # only the trials whose value is 1
 
 
 class LearningMetric(Metric):
     of: LearningValue
-    where: LearningValue | None = None
+    where: LearningValue = Field(ABSENT)
 
 
 class BarsPlot(Table):
@@ -260,7 +263,7 @@ LearningPlot: Any = Annotated[BarsPlot | GridPlot | CostsPlot, Field(discriminat
 class Selection(Table):
     """Cells of a metric a claim pools: rows and columns (absent: all of them)."""
 
-    metric: str | None = None
+    metric: str = Field(ABSENT)
     rows: Indexes = None
     columns: Indexes = None
 
@@ -270,11 +273,11 @@ class Claim(Table):
 
     model_config = ConfigDict(**Table.model_config, json_schema_extra=_one_of_schema("b", "than"))
     name: str
-    metric: str | None = None
+    metric: str = Field(ABSENT)
     expect: Expect
     a: Selection
-    b: Selection | None = None
-    than: float | None = None
+    b: Selection = Field(ABSENT)
+    than: float = Field(ABSENT)
     text: str = ""  # the paper's words
     _one = _either("b", "than")
 
@@ -287,9 +290,9 @@ class Scan(Table):
         **Table.model_config, json_schema_extra=_one_of_schema("values", "register")
     )
     path: Annotated[str, Field(min_length=1)]
-    values: Annotated[list[Any], Field(min_length=2)] | None = None
+    values: Annotated[list[Any], Field(min_length=2)] = Field(ABSENT)
     # (`register` is a method of every class: the field has another name, the key is the same)
-    entry: ScanRegister | None = Field(None, alias="register")
+    entry: ScanRegister = Field(ABSENT, alias="register")
     _one = _either("values", "entry", ("values", "register"))
 
 
@@ -341,7 +344,7 @@ class Experiment(Table):
     paper_n: CountOrNone = None
     claims: list[Claim] = Field(default_factory=list)
     scan: list[Scan] = Field(default_factory=list)
-    extends: Shipped | None = None
+    extends: Shipped = Field(ABSENT)
     assumptions: list[Assumption] = Field(default_factory=list)
     calibrates: list[Calibrated] = Field(default_factory=list)
 
@@ -355,10 +358,10 @@ class Experiment(Table):
 
 class TrialsExperiment(Experiment):
     kind: Literal["trials"] = "trials"
-    trial: TrialSettings | None = None
-    rows: Annotated[list[TrialsAxis], Field(min_length=1)] | None = None
-    columns: Annotated[list[TrialsAxis], Field(min_length=1)] | None = None
-    metrics: Annotated[list[TrialsMetric], Field(min_length=1)] | None = None
+    trial: TrialSettings = Field(ABSENT)
+    rows: Annotated[list[TrialsAxis], Field(min_length=1)] = Field(ABSENT)
+    columns: Annotated[list[TrialsAxis], Field(min_length=1)] = Field(ABSENT)
+    metrics: Annotated[list[TrialsMetric], Field(min_length=1)] = Field(ABSENT)
     plots: list[TrialsPlot] = Field(default_factory=list)
 
 
@@ -366,10 +369,10 @@ class LearningExperiment(Experiment):
     """A learning experiment: each cell's repetition a learning run."""
 
     kind: Literal["learning"]
-    trial: LearningSettings | None = None
-    rows: Annotated[list[LearningAxis], Field(min_length=1)] | None = None
-    columns: Annotated[list[LearningAxis], Field(min_length=1)] | None = None
-    metrics: Annotated[list[LearningMetric], Field(min_length=1)] | None = None
+    trial: LearningSettings = Field(ABSENT)
+    rows: Annotated[list[LearningAxis], Field(min_length=1)] = Field(ABSENT)
+    columns: Annotated[list[LearningAxis], Field(min_length=1)] = Field(ABSENT)
+    metrics: Annotated[list[LearningMetric], Field(min_length=1)] = Field(ABSENT)
     plots: list[LearningPlot] = Field(default_factory=list)
 
 
