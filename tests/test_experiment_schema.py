@@ -12,7 +12,9 @@ import jsonschema
 import pytest
 from pydantic import TypeAdapter
 
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.document import ExperimentFile, check_file
+from grasplab.app.experiments.experiment import parse
 from grasplab.app.experiments.spec import catalogue
 from grasplab.core.params import ParamError
 
@@ -133,3 +135,27 @@ def test_a_file_that_extends_a_shipped_one_may_leave_out_its_tables() -> None:
     assert not VALIDATOR.is_valid(alone)
     with pytest.raises(ParamError, match=r"mine.rows: required \(or extends"):
         check_file(alone, "mine")
+
+
+def test_a_whole_float_is_an_integer_as_the_json_schema_says_and_is_read_as_one() -> None:
+    """JSON Schema counts 2.0 as an integer (a JSON client may send it so): accepted, and
+    read as 2, so the trial and its cache key are those of 2."""
+    floats = _set(_set(SMALL, ("seeds",), 2.0), ("rows", 0, "paper_n"), 3.0)
+    floats = _set(floats, ("trial", "pushes"), 1.0)
+    floats = _set(floats, ("columns", 0, "vary"), {"pushes": [2.0]})
+    assert VALIDATOR.is_valid(floats)
+    read = check_file(floats, "small")
+    assert (read["seeds"], read["rows"][0]["paper_n"], read["trial"]["pushes"]) == (2, 3, 1)
+    assert all(isinstance(v, int) for v in (read["seeds"], read["trial"]["pushes"]))
+    jobs = parse({**floats, "scan": [], "learn": []}, "small").jobs()
+    specs = [j.spec for j in jobs if isinstance(j.spec, TrialSpec)]
+    assert [type(s.pushes) for s in specs] == [int, int]  # vary's too
+    assert (
+        jobs[0].spec
+        == parse(
+            {**_set(SMALL, ("columns", 0, "vary"), {"pushes": [2]}), "scan": [], "learn": []},
+            "small",
+        )
+        .jobs()[0]
+        .spec
+    )

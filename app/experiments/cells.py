@@ -7,13 +7,14 @@ from __future__ import annotations
 import copy
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.schema import LEARNED
-from grasplab.core.params import ParamError
+from grasplab.core.params import ParamError, check_value, param_infos
 
+S = TypeVar("S", TrialSpec, LearningSpec)
 _TUPLE_FIELDS = ("force_ref_n", "offset_m")
 _MERGED = ("controller_params", "slip_params")
 
@@ -116,7 +117,7 @@ def trial_spec(d: dict[str, Any], where: str, cpgs: set[str], poses: set[str]) -
         spec.validate()
     except ParamError as e:
         raise ParamError(f"{where}: {e}") from None
-    return dataclasses.replace(spec, **refs) if refs else spec
+    return dataclasses.replace(_declared_types(spec), **refs)
 
 
 def learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpec:
@@ -126,7 +127,19 @@ def learning_spec(d: dict[str, Any], where: str, names: set[str]) -> LearningSpe
         spec.validate()
     except ParamError as e:
         raise ParamError(f"{where}: {e}") from None
+    spec = _declared_types(spec)
     return spec if ref is None else dataclasses.replace(spec, init=LEARNED + ref)
+
+
+def _declared_types(spec: S) -> S:
+    """A checked spec with each declared field in its declared type: a repetition's `vary`
+    value 2.0 for an integer is 2 (the same trial, and the same cache key, as 2)."""
+    typed: dict[str, Any] = {}
+    for info in param_infos(type(spec)):
+        value = getattr(spec, info.name)
+        if value is not None or not info.optional:
+            typed[info.name] = check_value(info, value)
+    return dataclasses.replace(spec, **typed)
 
 
 def count_or_none(v: Any) -> int | None:

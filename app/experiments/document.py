@@ -21,10 +21,12 @@ from grasplab.app.experiments.schema import (
     Table,
     TrialSettings,
     check,
+    integer,
     is_int,
     is_number,
     names,
     typed,
+    whole,
 )
 from grasplab.app.experiments.values import LEARNING_VALUES, VALUES
 from grasplab.core.register import KINDS as SOURCE_KINDS
@@ -39,15 +41,15 @@ _NUMBERS_2 = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxI
 
 def _count_or_none(v: Any) -> Any:
     if v == "" or (is_int(v) and 1 <= v <= MAX_COUNT):
-        return v
+        return whole(v)
     raise ValueError(f'expected a count of trials in [1, {MAX_COUNT}] or "" (none), got {v!r}')
 
 
 def _seeds(v: Any) -> Any:
-    if (is_int(v) and 1 <= v <= 1000) or (
-        isinstance(v, list) and v and all(is_int(s) and s >= 0 for s in v)
-    ):
-        return v
+    if is_int(v) and 1 <= v <= 1000:
+        return whole(v)
+    if isinstance(v, list) and v and all(is_int(s) and s >= 0 for s in v):
+        return [whole(s) for s in v]
     raise ValueError(f"expected a count in [1, 1000] or a list of seeds (integers >= 0), got {v!r}")
 
 
@@ -66,10 +68,10 @@ def _paper_n(v: Any) -> Any:
 
 
 def _indexes(v: Any) -> Any:
-    if (is_int(v) and v >= 0) or (
-        isinstance(v, list) and v and all(is_int(x) and x >= 0 for x in v)
-    ):
-        return v
+    if is_int(v) and v >= 0:
+        return whole(v)
+    if isinstance(v, list) and v and all(is_int(x) and x >= 0 for x in v):
+        return [whole(x) for x in v]
     raise ValueError(f"expected an index or a list of indexes (integers >= 0), got {v!r}")
 
 
@@ -107,8 +109,9 @@ _SHIPPED = tuple(
         if e.name.endswith(".toml")
     )
 )
-Index = Annotated[int, Field(ge=0)]
 if TYPE_CHECKING:  # types built at import; the type checker sees Any
+    Index = int
+    PoseSeeds = int
     CountOrNone = Any
     Seeds = Any
     PaperCell = Any
@@ -128,6 +131,8 @@ if TYPE_CHECKING:  # types built at import; the type checker sees Any
     LearningVaryKey = Any
     Values = Any
 else:
+    Index = integer(0)
+    PoseSeeds = integer(1, 20)
     # Values that take more than one shape, each with its JSON schema.
     CountOrNone = typed(_count_or_none, _COUNT_OR_EMPTY)
     Seeds = typed(
@@ -311,13 +316,20 @@ class PosesLearn(Table):
 
     name: str
     what: Literal["poses"]
-    seeds: Annotated[int, Field(ge=1, le=20)] = 2
+    seeds: PoseSeeds = 2
     start_grasp: StartGrasp = "planned"
+
+
+def _tag(v: Any, key: str, default: str) -> str:
+    """Which kind of table v is (a table as read, or its model when written back): `key`,
+    or the default kind where a table leaves it out."""
+    tag = v.get(key, default) if isinstance(v, dict) else getattr(v, key, default)
+    return str(tag)
 
 
 Learn: Any = Annotated[
     Annotated[CpgLearn, Tag("cpg")] | Annotated[PosesLearn, Tag("poses")],
-    Discriminator(lambda v: v.get("what", "cpg") if isinstance(v, dict) else "cpg"),
+    Discriminator(lambda v: _tag(v, "what", "cpg")),
 ]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")]
 
@@ -378,11 +390,13 @@ class LearningExperiment(Experiment):
 
 ExperimentFile: Any = Annotated[
     Annotated[TrialsExperiment, Tag("trials")] | Annotated[LearningExperiment, Tag("learning")],
-    Discriminator(lambda v: v.get("kind", "trials") if isinstance(v, dict) else "trials"),
+    Discriminator(lambda v: _tag(v, "kind", "trials")),
 ]
 
 
-def check_file(declared: Any, where: str) -> None:
-    """Raise ParamError naming the first entry of the file's tables that its table's model
-    refuses (`where.rows[0].trial.object: ...`)."""
-    check(ExperimentFile, declared, where)
+def check_file(declared: Any, where: str) -> dict[str, Any]:
+    """The file's tables checked against their models, each value in its declared type;
+    raises ParamError naming the first entry that its table's model refuses
+    (`where.rows[0].trial.object: ...`)."""
+    out: dict[str, Any] = check(ExperimentFile, declared, where)
+    return out

@@ -134,7 +134,7 @@ def parse(declared: dict[str, Any], where: str) -> Experiment:
     tables are checked against their models first (app.experiments.document), so what is
     read below is of the declared shape; what relates one table to another is checked here
     and by the modules that read each part."""
-    check_file(declared, where)
+    declared = check_file(declared, where)  # its values in their declared types
     if "extends" in declared:  # its tables are the shipped one's, then its own: spec.load
         raise ParamError(f"{where}.extends: read it with the experiment it extends")
     seeds = declared.get("seeds", 1)

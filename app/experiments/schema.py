@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     PlainValidator,
@@ -96,7 +97,23 @@ def is_number(v: Any) -> bool:
 
 
 def is_int(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
+    """A whole number: an int, or a float without a fraction (JSON Schema's integer counts
+    2.0 as one, and a JSON client may send it so); not a boolean."""
+    if isinstance(v, bool):
+        return False
+    return isinstance(v, int) or (isinstance(v, float) and math.isfinite(v) and v.is_integer())
+
+
+def whole(v: Any) -> Any:
+    """An integer as its int (2.0 as 2); anything else as it is, for the type check."""
+    return int(v) if is_int(v) else v
+
+
+def integer(lo: int, hi: int | None = None) -> Any:
+    """An integer in [lo, hi] in a table: 2.0 taken as 2, as the JSON schema's integer
+    allows (the bounds first: after the validator, pydantic would not write them into the
+    schema)."""
+    return Annotated[int, Field(ge=lo, le=hi), BeforeValidator(whole)]
 
 
 def names(allowed: tuple[str, ...] | list[str]) -> Any:
@@ -211,12 +228,16 @@ else:
 
 
 def check(kind: Any, data: Any, where: str) -> Any:
-    """Validate data against a model (or a type); raises ParamError naming the first entry
-    at fault as `where.rows[0].trial.object: what is wrong`."""
+    """Data validated against a model (or a type), its values in their declared types (2.0
+    as 2 where an integer is declared), a table as plain data with only the keys it had;
+    raises ParamError naming the first entry at fault as `where.rows[0].trial.object: ...`."""
     try:
-        return TypeAdapter(kind).validate_python(data)
+        value = TypeAdapter(kind).validate_python(data)
     except ValidationError as e:
         raise ParamError(message(e.errors()[0], where)) from None
+    if isinstance(value, Table):
+        return value.model_dump(mode="json", by_alias=True, exclude_unset=True)
+    return value
 
 
 # The tags of the tables that come in kinds (pydantic puts the chosen kind in a location).
