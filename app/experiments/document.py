@@ -21,10 +21,13 @@ from grasplab.app.experiments.schema import (
     Table,
     TrialSettings,
     check,
+    either,
     integer,
     is_int,
     is_number,
     names,
+    one_of_schema,
+    tag,
     typed,
     whole,
 )
@@ -168,23 +171,6 @@ else:
     Values = Annotated[list[ParamValueIn], Field(min_length=1)]
 
 
-def _either(a: str, b: str, keys: tuple[str, str] | None = None) -> Any:
-    """A table takes field a or b (keys: as a file calls them), one of them: checked, and
-    said in its JSON schema (_one_of_schema)."""
-    ka, kb = keys or (a, b)
-
-    def one(self: Any) -> Any:
-        if (a in self.model_fields_set) == (b in self.model_fields_set):
-            raise ValueError(f"give {ka} or {kb}, one of them")
-        return self
-
-    return model_validator(mode="after")(one)
-
-
-def _one_of_schema(a: str, b: str) -> dict[str, Any]:
-    return {"oneOf": [{"required": [a]}, {"required": [b]}]}
-
-
 # A key a table may leave out, with no value a table could give for it instead: TOML has no
 # null, so neither has the schema (JSON's null is refused).
 ABSENT: Any = None
@@ -276,7 +262,7 @@ class Selection(Table):
 class Claim(Table):
     """A conclusion of the paper: a's values `expect` (less, greater) than b's or than."""
 
-    model_config = ConfigDict(**Table.model_config, json_schema_extra=_one_of_schema("b", "than"))
+    model_config = ConfigDict(**Table.model_config, json_schema_extra=one_of_schema("b", "than"))
     name: str
     metric: str = Field(ABSENT)
     expect: Expect
@@ -284,7 +270,7 @@ class Claim(Table):
     b: Selection = Field(ABSENT)
     than: float = Field(ABSENT)
     text: str = ""  # the paper's words
-    _one = _either("b", "than")
+    _one = either("b", "than")
 
 
 class Scan(Table):
@@ -292,13 +278,13 @@ class Scan(Table):
     or a register entry's scan."""
 
     model_config = ConfigDict(
-        **Table.model_config, json_schema_extra=_one_of_schema("values", "register")
+        **Table.model_config, json_schema_extra=one_of_schema("values", "register")
     )
     path: Annotated[str, Field(min_length=1)]
     values: Annotated[list[Any], Field(min_length=2)] = Field(ABSENT)
     # (`register` is a method of every class: the field has another name, the key is the same)
     entry: ScanRegister = Field(ABSENT, alias="register")
-    _one = _either("values", "entry", ("values", "register"))
+    _one = either("values", "entry", ("values", "register"))
 
 
 class Assumption(Table):
@@ -320,16 +306,9 @@ class PosesLearn(Table):
     start_grasp: StartGrasp = "planned"
 
 
-def _tag(v: Any, key: str, default: str) -> str:
-    """Which kind of table v is (a table as read, or its model when written back): `key`,
-    or the default kind where a table leaves it out."""
-    tag = v.get(key, default) if isinstance(v, dict) else getattr(v, key, default)
-    return str(tag)
-
-
 Learn: Any = Annotated[
     Annotated[CpgLearn, Tag("cpg")] | Annotated[PosesLearn, Tag("poses")],
-    Discriminator(lambda v: _tag(v, "what", "cpg")),
+    Discriminator(lambda v: tag(v, "what", "cpg")),
 ]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")]
 
@@ -390,7 +369,7 @@ class LearningExperiment(Experiment):
 
 ExperimentFile: Any = Annotated[
     Annotated[TrialsExperiment, Tag("trials")] | Annotated[LearningExperiment, Tag("learning")],
-    Discriminator(lambda v: _tag(v, "kind", "trials")),
+    Discriminator(lambda v: tag(v, "kind", "trials")),
 ]
 
 

@@ -227,6 +227,30 @@ else:
     )
 
 
+def either(a: str, b: str, keys: tuple[str, str] | None = None) -> Any:
+    """A table takes field a or b (keys: as a file calls them), one of them: checked, and
+    said in its JSON schema (one_of_schema)."""
+    ka, kb = keys or (a, b)
+
+    def one(self: Any) -> Any:
+        if (a in self.model_fields_set) == (b in self.model_fields_set):
+            raise ValueError(f"give {ka} or {kb}, one of them")
+        return self
+
+    return model_validator(mode="after")(one)
+
+
+def one_of_schema(a: str, b: str) -> dict[str, Any]:
+    return {"oneOf": [{"required": [a]}, {"required": [b]}]}
+
+
+def tag(v: Any, key: str, default: str) -> str:
+    """Which kind of table v is (a table as read, or its model when written back): `key`,
+    or the default kind where a table leaves it out."""
+    tag = v.get(key, default) if isinstance(v, dict) else getattr(v, key, default)
+    return str(tag)
+
+
 def check(kind: Any, data: Any, where: str) -> Any:
     """Data validated against a model (or a type), its values in their declared types (2.0
     as 2 where an integer is declared), a table as plain data with only the keys it had;
