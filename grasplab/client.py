@@ -233,6 +233,26 @@ class Lab:
         """The finished experiment's report page (HTML)."""
         return str(self.request("GET", f"/api/experiments/{int(job_id)}/report"))
 
+    def compare(self, trial: dict[str, Any], b: dict[str, Any]) -> Json:
+        """Run the trial (A: its own configuration, as `run_trial` takes it) and again in
+        B's configuration (`controller`, `preset`, `controller_params`, `slip_params`,
+        `slip`) from the same seeded start, in the lab's workers."""
+        return dict(self.request("POST", "/api/comparisons", json={"trial": trial, "b": b}))
+
+    def comparisons(self) -> list[Json]:
+        return list(self.request("GET", "/api/comparisons"))
+
+    def comparison(self, job_id: int) -> Json:
+        """Its status; when done, both runs' slip metrics and traces and B - A."""
+        return dict(self.request("GET", f"/api/comparisons/{int(job_id)}"))
+
+    def wait_comparison(self, job_id: int, timeout: float = 600.0, poll_s: float = 0.5) -> Json:
+        return _wait_job(lambda: self.comparison(job_id), f"comparison {job_id}", timeout, poll_s)
+
+    def comparison_report(self, job_id: int) -> str:
+        """The finished comparison's report page (HTML)."""
+        return str(self.request("GET", f"/api/comparisons/{int(job_id)}/report"))
+
     # --- perturbations and the run --------------------------------------------------------
 
     def perturb(self, kind: str, **spec: Any) -> Json:

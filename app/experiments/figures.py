@@ -23,7 +23,7 @@ from grasplab.app.experiments.values import trial_values
 TRACE_POINTS = 2000  # points drawn per trace (the trial's 2 kHz series thinned)
 
 
-def _svg(fig: Figure) -> str:
+def svg(fig: Figure) -> str:
     buf = io.StringIO()
     # Glyphs as paths, the page needs no font (matplotlib's default, held against a user's
     # matplotlibrc for this one save rather than set for the whole process).
@@ -85,7 +85,7 @@ def bars(exp: Experiment, results: dict[str, Any], name: str, title: str = "") -
     # Below the axes, never over the bars.
     ax.legend(fontsize=7, ncols=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     ax.grid(axis="y", alpha=0.3)
-    return _svg(fig)
+    return svg(fig)
 
 
 def _counts(s: dict[str, Any], side: str) -> tuple[int, int] | None:
@@ -137,7 +137,7 @@ def traces(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -
     seed = exp.seeds[rep]
     label = f"{exp.rows[plot.row].label}, {exp.columns[plot.column].label}, seed {seed}"
     ax.set_title(plot.title or label, fontsize=10)
-    return _svg(fig)
+    return svg(fig)
 
 
 def costs(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> str:
@@ -158,7 +158,7 @@ def costs(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) ->
     ax.set_title(plot.title or "cost during learning", fontsize=10)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
-    return _svg(fig)
+    return svg(fig)
 
 
 def grid(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> str:
@@ -208,4 +208,4 @@ def grid(exp: Experiment, plot: Plot, results: dict[str, Any], cache: Cache) -> 
     caption = "Every start within this radius of the planned position succeeded: " + "; ".join(
         notes
     )
-    return f"{_svg(fig)}<figcaption>{html.escape(caption)}</figcaption>"
+    return f"{svg(fig)}<figcaption>{html.escape(caption)}</figcaption>"

@@ -13,12 +13,14 @@ from fastapi.responses import HTMLResponse
 from fastapi_offline import FastAPIOffline
 
 from grasplab import __version__
+from grasplab.app.batch.compare import ComparisonJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.experiments.jobs import ExperimentJobs
 from grasplab.app.live.engine import Engine
 from grasplab.app.web import errors
 from grasplab.app.web.auth import token_guard
+from grasplab.app.web.routes import comparisons as comparisons_routes
 from grasplab.app.web.routes import (
     controller,
     grip,
@@ -47,6 +49,7 @@ def create_app(
     jobs: TrialJobs | None = None,
     learning: LearningJobs | None = None,
     experiments: ExperimentJobs | None = None,
+    comparisons: ComparisonJobs | None = None,
     *,
     token: str | None = None,
     viser_port: int | None = None,
@@ -60,7 +63,7 @@ def create_app(
         dependencies=[Depends(token_guard(token))],
     )
     errors.install(app)
-    lab = Lab(engine, jobs, learning, experiments)
+    lab = Lab(engine, jobs, learning, experiments, comparisons)
 
     @app.get("/", include_in_schema=False)
     def index() -> HTMLResponse:
@@ -81,6 +84,7 @@ def create_app(
         references,
         learning_routes,
         experiments_routes,
+        comparisons_routes,
     ):
         app.include_router(module.router(lab))
     return app

@@ -290,3 +290,54 @@ def trial_spec(body: BaseModel) -> TrialSpec:
     values["cpg"] = refs.get("preset") if refs["source"] == "cpg" else None
     values["references_from"] = refs.get("object") if refs["source"] == "object" else None
     return TrialSpec(**values)
+
+
+def _config_model(law: str) -> type[BaseModel]:
+    """B's configuration in an A/B comparison, whole: the law (the union's tag), one of its
+    presets, its parameters and slip prevention's over the preset's, slip prevention on or
+    off. Every request its schema allows is a configuration the trial can run."""
+    presets = tuple(n for n, p in PRESETS.items() if p.law == law)
+    tag: Any = Literal[law]
+    names: Any = Literal.__getitem__(presets) if presets else None
+    slip = next(i for i in param_infos(TrialSpec) if i.name == "slip")
+    fields: dict[str, Any] = {
+        "controller": (tag, Field(description="B's law (the union's tag)")),
+        "preset": (
+            names | None if presets else None,
+            Field(None, description="one of this law's presets (default: none)"),
+        ),
+        "controller_params": (CONTROLLER_PATCH[law], Field(default_factory=CONTROLLER_PATCH[law])),
+        "slip_params": (SLIP_PATCH, Field(default_factory=SLIP_PATCH)),
+        "slip": declared_field(slip),
+    }
+    model: type[BaseModel] = create_model(
+        f"{law.capitalize()}ConfigIn", __config__=STRICT, **fields
+    )
+    return model
+
+
+CONFIG_MODELS = {law: _config_model(law) for law in CONTROLLERS}
+if TYPE_CHECKING:
+    ConfigIn = BaseModel
+else:
+    ConfigIn = _tagged(CONFIG_MODELS, "controller")
+
+
+class ComparisonIn(_Strict):
+    """An A/B comparison: the trial (A, in its own configuration) and B's configuration;
+    both run from the trial's seeded start."""
+
+    trial: TrialIn = Field(description="the trial and A's configuration, as POST /api/trials")
+    b: ConfigIn = Field(description="B's configuration: law, preset, parameters, slip")
+
+
+def config(body: BaseModel) -> dict[str, Any]:
+    """B's configuration of a validated comparison, as TrialSpec's fields."""
+    values = body.model_dump()
+    for key in ("controller_params", "slip_params"):
+        values[key] = {
+            k: tuple(v) if isinstance(v, list) else v
+            for k, v in values[key].items()
+            if v is not None
+        }
+    return values

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import uvicorn
 
+from grasplab.app.batch.compare import ComparisonJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.batch.pool import WorkerPool
@@ -49,7 +50,8 @@ class Lab:
     server: uvicorn.Server
     learning: LearningJobs
     experiments: ExperimentJobs
-    pool: WorkerPool  # the worker processes all three kinds of job share
+    pool: WorkerPool  # the worker processes every kind of job shares
+    comparisons: ComparisonJobs | None = None
 
     def stop(self) -> None:
         self.viewer.stop()
@@ -57,6 +59,8 @@ class Lab:
         self.jobs.shutdown()
         self.learning.shutdown()
         self.experiments.shutdown()
+        if self.comparisons is not None:
+            self.comparisons.shutdown()
         self.pool.shutdown()
 
 
@@ -79,12 +83,22 @@ def build_lab(
     jobs = TrialJobs(pool)
     learning = LearningJobs(pool)
     experiments = ExperimentJobs(pool, results)
+    comparisons = ComparisonJobs(pool)
     viewer = Viewer(engine, host=host, port=viser_port, token=token, learning=learning)
     viewer.start()
-    app = create_app(engine, jobs, learning, experiments, token=token, viser_port=viewer.port)
+    app = create_app(
+        engine,
+        jobs,
+        learning,
+        experiments,
+        comparisons,
+        token=token,
+        viser_port=viewer.port,
+    )
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
     engine.start()
-    return Lab(engine, viewer, jobs, uvicorn.Server(config), learning, experiments, pool)
+    server = uvicorn.Server(config)
+    return Lab(engine, viewer, jobs, server, learning, experiments, pool, comparisons)
 
 
 def serve(

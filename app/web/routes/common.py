@@ -12,6 +12,7 @@ from fastapi import Request, Response
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
+from grasplab.app.batch.compare import ComparisonJobs
 from grasplab.app.batch.jobs import TrialJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.experiments.jobs import ExperimentJobs
@@ -32,6 +33,7 @@ class Lab:
     jobs: TrialJobs | None
     learning: LearningJobs | None = None
     experiments: ExperimentJobs | None = None
+    comparisons: ComparisonJobs | None = None
 
 
 def json_response(data: Any) -> Response:
