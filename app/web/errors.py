@@ -90,14 +90,11 @@ def format_errors(errors: list[Any]) -> list[dict[str, Any]]:
             text = table_message({**e, "loc": tuple(inner)}, "spec")
             out.append({"field": text.partition(": ")[0], "message": text})
             continue
-        # A tagged union puts the chosen variant's tag into the location: drop it.
-        if len(loc) > 1 and loc[0] in UNION_TAGS:
-            loc = loc[1:]
-        if len(loc) > 1 and loc[0] in REFERENCE_TAGS:
-            loc = loc[1:]
-        if "references" in loc[:-1] and loc[loc.index("references") + 1] in REFERENCE_TAGS:
-            i = loc.index("references") + 1
-            loc = loc[:i] + loc[i + 1 :]
+        # A tagged union puts the chosen variant's tag into the location (a law's name, a
+        # perturbation's kind, a references source), at the top or under the field that
+        # holds the union (a comparison's `b`, a trial's `references`): drop it.
+        tags = UNION_TAGS | REFERENCE_TAGS
+        loc = [p for i, p in enumerate(loc) if not (p in tags and i < len(loc) - 1)]
         field = ".".join(loc) or "body"
         msg = str(e.get("msg", "invalid")).removeprefix("Value error, ")
         ctx = e.get("ctx") or {}
