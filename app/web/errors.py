@@ -29,6 +29,7 @@ PROBLEM_TYPE = "application/problem+json"
 UNION_TAGS = frozenset(CONTROLLERS) | frozenset(PERTURBATION_KINDS)
 # The tags of the references union (PUT /api/references; a trial's `references`).
 REFERENCE_TAGS = frozenset(LAB_REFERENCE_SOURCES)
+ALL_TAGS = UNION_TAGS | REFERENCE_TAGS
 
 
 class FieldError(BaseModel):
@@ -93,8 +94,7 @@ def format_errors(errors: list[Any]) -> list[dict[str, Any]]:
         # A tagged union puts the chosen variant's tag into the location (a law's name, a
         # perturbation's kind, a references source), at the top or under the field that
         # holds the union (a comparison's `b`, a trial's `references`): drop it.
-        tags = UNION_TAGS | REFERENCE_TAGS
-        loc = [p for i, p in enumerate(loc) if not (p in tags and i < len(loc) - 1)]
+        loc = [p for i, p in enumerate(loc) if not (p in ALL_TAGS and i < len(loc) - 1)]
         field = ".".join(loc) or "body"
         msg = str(e.get("msg", "invalid")).removeprefix("Value error, ")
         ctx = e.get("ctx") or {}
