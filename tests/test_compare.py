@@ -3,6 +3,11 @@ start, headless and through the lab's API, with a report that shows both."""
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from grasplab.app.batch.compare import TRACES, comparison, run_comparison
@@ -76,3 +81,23 @@ def test_a_comparison_runs_in_the_lab_and_serves_its_report(lab: Lab) -> None:
     with pytest.raises(LabError) as e:  # B's preset must be its law's: the schema says so
         lab.compare(trial, {"controller": "hybrid", "preset": "seed000"})
     assert e.value.status == 422 and "b.preset" in e.value.problem["detail"]
+
+
+def test_the_command_line_compares_over_seeds_and_judges_the_pairs(tmp_path: Path) -> None:
+    """`grasplab compare` of a configuration against itself: every pair equal, so no test
+    can be run on the differences and no failure is discordant."""
+    report = tmp_path / "ab.html"
+    cmd = [sys.executable, "-m", "grasplab.app.cli", "compare", "--preset", "seed000"]
+    cmd += ["--b-preset", "seed000", "--pushes", "0", "--duration", "1.5", "--seeds", "2"]
+    cmd += ["--workers", "1", "--report", str(report), "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    out = json.loads(p.stdout)
+    assert [r["spec"]["a"]["seed"] for r in out["runs"]] == [0, 1]
+    for v in out["paired"]["values"].values():
+        assert v["difference_mean"] == 0.0 and v["p_wilcoxon"] is None
+    assert out["paired"]["failed"]["p_mcnemar"] is None
+    assert report.read_text().count("<svg") == 1
+    bad = [*cmd[:3], "compare", "--b-preset", "nope"]
+    refused = subprocess.run(bad, capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2 and "nope" in refused.stderr

@@ -165,3 +165,44 @@ class ComparisonJobs(BackgroundJobs[ComparisonJob]):
     def run_job(self, job: ComparisonJob, pool: Executor) -> None:
         assert job.comparison is not None
         job.result = run_comparison(job.comparison, pool)
+
+
+def _sd(x: np.ndarray) -> float | None:
+    return float(np.std(x, ddof=1)) if len(x) > 1 else None
+
+
+def paired(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """Seeds' comparisons judged together: per metric, A's and B's mean and SD, and whether
+    the difference is real. A continuous value: the paired difference B - A, its mean, and
+    Wilcoxon's signed-rank test on it (no normality assumed; None with fewer than two
+    non-zero differences). A trial's failure: the pairs where one failed and the other held,
+    and the exact McNemar test on them (a binomial test of those discordant pairs at 1/2)."""
+    from scipy.stats import binomtest, wilcoxon
+
+    out: dict[str, Any] = {"seeds": len(results), "values": {}}
+    for k in ("slip_distance_m", "max_slip_distance_m", "peak_force_n", "mean_force_error_n"):
+        a = np.array([r["a"]["metrics"][k] for r in results], dtype=float)
+        b = np.array([r["b"]["metrics"][k] for r in results], dtype=float)
+        d = b - a
+        p = float(wilcoxon(a, b).pvalue) if np.count_nonzero(d) >= 2 else None
+        out["values"][k] = {
+            "a_mean": float(a.mean()),
+            "a_sd": _sd(a),
+            "b_mean": float(b.mean()),
+            "b_sd": _sd(b),
+            "difference_mean": float(d.mean()),
+            "p_wilcoxon": p,
+        }
+    fa = [r["a"]["metrics"]["outcome"] != "held" for r in results]
+    fb = [r["b"]["metrics"]["outcome"] != "held" for r in results]
+    only_a = sum(x and not y for x, y in zip(fa, fb, strict=True))
+    only_b = sum(y and not x for x, y in zip(fa, fb, strict=True))
+    n = only_a + only_b
+    out["failed"] = {
+        "a": sum(fa),
+        "b": sum(fb),
+        "only_a": only_a,
+        "only_b": only_b,
+        "p_mcnemar": float(binomtest(only_a, n, 0.5).pvalue) if n else None,
+    }
+    return out

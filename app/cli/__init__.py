@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from grasplab.app.cli import calibrate, experiment, identify, repro, serve, trial
+from grasplab.app.cli import calibrate, compare, experiment, identify, repro, serve, trial
 from grasplab.app.cli.common import EXIT_BAD_INPUT, Parser
 
 __all__ = ["EXIT_BAD_INPUT", "build_parser", "main"]
@@ -15,7 +15,7 @@ __all__ = ["EXIT_BAD_INPUT", "build_parser", "main"]
 def build_parser() -> Parser:
     p = Parser(prog="grasplab", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for group in (trial, experiment, serve, repro, calibrate, identify):
+    for group in (trial, compare, experiment, serve, repro, calibrate, identify):
         group.add_commands(sub)
     return p
 
