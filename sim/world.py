@@ -10,6 +10,7 @@ import numpy as np
 
 from grasplab.core.signals import N_DOA, N_SENSED, THUMB_AA, Command, Observation
 from grasplab.sim.caps import touch_places
+from grasplab.sim.drag import DragRequest, spring_force
 from grasplab.sim.hand import DRIVE_FINGERS, DRIVE_JOINTS, SENSED
 from grasplab.sim.mjcf import scene_xml
 from grasplab.sim.perturb import Impulse, Perturbation, ProbePush, WristShake
@@ -179,6 +180,8 @@ class World:
         self._sensors.reset(self.seed)
         self._tick = 0
         self._perturbations: list[Perturbation] = []
+        self.drag: DragRequest | None = None  # the user's drag of the object (sim.drag)
+        self.drag_force_n = np.zeros(3)  # what the drag applied at the last tick
         self.released = False
         self.time_s = 0.0
 
@@ -240,6 +243,13 @@ class World:
     def add_perturbation(self, p: Perturbation) -> None:
         self._perturbations.append(p)
 
+    def set_drag(self, drag: DragRequest | None) -> None:
+        """Hold the object with a drag's spring from the next tick on (None: let go)."""
+        self.drag = drag
+        if drag is None:
+            self.data.xfrc_applied[self._obj_body] = 0.0
+            self.drag_force_n = np.zeros(3)
+
     # --- the hand's own sensors ------------------------------------------------------------
 
     def sense(self, obs: Observation) -> None:
@@ -269,7 +279,7 @@ class World:
 
     def step(self) -> None:
         """Advance one tick: perturbations, mj_step, divergence check every 10 ms."""
-        if self._perturbations:
+        if self._perturbations or self.drag is not None:
             self._apply_perturbations()
         mujoco.mj_step(self.model, self.data)
         if self._skin:
@@ -339,6 +349,11 @@ class World:
                 d.xfrc_applied[self._obj_body, :3] = p.force_n
                 live.append(p)
         self._perturbations = live
+        if self.drag is not None:
+            force, torque = spring_force(self.model, d, self._obj_body, self.drag)
+            d.xfrc_applied[self._obj_body, :3] += force
+            d.xfrc_applied[self._obj_body, 3:] += torque
+            self.drag_force_n = force
 
     @property
     def probe_travel_m(self) -> float:

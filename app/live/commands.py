@@ -26,6 +26,7 @@ from grasplab.controllers.cpg import CpgParams
 from grasplab.controllers.presets import get_preset
 from grasplab.controllers.slip import SlipParams
 from grasplab.core.params import ParamError, check_field, replace_params
+from grasplab.sim.drag import DragRequest
 from grasplab.sim.hand import HandParams
 from grasplab.sim.perturb import make_perturbations
 from grasplab.sim.scene import SceneError
@@ -202,6 +203,28 @@ class Perturb(Command):
 
 
 @dataclass(frozen=True)
+class SetDrag(Command):
+    """Hold the object with a bounded spring toward target_m (sim.drag), or let go (target_m
+    None); each move of the user's point is one of these."""
+
+    kind: ClassVar[str] = "set_drag"
+    target_m: tuple[float, ...] | None = None
+    stiffness_n_per_m: float = 200.0
+    max_force_n: float = 5.0
+    grab_m: tuple[float, ...] = (0.0, 0.0, 0.0)
+
+    def check(self) -> None:
+        if self.target_m is not None:
+            self.request()
+
+    def request(self) -> DragRequest:
+        """The drag as sim.drag takes it (every field checked against its declaration)."""
+        assert self.target_m is not None
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return replace_params(DragRequest(), values)
+
+
+@dataclass(frozen=True)
 class SetRun(Command):
     kind: ClassVar[str] = "set_run"
     paused: bool | None = None
@@ -244,6 +267,7 @@ COMMANDS: dict[str, type[Command]] = {
         SetReferences,
         Reset,
         Perturb,
+        SetDrag,
         SetRun,
         Step,
         SetRecording,
@@ -266,8 +290,9 @@ def from_dict(d: dict[str, Any]) -> Command:
     extra = set(body) - names
     if extra:
         raise ParamError(f"command {kind}: unknown field {sorted(extra)[0]!r}")
-    if isinstance(body.get("refs"), list):
-        body["refs"] = tuple(body["refs"])
+    for key in ("refs", "target_m", "grab_m"):  # tuples, as JSON writes lists
+        if isinstance(body.get(key), list):
+            body[key] = tuple(body[key])
     cmd = cls(**body)
     cmd.check()
     return cmd

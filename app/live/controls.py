@@ -173,6 +173,20 @@ class EngineControls:
         rec: PerturbationRecord = self.submit(c.Perturb(type=kind, spec=dict(spec)))
         return rec
 
+    def drag(
+        self,
+        target_m: tuple[float, float, float],
+        stiffness_n_per_m: float = 200.0,
+        max_force_n: float = 5.0,
+        grab_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        """Pull the object's grab point toward target_m with a bounded spring (sim.drag)."""
+        cmd = c.SetDrag(tuple(target_m), stiffness_n_per_m, max_force_n, tuple(grab_m))
+        self.submit(cmd)
+
+    def release_drag(self) -> None:
+        self.submit(c.SetDrag(None))
+
     def perturbations(self) -> list[tuple[PerturbationRecord, str]]:
         snap = self.snapshot()
         with self.lab.lock:

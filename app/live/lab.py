@@ -23,6 +23,7 @@ from grasplab.app.live.commands import (
     Perturb,
     Reset,
     SetController,
+    SetDrag,
     SetForceRefs,
     SetGrip,
     SetParams,
@@ -288,6 +289,10 @@ class LiveLab:
             self.perturbations.append(rec)
         return rec
 
+    def _set_drag(self, cmd: SetDrag, _: World | None) -> tuple[float, ...] | None:
+        self.rig.world.set_drag(None if cmd.target_m is None else cmd.request())
+        return cmd.target_m
+
     # --- law switching, episodes, events ------------------------------------------------------
 
     def switch(self, name: str, fresh: bool = False) -> str:
@@ -383,4 +388,5 @@ _HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
     SetReferences: LiveLab._set_references,
     Reset: LiveLab._reset,
     Perturb: LiveLab._perturb,
+    SetDrag: LiveLab._set_drag,
 }

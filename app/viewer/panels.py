@@ -11,6 +11,7 @@ from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import ChartPanel
 from grasplab.app.viewer.context import PanelContext
 from grasplab.app.viewer.sections.controller import ControllerSection
+from grasplab.app.viewer.sections.drag import DragSection
 from grasplab.app.viewer.sections.grasp import GraspSection
 from grasplab.app.viewer.sections.learning import LearningSection
 from grasplab.app.viewer.sections.perturb import PerturbSection
@@ -56,6 +57,8 @@ class Panel:
             self.learning = LearningSection(ctx, st, learning)
         with gui.add_folder("Perturbations"):
             self.perturb = PerturbSection(ctx)
+        with gui.add_folder("Drag"):
+            self.drag = DragSection(ctx)
         with gui.add_folder("Record"):
             self.record = RecordSection(ctx)
         self.plots = ChartPanel(client, snap)
@@ -69,6 +72,7 @@ class Panel:
         self.plots.sync(snap)
         self.run.sync(snap)
         self.record.sync(snap)
+        self.drag.sync(snap)
         self.plots.show_learning(self.learning.sync())
         st = snap.settings
         if st.version == self._version:

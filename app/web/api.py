@@ -35,6 +35,7 @@ from grasplab.app.web.routes import (
     telemetry,
     trials,
 )
+from grasplab.app.web.routes import drag as drag_routes
 from grasplab.app.web.routes import experiments as experiments_routes
 from grasplab.app.web.routes import learning as learning_routes
 from grasplab.app.web.routes.common import Lab
@@ -76,6 +77,7 @@ def create_app(
         slip,
         scene,
         perturbations,
+        drag_routes,
         run,
         telemetry,
         recording,

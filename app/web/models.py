@@ -40,6 +40,7 @@ from grasplab.controllers.presets import PRESETS
 from grasplab.controllers.slip import SlipParams
 from grasplab.core.models import STRICT, declared_field, params_model
 from grasplab.core.params import check_range, param_infos
+from grasplab.sim.drag import DragRequest
 from grasplab.sim.hand import HandParams
 from grasplab.sim.objects import GRASPS, OBJECTS
 from grasplab.sim.perturb import DIRECTIONS, REQUESTS
@@ -176,6 +177,12 @@ class SCENE_IN(_SCENE_BASE):  # type: ignore[valid-type,misc]  # a model built a
 
 
 RUN_PATCH = params_model(RunControls, "RunPatch", partial=True)
+# A drag's request (sim.drag): where the held point is, required; the spring's settings.
+DRAG_IN: type[BaseModel] = create_model(
+    "DragIn",
+    __config__=STRICT,
+    **{i.name: declared_field(i, required=i.name == "target_m") for i in param_infos(DragRequest)},
+)
 STEPS_IN = params_model(StepControls, "StepsIn", partial=False)
 LEARNING_IN = params_model(LearningSpec, "LearningIn", partial=False)
 
