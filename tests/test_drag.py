@@ -38,7 +38,7 @@ def test_a_drag_pulls_the_object_toward_the_point_with_at_most_its_force(engine:
     def record(rig: Rig) -> None:
         forces.append(float(np.linalg.norm(rig.world.drag_force_n)))
 
-    engine.drag(tuple(target), stiffness_n_per_m=400.0, max_force_n=3.0)  # type: ignore[arg-type]
+    engine.drag(tuple(target), stiffness_n_per_m=400.0, max_force_n=3.0)
     for _ in range(40):  # 0.4 s, the force read every 10 ms
         engine.step(20)
         engine.inject(record)
@@ -55,7 +55,7 @@ def test_a_drag_of_no_force_changes_nothing(engine: Engine) -> None:
     """The control run: the same ticks with a drag whose force is bounded at 0 leave the
     object exactly where it goes without one (the spring, not the command, moves it)."""
     session0 = engine.session()
-    engine.drag(tuple(_object(engine) + 0.05), max_force_n=0.0)  # type: ignore[arg-type]
+    engine.drag(tuple(_object(engine) + 0.05), max_force_n=0.0)
     engine.step(400)
     with_drag = _object(engine)
     plain = replay(session0)  # the same session up to the drag, then stepped as far
@@ -69,7 +69,7 @@ def test_a_session_with_drags_replays_bit_for_bit(engine: Engine) -> None:
     engine.set_recording(True)
     start = _object(engine)
     for k in range(5):  # the user's point moving in steps, as the gizmo's updates come
-        engine.drag(tuple(start + np.array([0.004 * k, 0.0, 0.01 * k])), max_force_n=4.0)  # type: ignore[arg-type]
+        engine.drag(tuple(start + np.array([0.004 * k, 0.0, 0.01 * k])), max_force_n=4.0)
         engine.step(60)
     engine.release_drag()
     engine.step(200)
