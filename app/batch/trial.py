@@ -12,6 +12,7 @@ import numpy as np
 from grasplab.app.batch.protocol import Trial
 from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.rig import SERIES_COLUMNS
+from grasplab.app.rig.events import SlipEvent
 from grasplab.controllers.interface import numeric_state
 from grasplab.sim.metrics import TrialMetrics
 from grasplab.sim.quality import grasp_quality
@@ -34,6 +35,8 @@ class TrialResult:
     # ring/little): seed 000 Table 3's "slider positions actually achieved".
     drive_pos_m: tuple[float, ...] = ()
     references: str = "planner"
+    # Each perturbation's slip and the grasp's answer to it (app.rig.events.SlipEvent).
+    perturbation_events: list[SlipEvent] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self.metrics)
@@ -43,6 +46,7 @@ class TrialResult:
         d["law_state"] = self.law_state
         d["variation"] = self.variation
         d["release_s"] = self.release_s
+        d["perturbation_events"] = [e.to_dict() for e in self.perturbation_events]
         s = dataclasses.asdict(self.spec)
         s["controller"] = self.spec.law
         s["controller_params"] = dict(self.spec.controller_params)
@@ -81,7 +85,13 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         metrics.outcome = "diverged"
         metrics.failure_reason = str(e)
         metrics.failed_s = world.time_s
-        return TrialResult(spec, metrics, rig.force_ref_n, variation=variation(spec, var))
+        return TrialResult(
+            spec,
+            metrics,
+            rig.force_ref_n,
+            variation=variation(spec, var),
+            perturbation_events=list(rig.slip_events.finish()),
+        )
     n = trial.ticks_run
     metrics = rig.recorder.finish()
     q = grasp_quality(world.model, world.data, world.object_body_id)
@@ -101,6 +111,7 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         rig.release_s,
         tuple(rig.obs.drive_pos.tolist()),
         rig.references.source,
+        list(rig.slip_events.finish()),
     )
 
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from grasplab.app.experiments.eventvalues import event_values
 from grasplab.app.experiments.series import (
     Series,
     force_sum_end,
@@ -147,6 +148,7 @@ VALUES: dict[str, Value] = {
         if f.name not in ("outcome", "failure_reason")
     },
     **{f"drive_{d}": _drive_value(i) for i, d in enumerate(DRIVES)},
+    **{n: Value(doc, unit, of_result=of) for n, doc, unit, of in event_values()},
     "failed_at_rest": Value(
         "1 if the trial failed before its first push or shake began (seed 001 Table I counts "
         "the falls 'as a result of the perturbation')",

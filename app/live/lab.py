@@ -146,6 +146,7 @@ class LiveLab:
             self.rig.tick()
         except DivergenceError as e:
             self._recover(str(e))
+        self._report_slip_events()
         self.ticks += 1
         self.last_time = self.rig.world.time_s
 
@@ -247,6 +248,8 @@ class LiveLab:
             references, fallback = None, f"; {e}, so x_ds from the planner"
             self.references_cmd = SetReferences()
         custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
+        self.rig.slip_events.finish()  # the old scene's event under way ends with it
+        self._report_slip_events()
         self.rig = Rig(
             world, self._law(self.controller_name), self.slip_params, custom, LIVE_SAFETY
         )
@@ -275,7 +278,7 @@ class LiveLab:
         t = self.rig.world.time_s
         started = [dataclasses.replace(p, onset_s=t + p.onset_s) for p in parts]
         for p in started:
-            self.rig.world.add_perturbation(p)
+            self.rig.perturb(p)
         rec = PerturbationRecord(
             self._next_pert_id,
             cmd.type,
@@ -338,6 +341,7 @@ class LiveLab:
         self.new_episode(None, "")
 
     def new_episode(self, kind: str | None, message: str) -> None:
+        self._report_slip_events()  # the event the reset ended (Rig.reset)
         with self.lock:
             for r in self.perturbations:
                 if r.id not in self.pert_final and r.episode == self.episode:
@@ -352,6 +356,16 @@ class LiveLab:
         with self.lock:
             self.events.append(EngineEvent(self.rig.world.time_s, time.time(), kind, message))
         self.changed()
+
+    def _report_slip_events(self) -> None:
+        """Each slip event the rig completed (app.rig.events), once, as a "slip" event at
+        its end (an episode's end reports it after the reset)."""
+        for ev in self.rig.slip_events.take():
+            with self.lock:
+                self.events.append(
+                    EngineEvent(ev.end_s, time.time(), "slip", ev.message(), ev.to_dict())
+                )
+            self.changed()
 
     def changed(self) -> None:
         self.version += 1

@@ -22,12 +22,14 @@ class ConflictError(RuntimeError):
 
 @dataclass(frozen=True)
 class EngineEvent:
-    """Something the user should know about: a divergence and its recovery, a reset."""
+    """Something the user should know about: a divergence and its recovery, a reset, a
+    perturbation's slip event (kind "slip": slip holds app.rig.events.SlipEvent's fields)."""
 
     time_s: float
     wall_time: float
     kind: str
     message: str
+    slip: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 
+from grasplab.app.rig.events import SlipEvents
 from grasplab.app.rig.forces import DEFAULT_SAFETY, ForceProfile, default_force_refs
 from grasplab.app.rig.references import (
     DriveStep,
@@ -24,6 +25,7 @@ from grasplab.controllers.cpg import drive_references
 from grasplab.controllers.interface import Controller
 from grasplab.controllers.slip import SlipDetector, SlipLayer, SlipParams, slip_prevention
 from grasplab.core.signals import N_SENSED, THUMB_AA, Command, Observation
+from grasplab.sim.failure import Outcome
 from grasplab.sim.metrics import MetricsRecorder
 from grasplab.sim.perturb import Perturbation
 from grasplab.sim.truth import Truth
@@ -92,6 +94,7 @@ class Rig:
         self.force_profile = ForceProfile()
         self.drive_step = DriveStep()
         self._reference_profile = "ramp"  # or "fold" (REFERENCE_PROFILES)
+        self.slip_events = SlipEvents()  # each perturbation's slip and its answer
         self.reset()
 
     @property
@@ -113,7 +116,9 @@ class Rig:
         return self.world.cfg.grasp
 
     def reset(self) -> None:
-        """Back to the open hand with the object held by the scene (the weld)."""
+        """Back to the open hand with the object held by the scene (the weld); the slip
+        event under way ends with the episode."""
+        self.slip_events.restart()
         self.world.reset()
         if self._reference_profile == "fold":  # seed 003: "the original angle is fixed"
             self.world.pose_drives(self._fold_start)
@@ -218,8 +223,13 @@ class Rig:
         self.release_s = t
         shift = t - RELEASE_S
         for p in self._protocol:
-            self.world.add_perturbation(dataclasses.replace(p, onset_s=p.onset_s + shift))
+            self.perturb(dataclasses.replace(p, onset_s=p.onset_s + shift))
         self._protocol = []
+
+    def perturb(self, p: Perturbation) -> None:
+        """Schedule a perturbation in the world (from p.onset_s), and its slip event."""
+        self.world.add_perturbation(p)
+        self.slip_events.schedule(p)
 
     def set_force_refs(
         self, force_ref_n: tuple[float, float, float] | None
@@ -294,6 +304,9 @@ class Rig:
         world.actuate(self.cmd)
         world.step()
         self.recorder.update(world.time_s, world.sensordata, obs, self.cmd, world.released)
+        dropped = self.recorder.outcome == Outcome.DROPPED
+        sd, e_s = world.sensordata, self.slip.e_s
+        self.slip_events.update(t, world.time_s, sd, obs, e_s, world.released, dropped)
 
     def write_row(self, row: np.ndarray) -> None:
         """The current tick as one row of SERIES_COLUMNS."""

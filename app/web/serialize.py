@@ -69,6 +69,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
         },
         "events": [
             {"time_s": e.time_s, "wall_time": e.wall_time, "kind": e.kind, "message": e.message}
+            | ({"slip": e.slip} if e.slip is not None else {})  # a slip event's figures
             for e in s.events
         ],
         "recording": {"active": s.recording, "rows": s.recorded_rows},
