@@ -114,7 +114,7 @@ def test_a_push_gives_one_event_that_the_recorded_trial_bears_out() -> None:
     reports = [i for i in rises if first <= i <= last]
     assert reports and e.reports == len(reports)
     assert e.detected_s == tr.t[reports[0]] and e.e_s_detected_m == tr.e_s_m[reports[0]]
-    assert e.latency_s == pytest.approx(e.detected_s - onset, abs=1e-12) and not e.early
+    assert e.latency_s == pytest.approx(tr.t[reports[0]] - onset, abs=1e-12) and not e.early
     answer = next(tr.t[i] for i in reports if tr.t[i] >= onset)
     assert e.answered_s == answer
     assert e.e_s_peak_m == tr.e_s_m[win].max() > tr.e_s_m[first - 1]
