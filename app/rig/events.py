@@ -129,6 +129,10 @@ def track_event(
     elif math.isnan(st[SLIDING_SINCE]):
         st[SLIDING_SINCE] = t
     pos = sd[OBJ_POS.start : OBJ_POS.stop]
+    if st[LAST_S] == 0.0:  # the episode's first tick: the place before it is this one's
+        st[POS : POS + 3] = pos
+        if st[OPEN] != 0.0:
+            st[REF : REF + 3] = pos
     dx, dy, dz = pos[0] - st[POS], pos[1] - st[POS + 1], pos[2] - st[POS + 2]
     st[POS : POS + 3] = pos
     st[LAST_S], st[LAST_E_S] = t, e_s
