@@ -248,8 +248,7 @@ class LiveLab:
             references, fallback = None, f"; {e}, so x_ds from the planner"
             self.references_cmd = SetReferences()
         custom = self.rig.force_ref_n if self.rig.custom_force_ref else None
-        self.rig.slip_events.finish()  # the old scene's event under way ends with it
-        self._report_slip_events()
+        self._report_slip_events(end=True)  # the old scene's event under way ends with it
         self.rig = Rig(
             world, self._law(self.controller_name), self.slip_params, custom, LIVE_SAFETY
         )
@@ -357,14 +356,11 @@ class LiveLab:
             self.events.append(EngineEvent(self.rig.world.time_s, time.time(), kind, message))
         self.changed()
 
-    def _report_slip_events(self) -> None:
-        """Each slip event the rig completed (app.rig.events), once, as a "slip" event at
-        its end (an episode's end reports it after the reset)."""
-        for ev in self.rig.slip_events.take():
+    def _report_slip_events(self, end: bool = False) -> None:
+        """The rig's slip events completed since the last call (end: it ends the one under way)."""
+        if new := self.rig.slip_events.take(end):
             with self.lock:
-                self.events.append(
-                    EngineEvent(ev.end_s, time.time(), "slip", ev.message(), ev.to_dict())
-                )
+                self.events.extend(EngineEvent.of_slip(ev, time.time()) for ev in new)
             self.changed()
 
     def changed(self) -> None:

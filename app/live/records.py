@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from grasplab.app.rig.events import SlipEvent
 from grasplab.core.params import ParamValue
 
 
@@ -30,6 +31,11 @@ class EngineEvent:
     kind: str
     message: str
     slip: dict[str, Any] | None = None
+
+    @staticmethod
+    def of_slip(ev: SlipEvent, wall_time: float) -> EngineEvent:
+        """A slip event, at its end."""
+        return EngineEvent(ev.end_s, wall_time, "slip", ev.message(), ev.to_dict())
 
 
 @dataclass(frozen=True)

@@ -352,8 +352,11 @@ class SlipEvents:
         self._st[:] = 0.0
         self._st[SLIDING_SINCE] = math.nan
 
-    def take(self) -> list[SlipEvent]:
-        """The events completed since the last take (the live lab reports each once)."""
+    def take(self, end: bool = False) -> list[SlipEvent]:
+        """The events completed since the last take (the live lab reports each once); end:
+        the episode ends (the rig is replaced), and the event under way with it."""
+        if end:
+            self.finish()
         if self._taken == len(self.events):
             return []
         new = self.events[self._taken :]
