@@ -358,10 +358,8 @@ class LiveLab:
 
     def _report_slip_events(self, end: bool = False) -> None:
         """The rig's slip events completed since the last call (end: it ends the one under way)."""
-        if new := self.rig.slip_events.take(end):
-            with self.lock:
-                self.events.extend(EngineEvent.of_slip(ev, time.time()) for ev in new)
-            self.changed()
+        with self.lock:  # an uncontended lock a tick: 0.1 us
+            self.events.extend(map(EngineEvent.of_slip, self.rig.slip_events.take(end)))
 
     def changed(self) -> None:
         self.version += 1

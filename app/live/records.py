@@ -33,9 +33,9 @@ class EngineEvent:
     slip: dict[str, Any] | None = None
 
     @staticmethod
-    def of_slip(ev: SlipEvent, wall_time: float) -> EngineEvent:
-        """A slip event, at its end."""
-        return EngineEvent(ev.end_s, wall_time, "slip", ev.message(), ev.to_dict())
+    def of_slip(ev: SlipEvent) -> EngineEvent:
+        """A slip event (app.rig.events), at its end."""
+        return EngineEvent(ev.end_s, time.time(), "slip", ev.message(), ev.to_dict())
 
 
 @dataclass(frozen=True)
