@@ -26,8 +26,8 @@ from grasplab.app.live.records import (
     Health,
     Snapshot,
 )
-from grasplab.app.live.snapshot import take_snapshot
-from grasplab.app.live.telemetry import Telemetry
+from grasplab.app.live.snapshot import contact_row, take_snapshot
+from grasplab.app.live.telemetry import CONTACT_COLUMNS, Telemetry
 from grasplab.app.live.trace import LawTrace
 from grasplab.app.rig import SERIES_COLUMNS, Rig, build_controller
 from grasplab.controllers import CONTROLLERS
@@ -70,6 +70,7 @@ class Engine(EngineControls):
         dt = self.lab.rig.world.dt
         self.telemetry = Telemetry(SERIES_COLUMNS, int(TELEMETRY_S / dt))
         self.trace = LawTrace(int(TELEMETRY_S / PUBLISH_PERIOD_S))
+        self.contact_telemetry = Telemetry(CONTACT_COLUMNS, int(TELEMETRY_S / PUBLISH_PERIOD_S))
         self.quality = QualityWorker()
         self._queue: queue.Queue[Job] = queue.Queue()
         self._wake = threading.Event()
@@ -270,6 +271,7 @@ class Engine(EngineControls):
         self._health.rate.clear()
         self._rebase = True  # a new episode starts on schedule: no catching up
         self.telemetry.clear()
+        self.contact_telemetry.clear()
         if self._recording is not None:
             self._recording = None
             self.lab.event("recording", "recording stopped: the episode ended")
@@ -289,5 +291,6 @@ class Engine(EngineControls):
         self._published_at = time.perf_counter()
         snap = self._take()
         self.trace.record(snap.controller_state, snap.time_s)
+        self.contact_telemetry.append_sample(contact_row(snap))
         with self._lock:
             self._snapshot = snap

@@ -11,6 +11,7 @@ import numpy as np
 
 from grasplab.app.rig.events import SlipEvent
 from grasplab.core.params import ParamValue
+from grasplab.sim.contacts import Contacts
 
 
 class EngineError(RuntimeError):
@@ -94,6 +95,8 @@ class Snapshot:
     tip_tangential_n: tuple[float, ...]
     tip_contact: tuple[bool, ...]
     tip_slipping: tuple[bool, ...]
+    contacts: Contacts  # the hand-object contacts (sim.contacts)
+    tip_cone_use: tuple[float, float, float]  # per fingertip, its contacts' most cone use
     slip_signal: tuple[bool, ...]
     slip_integral_m: float
     force_n: tuple[float, ...]

@@ -2,9 +2,24 @@
 
 from __future__ import annotations
 
+import weakref
+
 from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.records import Health, Snapshot
+from grasplab.sim.contacts import ContactReader
 from grasplab.sim.tally import TRUE_SLIP_SPEED_MPS
+from grasplab.sim.world import World
+
+# One contact reader per world (its body tables), dropped with the world at a scene change.
+_readers: weakref.WeakKeyDictionary[World, ContactReader] = weakref.WeakKeyDictionary()
+
+
+def contact_reader(world: World) -> ContactReader:
+    """The world's contact reader, made at its first snapshot."""
+    reader = _readers.get(world)
+    if reader is None or reader.model is not world.model:
+        reader = _readers[world] = ContactReader(world.model)
+    return reader
 
 
 def take_snapshot(
@@ -25,6 +40,7 @@ def take_snapshot(
     lag99, lagmax = health.lag_ms()
     with lab.lock:
         events = tuple(lab.events)
+    contacts = contact_reader(w).read(d)  # reads MjData only: the trajectory is untouched
     return Snapshot(
         time_s=w.time_s,
         episode=lab.episode,
@@ -43,6 +59,8 @@ def take_snapshot(
         tip_tangential_n=truth.tangential_n,
         tip_contact=truth.tip_contact,
         tip_slipping=tuple(v > TRUE_SLIP_SPEED_MPS for v in truth.slip_speed_mps),
+        contacts=contacts,
+        tip_cone_use=contacts.tip_cone_use(),
         slip_signal=tuple(bool(s) for s in obs.slip),
         slip_integral_m=rig.slip.e_s,
         force_n=tuple(obs.force_n.tolist()),
@@ -65,3 +83,8 @@ def take_snapshot(
         model=w.model,
         object_body_id=w.object_body_id,
     )
+
+
+def contact_row(snap: Snapshot) -> tuple[float, ...]:
+    """The snapshot's row of the contact ring (app.live.telemetry.CONTACT_COLUMNS)."""
+    return (snap.time_s, *snap.tip_cone_use, *(float(x) for x in snap.slip_signal))

@@ -1,4 +1,5 @@
-"""The telemetry ring buffer: the last stretch of the live run at the full control rate."""
+"""The telemetry ring buffers: the last stretch of the live run at the full control rate, and
+the contacts' friction-cone use beside the slip detector's output at the snapshot rate."""
 
 from __future__ import annotations
 
@@ -7,6 +8,16 @@ import threading
 from collections.abc import Sequence
 
 import numpy as np
+
+from grasplab.sim.hand import SENSED
+
+# The contact ring's columns: per sensed fingertip, the most friction-cone use |f_t| / (mu f_n)
+# of its contacts (sim.contacts), then the slip detector's output (1 slip, 0 none).
+CONTACT_COLUMNS = (
+    "time_s",
+    *(f"cone_use_{f}" for f in SENSED),
+    *(f"slip_signal_{f}" for f in SENSED),
+)
 
 
 class Telemetry:
@@ -35,6 +46,13 @@ class Telemetry:
             if first < n:
                 self._buf[: n - first] = rows[first:]
             self._total += n
+
+    def append_sample(self, row: Sequence[float]) -> None:
+        """One row, unless it is no later than the last (a paused run's repeated instant)."""
+        with self._lock:
+            if self._total and row[0] <= self._buf[(self._total - 1) % self.capacity, 0]:
+                return
+        self.append(np.asarray(row, dtype=float)[None, :])
 
     def clear(self) -> None:
         with self._lock:

@@ -1,5 +1,6 @@
 """Live uPlot charts: fingertip forces and slider positions against their references (seed 000
-Fig. 10a-b), and the slip signal with the probe's travel (Fig. 10c-d)."""
+Fig. 10a-b), the slip signal with the probe's travel (Fig. 10c-d), and each fingertip's
+friction-cone use beside the slip detector's output."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import numpy as np
 import viser
 
 from grasplab.app.live.engine import Engine, Snapshot
+from grasplab.app.live.telemetry import CONTACT_COLUMNS
 from grasplab.app.rig import COL
 from grasplab.controllers.interface import numeric_state
 
@@ -63,6 +65,20 @@ CHARTS = (
     ),
 )
 _SLIP_COLORS = ("#9467bd", "#ff7f0e", "#7f7f7f", "#8c564b")
+# From the contact ring (Engine.contact_telemetry, at the snapshot rate), not the 2 kHz one.
+CONE_CHART = Chart(
+    "Friction-cone use |f_t| / (mu f_n); slip detector's output dashed",
+    tuple(
+        item
+        for f in ("thumb", "index", "middle")
+        for item in (
+            (f"cone_use_{f}", f"{f}", 1.0, False),
+            (f"slip_signal_{f}", f"{f} slip (0/1)", 1.0, True),
+        )
+    ),
+    "cone use; slip 0/1",
+)
+CONTACT_COL = {c: i for i, c in enumerate(CONTACT_COLUMNS)}
 
 
 def _series(chart: Chart, index: int) -> list[dict[str, Any]]:
@@ -77,7 +93,7 @@ def _series(chart: Chart, index: int) -> list[dict[str, Any]]:
     return out
 
 
-CHART_ASPECT = 2.1  # width / height: the three stacked charts fit a 1000 px high page
+CHART_ASPECT = 2.6  # width / height: the four stacked charts fit a 1000 px high page
 PANEL_WIDTH_PX = 470  # each chart at least 400 px wide, beside the 3D view
 
 
@@ -87,7 +103,7 @@ def add_charts(
     """The three charts, empty until the first update (at the given places, when they
     replace earlier ones)."""
     handles = []
-    for k, chart in enumerate(CHARTS):
+    for k, chart in enumerate((*CHARTS, CONE_CHART)):
         empty = tuple(np.zeros(2, dtype=np.float32) for _ in range(len(chart.columns) + 1))
         handles.append(
             client.gui.add_uplot(
@@ -240,6 +256,14 @@ class ChartPanel:
                 self._pick_law_key(keys[0])
 
 
+def _chart_data(chart: Chart, rows: np.ndarray, col: dict[str, int]) -> tuple[np.ndarray, ...]:
+    if len(rows) < 2:
+        rows = np.zeros((2, len(col)))
+    t = rows[:, 0].astype(np.float32)
+    columns = chart.columns
+    return (t, *(rows[:, col[c]].astype(np.float32) * np.float32(s) for c, _, s, _ in columns))
+
+
 class PlotSet:
     """Thins the telemetry window once per update and hands it to every client's charts."""
 
@@ -249,20 +273,11 @@ class PlotSet:
         self._law_cache: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]] = {}
 
     def data(self, window_s: float) -> list[tuple[np.ndarray, ...]]:
+        """Each chart's data (CHARTS, then CONE_CHART) over the last window_s."""
         rows = self.engine.telemetry.window(window_s, PLOT_POINTS)
-        if len(rows) < 2:
-            rows = np.zeros((2, len(COL)))
-        t = rows[:, 0].astype(np.float32)
-        return [
-            (
-                t,
-                *(
-                    rows[:, COL[c]].astype(np.float32) * np.float32(scale)
-                    for c, _, scale, _ in ch.columns
-                ),
-            )
-            for ch in CHARTS
-        ]
+        out = [_chart_data(ch, rows, COL) for ch in CHARTS]
+        rows = self.engine.contact_telemetry.window(window_s, PLOT_POINTS)
+        return [*out, _chart_data(CONE_CHART, rows, CONTACT_COL)]
 
     def update(self, panels: Sequence[ChartPanel], snap: Snapshot) -> None:
         cache: dict[float, list[tuple[np.ndarray, ...]]] = {}

@@ -9,7 +9,9 @@ import viser
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import ChartPanel
+from grasplab.app.viewer.contacts import ContactView
 from grasplab.app.viewer.context import PanelContext
+from grasplab.app.viewer.sections.contacts import ContactsSection
 from grasplab.app.viewer.sections.controller import ControllerSection
 from grasplab.app.viewer.sections.drag import DragSection
 from grasplab.app.viewer.sections.grasp import GraspSection
@@ -28,6 +30,8 @@ class Panel:
         client: the viser client.
         engine: the live engine.
         token: if set, controls stay disabled until this client enters it.
+        learning: the learning jobs the panel follows.
+        contact_view: how the 3D view draws the contacts (shared by every browser).
     """
 
     def __init__(
@@ -36,6 +40,7 @@ class Panel:
         engine: Engine,
         token: str | None,
         learning: LearningJobs | None = None,
+        contact_view: ContactView | None = None,
     ) -> None:
         self.client = client
         self.ctx = ctx = PanelContext(client, engine, token)
@@ -61,6 +66,8 @@ class Panel:
             self.drag = DragSection(ctx)
         with gui.add_folder("Record"):
             self.record = RecordSection(ctx)
+        with gui.add_folder("Contacts"):
+            self.contacts = ContactsSection(gui, contact_view or ContactView())
         self.plots = ChartPanel(client, snap)
         ctx.set_enabled(ctx.authorized)
         self.sync(snap)
@@ -73,6 +80,7 @@ class Panel:
         self.run.sync(snap)
         self.record.sync(snap)
         self.drag.sync(snap)
+        self.contacts.sync()
         self.plots.show_learning(self.learning.sync())
         st = snap.settings
         if st.version == self._version:

@@ -20,6 +20,7 @@ import viser
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import PlotSet, load_tab_icons
+from grasplab.app.viewer.contacts import ContactOverlay, ContactView
 from grasplab.app.viewer.panels import Panel
 
 log = logging.getLogger("grasplab.viewer")
@@ -30,7 +31,6 @@ PLOT_HZ = 10.0
 GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
 POSE_EPS_QUAT = 1e-4
-FORCE_ARROW_M_PER_N = 0.01  # contact force arrows: 1 cm per newton
 COLOR_NO_CONTACT = (200, 170, 150)
 COLOR_CONTACT = (60, 180, 75)
 COLOR_SLIPPING = (230, 60, 40)
@@ -67,7 +67,7 @@ class _SceneHandles:
     pads: list[viser.MeshHandle]
     object_mesh: viser.MeshHandle | None
     object_label: viser.LabelHandle
-    arrows: viser.SceneNodeHandle
+    contacts: ContactOverlay
     scene_version: int
 
 
@@ -104,7 +104,8 @@ class Viewer:
         load_tab_icons()
         self._frames: dict[str, viser.FrameHandle] = {}
         self._nodes: dict[str, tuple[object, viser.MeshHandle]] = {}
-        self._overlay: tuple[viser.LabelHandle, viser.SceneNodeHandle] | None = None
+        self._overlay: tuple[viser.LabelHandle, ContactOverlay] | None = None
+        self.contact_view = ContactView()  # the panels' contact controls set it
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
@@ -179,18 +180,11 @@ class Viewer:
             status = scene.add_label(
                 f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
             )
-            forces = scene.add_arrows(
-                "/forces",
-                points=np.zeros((3, 2, 3), dtype=np.float32),
-                colors=np.array([COLOR_CONTACT] * 3, dtype=np.uint8),
-                shaft_radius=0.0015,
-                head_radius=0.003,
-                head_length=0.005,
-            )
-            self._overlay = (status, forces)
-        label, arrows = self._overlay
+            self._overlay = (status, ContactOverlay(scene))
+        label, contacts = self._overlay
         label.visible = False
-        return _SceneHandles(bodies, pads, object_mesh, label, arrows, snap.settings.scene_version)
+        version = snap.settings.scene_version
+        return _SceneHandles(bodies, pads, object_mesh, label, contacts, version)
 
     def _publish_poses(self, snap: Snapshot) -> None:
         sc = self._scene
@@ -198,8 +192,6 @@ class Viewer:
             self._scene = sc = self._build_scene(snap)
             self._sent_pos = snap.body_pos.copy()
             self._sent_quat = snap.body_quat.copy()
-        pts = np.zeros((3, 2, 3), dtype=np.float32)
-        colors = np.zeros((3, 3), dtype=np.uint8)
         # Only the bodies that moved: a held grasp keeps most of the hand still, and each
         # handle update costs tens of microseconds of Python under the GIL.
         moved = (np.abs(snap.body_pos - self._sent_pos).max(axis=1) > POSE_EPS_M) | (
@@ -221,14 +213,7 @@ class Viewer:
                     color = COLOR_NO_CONTACT
                 if pad.color != color:
                     pad.color = color
-                # Arrow from outside the pad onto it: the force the pad receives, to scale.
-                n = snap.tip_normal[k]
-                length = FORCE_ARROW_M_PER_N * snap.tip_normal_n[k]
-                pts[k, 0] = snap.tip_pos[k] + n * length
-                pts[k, 1] = snap.tip_pos[k]
-                colors[k] = color
-            sc.arrows.points = pts  # type: ignore[attr-defined]
-            sc.arrows.colors = colors  # type: ignore[attr-defined]
+            sc.contacts.publish(snap.contacts, self.contact_view)
             failed = snap.outcome in ("dropped", "crushed")
             if sc.object_mesh is not None and failed != sc.object_label.visible:
                 sc.object_label.text = snap.outcome.upper()
@@ -239,7 +224,13 @@ class Viewer:
     # --- clients ---------------------------------------------------------------------------
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        panel = Panel(client, self.engine, token=self.token, learning=self.learning)
+        panel = Panel(
+            client,
+            self.engine,
+            token=self.token,
+            learning=self.learning,
+            contact_view=self.contact_view,
+        )
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
             # disconnect callbacks run as separate tasks): keep panels of live clients only.

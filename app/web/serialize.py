@@ -20,6 +20,7 @@ def fingertips(s: Snapshot) -> list[dict[str, Any]]:
             "true_tangential_n": s.tip_tangential_n[k],
             "contact": s.tip_contact[k],
             "slipping": s.tip_slipping[k],
+            "cone_use": s.tip_cone_use[k],
             "slip_signal": s.slip_signal[k],
         }
         for k, name in enumerate(SENSED)
@@ -49,6 +50,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
             "quality": s.quality,
         },
         "fingertips": fingertips(s),
+        "contacts": s.contacts.rows(),
         "drives": [
             {"name": n, "pos": s.drive_pos[i], "target": s.drive_target[i]}
             for i, n in enumerate(DRIVES)

@@ -35,7 +35,18 @@ def router(lab: Lab, *, token: str | None, viser_port: int | None) -> APIRouter:
 
     @r.get("/api/state", responses=READ)
     async def get_state() -> Response:
-        """The live world: simulated time, health, grasp, fingertips, drives, settings."""
+        """The live world: simulated time, health, grasp, fingertips, drives, settings.
+
+        `contacts` lists every contact between the hand and the object: `hand_body` and
+        `object_body` (names), `fingertip` (thumb, index, middle, or null for another part
+        of the hand), `pos_m` (the point, world, m), `normal` (unit, world, from the hand
+        into the object), `normal_n` (f_n, N), `tangential_n` (f_t, the hand's tangential
+        force on the object, world, N) and `tangential_mag_n` (|f_t|), `mu` (the contact's
+        friction coefficient), `cone_use` (|f_t| / (mu f_n): 0 sticking, 1 on the friction
+        cone), `sliding_mps` (the object's speed across the hand at the point, m/s) and
+        `sliding` (faster than the ground truth's slip speed, 2 mm/s). Each fingertip's
+        `cone_use` is the most of its contacts'.
+        """
         return json_response(state_dict(lab.engine.snapshot()))
 
     return r
