@@ -25,7 +25,7 @@ import zstandard
 from websockets.sync.client import connect
 
 # A pose frame: one websocket frame carrying scene motion (body poses only go out for the
-# bodies that moved; the contact force arrows go out every frame).
+# bodies that moved; the contact arrows when what they show changed).
 POSE_MESSAGES = ("SetPositionMessage", "SetOrientationMessage")
 WARMUP_S = 3.0  # after the viewers are served: longer than the engine's 2 s lag window
 
@@ -84,7 +84,9 @@ class _ViewerClient(threading.Thread):
                     self.bytes += len(frame)
                     now = time.perf_counter()
                     for m in _decode(frame):
-                        if m.get("type") in POSE_MESSAGES or m.get("name") == "/forces":
+                        if m.get("type") in POSE_MESSAGES or str(m.get("name", "")).startswith(
+                            "/contacts/"
+                        ):
                             self.frames.append(now)
                             break
         except Exception as e:  # reported in the result, not raised from a thread
