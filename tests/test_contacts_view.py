@@ -60,7 +60,9 @@ def test_the_view_draws_every_contacts_forces_to_scale_in_its_cone_colour(
     assert overlay.normal.visible and overlay.tangential.visible
     normal = np.asarray(overlay.normal.points)
     assert normal.shape == (3, 2, 3)
-    assert np.allclose(normal[:, 1], c.pos_m, atol=1e-6)  # each arrow ends at its point
+    assert np.allclose(normal[:, 0], c.pos_m, atol=1e-6)  # each arrow starts at its point
+    # ... and points away from the object (the force the pad receives)
+    assert (np.sum((normal[:, 1] - normal[:, 0]) * c.normal, axis=1) < 0.0).all()
     scale = v.contact_view.force_scale_mm_per_n * 1e-3
     lengths = np.linalg.norm(normal[:, 1] - normal[:, 0], axis=1)
     assert np.allclose(lengths, scale * c.normal_n, rtol=1e-5)

@@ -1,6 +1,6 @@
-"""The contacts in the 3D view: at each hand-object contact its normal and tangential force as
-arrows to scale, coloured by friction-cone use from stick (green) to the cone (red), and a
-marker where it slides. What is drawn only observes the snapshot: nothing reaches the engine."""
+"""The contacts in the 3D view: at each hand-object contact the normal and tangential force its
+pad receives as arrows to scale, coloured by friction-cone use from stick (green) to the cone
+(red), and a marker where it slides. Drawing only observes the snapshot: no engine command."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ class ContactViewControls:
         True, doc="draw each hand-object contact's forces and cone use", label="Contacts"
     )
     force_scale_mm_per_n: float = param(
-        10.0,
+        30.0,
         lo=1.0,
         hi=100.0,
         unit="mm/N",
@@ -68,12 +68,14 @@ def cone_use_colors(cone_use: np.ndarray) -> np.ndarray:
 
 
 def arrow_points(contacts: Contacts, m_per_n: float) -> tuple[np.ndarray, np.ndarray]:
-    """The normal and the tangential arrows (each n x 2 x 3, float32): the force the hand's
-    part receives from the object, drawn onto the contact point from where it comes."""
+    """The normal and the tangential arrows (each n x 2 x 3, float32) from each contact point:
+    the force the hand's part receives from the object. The normal one points out of the
+    object through the pad: a grasp seen from the back of the hand shows it behind the pad
+    (drawn into the object, it would be hidden there)."""
     p = contacts.pos_m
     normal_force = contacts.normal * contacts.normal_n[:, None]  # the hand's on the object
-    normal = np.stack([p + m_per_n * normal_force, p], axis=1)
-    tangential = np.stack([p + m_per_n * contacts.tangential_n, p], axis=1)
+    normal = np.stack([p, p - m_per_n * normal_force], axis=1)
+    tangential = np.stack([p, p - m_per_n * contacts.tangential_n], axis=1)
     return normal.astype(np.float32), tangential.astype(np.float32)
 
 
@@ -89,18 +91,18 @@ class ContactOverlay:
             "/contacts/normal",
             points=none,
             colors=green,
-            shaft_radius=0.0012,
-            head_radius=0.0026,
-            head_length=0.004,
+            shaft_radius=0.0016,
+            head_radius=0.0035,
+            head_length=0.005,
             visible=False,
         )
         self.tangential = scene.add_arrows(
             "/contacts/tangential",
             points=none,
             colors=green,
-            shaft_radius=0.0008,
-            head_radius=0.002,
-            head_length=0.003,
+            shaft_radius=0.0011,
+            head_radius=0.0026,
+            head_length=0.004,
             visible=False,
         )
         self.sliding = scene.add_point_cloud(

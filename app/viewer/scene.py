@@ -31,6 +31,7 @@ PLOT_HZ = 10.0
 GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
 POSE_EPS_QUAT = 1e-4
+OBJECT_OPACITY_WITH_CONTACTS = 0.5
 COLOR_NO_CONTACT = (200, 170, 150)
 COLOR_CONTACT = (60, 180, 75)
 COLOR_SLIPPING = (230, 60, 40)
@@ -66,6 +67,7 @@ class _SceneHandles:
     bodies: dict[int, viser.FrameHandle]
     pads: list[viser.MeshHandle]
     object_mesh: viser.MeshHandle | None
+    object_meshes: list[viser.MeshHandle]  # the object's and its wall plates'
     object_label: viser.LabelHandle
     contacts: ContactOverlay
     scene_version: int
@@ -131,6 +133,7 @@ class Viewer:
         bodies: dict[int, viser.FrameHandle] = {}
         pads: list[viser.MeshHandle] = []
         object_mesh = None
+        object_meshes: list[viser.MeshHandle] = []
         obj_id = snap.object_body_id
         for g in range(model.ngeom):
             b = int(model.geom_bodyid[g])
@@ -171,6 +174,8 @@ class Viewer:
                 pads.append(handle)
             if b == obj_id:
                 object_mesh = handle
+            if model.body_rootid[b] == model.body_rootid[obj_id]:
+                object_meshes.append(handle)
         for _, handle in old_nodes.values():  # what the new scene does not have
             handle.remove()
         for frame in old_frames.values():
@@ -184,7 +189,7 @@ class Viewer:
         label, contacts = self._overlay
         label.visible = False
         version = snap.settings.scene_version
-        return _SceneHandles(bodies, pads, object_mesh, label, contacts, version)
+        return _SceneHandles(bodies, pads, object_mesh, object_meshes, label, contacts, version)
 
     def _publish_poses(self, snap: Snapshot) -> None:
         sc = self._scene
@@ -214,6 +219,11 @@ class Viewer:
                 if pad.color != color:
                     pad.color = color
             sc.contacts.publish(snap.contacts, self.contact_view)
+            # See-through while the contacts are drawn: they lie between the pads and it.
+            opacity = OBJECT_OPACITY_WITH_CONTACTS if self.contact_view.shown else None
+            for mesh in sc.object_meshes:
+                if mesh.opacity != opacity:
+                    mesh.opacity = opacity
             failed = snap.outcome in ("dropped", "crushed")
             if sc.object_mesh is not None and failed != sc.object_label.visible:
                 sc.object_label.text = snap.outcome.upper()

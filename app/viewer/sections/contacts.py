@@ -18,7 +18,8 @@ class ContactsSection:
         )
         gui.add_markdown(
             "Arrows: normal (thick) and tangential (thin) force the pad receives; colour: "
-            "cone use |f_t| / (mu f_n), green stick to red on the cone; magenta dot: sliding."
+            "cone use |f_t| / (mu f_n), green stick to red on the cone; magenta dot: sliding. "
+            "The object is drawn see-through meanwhile."
         )
         self.shown.on_update(lambda _: view.set(shown=bool(self.shown.value)))
         self.scale.on_update(lambda _: view.set(force_scale_mm_per_n=float(self.scale.value)))
