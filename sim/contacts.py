@@ -3,11 +3,13 @@ normal and tangential force, how much of its friction cone it uses and how fast 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from grasplab.core.jit import kernel
 from grasplab.sim.hand import SENSED
 from grasplab.sim.tally import TRUE_SLIP_SPEED_MPS
 
@@ -118,9 +120,8 @@ class ContactReader:
         self._geom_tip = np.full(m.ngeom, -1)
         for k, f in enumerate(SENSED):
             self._geom_tip[m.geom(f"{f}_pad").id] = k
-        # MuJoCo's elliptic cones keep a contact's force in its efc_force rows as (f_n, f_t1,
-        # f_t2, ...), the frame's axes: what mj_contactForce copies out (engine_support.c);
-        # read here for all contacts at once. Pyramidal cones go through mj_contactForce.
+        # Elliptic cones: the kernel reads each force from efc_force (contact_rows); pyramidal
+        # ones go through mj_contactForce.
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
 
     def read(self, data: mujoco.MjData) -> Contacts:
@@ -129,86 +130,130 @@ class ContactReader:
         m, con = self.model, data.contact
         if data.ncon == 0:
             return NO_CONTACTS
-        geom = con.geom
-        g1, g2 = geom[:, 0], geom[:, 1]
-        adr = con.efc_address
-        swap = self._object_geom[g1] & self._hand_geom[g2]  # the object is geom1
-        keep = np.flatnonzero(((self._hand_geom[g1] & self._object_geom[g2]) | swap) & (adr >= 0))
-        if len(keep) == 0:
+        if self._elliptic:
+            forces = _NO_FORCES  # the kernel reads them from efc_force
+        else:
+            forces = np.zeros((data.ncon, 3))
+            f6 = np.zeros(6)
+            for i in range(data.ncon):
+                if con.efc_address[i] >= 0:
+                    mujoco.mj_contactForce(m, data, i, f6)
+                    forces[i] = f6[:3]
+        rows = np.empty((data.ncon, N_COLUMNS))
+        n = contact_rows(
+            con.geom,
+            con.efc_address,
+            con.dim,
+            con.frame,
+            con.friction,
+            con.pos,
+            data.efc_force,
+            forces,
+            data.cvel,
+            data.subtree_com,
+            m.body_rootid,
+            m.geom_bodyid,
+            self._hand_geom,
+            self._object_geom,
+            rows,
+        )
+        if n == 0:
             return NO_CONTACTS
-        frame = con.frame[keep].reshape(-1, 3, 3)  # rows: normal, t1, t2 (world)
-        local = self._local_forces(data, keep, adr[keep], con.dim[keep])
-        # MuJoCo's force is geom1's on geom2 along a normal from geom1 to geom2: flip where
-        # the object is geom1, so that it is the hand's on the object.
-        sign = np.where(swap[keep], -1.0, 1.0)
-        normal = frame[:, 0] * sign[:, None]
-        f_t = np.einsum("ij,ijk->ik", local[:, 1:3], frame[:, 1:3]) * sign[:, None]
-        f_n = local[:, 0]
-        mu = con.friction[keep, 0].copy()
-        mag_t = np.linalg.norm(f_t, axis=1)
-        denom = mu * f_n
-        cone_use = np.divide(mag_t, denom, out=np.zeros_like(mag_t), where=denom > 0.0)
-        hand_g = np.where(swap[keep], g2[keep], g1[keep])
-        obj_g = np.where(swap[keep], g1[keep], g2[keep])
-        pos = con.pos[keep].copy()
-        slide = self._sliding_speed(data, m.geom_bodyid[hand_g], m.geom_bodyid[obj_g], pos, normal)
-        names = self._body_names
+        rows = rows[:n]
+        hand_g, obj_g = rows[:, 0].astype(int), rows[:, 1].astype(int)
+        names, body = self._body_names, m.geom_bodyid
         return Contacts(
-            hand_body=tuple(names[b] for b in m.geom_bodyid[hand_g]),
-            object_body=tuple(names[b] for b in m.geom_bodyid[obj_g]),
+            hand_body=tuple(names[b] for b in body[hand_g].tolist()),
+            object_body=tuple(names[b] for b in body[obj_g].tolist()),
             tip=self._geom_tip[hand_g],
-            pos_m=pos,
-            normal=normal,
-            normal_n=f_n,
-            tangential_n=f_t,
-            mu=mu,
-            cone_use=cone_use,
-            sliding_mps=slide,
+            pos_m=rows[:, 2:5],
+            normal=rows[:, 5:8],
+            normal_n=rows[:, 8],
+            tangential_n=rows[:, 9:12],
+            mu=rows[:, 12],
+            cone_use=rows[:, 13],
+            sliding_mps=rows[:, 14],
         )
 
-    def _local_forces(
-        self, data: mujoco.MjData, keep: np.ndarray, adr: np.ndarray, dim: np.ndarray
-    ) -> np.ndarray:
-        """(f_n, f_t1, f_t2) of each kept contact in its own frame."""
-        out = np.zeros((len(keep), 3))
-        if self._elliptic:
-            efc = data.efc_force
-            out[:, 0] = efc[adr]
-            wide = dim >= 3  # a frictionless (condim 1) contact has no tangential rows
-            out[wide, 1] = efc[adr[wide] + 1]
-            out[wide, 2] = efc[adr[wide] + 2]
-            return out
-        f6 = np.zeros(6)
-        for j, i in enumerate(keep.tolist()):
-            mujoco.mj_contactForce(self.model, data, i, f6)
-            out[j] = f6[:3]
-        return out
 
-    def _sliding_speed(
-        self,
-        data: mujoco.MjData,
-        hand_b: np.ndarray,
-        obj_b: np.ndarray,
-        pos: np.ndarray,
-        normal: np.ndarray,
-    ) -> np.ndarray:
-        """|v_t|: the object's velocity relative to the hand's at the point, across the
-        normal. A body's velocity at p is v + w x (p - c), with MjData.cvel's (w, v) at its
-        tree's centre of mass c = subtree_com[rootid] (what mj_objectVelocity shifts from,
-        engine_support.c), for all contacts at once."""
-        cvel, com, root = data.cvel, data.subtree_com, self.model.body_rootid
-
-        def at(b: np.ndarray) -> np.ndarray:
-            return cvel[b, 3:] + _cross(cvel[b, :3], pos - com[root[b]])
-
-        rel = at(obj_b) - at(hand_b)
-        rel -= np.sum(rel * normal, axis=1)[:, None] * normal
-        return np.linalg.norm(rel, axis=1)
+# contact_rows' columns: hand geom, object geom, point (3), normal (3), f_n, f_t (3), mu, cone
+# use, sliding speed.
+N_COLUMNS = 15
+_NO_FORCES = np.zeros((0, 3))
 
 
-_I, _J = np.array([1, 2, 0]), np.array([2, 0, 1])
+@kernel
+def contact_rows(
+    geom: np.ndarray,
+    adr: np.ndarray,
+    dim: np.ndarray,
+    frame: np.ndarray,
+    friction: np.ndarray,
+    pos: np.ndarray,
+    efc_force: np.ndarray,
+    forces: np.ndarray,
+    cvel: np.ndarray,
+    com: np.ndarray,
+    rootid: np.ndarray,
+    bodyid: np.ndarray,
+    hand_geom: np.ndarray,
+    object_geom: np.ndarray,
+    out: np.ndarray,
+) -> int:
+    """The active hand-object contacts into out's rows (N_COLUMNS); returns how many.
 
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise a x b of n x 3 arrays (numpy.cross costs ten times as much on a few rows)."""
-    return a[:, _I] * b[:, _J] - a[:, _J] * b[:, _I]
+    The force is MuJoCo's (f_n, f_t1, f_t2) in the contact frame (rows: normal, t1, t2):
+    with elliptic cones efc_force's rows at the contact's address, what mj_contactForce
+    copies out (engine_support.c); else forces' row (mj_contactForce's). MuJoCo's force is
+    geom1's on geom2 along a normal from geom1 to geom2: flipped where the object is geom1,
+    so that it is the hand's on the object. The sliding speed is |v_t| of the object's
+    velocity relative to the hand's at the point: a body's velocity at p is v + w x (p - c)
+    with MjData.cvel's (w, v) at its tree's centre of mass c = subtree_com[rootid] (what
+    mj_objectVelocity shifts from), across the normal.
+    """
+    n = 0
+    for i in range(geom.shape[0]):
+        g1, g2 = geom[i, 0], geom[i, 1]
+        if adr[i] < 0:
+            continue  # not in the solver: no force
+        if hand_geom[g1] and object_geom[g2]:
+            sign, hand, obj = 1.0, g1, g2
+        elif object_geom[g1] and hand_geom[g2]:
+            sign, hand, obj = -1.0, g2, g1
+        else:
+            continue
+        if forces.shape[0]:
+            f_n, f1, f2 = forces[i, 0], forces[i, 1], forces[i, 2]
+        else:
+            a = adr[i]
+            f_n = efc_force[a]
+            f1 = efc_force[a + 1] if dim[i] >= 3 else 0.0
+            f2 = efc_force[a + 2] if dim[i] >= 3 else 0.0
+        r = out[n]
+        r[0], r[1] = hand, obj
+        mag_t = 0.0
+        for k in range(3):
+            r[2 + k] = pos[i, k]
+            r[5 + k] = sign * frame[i, k]
+            r[9 + k] = sign * (f1 * frame[i, 3 + k] + f2 * frame[i, 6 + k])
+            mag_t += r[9 + k] ** 2
+        mag_t = math.sqrt(mag_t)
+        mu = friction[i, 0]
+        r[8], r[12] = f_n, mu
+        r[13] = mag_t / (mu * f_n) if mu * f_n > 0.0 else 0.0
+        # the object's velocity at the point minus the hand's
+        bo, bh = bodyid[obj], bodyid[hand]
+        co, ch = com[rootid[bo]], com[rootid[bh]]
+        rel = np.empty(3)
+        for k in range(3):
+            k1, k2 = (k + 1) % 3, (k + 2) % 3
+            wo = cvel[bo, k1] * (pos[i, k2] - co[k2]) - cvel[bo, k2] * (pos[i, k1] - co[k1])
+            wh = cvel[bh, k1] * (pos[i, k2] - ch[k2]) - cvel[bh, k2] * (pos[i, k1] - ch[k1])
+            rel[k] = cvel[bo, 3 + k] + wo - cvel[bh, 3 + k] - wh
+        along = rel[0] * r[5] + rel[1] * r[6] + rel[2] * r[7]
+        speed = 0.0
+        for k in range(3):
+            speed += (rel[k] - along * r[5 + k]) ** 2
+        r[14] = math.sqrt(speed)
+        n += 1
+    return n

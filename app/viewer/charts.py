@@ -79,6 +79,9 @@ CONE_CHART = Chart(
     "cone use; slip 0/1",
 )
 CONTACT_COL = {c: i for i, c in enumerate(CONTACT_COLUMNS)}
+# Half the other charts' points: its seven series at 400 points added 300 KB/s per viewer
+# (grasplab bench --live); 200 over a 10 s window still draws every 50 ms.
+CONE_POINTS = 200
 
 
 def _series(chart: Chart, index: int) -> list[dict[str, Any]]:
@@ -276,7 +279,7 @@ class PlotSet:
         """Each chart's data (CHARTS, then CONE_CHART) over the last window_s."""
         rows = self.engine.telemetry.window(window_s, PLOT_POINTS)
         out = [_chart_data(ch, rows, COL) for ch in CHARTS]
-        rows = self.engine.contact_telemetry.window(window_s, PLOT_POINTS)
+        rows = self.engine.contact_telemetry.window(window_s, CONE_POINTS)
         return [*out, _chart_data(CONE_CHART, rows, CONTACT_COL)]
 
     def update(self, panels: Sequence[ChartPanel], snap: Snapshot) -> None:
