@@ -10,7 +10,7 @@ import pytest
 
 from grasplab.app.rig import Rig, build_controller
 from grasplab.sim.contacts import ContactReader
-from grasplab.sim.perturb import ProbePush
+from grasplab.sim.perturb import Perturbation, ProbePush
 from grasplab.sim.scene import SceneConfig
 from grasplab.sim.tally import TRUE_SLIP_SPEED_MPS
 from grasplab.sim.world import World
@@ -19,7 +19,7 @@ HOLD_S = 1.5  # the scene lets go of the cup at about 1 s: half a second of a fr
 PUSH_ONSET_S = 1.5
 
 
-def _held_cup(pushes: list[ProbePush] | None = None) -> Rig:
+def _held_cup(pushes: list[Perturbation] | None = None) -> Rig:
     rig = Rig(World.build(SceneConfig("cup", "tri")), build_controller("parallel"))
     if pushes:
         rig.after_release(pushes)
