@@ -224,7 +224,7 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
             if len(lags) <= 120
             else [round(max(lags[i : i + 60]), 1) for i in range(0, len(lags), 60)]
         ),
-        "dropped_ticks": s1["health"]["dropped_ticks"] - s0["health"]["dropped_ticks"],
+        "dropped_ticks": s1["health"]["dropped_ticks_total"] - s0["health"]["dropped_ticks_total"],
         "connect_stall_ms": connect_lag,
         "api_requests": len(latencies),
         "api_rate_hz": len(latencies) / (w1 - w0),

@@ -8,9 +8,11 @@ to real time keeps the API responsive; a free-running one starves it through the
 
 from __future__ import annotations
 
+import gc
 import queue
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
@@ -76,6 +78,7 @@ class Engine(EngineControls):
         self._wake = threading.Event()
         self._lock = threading.Lock()
         self._stop = threading.Event()
+        self._clock_started = threading.Event()
         self._thread: threading.Thread | None = None
         self._chunk = np.zeros((CHUNK_TICKS, len(SERIES_COLUMNS)))
         self._recording: list[np.ndarray] | None = None
@@ -96,25 +99,60 @@ class Engine(EngineControls):
 
     # --- lifecycle -------------------------------------------------------------------------
 
-    def start(self) -> None:
+    def start(self, wait: bool = True) -> None:
+        """Start the engine thread: it prepares (warm_up), then starts the clock. Until then
+        the snapshot says preparing, and commands are answered between warm-up ticks.
+
+        Args:
+            wait: return once the clock runs (else at once: `grasplab serve` answers the
+                API and the dashboard while the kernels compile).
+        """
         if self._thread is not None:
             return
-        self.warm_up()
         self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name="grasplab-engine", daemon=True)
+        self._thread = threading.Thread(target=self._main, name="grasplab-engine", daemon=True)
         self._thread.start()
         self.quality.start()
+        if wait:
+            self.wait_until_running()
 
-    def warm_up(self) -> None:
-        """Tick a throwaway copy of the lab's scene with every law before the clock runs:
-        the tick's kernels load from their cache (or compile, once per version of the code,
-        about 20 s) here instead of as ticks the engine would drop."""
+    def wait_until_running(self, timeout: float | None = None) -> bool:
+        """Block until the clock runs (or the thread ended); whether it runs."""
+        while not self._clock_started.wait(0.1 if timeout is None else timeout):
+            if timeout is not None or not self.running:
+                break
+        return self._clock_started.is_set()
+
+    def warm_up(self, between: Callable[[], None] = lambda: None) -> None:
+        """Tick a throwaway copy of the lab's scene (its grasp already planned: the lab's
+        own) with every law, and publish a snapshot: the tick's kernels load from their
+        cache (or compile, once per version of the code, about 20 s) here instead of as
+        ticks the engine would drop; between() runs after each tick."""
         world = build_world(self.lab.rig.object_name, self.lab.rig.grasp, 0)
+        row = np.zeros(len(SERIES_COLUMNS))
         for name in CONTROLLERS:
             rig = Rig(world, build_controller(name), SlipParams(), None, LIVE_SAFETY)
             rig.slip_enabled = True
             for _ in range(WARM_UP_TICKS):
                 rig.tick()
+                rig.write_row(row)
+                between()
+            rig.law_state()
+        self.quality.grab(world)
+        self._publish()
+
+    def _main(self) -> None:
+        """The engine thread: prepare, then run the clock."""
+        self.warm_up(between=self._drain)
+        # What preparing built (numba's compiled kernels, hundreds of thousands of objects)
+        # stays out of the collector's full passes, which otherwise stall the clock for tens
+        # of ms at a time; and a full pass now, before the clock, costs no ticks.
+        gc.collect()
+        gc.freeze()
+        self._health.preparing = False
+        self._clock_started.set()
+        self._publish()
+        self._run()
 
     def stop(self, timeout: float = 5.0) -> None:
         self._stop.set()
@@ -206,7 +244,7 @@ class Engine(EngineControls):
                 self._publish()
                 continue
             n = CHUNK_TICKS if not self._paused else min(self._pending_steps, CHUNK_TICKS)
-            self._health.lags_s.append(max(0.0, time.perf_counter() - next_wall))
+            self._health.lag(max(0.0, time.perf_counter() - next_wall))
             done = self._run_chunk(n)
             if self._paused:
                 self._pending_steps = max(0, self._pending_steps - done)
@@ -226,7 +264,7 @@ class Engine(EngineControls):
             self._health.rate.append((now, self.lab.rig.world.time_s))
             behind = now - next_wall
             if behind > MAX_BEHIND_S:
-                self._health.dropped += int(behind * self._speed / dt)
+                self._health.drop(int(behind * self._speed / dt))
                 next_wall = now
             elif behind < 0:
                 self._pace(next_wall)

@@ -83,7 +83,7 @@ class Snapshot:
     paused: bool
     speed: float
     rtf: float
-    tick_lag_p99_ms: float
+    tick_lag_p99_ms: float  # tick lag and dropped ticks: over the last HEALTH_WINDOW_S
     tick_lag_max_ms: float
     dropped_ticks: int
     ticks: int
@@ -118,17 +118,30 @@ class Snapshot:
     quality: dict[str, object]
     model: Any  # the scene's MjModel (read-only once built): what the viewer draws
     object_body_id: int
+    dropped_ticks_total: int = 0  # since start (dropped_ticks: over the last minute)
+    preparing: bool = False  # the clock has not started: kernels compiling (Engine.start)
+
+
+HEALTH_WINDOW_S = 60.0  # tick lag and dropped ticks are reported over the last minute
+LAG_SAMPLES = 12_000  # a minute of chunks (5 ms each) at real time
 
 
 @dataclass
 class Health:
-    """Pacing health: real-time factor, tick lag, dropped ticks."""
+    """Pacing health: whether the clock runs yet, real-time factor, tick lag and dropped
+    ticks over the last HEALTH_WINDOW_S of wall time (totals since start beside them)."""
 
-    lags_s: collections.deque[float] = field(default_factory=lambda: collections.deque(maxlen=400))
+    preparing: bool = True  # kernels loading or compiling: the clock has not started
+    # A ring of (wall time, lag) per chunk: numpy, so that a percentile over a minute of
+    # chunks costs the engine thread a fraction of a millisecond.
+    lag_at: np.ndarray = field(default_factory=lambda: np.full(LAG_SAMPLES, -np.inf))
+    lag_s: np.ndarray = field(default_factory=lambda: np.zeros(LAG_SAMPLES))
+    lag_next: int = 0
+    drops: collections.deque[tuple[float, int]] = field(default_factory=collections.deque)
     rate: collections.deque[tuple[float, float]] = field(
         default_factory=lambda: collections.deque(maxlen=220)
     )
-    dropped: int = 0
+    dropped_total: int = 0
     ticks: int = 0
     _lag_cache: tuple[float, float, float] = (0.0, 0.0, -1.0)  # p99, max, computed at
 
@@ -138,12 +151,32 @@ class Health:
         (w0, s0), (w1, s1) = self.rate[0], self.rate[-1]
         return (s1 - s0) / (w1 - w0) if w1 > w0 else 0.0
 
+    def lag(self, lag_s: float) -> None:
+        """A chunk began lag_s after its time in the schedule."""
+        i = self.lag_next % LAG_SAMPLES
+        self.lag_at[i], self.lag_s[i] = time.perf_counter(), lag_s
+        self.lag_next += 1
+
+    def drop(self, n: int) -> None:
+        """n ticks skipped: the engine fell too far behind to catch up."""
+        self.drops.append((time.perf_counter(), n))
+        self.dropped_total += n
+
+    def dropped(self) -> int:
+        """Ticks dropped over the last HEALTH_WINDOW_S."""
+        since = time.perf_counter() - HEALTH_WINDOW_S
+        while self.drops and self.drops[0][0] < since:
+            self.drops.popleft()
+        return sum(n for _, n in self.drops)
+
     def lag_ms(self) -> tuple[float, float]:
-        """Tick lag p99 and max over the last 400 chunks (2 s), recomputed every 0.25 s."""
+        """Tick lag p99 and max over the last HEALTH_WINDOW_S, recomputed every 0.25 s."""
         p99, mx, at = self._lag_cache
         now = time.perf_counter()
-        if now - at >= 0.25 and self.lags_s:
-            a = np.array(self.lags_s)
-            p99, mx = float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)
+        if now - at >= 0.25:
+            a = self.lag_s[self.lag_at >= now - HEALTH_WINDOW_S]
+            p99, mx = (
+                (float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)) if a.size else (0.0, 0.0)
+            )
             self._lag_cache = (p99, mx, now)
         return p99, mx

@@ -49,7 +49,7 @@ def take_snapshot(
         rtf=0.0 if paused else health.rtf(),
         tick_lag_p99_ms=lag99,
         tick_lag_max_ms=lagmax,
-        dropped_ticks=health.dropped,
+        dropped_ticks=health.dropped(),
         ticks=health.ticks,
         body_pos=d.xpos.copy(),
         body_quat=d.xquat.copy(),
@@ -82,6 +82,8 @@ def take_snapshot(
         quality=quality,
         model=w.model,
         object_body_id=w.object_body_id,
+        dropped_ticks_total=health.dropped_total,
+        preparing=health.preparing,
     )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from grasplab.app.live.records import Snapshot
+from grasplab.app.live.records import HEALTH_WINDOW_S, Snapshot
 from grasplab.app.rig import DRIVES, SENSED
 from grasplab.core.params import param_infos
 
@@ -27,17 +27,24 @@ def fingertips(s: Snapshot) -> list[dict[str, Any]]:
     ]
 
 
+def run_state(s: Snapshot) -> str:
+    """preparing (the clock not started: kernels compiling), paused or running."""
+    return "preparing" if s.preparing else "paused" if s.paused else "running"
+
+
 def state_dict(s: Snapshot) -> dict[str, Any]:
     st = s.settings
     return {
         "time_s": s.time_s,
         "episode": s.episode,
-        "run": {"paused": s.paused, "speed": s.speed},
+        "run": {"paused": s.paused, "speed": s.speed, "state": run_state(s)},
         "health": {
+            "window_s": HEALTH_WINDOW_S,
             "rtf": s.rtf,
             "tick_lag_p99_ms": s.tick_lag_p99_ms,
             "tick_lag_max_ms": s.tick_lag_max_ms,
             "dropped_ticks": s.dropped_ticks,
+            "dropped_ticks_total": s.dropped_ticks_total,
             "ticks": s.ticks,
         },
         "grasp": {

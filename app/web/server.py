@@ -3,7 +3,6 @@ process; Ctrl-C stops all three and frees both ports."""
 
 from __future__ import annotations
 
-import gc
 import ipaddress
 import logging
 import os
@@ -76,8 +75,9 @@ def build_lab(
     results: Path | None = None,
 ) -> Lab:
     """Start the engine and the viewer; the API server is configured, not yet running. The
-    engine's clock starts last: what is set up before it (worker processes, the viewer's
-    scene) costs it no ticks."""
+    engine starts last: what is set up before it (worker processes, the viewer's scene)
+    costs it no ticks; it prepares (kernels, "preparing" in /api/state) while the API
+    starts, and its clock starts once prepared."""
     engine = Engine(object_name, grasp, pose_model=pose_model)
     pool = WorkerPool(workers)
     jobs = TrialJobs(pool)
@@ -96,7 +96,7 @@ def build_lab(
         viser_port=viewer.port,
     )
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
-    engine.start()
+    engine.start(wait=False)
     server = uvicorn.Server(config)
     return Lab(engine, viewer, jobs, server, learning, experiments, pool, comparisons)
 
@@ -129,10 +129,8 @@ def serve(
         pose_model=pose_model,
         results=Path(results) if results else None,
     )
-    # Everything built so far lives as long as the server: keep it out of the collector's
-    # full passes, which otherwise stall the engine thread for tens of ms at a time.
-    gc.collect()
-    gc.freeze()
+    # The engine collects and freezes what was built so far before its clock starts
+    # (Engine.start): a full pass here could fall after it and stall the ticks.
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     print(f"grasplab: dashboard  http://{shown}:{port}/   (API docs http://{shown}:{port}/docs)")
     print(f"grasplab: viser      http://{shown}:{lab.viewer.port}/")

@@ -7,6 +7,7 @@ import hmac
 import viser
 
 from grasplab.app.live.engine import Snapshot
+from grasplab.app.live.records import HEALTH_WINDOW_S
 from grasplab.app.viewer.context import PanelContext
 
 
@@ -31,8 +32,7 @@ class StatusSection:
         if s.failure_reason:
             state += f" ({s.failure_reason})"
         lines = [
-            f"**t** {s.time_s:8.3f} s · **RTF** {s.rtf:.2f} · lag p99 {s.tick_lag_p99_ms:.1f} ms"
-            f" · dropped {s.dropped_ticks}",
+            _health_text(s),
             f"**grasp** {state}",
             f"**slip events** {s.slip_events} · **object slip** {s.object_slip_m * 1e3:.1f} mm"
             f" · **e_s** {s.slip_integral_m * 1e3:.2f} mm",
@@ -44,6 +44,21 @@ class StatusSection:
         if self.ctx.token is not None and not self.ctx.authorized:
             lines.append("*read-only: enter the access token to change the lab*")
         return "  \n".join(lines)
+
+
+def _health_text(s: Snapshot) -> str:
+    """The clock and its health over the last minute, or that it has not started yet."""
+    if s.preparing:
+        return (
+            "**preparing**: loading the tick's kernels (a first run compiles them);"
+            " the clock starts once they are ready"
+        )
+    window = f"{HEALTH_WINDOW_S:.0f} s"
+    return (
+        f"**t** {s.time_s:8.3f} s · **RTF** {s.rtf:.2f} · last {window}: lag p99"
+        f" {s.tick_lag_p99_ms:.1f} ms, max {s.tick_lag_max_ms:.1f} ms · dropped {s.dropped_ticks}"
+        f" ({s.dropped_ticks_total} since start)"
+    )
 
 
 def _quality_text(q: dict[str, object]) -> str:
