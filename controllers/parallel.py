@@ -49,6 +49,7 @@ class ParallelParams(SliderPdParams):
         "see the seed000 preset)",
         label="force proportional gain k_fp",
         source=lab("k_fp K = 1.2 at the hand's 3 N/mm"),
+        log_floor=1e-6,  # a log slider from 1e-6 (the presets: 3.5e-4-5e-4); 0 typed
     )
     kfi_m_per_ns: float = param(
         0.02,
@@ -59,6 +60,7 @@ class ParallelParams(SliderPdParams):
         "per 2 kHz sample, 0.02 m/(N s): k_fi / k_fp = 40 1/s; see the seed000 preset)",
         label="force integral gain k_fi",
         source=lab("k_fi / k_fp = 50 1/s, an integral that regulates within a trial"),
+        log_floor=1e-6,  # a log slider from 1e-6 over five decades; 0 typed
     )
     xfs_max_m: float = param(
         0.008,

@@ -43,6 +43,12 @@ class ParamInfo:
     length: int = 0  # vectors: how many numbers
     source: Source | None = None  # where the default comes from (core.register)
     optional: bool = False  # None is a value: "not given" (the default decides later)
+    log_floor: float = 0.0  # numbers on a log scale: the least value its slider reaches
+
+    @property
+    def log_scale(self) -> bool:
+        """Shown on a log scale: a slider over log10 of the value, with a number field."""
+        return self.log_floor > 0.0
 
     @property
     def allowed(self) -> str:
@@ -79,15 +85,22 @@ def param(
     label: str = "",
     source: Source | None = None,
     optional: bool = False,
+    log_floor: float | None = None,
 ) -> Any:
     """Declare a number in [lo, hi]; source: where its default comes from (the register);
-    optional: None allowed (and the default may be None)."""
+    optional: None allowed (and the default may be None); log_floor: shown on a log scale
+    from log_floor up (a range from 0 needs one; 0 stays reachable through the number field).
+    A range from lo > 0 that spans more than two decades is shown on a log scale from lo."""
     if default is None and not optional:
         raise ValueError("default None for a number that is not optional")
     if default is not None and not lo <= default <= hi:
         raise ValueError(f"default {default} outside [{lo}, {hi}]")
+    if log_floor is None:
+        log_floor = lo if lo > 0 and hi / lo > LOG_DECADES_RATIO else 0.0
+    elif not max(lo, 0.0) < log_floor < hi:
+        raise ValueError(f"log_floor {log_floor} outside ({max(lo, 0.0)}, {hi})")
     meta = {"unit": unit, "min": lo, "max": hi, "doc": doc, "label": label, "source": source}
-    return _field(default, meta | {"optional": optional})
+    return _field(default, meta | {"optional": optional, "log_floor": log_floor})
 
 
 def integer(
@@ -148,6 +161,10 @@ def vector(
     return _field(default, meta | {"length": size, "source": source, "optional": default is None})
 
 
+# A range wider than this ratio (two decades) is shown on a log scale: a linear slider's
+# thousand steps cannot reach its small values.
+LOG_DECADES_RATIO = 100.0
+
 _INFOS: dict[type, tuple[ParamInfo, ...]] = {}
 
 
@@ -184,6 +201,7 @@ def _read_infos(cls: type) -> tuple[ParamInfo, ...]:
                 length=md.get("length", 0),
                 source=md.get("source"),
                 optional=md.get("optional", False),
+                log_floor=md.get("log_floor", 0.0),
             )
         )
     return tuple(infos)
