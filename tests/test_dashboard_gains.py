@@ -28,9 +28,7 @@ def test_seed000_k_fi_typed_in_its_number_field_reaches_the_engine_exactly(
             title = re.escape(spec[name]["title"])
             label = page.locator("label").filter(has_text=re.compile(f"^{title}$"))
             label.wait_for(timeout=60_000)
-            box = page.locator(f'[id="{label.get_attribute("for")}"]')
-            box.scroll_into_view_if_needed()
-            return box
+            return page.locator(f'[id="{label.get_attribute("for")}"]')
 
         def typed(name: str, text: str) -> None:
             field(name).fill(text)  # type: ignore[attr-defined]

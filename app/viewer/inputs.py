@@ -36,7 +36,7 @@ def param_input(gui: viser.GuiApi, info: ParamInfo, value: ParamValue) -> Handle
         lo3, hi3 = (info.min,) * 3, (info.max,) * 3
         return gui.add_vector3(label, (x, y, z), min=lo3, max=hi3, hint=hint)
     if info.log_scale:
-        return LogInput(gui, info, float(value))
+        return LogInput(gui, info, float(value))  # type: ignore[arg-type]
     step = linear_step(info)
     return gui.add_slider(label, info.min, info.max, step, float(value), hint=hint)  # type: ignore[arg-type]
 
@@ -86,7 +86,7 @@ class LogInput:
         lo, hi = math.log10(info.log_floor), math.log10(info.max)
         short = info.label or info.name.replace("_", " ")
         marks = tuple((float(e), f"1e{e}") for e in range(math.ceil(lo), math.floor(hi) + 1))
-        self.slider = gui.add_slider(
+        self.slider: Handle = gui.add_slider(
             f"{short}, log scale",
             lo,
             hi,
@@ -95,7 +95,7 @@ class LogInput:
             marks=marks,
             hint=f"log10 of {short}; type an exact value in the field below",
         )
-        self.number = gui.add_number(
+        self.number: Handle = gui.add_number(
             info.title,
             value,
             min=info.min,
