@@ -13,7 +13,7 @@ import httpx
 import pytest
 
 from grasplab.app.live.engine import Engine
-from grasplab.app.live.records import HEALTH_WINDOW_S, Health
+from grasplab.app.live.records import HEALTH_WINDOW_S, RECENT_LAG_S, Health
 from grasplab.app.viewer.sections.status import _health_text
 from grasplab.app.web.serialize import state_dict
 from tests.conftest import Served, free_port
@@ -31,14 +31,17 @@ def test_dropped_ticks_count_over_the_last_minute_and_in_total() -> None:
 
 def test_tick_lag_counts_over_the_last_minute() -> None:
     h = Health()
-    assert h.lag_ms() == (0.0, 0.0)
+    assert h.lag_ms() == (0.0, 0.0, 0.0)
     h.lag(0.150)
     h.lag_at[0] -= HEALTH_WINDOW_S + 1.0  # a 150 ms lag over a minute ago
+    h.lag(0.040)
+    h.lag_at[1] -= RECENT_LAG_S + 1.0  # a 40 ms lag within the minute, not the last 2 s
     for _ in range(200):
         h.lag(0.002)
-    h._lag_cache = (0.0, 0.0, -1.0)  # recompute now, not in 0.25 s
-    p99, mx = h.lag_ms()
-    assert mx == pytest.approx(2.0) and p99 == pytest.approx(2.0)
+    h._lag_cache = (0.0, 0.0, 0.0, -1.0)  # recompute now, not in 0.25 s
+    p99, mx, recent = h.lag_ms()
+    assert mx == pytest.approx(40.0) and p99 == pytest.approx(2.0, abs=0.5)
+    assert recent == pytest.approx(2.0)
 
 
 def test_the_engine_clock_starts_only_once_prepared() -> None:

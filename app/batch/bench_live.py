@@ -166,8 +166,9 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         deadline = time.monotonic() + 60.0
         while True:
             try:
-                if httpx.get(f"{url}/api/state", timeout=1.0).status_code == 200:
-                    break
+                r = httpx.get(f"{url}/api/state", timeout=1.0)
+                if r.status_code == 200 and r.json()["run"]["state"] != "preparing":
+                    break  # the clock runs (it waits for the kernels)
             except httpx.HTTPError:
                 pass
             if proc.poll() is not None or time.monotonic() > deadline:
@@ -183,7 +184,7 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         ready.wait(60.0)
         # The viewers are connected and served: the engine's 2 s lag window then leaves
         # their connection behind (a browser's connect costs the engine tens of ms once:
-        # connect_stall_ms below).
+        # connect_stall_ms below, the worst lag of the last minute, the clock's start too).
         connect_lag = httpx.get(f"{url}/api/state").json()["health"]["tick_lag_max_ms"]
         time.sleep(WARMUP_S)  # the grasp forms, the viewers get the scene and their panels
         s0 = httpx.get(f"{url}/api/state").json()
@@ -199,7 +200,7 @@ def bench_live(duration_s: float = 10.0, rate_hz: float = 50.0, viewers: int = 2
         load.start()
         while load.is_alive():
             load.join(1.0)
-            lags.append(httpx.get(f"{url}/api/state").json()["health"]["tick_lag_p99_ms"])
+            lags.append(httpx.get(f"{url}/api/state").json()["health"]["tick_lag_p99_2s_ms"])
             if time.perf_counter() - w0 >= 60.0 * (len(rss_per_min) + 1):
                 rss_per_min.append(round(rss_mb(proc.pid), 1))
         w1 = time.perf_counter()

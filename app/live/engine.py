@@ -9,6 +9,7 @@ to real time keeps the API responsive; a free-running one starves it through the
 from __future__ import annotations
 
 import gc
+import logging
 import queue
 import threading
 import time
@@ -37,6 +38,8 @@ from grasplab.controllers.slip import SlipParams
 from grasplab.sim.world import World
 
 __all__ = ["ConflictError", "Engine", "EngineError", "Snapshot"]
+
+log = logging.getLogger("grasplab.engine")
 
 CHUNK_TICKS = 10  # 5 ms of simulated time between pacing sleeps
 PUBLISH_PERIOD_S = 0.01  # snapshots at 100 Hz, and at once after a command
@@ -79,6 +82,7 @@ class Engine(EngineControls):
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._clock_started = threading.Event()
+        self._failed: BaseException | None = None
         self._thread: threading.Thread | None = None
         self._chunk = np.zeros((CHUNK_TICKS, len(SERIES_COLUMNS)))
         self._recording: list[np.ndarray] | None = None
@@ -117,10 +121,16 @@ class Engine(EngineControls):
             self.wait_until_running()
 
     def wait_until_running(self, timeout: float | None = None) -> bool:
-        """Block until the clock runs (or the thread ended); whether it runs."""
+        """Block until the clock runs; whether it runs (False: timed out).
+
+        Raises:
+            EngineError: preparing failed (the thread ended without starting the clock).
+        """
         while not self._clock_started.wait(0.1 if timeout is None else timeout):
-            if timeout is not None or not self.running:
+            if timeout is not None:
                 break
+            if not self.running:
+                raise EngineError(f"the engine stopped while preparing: {self._failed!r}")
         return self._clock_started.is_set()
 
     def warm_up(self, between: Callable[[], None] = lambda: None) -> None:
@@ -138,12 +148,16 @@ class Engine(EngineControls):
                 rig.write_row(row)
                 between()
             rig.law_state()
-        self.quality.grab(world)
         self._publish()
 
     def _main(self) -> None:
         """The engine thread: prepare, then run the clock."""
-        self.warm_up(between=self._drain)
+        try:
+            self.warm_up(between=self._drain)
+        except BaseException as e:
+            self._failed = e
+            log.exception("the engine failed while preparing")
+            raise
         # What preparing built (numba's compiled kernels, hundreds of thousands of objects)
         # stays out of the collector's full passes, which otherwise stall the clock for tens
         # of ms at a time; and a full pass now, before the clock, costs no ticks.

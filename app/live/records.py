@@ -120,9 +120,11 @@ class Snapshot:
     object_body_id: int
     dropped_ticks_total: int = 0  # since start (dropped_ticks: over the last minute)
     preparing: bool = False  # the clock has not started: kernels compiling (Engine.start)
+    tick_lag_p99_recent_ms: float = 0.0  # over the last RECENT_LAG_S
 
 
 HEALTH_WINDOW_S = 60.0  # tick lag and dropped ticks are reported over the last minute
+RECENT_LAG_S = 2.0
 LAG_SAMPLES = 12_000  # a minute of chunks (5 ms each) at real time
 
 
@@ -143,7 +145,7 @@ class Health:
     )
     dropped_total: int = 0
     ticks: int = 0
-    _lag_cache: tuple[float, float, float] = (0.0, 0.0, -1.0)  # p99, max, computed at
+    _lag_cache: tuple[float, float, float, float] = (0.0, 0.0, 0.0, -1.0)  # p99, max, recent, at
 
     def rtf(self) -> float:
         if len(self.rate) < 2:
@@ -169,14 +171,20 @@ class Health:
             self.drops.popleft()
         return sum(n for _, n in self.drops)
 
-    def lag_ms(self) -> tuple[float, float]:
-        """Tick lag p99 and max over the last HEALTH_WINDOW_S, recomputed every 0.25 s."""
-        p99, mx, at = self._lag_cache
+    def lag_ms(self) -> tuple[float, float, float]:
+        """Tick lag p99 and max over the last HEALTH_WINDOW_S, and p99 over the last
+        RECENT_LAG_S (what grasplab bench --live samples each second); recomputed every
+        0.25 s."""
+        p99, mx, recent, at = self._lag_cache
         now = time.perf_counter()
         if now - at >= 0.25:
             a = self.lag_s[self.lag_at >= now - HEALTH_WINDOW_S]
-            p99, mx = (
-                (float(np.percentile(a, 99) * 1e3), float(a.max() * 1e3)) if a.size else (0.0, 0.0)
-            )
-            self._lag_cache = (p99, mx, now)
-        return p99, mx
+            b = self.lag_s[self.lag_at >= now - RECENT_LAG_S]
+            p99, mx = (_p99_ms(a), float(a.max() * 1e3)) if a.size else (0.0, 0.0)
+            recent = _p99_ms(b) if b.size else 0.0
+            self._lag_cache = (p99, mx, recent, now)
+        return p99, mx, recent
+
+
+def _p99_ms(lags_s: np.ndarray) -> float:
+    return float(np.percentile(lags_s, 99) * 1e3)

@@ -37,7 +37,7 @@ def take_snapshot(
     w, d, obs, cmd, truth = rig.world, rig.world.data, rig.obs, rig.cmd, rig.truth
     m = rig.recorder.m
     sites = w.tip_site_ids
-    lag99, lagmax = health.lag_ms()
+    lag99, lagmax, lag_recent = health.lag_ms()
     with lab.lock:
         events = tuple(lab.events)
     contacts = contact_reader(w).read(d)  # reads MjData only: the trajectory is untouched
@@ -84,6 +84,7 @@ def take_snapshot(
         object_body_id=w.object_body_id,
         dropped_ticks_total=health.dropped_total,
         preparing=health.preparing,
+        tick_lag_p99_recent_ms=lag_recent,
     )
 
 

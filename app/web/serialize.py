@@ -43,6 +43,7 @@ def state_dict(s: Snapshot) -> dict[str, Any]:
             "rtf": s.rtf,
             "tick_lag_p99_ms": s.tick_lag_p99_ms,
             "tick_lag_max_ms": s.tick_lag_max_ms,
+            "tick_lag_p99_2s_ms": s.tick_lag_p99_recent_ms,
             "dropped_ticks": s.dropped_ticks,
             "dropped_ticks_total": s.dropped_ticks_total,
             "ticks": s.ticks,
