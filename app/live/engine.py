@@ -141,6 +141,8 @@ class Engine(EngineControls):
         world = build_world(self.lab.rig.object_name, self.lab.rig.grasp, 0)
         row = np.zeros(len(SERIES_COLUMNS))
         for name in CONTROLLERS:
+            if self._stop.is_set():
+                return  # stopped while preparing: stop() need not wait for every law
             rig = Rig(world, build_controller(name), SlipParams(), None, LIVE_SAFETY)
             rig.slip_enabled = True
             for _ in range(WARM_UP_TICKS):
@@ -158,6 +160,8 @@ class Engine(EngineControls):
             self._failed = e
             log.exception("the engine failed while preparing")
             raise
+        if self._stop.is_set():
+            return
         # What preparing built (numba's compiled kernels, hundreds of thousands of objects)
         # stays out of the collector's full passes, which otherwise stall the clock for tens
         # of ms at a time; and a full pass now, before the clock, costs no ticks.
