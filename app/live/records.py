@@ -126,6 +126,10 @@ class Snapshot:
 HEALTH_WINDOW_S = 60.0  # tick lag and dropped ticks are reported over the last minute
 RECENT_LAG_S = 2.0
 LAG_SAMPLES = 12_000  # a minute of chunks (5 ms each) at real time
+RECENT_SAMPLES = 400  # 2 s of chunks
+# The minute's percentile costs the engine thread about 0.6 ms (numpy over 12,000 lags):
+# once a second, under 1 % of the chunks, so it cannot set their p99 itself.
+LAG_REFRESH_S = 1.0
 
 
 @dataclass
@@ -174,12 +178,13 @@ class Health:
     def lag_ms(self) -> tuple[float, float, float]:
         """Tick lag p99 and max over the last HEALTH_WINDOW_S, and p99 over the last
         RECENT_LAG_S (what grasplab bench --live samples each second); recomputed every
-        0.25 s."""
+        LAG_REFRESH_S."""
         p99, mx, recent, at = self._lag_cache
         now = time.perf_counter()
-        if now - at >= 0.25:
+        if now - at >= LAG_REFRESH_S:
             a = self.lag_s[self.lag_at >= now - HEALTH_WINDOW_S]
-            b = self.lag_s[self.lag_at >= now - RECENT_LAG_S]
+            last = np.arange(self.lag_next - RECENT_SAMPLES, self.lag_next) % LAG_SAMPLES
+            b = self.lag_s[last][self.lag_at[last] >= now - RECENT_LAG_S]
             p99, mx = (_p99_ms(a), float(a.max() * 1e3)) if a.size else (0.0, 0.0)
             recent = _p99_ms(b) if b.size else 0.0
             self._lag_cache = (p99, mx, recent, now)
