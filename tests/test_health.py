@@ -4,6 +4,7 @@ tick lag and dropped ticks are reported over the last minute, with the totals be
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -99,6 +100,7 @@ def test_a_fresh_serve_with_an_empty_kernel_cache_says_preparing_first() -> None
     finally:
         proc.terminate()
         proc.wait(30.0)
+        shutil.rmtree(cache, ignore_errors=True)
     assert states and states[0][0] == "preparing"
     assert all(t == 0.0 for state, t, _ in states if state == "preparing")
     assert states[-1][0] == "running" and states[-1][1] > 5.0
