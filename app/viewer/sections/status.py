@@ -38,7 +38,10 @@ class StatusSection:
             f" · **e_s** {s.slip_integral_m * 1e3:.2f} mm",
             _quality_text(s.quality),
         ]
-        if s.events:
+        slip = next((e for e in reversed(s.events) if e.kind == "slip"), None)
+        if slip is not None:  # the newest perturbation's slip figures (app.rig.events)
+            lines.append(f"**last slip** (t={slip.time_s:.2f} s): {slip.message}")
+        if s.events and s.events[-1] is not slip:
             ev = s.events[-1]
             lines.append(f"**last event** ({ev.kind}, t={ev.time_s:.2f} s): {ev.message}")
         if self.ctx.token is not None and not self.ctx.authorized:
