@@ -49,15 +49,16 @@ def start_server(token: str | None = None) -> Served:
     log = tempfile.NamedTemporaryFile("w+", prefix="grasplab-", suffix=".log", delete=False)  # noqa: SIM115
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True, env=env)
     url = f"http://127.0.0.1:{port}"
-    # Served once the engine runs: on a fresh cache its first ticks compile the kernels
-    # (20-30 s on this 2-core machine), and a command sent before then would time out.
+    # Served once the engine's clock runs: on a fresh cache it first compiles the kernels
+    # (20-30 s on this 2-core machine, /api/state's run.state "preparing" meanwhile).
     deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             raise RuntimeError(f"grasplab serve exited with {proc.returncode}:\n{_read(log.name)}")
         try:
             r = httpx.get(f"{url}/api/state", timeout=1.0)
-            if r.status_code == 200 and r.json()["time_s"] > 0.1:
+            state = r.json() if r.status_code == 200 else {}
+            if state.get("run", {}).get("state") == "running" and state["time_s"] > 0.1:
                 return Served(url, f"http://127.0.0.1:{viser_port}", proc, token, log.name)
         except httpx.HTTPError:
             pass

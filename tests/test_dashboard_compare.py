@@ -28,10 +28,13 @@ def test_an_ab_comparison_runs_from_the_dashboard_and_its_report_shows_both(
         _wait(lambda: {c["id"] for c in api.get("/api/comparisons").json()} - known)
         job = next(c for c in api.get("/api/comparisons").json() if c["id"] not in known)
         assert job["labels"] == ["seed000, slip on", "lab-parallel, slip on"]
-        row = page.locator("#comparisons tr", has_text="lab-parallel, slip on")
+        # The server is shared: other comparisons of the same configurations may be listed;
+        # this one's row is the one whose first cell is its id.
+        row = page.locator(f"#comparisons tr:has(td:text-is('{job['id']}'))")
         link = row.get_by_role("link", name="report")
         link.wait_for(timeout=300_000)  # shown once both trials are done
         done = api.get(f"/api/comparisons/{job['id']}").json()
+        assert done["status"] == "done", done.get("error")
         a, b = (done["result"][side]["metrics"] for side in ("a", "b"))
         shown = f"{a['slip_distance_m'] * 1000:.1f} / {b['slip_distance_m'] * 1000:.1f}"
         assert shown in row.inner_text()  # the row shows both runs' slip

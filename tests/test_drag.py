@@ -85,6 +85,10 @@ def test_a_session_with_drags_replays_bit_for_bit(engine: Engine) -> None:
 
 @pytest.mark.slow
 def test_drag_over_http_and_its_bad_input(lab: Lab) -> None:
+    def drags() -> int:  # the shared server's session holds other tests' drags too
+        return [c["kind"] for c in lab.session()["commands"]].count("set_drag")
+
+    logged = drags()
     before = lab.state()["object_pos_m"]
     target = [before[0], before[1], before[2] + 0.05]
     d = lab.request("PUT", "/api/drag", json={"target_m": target, "max_force_n": 4.0})
@@ -96,5 +100,4 @@ def test_drag_over_http_and_its_bad_input(lab: Lab) -> None:
         lab.request("PUT", "/api/drag", json={"max_force_n": 1.0})
     assert e.value.status == 422 and "target_m: required" in e.value.problem["detail"]
     assert lab.request("DELETE", "/api/drag") == {"dragging": False}
-    kinds = [c["kind"] for c in lab.session()["commands"]]
-    assert kinds.count("set_drag") == 2  # the refused ones are not logged
+    assert drags() == logged + 2  # the refused ones are not logged
