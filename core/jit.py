@@ -92,6 +92,20 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = str(cache_dir("kernels"))  # type: ignore[attr-defined]
 
 
+# Every kernel made, in import order: what a process has compiled or loaded so far is each
+# one's signatures (the live engine loads them all before its clock starts; test_health).
+KERNELS: list[numba.core.dispatcher.Dispatcher] = []
+
+
 def kernel(f: F) -> F:
     """Compile f for the tick: no Python objects inside, the GIL released while it runs."""
-    return cast(F, numba.njit(cache=True, nogil=True)(f))
+    k = numba.njit(cache=True, nogil=True)(f)
+    KERNELS.append(k)
+    return cast(F, k)
+
+
+def signatures() -> dict[str, int]:
+    """How many typed versions of each kernel this process holds, by module.name. A kernel
+    meets a new signature (a compile, or a cache load, of hundreds of ms holding the GIL)
+    on an argument of a new type, dtype or memory layout."""
+    return {f"{k.py_func.__module__}.{k.py_func.__name__}": len(k.signatures) for k in KERNELS}

@@ -128,8 +128,6 @@ class ContactReader:
         """The contacts of data's last step (MuJoCo's contacts and velocities of the state
         that step started from, consistent with each other)."""
         m, con = self.model, data.contact
-        if data.ncon == 0:
-            return NO_CONTACTS
         if self._elliptic:
             forces = _NO_FORCES  # the kernel reads them from efc_force
         else:
@@ -140,13 +138,17 @@ class ContactReader:
                     mujoco.mj_contactForce(m, data, i, f6)
                     forces[i] = f6[:3]
         rows = np.empty((data.ncon, N_COLUMNS))
+        # The contact fields are strided views of MuJoCo's contact structs, contiguous only
+        # at ncon <= 1; copied, they meet the kernel as one type at any ncon (0 included: the
+        # engine's warm-up loads it before the clock starts, where no contact is yet).
+        c = np.ascontiguousarray
         n = contact_rows(
-            con.geom,
-            con.efc_address,
-            con.dim,
-            con.frame,
-            con.friction,
-            con.pos,
+            c(con.geom),
+            c(con.efc_address),
+            c(con.dim),
+            c(con.frame),
+            c(con.friction),
+            c(con.pos),
             data.efc_force,
             forces,
             data.cvel,

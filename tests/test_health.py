@@ -3,6 +3,7 @@ tick lag and dropped ticks are reported over the last minute, with the totals be
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -63,6 +64,39 @@ def test_the_engine_clock_starts_only_once_prepared() -> None:
         assert "preparing" not in _health_text(s) and "last 60 s" in _health_text(s)
     finally:
         e.stop()
+
+
+# In a process of its own: kernels another test already ran hold their signatures.
+_LOADS_AFTER_THE_CLOCK = """
+import json, time
+from grasplab.app.live.engine import Engine
+from grasplab.core import jit
+e = Engine()
+e.start()
+before = jit.signatures()
+e.set_run(paused=True)
+e.step(4000)  # 2 s: the hand closes, the grasp holds on several contacts, published as it goes
+e.set_run(paused=False)
+time.sleep(1.2)  # the clock, with the grasp-quality thread's passes
+after = jit.signatures()
+e.stop()
+print(json.dumps({k: [before.get(k, 0), n] for k, n in after.items() if n != before.get(k, 0)}))
+"""
+
+
+def test_no_kernel_loads_after_the_clock_starts() -> None:
+    """A kernel meeting a new argument type once the clock runs stalls it for hundreds of ms
+    (a compile, or a cache load, holds the GIL): the contacts' kernel did, twice, in the
+    first 0.3 s of a served lab (a CI run's state read the same time 0.3 s apart)."""
+    out = subprocess.run(
+        [sys.executable, "-c", _LOADS_AFTER_THE_CLOCK],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        check=True,
+    )
+    late = json.loads(out.stdout.strip().splitlines()[-1])
+    assert late == {}, f"kernels typed anew after the clock started (before, after): {late}"
 
 
 def test_the_api_reports_the_run_state_and_health_over_a_minute(server: Served) -> None:
