@@ -4,7 +4,9 @@ that the compiled kernels read."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -103,6 +105,16 @@ class Observation:
             for (n, _), p in zip(names, parts, strict=True):
                 setattr(self, n, getattr(self, buf)[o : o + p.size].reshape(p.shape))
                 o += p.size
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Observation:
+        """A copy whose arrays are views of its own two buffers again: a plain deep copy
+        copies each view apart from the buffer the kernels write (the live lab's history
+        checkpoints the rig by deep copy, app.live.history)."""
+        new = dataclasses.replace(self)  # __post_init__ builds fresh buffers and views
+        for n, _ in (*OBS_FLOATS, *OBS_FLAGS, ("floats", 0), ("flags", 0)):
+            memo[id(getattr(self, n))] = getattr(new, n)  # who else holds a view gets new's
+        memo[id(self)] = new
+        return new
 
 
 # Observation's arrays in its floats and flags buffers, in this order, with their sizes.

@@ -225,6 +225,30 @@ class SetDrag(Command):
 
 
 @dataclass(frozen=True)
+class Fork(Command):
+    """Continue from an earlier moment of the history kept (app.live.history): the frame at
+    `tick`, or the newest at or before `time_s`; a new episode starts from its exact state."""
+
+    kind: ClassVar[str] = "fork"
+    tick: int | None = None
+    time_s: float | None = None
+
+    def check(self) -> None:
+        if (self.tick is None) == (self.time_s is None):
+            raise ParamError("fork: give exactly one of tick and time_s")
+        if self.tick is not None and (
+            isinstance(self.tick, bool) or not isinstance(self.tick, int) or self.tick < 0
+        ):
+            raise ParamError(f"fork: tick must be a whole number >= 0, got {self.tick!r}")
+        if self.time_s is not None and (
+            isinstance(self.time_s, bool)
+            or not isinstance(self.time_s, int | float)
+            or not 0.0 <= self.time_s < float("inf")
+        ):
+            raise ParamError(f"fork: time_s must be a time >= 0 in s, got {self.time_s!r}")
+
+
+@dataclass(frozen=True)
 class SetRun(Command):
     kind: ClassVar[str] = "set_run"
     paused: bool | None = None
@@ -268,6 +292,7 @@ COMMANDS: dict[str, type[Command]] = {
         Reset,
         Perturb,
         SetDrag,
+        Fork,
         SetRun,
         Step,
         SetRecording,

@@ -20,6 +20,7 @@ from grasplab.app.live.commands import (
     Act,
     ApplyPreset,
     Command,
+    Fork,
     Perturb,
     Reset,
     SetController,
@@ -32,6 +33,7 @@ from grasplab.app.live.commands import (
     SetSlip,
     SetSlipParams,
 )
+from grasplab.app.live.history import QUIET, Frame, History
 from grasplab.app.live.records import ConflictError, EngineEvent, PerturbationRecord, Settings
 from grasplab.app.rig import Rig, build_controller, grip_refs
 from grasplab.controllers import CONTROLLERS
@@ -118,9 +120,10 @@ class LiveLab:
         self.version = 0
         self.scene_version = 0
         self.log: list[tuple[int, Command]] = []
+        self.history = History()  # to scrub and fork from (app.live.history)
         self._noop = False
         self.on_new_episode: Callable[[], None] = lambda: None
-        self.settings = self._make_settings()
+        self.settings = Settings.of(self, self.version)
 
     # --- applying commands ------------------------------------------------------------------
 
@@ -134,6 +137,7 @@ class LiveLab:
         # session's log grows with what the user changed, not with how often a client asks.
         if not self._noop:
             self.log.append((self.ticks, cmd))
+            self.history.checkpoint_due |= not isinstance(cmd, QUIET)
         return result
 
     def note(self, cmd: Command) -> None:
@@ -142,6 +146,7 @@ class LiveLab:
 
     def tick(self) -> None:
         """One control tick; a diverging simulation is reset (see _recover)."""
+        self.history.before_tick(self)
         try:
             self.rig.tick()
         except DivergenceError as e:
@@ -149,6 +154,7 @@ class LiveLab:
         self._report_slip_events()
         self.ticks += 1
         self.last_time = self.rig.world.time_s
+        self.history.after_tick(self)
 
     def _set_params(self, cmd: SetParams, _: World | None) -> dict[str, ParamValue]:
         name = self.controller_name
@@ -295,6 +301,12 @@ class LiveLab:
         self.rig.world.set_drag(None if cmd.target_m is None else cmd.request())
         return cmd.target_m
 
+    def _fork(self, cmd: Fork, _: World | None) -> Frame:
+        frame = self.history.fork(self, cmd)
+        self.new_episode("fork", f"continued from t = {frame.time_s:.3f} s (tick {frame.tick})")
+        self.last_time = frame.time_s
+        return frame
+
     # --- law switching, episodes, events ------------------------------------------------------
 
     def switch(self, name: str, fresh: bool = False) -> str:
@@ -341,6 +353,8 @@ class LiveLab:
 
     def new_episode(self, kind: str | None, message: str) -> None:
         self._report_slip_events()  # the event the reset ended (Rig.reset)
+        if kind != "fork":  # a fork keeps the history before its tick
+            self.history.clear()
         with self.lock:
             for r in self.perturbations:
                 if r.id not in self.pert_final and r.episode == self.episode:
@@ -363,24 +377,7 @@ class LiveLab:
 
     def changed(self) -> None:
         self.version += 1
-        self.settings = self._make_settings()
-
-    def _make_settings(self) -> Settings:
-        rig = self.rig
-        return Settings(
-            version=self.version,
-            controller=self.controller_name,
-            preset=self.preset,
-            params=params_dict(rig.controller.params),
-            slip_enabled=self.slip_enabled,
-            slip_params=params_dict(self.slip_params),
-            object=rig.object_name,
-            grasp=rig.grasp,
-            force_ref_n=rig.force_ref_n,
-            custom_force_ref=rig.custom_force_ref,
-            scene_version=self.scene_version,
-            references=rig.references.source,
-        )
+        self.settings = Settings.of(self, self.version)
 
 
 _HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
@@ -397,4 +394,5 @@ _HANDLERS: dict[type, Callable[[LiveLab, Any, World | None], Any]] = {
     Reset: LiveLab._reset,
     Perturb: LiveLab._perturb,
     SetDrag: LiveLab._set_drag,
+    Fork: LiveLab._fork,
 }

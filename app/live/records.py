@@ -5,13 +5,16 @@ from __future__ import annotations
 import collections
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from grasplab.app.rig.events import SlipEvent
-from grasplab.core.params import ParamValue
+from grasplab.core.params import ParamValue, params_dict
 from grasplab.sim.contacts import Contacts
+
+if TYPE_CHECKING:
+    from grasplab.app.live.lab import LiveLab
 
 
 class EngineError(RuntimeError):
@@ -55,6 +58,24 @@ class Settings:
     custom_force_ref: bool
     scene_version: int
     references: str = "planner"  # where x_ds comes from
+
+    @staticmethod
+    def of(lab: LiveLab, version: int) -> Settings:
+        rig = lab.rig
+        return Settings(
+            version=version,
+            controller=lab.controller_name,
+            preset=lab.preset,
+            params=params_dict(rig.controller.params),
+            slip_enabled=lab.slip_enabled,
+            slip_params=params_dict(lab.slip_params),
+            object=rig.object_name,
+            grasp=rig.grasp,
+            force_ref_n=rig.force_ref_n,
+            custom_force_ref=rig.custom_force_ref,
+            scene_version=lab.scene_version,
+            references=rig.references.source,
+        )
 
 
 @dataclass(frozen=True)
