@@ -278,6 +278,18 @@ class Lab:
         """Back to the open hand, settings kept: a new episode."""
         return dict(self.request("POST", "/api/run/resets"))
 
+    def history(self, time_s: float | None = None) -> Json:
+        """The frames kept to scrub and fork from (ticks and times); with time_s, the body
+        poses of the newest frame at or before it."""
+        params = {} if time_s is None else {"time_s": time_s}
+        return dict(self.request("GET", "/api/run/history", params=params))
+
+    def fork(self, tick: int | None = None, time_s: float | None = None) -> Json:
+        """Continue from a frame of the history (its tick, or the newest at or before
+        time_s), its exact state restored: a new episode that the session replays."""
+        body = {"tick": tick} if tick is not None else {"time_s": time_s}
+        return dict(self.request("POST", "/api/run/forks", json=body))
+
     # --- data -----------------------------------------------------------------------------
 
     def telemetry(self, since: float = -1.0, every: int = 1, max_rows: int = 20000) -> Telemetry:

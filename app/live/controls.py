@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.live import commands as c
+from grasplab.app.live.history import Frame, History
 from grasplab.app.live.lab import LiveLab, build_world
 from grasplab.app.live.records import EngineError, PerturbationRecord, Snapshot
 from grasplab.app.live.session import Session
@@ -186,6 +187,18 @@ class EngineControls:
 
     def release_drag(self) -> None:
         self.submit(c.SetDrag(None))
+
+    def fork(self, tick: int | None = None, time_s: float | None = None) -> Frame:
+        """Continue from a frame of the history kept (its tick, or the newest at or before
+        time_s), its exact state restored: a new episode (app.live.history)."""
+        cmd = c.Fork(tick=tick, time_s=time_s)
+        cmd.check()
+        frame: Frame = self.submit(cmd)
+        return frame
+
+    def history(self) -> History:
+        """The frames and checkpoints kept (read its frames with timeline() or frame_at())."""
+        return self.lab.history
 
     def perturbations(self) -> list[tuple[PerturbationRecord, str]]:
         snap = self.snapshot()

@@ -24,7 +24,6 @@ import numpy as np
 from grasplab.app.live.commands import Command, Fork, SetDrag, SetRecording, SetRun, Step
 from grasplab.app.live.records import ConflictError
 from grasplab.app.rig import Rig
-from grasplab.core.params import ParamError
 
 if TYPE_CHECKING:
     from grasplab.app.live.lab import LiveLab
@@ -113,7 +112,9 @@ class History:
         mujoco.mj_copyData(data, w.model, w.data)
         settings = {name: copy.copy(getattr(lab, name)) for name in SETTINGS}  # params: a dict
         saved = copy.deepcopy(rig, dict(self._shared))
-        self.checkpoints.append(Checkpoint(lab.ticks, w.time_s, after_commands, saved, data, settings))
+        self.checkpoints.append(
+            Checkpoint(lab.ticks, w.time_s, after_commands, saved, data, settings)
+        )
         oldest = self.frames[0].tick if self.frames else lab.ticks
         while len(self.checkpoints) > MAX_CHECKPOINTS or (
             len(self.checkpoints) > 1 and self.checkpoints[1].tick <= oldest
@@ -138,6 +139,13 @@ class History:
             [f.time_s for f in frames]
         )
 
+    def span(self) -> tuple[float, float] | None:
+        """The oldest and newest frame's simulated time (None: no frame yet)."""
+        with self.lock:
+            if not self.frames:
+                return None
+            return self.frames[0].time_s, self.frames[-1].time_s
+
     def frame_at(self, time_s: float) -> Frame | None:
         """The newest frame at or before time_s (the oldest if time_s is older); None if
         there is none."""
@@ -156,7 +164,8 @@ class History:
         time); the commands of the ticks in between are re-applied from the log.
 
         Raises:
-            ParamError: no such frame in the history kept.
+            ConflictError: no such frame in the history kept (it holds the last HISTORY_S
+                of the current episode, and of the branch a fork continues).
         """
         frame = self._target(cmd)
         # The newest checkpoint before the frame's tick, or at it but before its commands.
@@ -192,19 +201,19 @@ class History:
         with self.lock:
             frames = list(self.frames)
         if not frames:
-            raise ParamError("fork: the history is empty (it starts with the episode)")
+            raise ConflictError("fork: the history is empty (it starts with the episode)")
         lo, hi = frames[0], frames[-1]
         if cmd.tick is not None:
             found = next((f for f in frames if f.tick == cmd.tick), None)
             if found is None:
-                raise ParamError(
+                raise ConflictError(
                     f"fork: tick {cmd.tick} is not a frame of the history; allowed: multiples"
                     f" of {FRAME_TICKS} from {lo.tick} to {hi.tick} in the current branch"
                 )
             return found
         assert cmd.time_s is not None
         if not lo.time_s <= cmd.time_s <= hi.time_s + 1e-9:
-            raise ParamError(
+            raise ConflictError(
                 f"fork: time_s {cmd.time_s:g} is outside the history; allowed:"
                 f" {lo.time_s:.3f} to {hi.time_s:.3f} s"
             )

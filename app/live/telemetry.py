@@ -75,10 +75,13 @@ class Telemetry:
                 idx = idx[-max_rows:]
             return self._take(idx)
 
-    def window(self, seconds: float, points: int) -> np.ndarray:
-        """The last `seconds` of rows, thinned to about `points` rows (for plots)."""
+    def window(self, seconds: float, points: int, until_s: float | None = None) -> np.ndarray:
+        """The last `seconds` of rows (of those up to until_s, if given), thinned to about
+        `points` rows (for plots)."""
         with self._lock:
             n = min(self._total, self.capacity)
+            if until_s is not None:
+                n = self._first_after(until_s, n, strict=True)
             if n == 0:
                 return np.zeros((0, len(self.columns)))
             last_t = self._buf[self._physical(n - 1), 0]

@@ -196,7 +196,7 @@ class ChartPanel:
             )
         self._learn_len = -1
         self.window_s = DEFAULT_WINDOW_S
-        self.plotted_time = -1.0
+        self.plotted_time: tuple[float, float | None] = (-1.0, None)  # (now, scrubbed to)
         with self.live_tab:
             self.charts = add_charts(client)
             self.window = gui.add_slider(
@@ -275,28 +275,32 @@ class PlotSet:
         self.updates = 0
         self._law_cache: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]] = {}
 
-    def data(self, window_s: float) -> list[tuple[np.ndarray, ...]]:
-        """Each chart's data (CHARTS, then CONE_CHART) over the last window_s."""
-        rows = self.engine.telemetry.window(window_s, PLOT_POINTS)
+    def data(self, window_s: float, until_s: float | None = None) -> list[tuple[np.ndarray, ...]]:
+        """Each chart's data (CHARTS, then CONE_CHART) over the last window_s (before until_s:
+        the history scrubbed back to, app.viewer.scrub)."""
+        rows = self.engine.telemetry.window(window_s, PLOT_POINTS, until_s)
         out = [_chart_data(ch, rows, COL) for ch in CHARTS]
-        rows = self.engine.contact_telemetry.window(window_s, CONE_POINTS)
+        rows = self.engine.contact_telemetry.window(window_s, CONE_POINTS, until_s)
         return [*out, _chart_data(CONE_CHART, rows, CONTACT_COL)]
 
-    def update(self, panels: Sequence[ChartPanel], snap: Snapshot) -> None:
+    def update(
+        self, panels: Sequence[ChartPanel], snap: Snapshot, until_s: float | None = None
+    ) -> None:
         cache: dict[float, list[tuple[np.ndarray, ...]]] = {}
         self._law_cache = {}
+        shown = (snap.time_s, until_s)
         for panel in panels:
-            if snap.paused and panel.plotted_time == snap.time_s:
+            if snap.paused and panel.plotted_time == shown:
                 continue
             if panel.charts_episode != snap.episode:
                 panel.reset(snap.episode)
             w = panel.window_s
             if w not in cache:
-                cache[w] = self.data(w)
+                cache[w] = self.data(w, until_s)
             for handle, data in zip(panel.charts, cache[w], strict=True):
                 handle.data = data
             self._law_chart(panel, w)
-            panel.plotted_time = snap.time_s
+            panel.plotted_time = shown
         self.updates += 1
 
     def _law_chart(self, panel: ChartPanel, window_s: float) -> None:

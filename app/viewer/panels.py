@@ -11,6 +11,7 @@ from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import ChartPanel
 from grasplab.app.viewer.contacts import ContactView
 from grasplab.app.viewer.context import PanelContext
+from grasplab.app.viewer.scrub import Scrub
 from grasplab.app.viewer.sections.contacts import ContactsSection
 from grasplab.app.viewer.sections.controller import ControllerSection
 from grasplab.app.viewer.sections.drag import DragSection
@@ -32,6 +33,7 @@ class Panel:
         token: if set, controls stay disabled until this client enters it.
         learning: the learning jobs the panel follows.
         contact_view: how the 3D view draws the contacts (shared by every browser).
+        scrub: how far back the 3D view and the charts look (shared by every browser).
     """
 
     def __init__(
@@ -41,6 +43,7 @@ class Panel:
         token: str | None,
         learning: LearningJobs | None = None,
         contact_view: ContactView | None = None,
+        scrub: Scrub | None = None,
     ) -> None:
         self.client = client
         self.ctx = ctx = PanelContext(client, engine, token)
@@ -51,7 +54,7 @@ class Panel:
         with gui.add_folder("Status"):
             self.status = StatusSection(ctx, snap)
         with gui.add_folder("Run"):
-            self.run = RunSection(ctx, snap)
+            self.run = RunSection(ctx, snap, scrub or Scrub())
         with gui.add_folder("Grasp"):
             self.grasp = GraspSection(ctx, st)
         with gui.add_folder("Controller"):

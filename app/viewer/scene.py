@@ -22,6 +22,7 @@ from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import PlotSet, load_tab_icons
 from grasplab.app.viewer.contacts import ContactOverlay, ContactView
 from grasplab.app.viewer.panels import Panel
+from grasplab.app.viewer.scrub import Scrub
 
 log = logging.getLogger("grasplab.viewer")
 
@@ -108,6 +109,7 @@ class Viewer:
         self._nodes: dict[str, tuple[object, viser.MeshHandle]] = {}
         self._overlay: tuple[viser.LabelHandle, ContactOverlay] | None = None
         self.contact_view = ContactView()  # the panels' contact controls set it
+        self.scrub = Scrub()  # the panels' history slider sets it
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
@@ -240,6 +242,7 @@ class Viewer:
             token=self.token,
             learning=self.learning,
             contact_view=self.contact_view,
+            scrub=self.scrub,
         )
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
@@ -278,10 +281,11 @@ class Viewer:
                 if not self._panels:  # nobody watching
                     time.sleep(period)
                     continue
-                self._publish_poses(snap)
+                drawn, until_s = self.scrub.view(self.engine, snap)  # a kept frame, scrubbed
+                self._publish_poses(drawn)
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
-                    self.plots.update([p.plots for p in self.panels()], snap)
+                    self.plots.update([p.plots for p in self.panels()], snap, until_s)
                 if now >= next_gui:
                     next_gui = now + 1.0 / GUI_HZ
                     for panel in self.panels():

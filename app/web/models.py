@@ -201,6 +201,16 @@ class ExperimentIn(_Strict):
     spec: ExperimentFile = Field(None, description="the tables of an experiment file, as JSON")
 
 
+class ForkIn(_Strict):
+    """A moment of the history kept to continue from (app.live.history): a frame's tick, or
+    a time (the newest frame at or before it): one of the two."""
+
+    model_config = ConfigDict(**STRICT, json_schema_extra={"minProperties": 1, "maxProperties": 1})
+    # Absent rather than null, as ExperimentIn's keys (None: the default when not given).
+    tick: int = Field(None, ge=0, description="a frame's tick from the session's start")  # type: ignore[assignment]
+    time_s: float = Field(None, ge=0.0, description="simulated time, s")  # type: ignore[assignment]
+
+
 def _request_model(kind: str, cls: type) -> type[BaseModel]:
     """One perturbation request: its kind as the tag, then its own fields (no others)."""
     base = params_model(cls, f"{kind.capitalize()}Request", partial=False, also=("kind",))

@@ -5,8 +5,9 @@ from __future__ import annotations
 import asyncio
 from typing import Any
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Query, Request
 
+from grasplab.app.live.history import FRAME_TICKS
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
@@ -48,5 +49,49 @@ def router(lab: Lab) -> APIRouter:
         """Back to the open hand, settings kept: a new episode."""
         engine.reset()
         return run_dict()
+
+    @r.get("/api/run/history", responses=READ)
+    def get_history(
+        time_s: float | None = Query(
+            None, ge=0.0, description="a frame to return: the newest at or before it"
+        ),
+    ) -> dict[str, Any]:
+        """The history kept to scrub and fork from (app.live.history): every frame's tick and
+        simulated time (the last 60 s of this episode, of the branch a fork continues);
+        with time_s, that frame's body poses too."""
+        history = engine.history()
+        ticks, times = history.timeline()
+        out: dict[str, Any] = {
+            "frames": len(ticks),
+            "frame_period_s": FRAME_TICKS * engine.rig.world.dt,
+            "ticks": ticks.tolist(),
+            "time_s": times.tolist(),
+        }
+        frame = history.frame_at(time_s) if time_s is not None else None
+        if frame is not None:
+            model = engine.snapshot().model
+            out["frame"] = {
+                "tick": frame.tick,
+                "time_s": frame.time_s,
+                "bodies": [
+                    {"name": model.body(b).name, "pos_m": p.tolist(), "wxyz": q.tolist()}
+                    for b, (p, q) in enumerate(zip(frame.body_pos, frame.body_quat, strict=True))
+                ],
+            }
+        return out
+
+    @r.post(
+        "/api/run/forks",
+        status_code=201,
+        responses=WRITE | error_responses(409),
+        openapi_extra=body_of({"fork": models.ForkIn}),
+    )
+    async def post_fork(request: Request) -> dict[str, Any]:
+        """Continue from a frame of the history (its tick, or the newest at or before
+        time_s) with its exact state restored: a new episode, logged, so it replays (409:
+        no such frame kept)."""
+        body = validate(models.ForkIn, await read_json(request))
+        frame = await asyncio.to_thread(engine.fork, body.get("tick"), body.get("time_s"))
+        return {"forked_from": {"tick": frame.tick, "time_s": frame.time_s}, **run_dict()}
 
     return r
