@@ -16,7 +16,7 @@ import collections
 import copy
 import threading
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -24,9 +24,6 @@ import numpy as np
 from grasplab.app.live.commands import Command, Fork, SetDrag, SetRecording, SetRun, Step
 from grasplab.app.live.records import ConflictError
 from grasplab.app.rig import Rig
-
-if TYPE_CHECKING:
-    from grasplab.app.live.lab import LiveLab
 
 HISTORY_S = 60.0  # simulated time kept behind the newest tick
 FRAME_TICKS = 40  # a pose frame every 20 ms at 2 kHz: above the viewer's 40 Hz pose rate
@@ -44,6 +41,15 @@ SETTINGS = (
     "preset",
     "references_cmd",
 )
+
+
+class LiveLab(Protocol):
+    """What the history reads and restores of app.live.lab.LiveLab (which imports this
+    module), beside the SETTINGS it sets back."""
+
+    rig: Rig
+    ticks: int
+    log: list[tuple[int, Command]]
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import collections
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from grasplab.core.params import ParamValue, params_dict
 from grasplab.sim.contacts import Contacts
 
 if TYPE_CHECKING:
-    from grasplab.app.live.lab import LiveLab
+    from grasplab.app.rig import Rig
 
 
 class EngineError(RuntimeError):
@@ -60,7 +60,7 @@ class Settings:
     references: str = "planner"  # where x_ds comes from
 
     @staticmethod
-    def of(lab: LiveLab, version: int) -> Settings:
+    def of(lab: Chooser, version: int) -> Settings:
         rig = lab.rig
         return Settings(
             version=version,
@@ -76,6 +76,19 @@ class Settings:
             scene_version=lab.scene_version,
             references=rig.references.source,
         )
+
+
+class Chooser(Protocol):
+    """What Settings are read from (app.live.lab.LiveLab, which imports this module)."""
+
+    rig: Rig
+    controller_name: str
+    preset: str | None
+    slip_enabled: bool
+    scene_version: int
+
+    @property
+    def slip_params(self) -> Any: ...
 
 
 @dataclass(frozen=True)
