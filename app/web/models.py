@@ -25,6 +25,7 @@ from pydantic_core import core_schema
 from grasplab.app.batch.learningspec import LearningSpec
 from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.experiments.document import ExperimentFile
+from grasplab.app.experiments.schema import integer
 from grasplab.app.experiments.spec import catalogue
 from grasplab.app.live.settings import (
     LAB_REFERENCE_SOURCES,
@@ -201,14 +202,18 @@ class ExperimentIn(_Strict):
     spec: ExperimentFile = Field(None, description="the tables of an experiment file, as JSON")
 
 
+_Tick: Any = integer(0)  # 2.0 taken as 2: JSON Schema's integer allows it
+_Seconds: Any = Annotated[float, Field(ge=0.0)]
+
+
 class ForkIn(_Strict):
     """A moment of the history kept to continue from (app.live.history): a frame's tick, or
     a time (the newest frame at or before it): one of the two."""
 
     model_config = ConfigDict(**STRICT, json_schema_extra={"minProperties": 1, "maxProperties": 1})
     # Absent rather than null, as ExperimentIn's keys (None: the default when not given).
-    tick: int = Field(None, ge=0, description="a frame's tick from the session's start")  # type: ignore[assignment]
-    time_s: float = Field(None, ge=0.0, description="simulated time, s")  # type: ignore[assignment]
+    tick: _Tick = Field(None, description="a frame's tick, from the session's start")
+    time_s: _Seconds = Field(None, description="simulated time, s")
 
 
 def _request_model(kind: str, cls: type) -> type[BaseModel]:

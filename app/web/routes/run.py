@@ -50,7 +50,7 @@ def router(lab: Lab) -> APIRouter:
         engine.reset()
         return run_dict()
 
-    @r.get("/api/run/history", responses=READ)
+    @r.get("/api/run/history", responses=READ | error_responses(422))
     def get_history(
         time_s: float | None = Query(
             None, ge=0.0, description="a frame to return: the newest at or before it"
