@@ -300,6 +300,14 @@ class Lab:
         rows = np.asarray(d["rows"], dtype=float).reshape(-1, len(columns))
         return Telemetry(int(d["episode"]), columns, rows)
 
+    def contact_telemetry(self, since: float = -1.0) -> Telemetry:
+        """The contact ring (this episode's last 60 s at the snapshot rate): per fingertip,
+        its contacts' most friction-cone use beside the slip detector's output."""
+        d = self.request("GET", "/api/telemetry/contacts", params={"since": since})
+        columns = tuple(d["columns"])
+        rows = np.asarray(d["rows"], dtype=float).reshape(-1, len(columns))
+        return Telemetry(int(d["episode"]), columns, rows)
+
     def recording(self) -> Json:
         return dict(self.request("GET", "/api/recording"))
 

@@ -199,6 +199,18 @@ def test_recording_downloads_as_csv(lab: Lab) -> None:
     assert text[0].startswith("time_s,") and len(text) == rec["rows"] + 1
 
 
+def test_the_contact_ring_gives_each_fingertips_cone_use_and_slip_signal(lab: Lab) -> None:
+    s = wait_for(lab, lambda s: s["grasp"]["released"] and s["time_s"] > 1.5)
+    tel = lab.contact_telemetry(since=s["time_s"] - 0.5)
+    assert tel.columns[0] == "time_s" and "cone_use_thumb" in tel.columns
+    assert "slip_signal_middle" in tel.columns and len(tel.rows) > 5
+    assert np.all(np.diff(tel["time_s"]) > 0)
+    held = tel["cone_use_index"]
+    assert np.all((held > 0.0) & (held <= 1.0 + 1e-9))  # a held pad sits inside its cone
+    csv = lab.request("GET", "/api/telemetry/contacts", params={"format": "csv"})
+    assert csv.splitlines()[0].split(",") == list(tel.columns)
+
+
 def test_websocket_streams_telemetry(server: Served) -> None:
     url = server.url.replace("http", "ws") + "/api/telemetry/stream?every=20"
     with connect(url, open_timeout=10) as ws:

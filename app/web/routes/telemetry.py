@@ -9,7 +9,7 @@ from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response, WebSocket, WebSocketDisconnect
 
-from grasplab.app.live.telemetry import to_csv
+from grasplab.app.live.telemetry import CONTACT_COLUMNS, to_csv
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import Lab, json_response
@@ -47,6 +47,27 @@ def router(lab: Lab) -> APIRouter:
             {
                 "episode": engine.snapshot().episode,
                 "columns": list(SERIES_COLUMNS),
+                "rows": rows.tolist(),
+            }
+        )
+
+    @r.get("/api/telemetry/contacts", responses=CSV_AND_JSON | error_responses(422, 503))
+    async def get_contact_telemetry(
+        since: float = Query(-1.0, description="simulated time, s; rows after it"),
+        format: Literal["json", "csv"] = Query("json"),
+    ) -> Response:
+        """The contact ring (the last 60 s of this episode at the snapshot rate): per sensed
+        fingertip, the most friction-cone use |f_t| / (mu f_n) of its contacts beside the
+        slip detector's output (app.live.telemetry.CONTACT_COLUMNS)."""
+        if not math.isfinite(since):
+            raise ParamError(f"since: {since!r} is not a finite number; allowed any finite time, s")
+        rows = engine.contact_telemetry.since(since)
+        if format == "csv":
+            return Response(to_csv(CONTACT_COLUMNS, rows), media_type="text/csv")
+        return json_response(
+            {
+                "episode": engine.snapshot().episode,
+                "columns": list(CONTACT_COLUMNS),
                 "rows": rows.tolist(),
             }
         )
