@@ -69,6 +69,7 @@ class World:
         # Where the FSRs sit and where a giving wall meets the pads (sim.caps).
         self.fsr_places, self.wall_axes, self.skin_places = touch_places(cfg, plan)
         xml = scene_xml(cfg, plan, self.fsr_places, self.wall_axes, self.skin_places)
+        self.xml = xml  # the scene as MJCF (app.export writes it into a recording)
         self.model = mujoco.MjModel.from_xml_string(xml)
         check_sensor_layout(self.model, len(self.wall_axes))
         self.data = mujoco.MjData(self.model)

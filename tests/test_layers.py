@@ -20,9 +20,10 @@ MAY_IMPORT: dict[str, tuple[str, ...]] = {
     "app.experiments": ("core", "sim", "controllers", "app.rig", "app.batch"),
     "app.live": ("core", "sim", "controllers", "app.rig", "app.batch"),
     "app.viewer": ("core", "sim", "controllers", "app.rig", "app.batch", "app.live"),
+    "app.export": ("core", "sim", "controllers", "app.rig", "app.batch", "app.live"),
     "app.web": (
         *("core", "sim", "controllers", "app.rig", "app.batch"),
-        *("app.experiments", "app.live", "app.viewer"),
+        *("app.experiments", "app.live", "app.viewer", "app.export"),
     ),
     "app.cli": ("core", "sim", "controllers", "app"),
     "app": ("core", "sim", "controllers"),  # app/__init__.py

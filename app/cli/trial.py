@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import Any
 
 from grasplab.app.batch.trialspec import TrialSpec
@@ -66,9 +67,10 @@ def add_commands(sub: Any) -> None:
 
     rp = sub.add_parser("replay", help="re-run a live session (GET /api/session) headless")
     rp.set_defaults(run=run_replay)
-    rp.add_argument("file", help="a session file")
+    rp.add_argument("file", help="a session file, or a recording (.mcap) that carries one")
     rp.add_argument("--json", action="store_true", help="a summary as one JSON object")
     rp.add_argument("--csv", metavar="FILE", help="write every tick's row")
+    rp.add_argument("--record", metavar="FILE.mcap", help="write the replay as MCAP (Foxglove)")
 
     pr = sub.add_parser("presets", help="list the named law configurations")
     pr.set_defaults(run=run_presets)
@@ -112,21 +114,30 @@ def run_trial_command(args: argparse.Namespace) -> int:
 
 
 def run_replay(args: argparse.Namespace) -> int:
+    from grasplab.app.export import mcap
     from grasplab.app.live.session import Session, replay
     from grasplab.app.live.telemetry import to_csv
     from grasplab.app.rig import SERIES_COLUMNS
 
+    recorded = None  # a recording's metadata: its stretch of ticks and their hash
     try:
-        with open(args.file) as fh:
-            session = Session.from_dict(json.load(fh))
+        if args.file.endswith(".mcap"):
+            recorded = mcap.read(args.file)
+            session = Session.from_dict(recorded.session)
+        else:
+            with open(args.file) as fh:
+                session = Session.from_dict(json.load(fh))
     except (OSError, ValueError) as e:  # ParamError is a ValueError, and so is bad JSON
         return fail(f"{args.file}: {e}")
     result = replay(session)
     if args.csv:
         with open(args.csv, "w") as fh:
             fh.write(to_csv(SERIES_COLUMNS, result.rows))
+    if args.record:
+        written = mcap.write(args.record, mcap.from_replay(result, session))
+        print(f"recorded {written['path']}: {written['bytes']} bytes", file=sys.stderr)
     lab = result.lab
-    summary = {
+    summary: dict[str, object] = {
         "ticks": session.ticks,
         "commands": len(session.commands),
         "time_s": lab.rig.world.time_s,
@@ -136,12 +147,17 @@ def run_replay(args: argparse.Namespace) -> int:
         "failure_reason": lab.rig.recorder.m.failure_reason,
         "errors": result.errors,
     }
+    if recorded is not None:
+        first, n = int(recorded.meta["first_tick"]), int(recorded.meta["ticks"])
+        again = mcap.trajectory_hash(result.rows[first : first + n])
+        summary["trajectory_sha256"] = again
+        summary["hash_matches"] = again == recorded.meta["trajectory_sha256"]
     if args.json:
         print(json.dumps(summary))
     else:
         for k, v in summary.items():
             print(f"{k:16s} {v}")
-    return 1 if result.errors else 0
+    return 1 if result.errors or summary.get("hash_matches") is False else 0
 
 
 def run_presets(args: argparse.Namespace) -> int:

@@ -88,6 +88,7 @@ class Engine(EngineControls):
         self._recording: list[np.ndarray] | None = None
         self._recorded: list[np.ndarray] = []
         self._recorded_rows = 0
+        self.recorded_from = 0
         self._paused = False
         self._speed = 1.0
         self._pending_steps = 0
@@ -201,6 +202,7 @@ class Engine(EngineControls):
             if cmd.active and self._recording is None:
                 self._recorded, self._recorded_rows = [], 0
                 self._recording = self._recorded
+                self.recorded_from = self.lab.ticks  # the tick of the first row recorded
             elif not cmd.active:
                 self._recording = None
         else:

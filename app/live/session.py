@@ -14,6 +14,7 @@ import numpy as np
 
 from grasplab import __version__
 from grasplab.app.live import commands as c
+from grasplab.app.live.history import FRAME_TICKS, Frame
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.core.params import ParamError
 
@@ -83,6 +84,7 @@ class Replay:
     rows: np.ndarray
     lab: LiveLab
     errors: list[str]
+    frames: list[Frame] = field(default_factory=list)  # every body's pose every FRAME_TICKS
 
 
 def replay(session: Session) -> Replay:
@@ -96,6 +98,7 @@ def replay(session: Session) -> Replay:
     rows = np.zeros((session.ticks, len(SERIES_COLUMNS)))
     pending = list(session.commands)
     errors: list[str] = []
+    frames: list[Frame] = []
     i = 0
     for n in range(session.ticks):
         while i < len(pending) and pending[i][0] == n:
@@ -109,4 +112,6 @@ def replay(session: Session) -> Replay:
                 errors.append(f"tick {n}: {cmd.kind}: {e}")
         lab.tick()
         lab.rig.write_row(rows[n])
-    return Replay(rows, lab, errors)
+        if lab.ticks % FRAME_TICKS == 0:
+            frames.append(lab.history.frames[-1])  # the frame the tick just kept
+    return Replay(rows, lab, errors, frames)

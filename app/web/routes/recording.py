@@ -2,15 +2,26 @@
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 from fastapi import APIRouter, Response
 
+from grasplab.app.export import mcap
+from grasplab.app.live.records import ConflictError, EngineError
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.app.web import models
+from grasplab.app.web.errors import error_responses
 from grasplab.app.web.routes.common import READ, WRITE, Lab
 
+MCAP: dict[int | str, dict[str, Any]] = {
+    200: {
+        "description": "the recording as an MCAP file",
+        "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}},
+    },
+    **error_responses(409, 503),
+}
 CSV: dict[int | str, dict[str, Any]] = {
     200: {
         "description": "the recorded rows",
@@ -40,6 +51,28 @@ def router(lab: Lab) -> APIRouter:
             to_csv(SERIES_COLUMNS, engine.recorded()),
             media_type="text/csv",
             headers={"Content-Disposition": 'attachment; filename="grasplab-recording.csv"'},
+        )
+
+    @r.get("/api/recording.mcap", response_class=Response, responses=MCAP)
+    async def get_recording_mcap() -> Response:
+        """The recording as MCAP for Foxglove and PlotJuggler (app.export.mcap): the rows as
+        recorded, every body's pose and the events from a headless replay of the session
+        in a worker, and the session itself, so `grasplab replay FILE.mcap` re-runs it
+        (409: nothing recorded; 503: no workers)."""
+        session = await asyncio.to_thread(engine.session)
+        first = engine.recorded_from
+        rows = engine.recorded()[: max(0, session.ticks - first)]
+        if len(rows) == 0:
+            raise ConflictError("recording: nothing recorded; PUT /api/recording first")
+        if lab.experiments is None:
+            raise EngineError("recording: no workers to export it (serve starts them)")
+        lane = lab.experiments.lane.pool.lane("export")
+        future = lane.submit(mcap.session_mcap, session.to_dict(), rows, first)
+        data = await asyncio.wrap_future(future)
+        return Response(
+            data,
+            media_type="application/octet-stream",
+            headers={"Content-Disposition": 'attachment; filename="grasplab-recording.mcap"'},
         )
 
     return r

@@ -1,0 +1,1 @@
+"""Recordings in open formats: MCAP for Foxglove and PlotJuggler (app.export.mcap)."""
