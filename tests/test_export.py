@@ -114,8 +114,13 @@ def test_a_live_recording_with_a_push_downloads_as_mcap_and_replays_to_its_hash(
         out = tmp_path / "live.mcap"
         out.write_bytes(r.content)
         times, _, meta, _ = _read(out)
-        assert meta["replay_matches"] == "true"  # the headless replay gave the same rows
         assert len(times["/hand/slip"]) == int(meta["ticks"]) > 3000
+        assert len(times["/tf"]) >= int(meta["ticks"]) // FRAME_TICKS - 1  # the poses kept
+        kinds = set()
+        with open(out, "rb") as fh:
+            for _, _, m in make_reader(fh).iter_messages(topics=["/events"]):
+                kinds.add(json.loads(m.data)["name"])
+        assert "perturb" in kinds
         assert main(["replay", str(out), "--json"]) == 0
         assert json.loads(capsys.readouterr().out)["hash_matches"] is True
     finally:

@@ -19,8 +19,8 @@ MAY_IMPORT: dict[str, tuple[str, ...]] = {
     "app.batch": ("core", "sim", "controllers", "app.rig"),
     "app.experiments": ("core", "sim", "controllers", "app.rig", "app.batch"),
     "app.live": ("core", "sim", "controllers", "app.rig", "app.batch"),
-    "app.viewer": ("core", "sim", "controllers", "app.rig", "app.batch", "app.live"),
     "app.export": ("core", "sim", "controllers", "app.rig", "app.batch", "app.live"),
+    "app.viewer": ("core", "sim", "controllers", "app.rig", "app.batch", "app.live", "app.export"),
     "app.web": (
         *("core", "sim", "controllers", "app.rig", "app.batch"),
         *("app.experiments", "app.live", "app.viewer", "app.export"),

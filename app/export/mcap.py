@@ -11,18 +11,22 @@ MJCF), so `grasplab replay FILE.mcap` re-runs it and says whether the hash match
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import tempfile
 from collections.abc import Sequence
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from grasplab.app.live.session import Replay, Session, replay
+from grasplab.app.live.engine import Engine
+from grasplab.app.live.history import Frame
+from grasplab.app.live.lab import LiveLab
+from grasplab.app.live.records import ConflictError
+from grasplab.app.live.session import Replay, Session
 from grasplab.app.rig import SERIES_COLUMNS
 
 FORMAT = "grasplab-mcap/1"
@@ -227,35 +231,62 @@ def write(path: str | Path, rec: Recording, extra: dict[str, str] | None = None)
     return {"path": str(path), "bytes": Path(path).stat().st_size, "messages": counts, **meta}
 
 
+def _events(
+    events: list[tuple[float, str, str]], session: Session, rows: np.ndarray, first_tick: int
+) -> list[tuple[float, str, str]]:
+    """The lab's events within the rows' times, with the commands applied meanwhile (pushes,
+    law switches, gains, drags: at the time of their tick), in time order."""
+    t0, t1 = (float(rows[0, 0]), float(rows[-1, 0])) if len(rows) else (0.0, -1.0)
+    out = [e for e in events if t0 <= e[0] <= t1]
+    for tick, cmd in session.commands:
+        if first_tick <= tick < first_tick + len(rows) and cmd.kind not in QUIET_KINDS:
+            fields = {k: v for k, v in cmd.to_dict().items() if k != "kind"}
+            out.append((float(rows[tick - first_tick, 0]), cmd.kind, json.dumps(fields)))
+    return sorted(out, key=lambda e: e[0])
+
+
 def from_replay(
     result: Replay, session: Session, first_tick: int = 0, ticks: int | None = None
 ) -> Recording:
     """The recording of a replayed session's ticks [first_tick, first_tick + ticks): its rows,
     the poses kept meanwhile, the events of that stretch."""
     end = len(result.rows) if ticks is None else first_tick + ticks
-    rows = result.rows[first_tick:end]
-    poses = [
-        Pose(f.time_s, f.body_pos, f.body_quat) for f in result.frames if first_tick < f.tick <= end
-    ]
-    t0, t1 = (float(rows[0, 0]), float(rows[-1, 0])) if len(rows) else (0.0, -1.0)
-    lab = result.lab
+    return _recording(result.lab, session, result.rows[first_tick:end], result.frames, first_tick)
+
+
+def live_recording(engine: Engine, lane: Executor) -> Future[bytes]:
+    """The live lab's recording as MCAP, written in lane (a worker): the rows and the poses
+    kept while it ran, the events and commands of its stretch, the session to replay it.
+
+    Raises:
+        ConflictError: nothing recorded.
+    """
+    session = engine.session()
+    first = engine.recorded_from
+    rows = engine.recorded()[: max(0, session.ticks - first)]  # what the session covers
+    if len(rows) == 0:
+        raise ConflictError("recording: nothing recorded; PUT /api/recording first")
+    rec = _recording(engine.lab, session, rows, engine.recorded_poses(), first)
+    return lane.submit(to_bytes, rec)
+
+
+def _recording(
+    lab: LiveLab, session: Session, rows: np.ndarray, frames: Sequence[Frame], first_tick: int
+) -> Recording:
+    end = first_tick + len(rows)
     with lab.lock:
-        events = [(e.time_s, e.kind, e.message) for e in lab.events if t0 <= e.time_s <= t1]
-    # The commands applied (pushes, law switches, gains, drags) at the time of their tick.
-    for tick, cmd in session.commands:
-        if first_tick <= tick < end and cmd.kind not in QUIET_KINDS:
-            fields = {k: v for k, v in cmd.to_dict().items() if k != "kind"}
-            events.append((float(rows[tick - first_tick, 0]), cmd.kind, json.dumps(fields)))
+        events = [(e.time_s, e.kind, e.message) for e in lab.events]
     release = lab.rig.release_s  # the scene letting go of the object (the last episode's)
-    if release is not None and t0 <= release <= t1:
+    if release is not None:
         events.append((release, "release", "the scene let go of the object"))
-    events.sort(key=lambda e: e[0])
     model = lab.rig.world.model
     return Recording(
         rows=rows,
-        poses=poses,
+        poses=[
+            Pose(f.time_s, f.body_pos, f.body_quat) for f in frames if first_tick < f.tick <= end
+        ],
         body_names=[model.body(b).name for b in range(model.nbody)],
-        events=events,
+        events=_events(events, session, rows, first_tick),
         session=session.to_dict(),
         first_tick=first_tick,
         seed=int(session.start["seed"]),
@@ -264,18 +295,11 @@ def from_replay(
     )
 
 
-def session_mcap(session: dict[str, Any], rows: np.ndarray, first_tick: int) -> bytes:
-    """A live recording as MCAP (in a worker: it re-simulates the session headless for the
-    poses, which the live lab keeps for a minute only): the recorded rows as they were, the
-    replay's poses and events; metadata replay_matches says whether the replay's rows of that
-    stretch were the same, bit for bit."""
-    s = Session.from_dict(session)
-    result = replay(s)
-    rec = from_replay(result, s, first_tick, len(rows))
-    same = np.array_equal(rec.rows, rows)
+def to_bytes(rec: Recording) -> bytes:
+    """rec as an MCAP file's bytes (in a worker: 4 messages a tick take a while)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "recording.mcap"
-        write(path, dataclasses.replace(rec, rows=rows), {"replay_matches": str(same).lower()})
+        write(path, rec)
         return path.read_bytes()
 
 

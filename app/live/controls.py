@@ -35,6 +35,8 @@ class EngineControls:
     _wake: threading.Event  # set with each job: the pacing sleep ends for it
     _lock: threading.Lock
     _recorded: list[np.ndarray]
+    recorded_from: int  # the tick of the recording's first row
+    recorded_frames: list[Frame]
 
     @property
     def running(self) -> bool:
@@ -217,6 +219,11 @@ class EngineControls:
         if not parts:
             return np.zeros((0, len(SERIES_COLUMNS)))
         return np.concatenate(parts)
+
+    def recorded_poses(self) -> list[Frame]:
+        """The history's pose frames taken while the recording ran (every FRAME_TICKS)."""
+        with self._lock:
+            return list(self.recorded_frames)
 
     def session(self) -> Session:
         """The session so far: seed, start settings and the log of applied commands."""

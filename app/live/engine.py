@@ -21,6 +21,7 @@ import numpy as np
 
 from grasplab.app.live import commands as c
 from grasplab.app.live.controls import EngineControls, Job
+from grasplab.app.live.history import Frame
 from grasplab.app.live.lab import LIVE_SAFETY, LiveLab, build_world
 from grasplab.app.live.quality import QualityWorker
 from grasplab.app.live.records import (
@@ -89,6 +90,7 @@ class Engine(EngineControls):
         self._recorded: list[np.ndarray] = []
         self._recorded_rows = 0
         self.recorded_from = 0
+        self.recorded_frames: list[Frame] = []
         self._paused = False
         self._speed = 1.0
         self._pending_steps = 0
@@ -203,6 +205,7 @@ class Engine(EngineControls):
                 self._recorded, self._recorded_rows = [], 0
                 self._recording = self._recorded
                 self.recorded_from = self.lab.ticks  # the tick of the first row recorded
+                self.recorded_frames = []  # the history's pose frames meanwhile
             elif not cmd.active:
                 self._recording = None
         else:
@@ -317,9 +320,14 @@ class Engine(EngineControls):
         self._health.ticks += done
         self.telemetry.append(rows[first:done])
         if self._recording is not None and done > first:
+            frames = lab.history.frames
             with self._lock:
                 self._recording.append(rows[first:done].copy())
                 self._recorded_rows += done - first
+                if frames and (
+                    not self.recorded_frames or frames[-1] is not self.recorded_frames[-1]
+                ):
+                    self.recorded_frames.append(frames[-1])  # a chunk (10 ticks) adds at most one
             if self._recorded_rows * lab.rig.world.dt >= RECORDING_MAX_S:
                 self._recording = None
                 lab.event("recording", f"recording stopped at its {RECORDING_MAX_S:.0f} s limit")

@@ -4,6 +4,8 @@ in line with the engine, so a change made in one browser or over HTTP shows in a
 
 from __future__ import annotations
 
+from concurrent.futures import Executor
+
 import viser
 
 from grasplab.app.batch.learning_jobs import LearningJobs
@@ -32,6 +34,7 @@ class Panel:
         engine: the live engine.
         token: if set, controls stay disabled until this client enters it.
         learning: the learning jobs the panel follows.
+        export: where the Record folder's MCAP download is made (a worker lane).
         contact_view: how the 3D view draws the contacts (shared by every browser).
         scrub: how far back the 3D view and the charts look (shared by every browser).
     """
@@ -42,6 +45,7 @@ class Panel:
         engine: Engine,
         token: str | None,
         learning: LearningJobs | None = None,
+        export: Executor | None = None,
         contact_view: ContactView | None = None,
         scrub: Scrub | None = None,
     ) -> None:
@@ -68,7 +72,7 @@ class Panel:
         with gui.add_folder("Drag"):
             self.drag = DragSection(ctx)
         with gui.add_folder("Record"):
-            self.record = RecordSection(ctx)
+            self.record = RecordSection(ctx, export)
         with gui.add_folder("Contacts"):
             self.contacts = ContactsSection(gui, contact_view or ContactView())
         self.plots = ChartPanel(client, snap)

@@ -10,6 +10,7 @@ import functools
 import logging
 import threading
 import time
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import mujoco
@@ -90,9 +91,11 @@ class Viewer:
         port: int = 8080,
         token: str | None = None,
         learning: LearningJobs | None = None,
+        export: Executor | None = None,
     ) -> None:
         self.engine = engine
         self.learning = learning
+        self.export = export  # where the Record folder's MCAP download is made
         self.token = token
         self.server = viser.ViserServer(host=host, port=port, label="grasplab", verbose=False)
         self.port = self.server.get_port()
@@ -241,6 +244,7 @@ class Viewer:
             self.engine,
             token=self.token,
             learning=self.learning,
+            export=self.export,
             contact_view=self.contact_view,
             scrub=self.scrub,
         )

@@ -6,6 +6,7 @@ check as a dependency (app/web/auth.py).
 
 from __future__ import annotations
 
+from concurrent.futures import Executor
 from importlib import resources
 
 from fastapi import Depends, FastAPI
@@ -54,6 +55,7 @@ def create_app(
     *,
     token: str | None = None,
     viser_port: int | None = None,
+    export: Executor | None = None,
 ) -> FastAPI:
     """The FastAPI app around a running engine. With a token, every state-changing request
     needs it (header `Authorization: Bearer <token>` or `X-Grasplab-Token`)."""
@@ -64,7 +66,7 @@ def create_app(
         dependencies=[Depends(token_guard(token))],
     )
     errors.install(app)
-    lab = Lab(engine, jobs, learning, experiments, comparisons)
+    lab = Lab(engine, jobs, learning, experiments, comparisons, export)
 
     @app.get("/", include_in_schema=False)
     def index() -> HTMLResponse:

@@ -84,7 +84,10 @@ def build_lab(
     learning = LearningJobs(pool)
     experiments = ExperimentJobs(pool, results)
     comparisons = ComparisonJobs(pool)
-    viewer = Viewer(engine, host=host, port=viser_port, token=token, learning=learning)
+    export = pool.lane("export")  # recordings made into MCAP (app.export)
+    viewer = Viewer(
+        engine, host=host, port=viser_port, token=token, learning=learning, export=export
+    )
     viewer.start()
     app = create_app(
         engine,
@@ -94,6 +97,7 @@ def build_lab(
         comparisons,
         token=token,
         viser_port=viewer.port,
+        export=export,
     )
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", ws="websockets-sansio")
     engine.start(wait=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +35,7 @@ class Lab:
     learning: LearningJobs | None = None
     experiments: ExperimentJobs | None = None
     comparisons: ComparisonJobs | None = None
+    export: Executor | None = None  # where recordings are made into files (app.export)
 
 
 def json_response(data: Any) -> Response:

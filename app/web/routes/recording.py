@@ -8,7 +8,7 @@ from typing import Any
 from fastapi import APIRouter, Response
 
 from grasplab.app.export import mcap
-from grasplab.app.live.records import ConflictError, EngineError
+from grasplab.app.live.records import EngineError
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS
 from grasplab.app.web import models
@@ -59,15 +59,9 @@ def router(lab: Lab) -> APIRouter:
         recorded, every body's pose and the events from a headless replay of the session
         in a worker, and the session itself, so `grasplab replay FILE.mcap` re-runs it
         (409: nothing recorded; 503: no workers)."""
-        session = await asyncio.to_thread(engine.session)
-        first = engine.recorded_from
-        rows = engine.recorded()[: max(0, session.ticks - first)]
-        if len(rows) == 0:
-            raise ConflictError("recording: nothing recorded; PUT /api/recording first")
-        if lab.experiments is None:
+        if lab.export is None:
             raise EngineError("recording: no workers to export it (serve starts them)")
-        lane = lab.experiments.lane.pool.lane("export")
-        future = lane.submit(mcap.session_mcap, session.to_dict(), rows, first)
+        future = await asyncio.to_thread(mcap.live_recording, engine, lab.export)
         data = await asyncio.wrap_future(future)
         return Response(
             data,
