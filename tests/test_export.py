@@ -92,6 +92,22 @@ def test_replaying_an_mcap_resimulates_it_and_checks_the_hash(
     assert main(["replay", str(session_file.with_suffix(".mcap"))]) != 0  # no such file
 
 
+def test_a_recorded_trial_reruns_from_its_file_to_the_same_hash(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "trial.mcap"
+    args = ["--object", "cup", "--preset", "seed000", "--pushes", "1", "--duration", "2.0"]
+    assert main(["trial", *args, "--seed", "3", "--record", str(out)]) == 0
+    capsys.readouterr()
+    times, _, meta, attached = _read(out)
+    assert attached == {mcap.TRIAL_ATTACHMENT, mcap.SCENE_ATTACHMENT} and meta["seed"] == "3"
+    assert len(times["/hand/fingertip_force"]) == int(meta["ticks"]) == 4000
+    assert len(times["/tf"]) == 4000 // FRAME_TICKS
+    assert main(["replay", str(out), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["trial"] is True and again["hash_matches"] is True
+
+
 @pytest.mark.slow
 def test_a_live_recording_with_a_push_downloads_as_mcap_and_replays_to_its_hash(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]

@@ -37,6 +37,8 @@ class TrialResult:
     references: str = "planner"
     # Each perturbation's slip and the grasp's answer to it (app.rig.events.SlipEvent).
     perturbation_events: list[SlipEvent] = field(default_factory=list)
+    # A recorded trial's body poses every POSE_EVERY ticks: (time_s, xpos, xquat wxyz).
+    poses: list[tuple[float, np.ndarray, np.ndarray]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self.metrics)
@@ -74,12 +76,16 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
     assert var is not None
     series = np.zeros((trial.max_ticks, len(SERIES_COLUMNS))) if record else None
     law_rows: list[tuple[float, dict[str, object]]] = []
+    poses: list[tuple[float, np.ndarray, np.ndarray]] = []
+    d = world.data
     try:
         for n in trial.ticks():
             if series is not None:
                 rig.write_row(series[n])
                 if n % LAW_TRACE_EVERY == 0:  # the law's state is pure: reading it is free
                     law_rows.append((world.time_s, numeric_state(rig.controller.state())))
+                if (n + 1) % POSE_EVERY == 0:
+                    poses.append((world.time_s, d.xpos.copy(), d.xquat.copy()))
     except DivergenceError as e:
         metrics = rig.recorder.m
         metrics.outcome = "diverged"
@@ -112,10 +118,12 @@ def run_trial(spec: TrialSpec, record: bool = False) -> TrialResult:
         tuple(rig.obs.drive_pos.tolist()),
         rig.references.source,
         list(rig.slip_events.finish()),
+        poses,
     )
 
 
 LAW_TRACE_EVERY = 20  # ticks between two samples of the law's state in a recorded trial (10 ms)
+POSE_EVERY = 40  # ticks between two pose samples of a recorded trial (20 ms, as the live history)
 LAW_PREFIX = "law."  # the law-state columns of a recorded series (law.time_s their clock)
 
 

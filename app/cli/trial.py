@@ -63,6 +63,7 @@ def add_commands(sub: Any) -> None:
     t.add_argument("--no-variability", action="store_true", help="the same as --variability none")
     t.add_argument("--json", action="store_true", help="one JSON object on stdout")
     t.add_argument("--csv", metavar="FILE", help="write the full time series")
+    t.add_argument("--record", metavar="FILE.mcap", help="write the trial as MCAP (Foxglove)")
     t.set_defaults(declared=spec_options(t, TrialSpec, flags=TRIAL_FLAGS))
 
     rp = sub.add_parser("replay", help="re-run a live session (GET /api/session) headless")
@@ -98,11 +99,16 @@ def run_trial_command(args: argparse.Namespace) -> int:
             cpg=args.cpg,
             references_from=args.references_from,
         )
-        result = run_trial(spec, record=args.csv is not None)
+        result = run_trial(spec, record=args.csv is not None or args.record is not None)
     except ParamError as e:
         return fail(str(e))
     if args.csv and result.series is not None:
         write_csv(result, args.csv)
+    if args.record:
+        from grasplab.app.export import mcap
+
+        written = mcap.write(args.record, mcap.from_trial(result))
+        print(f"recorded {written['path']}: {written['bytes']} bytes", file=sys.stderr)
     d = result.to_dict()
     if args.json:
         print(json.dumps(d))
@@ -123,6 +129,9 @@ def run_replay(args: argparse.Namespace) -> int:
     try:
         if args.file.endswith(".mcap"):
             recorded = mcap.read(args.file)
+            if recorded.trial is not None:
+                return _rerun_trial(recorded, args.json)
+            assert recorded.session is not None
             session = Session.from_dict(recorded.session)
         else:
             with open(args.file) as fh:
@@ -158,6 +167,32 @@ def run_replay(args: argparse.Namespace) -> int:
         for k, v in summary.items():
             print(f"{k:16s} {v}")
     return 1 if result.errors or summary.get("hash_matches") is False else 0
+
+
+def _rerun_trial(recorded: Any, as_json: bool) -> int:
+    """A recorded trial run again from its spec; whether its trajectory's hash matches."""
+    import numpy as np
+
+    from grasplab.app.batch.trial import run_trial
+    from grasplab.app.export import mcap
+    from grasplab.app.rig import SERIES_COLUMNS
+
+    result = run_trial(mcap.trial_spec(recorded.trial), record=True)
+    assert result.series is not None
+    again = mcap.trajectory_hash(np.column_stack([result.series[c] for c in SERIES_COLUMNS]))
+    summary = {
+        "trial": True,
+        "ticks": len(result.series["time_s"]),
+        "outcome": result.metrics.outcome,
+        "trajectory_sha256": again,
+        "hash_matches": again == recorded.meta["trajectory_sha256"],
+    }
+    if as_json:
+        print(json.dumps(summary))
+    else:
+        for k, v in summary.items():
+            print(f"{k:18s} {v}")
+    return 0 if summary["hash_matches"] else 1
 
 
 def run_presets(args: argparse.Namespace) -> int:

@@ -11,6 +11,7 @@ MJCF), so `grasplab replay FILE.mcap` re-runs it and says whether the hash match
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import tempfile
@@ -22,6 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from grasplab import __version__
+from grasplab.app.batch.protocol import Trial
+from grasplab.app.batch.trial import TrialResult
+from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.app.live.engine import Engine
 from grasplab.app.live.history import Frame
 from grasplab.app.live.lab import LiveLab
@@ -30,7 +35,8 @@ from grasplab.app.live.session import Replay, Session
 from grasplab.app.rig import SERIES_COLUMNS
 
 FORMAT = "grasplab-mcap/1"
-SESSION_ATTACHMENT = "session.json"
+SESSION_ATTACHMENT = "session.json"  # a live session's (app.live.session), or
+TRIAL_ATTACHMENT = "trial.json"  # a trial's spec (app.batch.trialspec): what re-runs it
 SCENE_ATTACHMENT = "scene.mjcf.xml"
 LOG_INFO = 2  # foxglove.Log level INFO
 QUIET_KINDS = ("set_run", "step", "set_recording")  # run controls: not the trajectory's
@@ -75,17 +81,19 @@ class Pose:
 @dataclass(frozen=True)
 class Recording:
     """What a file holds: the series rows (SERIES_COLUMNS), the poses, events as (time_s,
-    kind, message), the session that re-simulates it and where its rows start in it."""
+    kind, message), the session (or trial spec) that re-simulates it and where its rows
+    start in it."""
 
     rows: np.ndarray
     poses: Sequence[Pose]
     body_names: Sequence[str]
     events: Sequence[tuple[float, str, str]]
-    session: dict[str, Any]
+    session: dict[str, Any]  # a Session's to_dict(), or a TrialSpec's fields (trial=True)
     first_tick: int
     seed: int
     version: str
     mjcf: str
+    trial: bool = False
 
 
 def _ns(t: float) -> int:
@@ -224,7 +232,11 @@ def write(path: str | Path, rec: Recording, extra: dict[str, str] | None = None)
         }
         w.add_metadata("grasplab", meta)
         w.add_attachment(
-            0, 0, SESSION_ATTACHMENT, "application/json", json.dumps(rec.session).encode()
+            0,
+            0,
+            TRIAL_ATTACHMENT if rec.trial else SESSION_ATTACHMENT,
+            "application/json",
+            json.dumps(rec.session).encode(),
         )
         w.add_attachment(0, 0, SCENE_ATTACHMENT, "application/xml", rec.mjcf.encode())
         w.finish()
@@ -303,29 +315,71 @@ def to_bytes(rec: Recording) -> bytes:
         return path.read_bytes()
 
 
+def from_trial(result: TrialResult) -> Recording:
+    """A recorded trial (run_trial(spec, record=True)): its series, poses, release and each
+    perturbation's slip event, and its spec, which re-runs it."""
+    assert result.series is not None, "run the trial with record=True"
+    rows = np.column_stack([result.series[c] for c in SERIES_COLUMNS])
+    events = [
+        (e.onset_s, "perturbation", json.dumps(e.to_dict())) for e in result.perturbation_events
+    ]
+    if result.release_s is not None:
+        events.append((result.release_s, "release", "the scene let go of the object"))
+    world = Trial.from_spec(result.spec).world  # the trial's own scene, as it ran
+    return Recording(
+        rows=rows,
+        poses=[Pose(t, p, q) for t, p, q in result.poses],
+        body_names=[world.model.body(b).name for b in range(world.model.nbody)],
+        events=sorted(events, key=lambda e: e[0]),
+        session=dataclasses.asdict(result.spec),
+        first_tick=0,
+        seed=result.spec.seed,
+        version=__version__,
+        mjcf=world.xml,
+        trial=True,
+    )
+
+
+def trial_spec(fields: dict[str, Any]) -> TrialSpec:
+    """A trial spec from its fields as JSON wrote them (lists back to tuples)."""
+    types = {f.name: str(f.type) for f in dataclasses.fields(TrialSpec)}
+    values: dict[str, Any] = {
+        k: tuple(v) if isinstance(v, list) and "tuple" in types.get(k, "") else v
+        for k, v in fields.items()
+    }
+    spec = TrialSpec(**values)
+    spec.validate()
+    return spec
+
+
 @dataclass(frozen=True)
 class Written:
-    """A file read back: its grasplab metadata and the session it carries."""
+    """A file read back: its grasplab metadata and what re-runs it (a session, or a trial)."""
 
     meta: dict[str, str]
-    session: dict[str, Any]
+    session: dict[str, Any] | None
+    trial: dict[str, Any] | None
 
 
 def read(path: str | Path) -> Written:
-    """The metadata and the session of a grasplab MCAP file.
+    """The metadata and the session (or trial spec) of a grasplab MCAP file.
 
     Raises:
-        ValueError: not a grasplab recording (no `grasplab` metadata or no session).
+        ValueError: not a grasplab recording (no `grasplab` metadata, nothing to re-run).
     """
     with open(path, "rb") as fh:
         reader = _mcap().reader.make_reader(fh)
         meta = next(
             (dict(m.metadata) for m in reader.iter_metadata() if m.name == "grasplab"), None
         )
-        session = next(
-            (json.loads(a.data) for a in reader.iter_attachments() if a.name == SESSION_ATTACHMENT),
-            None,
+        attached = {
+            a.name: json.loads(a.data)
+            for a in reader.iter_attachments()
+            if a.name.endswith(".json")
+        }
+    session, trial = attached.get(SESSION_ATTACHMENT), attached.get(TRIAL_ATTACHMENT)
+    if meta is None or meta.get("format") != FORMAT or (session is None and trial is None):
+        raise ValueError(
+            f"{path}: not a {FORMAT} recording (no grasplab metadata, or nothing to re-run)"
         )
-    if meta is None or meta.get("format") != FORMAT or session is None:
-        raise ValueError(f"{path}: not a {FORMAT} recording (no grasplab metadata or session)")
-    return Written(meta, session)
+    return Written(meta, session, trial)

@@ -204,7 +204,6 @@ class Engine(EngineControls):
             if cmd.active and self._recording is None:
                 self._recorded, self._recorded_rows = [], 0
                 self._recording = self._recorded
-                self.recorded_from = self.lab.ticks  # the tick of the first row recorded
                 self.recorded_frames = []  # the history's pose frames meanwhile
             elif not cmd.active:
                 self._recording = None
@@ -307,7 +306,7 @@ class Engine(EngineControls):
         rows, lab = self._chunk, self.lab
         done = 0
         first = 0  # rows before a new episode inside this chunk belong to the old one
-        episode = lab.episode
+        episode, start_tick = lab.episode, lab.ticks
         for i in range(n):
             self._drain()
             if self._paused and self._pending_steps == 0:
@@ -322,6 +321,8 @@ class Engine(EngineControls):
         if self._recording is not None and done > first:
             frames = lab.history.frames
             with self._lock:
+                if self._recorded_rows == 0:  # the chunk's rows from its first, or the episode's
+                    self.recorded_from = start_tick + first
                 self._recording.append(rows[first:done].copy())
                 self._recorded_rows += done - first
                 if frames and (
