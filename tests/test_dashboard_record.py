@@ -1,17 +1,15 @@
 """The Record folder in a real browser (Playwright driving Debian's Chromium): a recording
 made from the panel downloads as CSV and as MCAP, and the MCAP file reads back with the
-format's own reader and re-runs to the same trajectory hash."""
+format's own reader."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 from playwright.sync_api import Browser
 
-from grasplab.app.cli import main
 from tests.conftest import Served
 from tests.test_dashboard import _wait, browser  # noqa: F401  (the fixture)
 
@@ -22,7 +20,6 @@ def test_the_record_folder_downloads_the_recording_as_csv_and_mcap(
     server: Served,
     browser: Browser,  # noqa: F811
     tmp_path: Path,
-    capsys: pytest.CaptureFixture[str],
 ) -> None:
     page = browser.new_page(viewport={"width": 1600, "height": 1000}, accept_downloads=True)
     try:
@@ -54,8 +51,7 @@ def test_the_record_folder_downloads_the_recording_as_csv_and_mcap(
             for c, n in summary.statistics.channel_message_counts.items()
         }
         assert counts["/hand/fingertip_force"] == rows and counts["/tf"] > 0
-        capsys.readouterr()
-        assert main(["replay", str(out), "--json"]) == 0  # the whole shared session, re-run
-        assert json.loads(capsys.readouterr().out)["hash_matches"] is True
+        # (Re-running it to its hash: tests/test_export.py, on a fresh server's short session;
+        # the shared server's is as long as the suite has run.)
     finally:
         page.close()
