@@ -12,6 +12,7 @@ import numpy as np
 from grasplab.app.rig.events import SlipEvent
 from grasplab.core.params import ParamValue, params_dict
 from grasplab.sim.contacts import Contacts
+from grasplab.sim.tactile import N_TAXELS
 
 if TYPE_CHECKING:
     from grasplab.app.rig import Rig
@@ -155,6 +156,8 @@ class Snapshot:
     dropped_ticks_total: int = 0  # since start (dropped_ticks: over the last minute)
     preparing: bool = False  # the clock has not started: kernels compiling (Engine.start)
     tick_lag_p99_recent_ms: float = 0.0  # over the last RECENT_LAG_S
+    # Each sensed pad's taxels, N (thumb, index, middle x sim.tactile.N_TAXELS): ground truth.
+    taxels_n: np.ndarray = field(default_factory=lambda: np.zeros((3, N_TAXELS)))
 
 
 HEALTH_WINDOW_S = 60.0  # tick lag and dropped ticks are reported over the last minute

@@ -7,11 +7,13 @@ import weakref
 from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.records import Health, Snapshot
 from grasplab.sim.contacts import ContactReader
+from grasplab.sim.tactile import TactileReader
 from grasplab.sim.tally import TRUE_SLIP_SPEED_MPS
 from grasplab.sim.world import World
 
 # One contact reader per world (its body tables), dropped with the world at a scene change.
 _readers: weakref.WeakKeyDictionary[World, ContactReader] = weakref.WeakKeyDictionary()
+_tactile: weakref.WeakKeyDictionary[World, TactileReader] = weakref.WeakKeyDictionary()
 
 
 def contact_reader(world: World) -> ContactReader:
@@ -19,6 +21,14 @@ def contact_reader(world: World) -> ContactReader:
     reader = _readers.get(world)
     if reader is None or reader.model is not world.model:
         reader = _readers[world] = ContactReader(world.model)
+    return reader
+
+
+def tactile_reader(world: World) -> TactileReader:
+    """The world's taxel reader (its pads' grids), made at its first snapshot."""
+    reader = _tactile.get(world)
+    if reader is None or reader.model is not world.model:
+        reader = _tactile[world] = TactileReader(world.model)
     return reader
 
 
@@ -85,9 +95,11 @@ def take_snapshot(
         dropped_ticks_total=health.dropped_total,
         preparing=health.preparing,
         tick_lag_p99_recent_ms=lag_recent,
+        taxels_n=tactile_reader(w).read(d, contacts),
     )
 
 
 def contact_row(snap: Snapshot) -> tuple[float, ...]:
     """The snapshot's row of the contact ring (app.live.telemetry.CONTACT_COLUMNS)."""
-    return (snap.time_s, *snap.tip_cone_use, *(float(x) for x in snap.slip_signal))
+    slip = (float(x) for x in snap.slip_signal)
+    return (snap.time_s, *snap.tip_cone_use, *slip, *snap.taxels_n.ravel().tolist())

@@ -10,13 +10,17 @@ from collections.abc import Sequence
 import numpy as np
 
 from grasplab.sim.hand import SENSED
+from grasplab.sim.tactile import N_TAXELS
 
 # The contact ring's columns: per sensed fingertip, the most friction-cone use |f_t| / (mu f_n)
-# of its contacts (sim.contacts), then the slip detector's output (1 slip, 0 none).
+# of its contacts (sim.contacts), then the slip detector's output (1 slip, 0 none), then each
+# pad's taxels in N (sim.tactile: row * 3 + col, row 0 at the pad's base): at the snapshot
+# rate here, since 36 more columns at 2 kHz would treble the 60 s ring.
 CONTACT_COLUMNS = (
     "time_s",
     *(f"cone_use_{f}" for f in SENSED),
     *(f"slip_signal_{f}" for f in SENSED),
+    *(f"taxel_{f}_{k}_n" for f in SENSED for k in range(N_TAXELS)),
 )
 
 

@@ -14,6 +14,7 @@ import viser
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.live.telemetry import CONTACT_COLUMNS
 from grasplab.app.rig import COL
+from grasplab.app.viewer.tactile import TactileImage, TactileView
 from grasplab.controllers.interface import numeric_state
 
 PLOT_POINTS = 400  # per series and update: about the pixel width of a chart
@@ -170,10 +171,12 @@ def load_tab_icons() -> None:
 
 class ChartPanel:
     """One browser's charts, in a panel docked at the left of the 3D view rather than in
-    the control panel: the live charts in the first tab (with the time window), one entry of
-    the law's state in the second."""
+    the control panel: the live charts in the first tab (with the time window and the pads'
+    taxels), one entry of the law's state in the second."""
 
-    def __init__(self, client: viser.ClientHandle, snap: Snapshot) -> None:
+    def __init__(
+        self, client: viser.ClientHandle, snap: Snapshot, tactile_view: TactileView | None = None
+    ) -> None:
         self.client = client
         gui = client.gui
         self.panel = gui.add_panel()
@@ -199,6 +202,8 @@ class ChartPanel:
         self.plotted_time: tuple[float, float | None] = (-1.0, None)  # (now, scrubbed to)
         with self.live_tab:
             self.charts = add_charts(client)
+            self.tactile_view = tactile_view or TactileView()
+            self.tactile = TactileImage(gui, snap.taxels_n, self.tactile_view)
             self.window = gui.add_slider(
                 "window (s)", min=1.0, max=30.0, step=1.0, initial_value=DEFAULT_WINDOW_S
             )
@@ -290,6 +295,7 @@ class PlotSet:
         self._law_cache = {}
         shown = (snap.time_s, until_s)
         for panel in panels:
+            panel.tactile.show(snap.taxels_n, panel.tactile_view)  # paused too: its toggle
             if snap.paused and panel.plotted_time == shown:
                 continue
             if panel.charts_episode != snap.episode:

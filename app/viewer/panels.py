@@ -24,6 +24,8 @@ from grasplab.app.viewer.sections.record import RecordSection
 from grasplab.app.viewer.sections.run import RunSection
 from grasplab.app.viewer.sections.slip import SlipSection
 from grasplab.app.viewer.sections.status import StatusSection
+from grasplab.app.viewer.sections.tactile import TactileSection
+from grasplab.app.viewer.tactile import TactileView
 
 
 class Panel:
@@ -37,6 +39,7 @@ class Panel:
         export: where the Record folder's MCAP download is made (a worker lane).
         contact_view: how the 3D view draws the contacts (shared by every browser).
         scrub: how far back the 3D view and the charts look (shared by every browser).
+        tactile_view: how the 3D view and the charts draw the taxels (the same).
     """
 
     def __init__(
@@ -48,6 +51,7 @@ class Panel:
         export: Executor | None = None,
         contact_view: ContactView | None = None,
         scrub: Scrub | None = None,
+        tactile_view: TactileView | None = None,
     ) -> None:
         self.client = client
         self.ctx = ctx = PanelContext(client, engine, token)
@@ -75,7 +79,10 @@ class Panel:
             self.record = RecordSection(ctx, export)
         with gui.add_folder("Contacts"):
             self.contacts = ContactsSection(gui, contact_view or ContactView())
-        self.plots = ChartPanel(client, snap)
+        tactile_view = tactile_view or TactileView()
+        with gui.add_folder("Tactile pads"):
+            self.tactile = TactileSection(gui, tactile_view)
+        self.plots = ChartPanel(client, snap, tactile_view)
         ctx.set_enabled(ctx.authorized)
         self.sync(snap)
 
@@ -88,6 +95,7 @@ class Panel:
         self.record.sync(snap)
         self.drag.sync(snap)
         self.contacts.sync()
+        self.tactile.sync()
         self.plots.show_learning(self.learning.sync())
         st = snap.settings
         if st.version == self._version:

@@ -24,6 +24,7 @@ from grasplab.app.viewer.charts import PlotSet, load_tab_icons
 from grasplab.app.viewer.contacts import ContactOverlay, ContactView
 from grasplab.app.viewer.panels import Panel
 from grasplab.app.viewer.scrub import Scrub
+from grasplab.app.viewer.tactile import TactileOverlay, TactileView
 
 log = logging.getLogger("grasplab.viewer")
 
@@ -113,6 +114,8 @@ class Viewer:
         self._overlay: tuple[viser.LabelHandle, ContactOverlay] | None = None
         self.contact_view = ContactView()  # the panels' contact controls set it
         self.scrub = Scrub()  # the panels' history slider sets it
+        self.tactile_view = TactileView()  # and their tactile controls this
+        self._tactile: TactileOverlay | None = None
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
@@ -191,6 +194,7 @@ class Viewer:
                 f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
             )
             self._overlay = (status, ContactOverlay(scene))
+            self._tactile = TactileOverlay(scene, model)  # on the pads' frames: every scene's
         label, contacts = self._overlay
         label.visible = False
         version = snap.settings.scene_version
@@ -224,6 +228,8 @@ class Viewer:
                 if pad.color != color:
                     pad.color = color
             sc.contacts.publish(snap.contacts, self.contact_view)
+            if self._tactile is not None:
+                self._tactile.publish(snap.taxels_n, self.tactile_view)
             # See-through while the contacts are drawn: they lie between the pads and it.
             opacity = OBJECT_OPACITY_WITH_CONTACTS if self.contact_view.shown else None
             for mesh in sc.object_meshes:
@@ -247,6 +253,7 @@ class Viewer:
             export=self.export,
             contact_view=self.contact_view,
             scrub=self.scrub,
+            tactile_view=self.tactile_view,
         )
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and

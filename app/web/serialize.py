@@ -22,6 +22,7 @@ def fingertips(s: Snapshot) -> list[dict[str, Any]]:
             "slipping": s.tip_slipping[k],
             "cone_use": s.tip_cone_use[k],
             "slip_signal": s.slip_signal[k],
+            "taxels_n": s.taxels_n[k].tolist(),
         }
         for k, name in enumerate(SENSED)
     ]

@@ -45,7 +45,10 @@ def router(lab: Lab, *, token: str | None, viser_port: int | None) -> APIRouter:
         friction coefficient), `cone_use` (|f_t| / (mu f_n): 0 sticking, 1 on the friction
         cone), `sliding_mps` (the object's speed across the hand at the point, m/s) and
         `sliding` (faster than the ground truth's slip speed, 2 mm/s). Each fingertip's
-        `cone_use` is the most of its contacts'.
+        `cone_use` is the most of its contacts'; its `taxels_n` are the 12 taxels of its
+        pad's tactile grid (ground truth: the normal force of the contacts inside each
+        taxel's patch, N), row-major over 4 rows (row 0 nearest the pad's base, row 3 round
+        its tip) of 3 (across the pad).
         """
         return json_response(state_dict(lab.engine.snapshot()))
 
