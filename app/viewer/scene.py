@@ -35,6 +35,7 @@ GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
 POSE_EPS_QUAT = 1e-4
 OBJECT_OPACITY_WITH_CONTACTS = 0.5
+OBJECT_OPACITY_WITH_TACTILE = 0.3
 COLOR_NO_CONTACT = (200, 170, 150)
 COLOR_CONTACT = (60, 180, 75)
 COLOR_SLIPPING = (230, 60, 40)
@@ -230,8 +231,10 @@ class Viewer:
             sc.contacts.publish(snap.contacts, self.contact_view)
             if self._tactile is not None:
                 self._tactile.publish(snap.taxels_n, self.tactile_view)
-            # See-through while the contacts are drawn: they lie between the pads and it.
+            # See-through while the contacts are drawn: they lie between the pads and it; the
+            # taxels' patches face it, and read through it only when it is fainter still.
             opacity = OBJECT_OPACITY_WITH_CONTACTS if self.contact_view.shown else None
+            opacity = OBJECT_OPACITY_WITH_TACTILE if self.tactile_view.shown else opacity
             for mesh in sc.object_meshes:
                 if mesh.opacity != opacity:
                     mesh.opacity = opacity

@@ -70,8 +70,8 @@ def heat_colors(force_n: np.ndarray, full_scale_n: float) -> np.ndarray:
     return (HEAT_STOPS[lo] + (HEAT_STOPS[lo + 1] - HEAT_STOPS[lo]) * frac).round().astype(np.uint8)
 
 
-PATCH_LIFT_M = 0.0004  # the patches float this far off the pad, so the pad does not hide them
-PATCH_THICKNESS_M = 0.0005
+PATCH_LIFT_M = 0.0005  # the tiles stand this far out of the pad, so that it does not hide them
+PATCH_THICKNESS_M = 0.001
 PATCH_FILL = 0.88  # of a taxel's pitch: the gaps show the grid
 
 
@@ -97,6 +97,7 @@ class TactileOverlay:
                     batched_scales=scales.astype(np.float32),
                     batched_colors=heat_colors(np.zeros(len(pos)), 1.0),
                     lod="off",
+                    material="toon3",  # flat bands: the scale's colours, not the light's
                     cast_shadow=False,
                     receive_shadow=False,
                     visible=False,
@@ -133,7 +134,7 @@ def q_rotate(wxyz: np.ndarray, v: tuple[float, float, float]) -> np.ndarray:
     return out
 
 
-IMAGE_CELL_PX = 18  # one taxel's square in the chart panel's image
+IMAGE_CELL_PX = 24  # one taxel's square in the chart panel's image
 IMAGE_GAP_PX = 2
 IMAGE_SPACING_PX = 40  # between the fingertips' grids
 
