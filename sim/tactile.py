@@ -1,19 +1,5 @@
-"""The tactile pads: a grid of 12 taxels (4 along, 3 across) on each sensed distal pad, each
-reading the normal force of the hand-object contacts inside its patch of the pad's surface.
-
-Ground truth for the researcher, as seed 001's iCub fingertips (12 taxels each) show where a
-load lies on the tip; the hand's own force sensing stays the FSRs' (sim.sensing), and the slip
-detector reads those.
-
-A touch grid computed from the contacts, not MuJoCo sensors: MuJoCo's touch sensor sums the
-normal force of contacts whose ray along the normal meets a site's volume, and the pads are
-capsules, so flat sites on the round tip either overlap (a contact read twice) or leave gaps
-(a contact read by none); MuJoCo 4.1's tactile sensor needs a mesh whose recentring and plate
-axes would have to be matched to each pad. Binning each contact by where it lies on the
-capsule's surface gives the same quantity (f_n of the contacts in a taxel, MuJoCo's own
-contact forces, sim.contacts) on patches that tile the pad exactly. It reads MjData after a
-step and adds nothing to the model: trajectories and the tick's cost are those without it.
-"""
+"""The tactile pads: 12 taxels (4 along, 3 across) on each sensed distal pad, each the normal
+force of the hand-object contacts inside its patch of the pad's surface."""
 
 from __future__ import annotations
 
@@ -25,6 +11,20 @@ import numpy as np
 
 from grasplab.sim.contacts import Contacts
 from grasplab.sim.hand import SENSED
+
+# Ground truth for the researcher, as seed 001's iCub fingertips (12 taxels each) show where a
+# load lies on the tip; the hand's own force sensing stays the FSRs' (sim.sensing), and the
+# slip detector reads those.
+#
+# A touch grid computed from the contacts, not MuJoCo sensors: MuJoCo's touch sensor sums the
+# normal force of contacts whose ray along the normal meets a site's volume, and the pads are
+# capsules, so flat sites on the round tip either overlap (a contact read twice) or leave gaps
+# (a contact read by none); MuJoCo 4.1's tactile sensor needs a mesh whose recentring and plate
+# axes would have to be matched to each pad. Binning each contact by where it lies on the
+# capsule's surface gives the same quantity (f_n of the contacts in a taxel: MuJoCo's own
+# contact forces, sim.contacts) on patches that tile the pad exactly. It reads MjData after a
+# step and adds nothing to the model: trajectories and the tick's cost are those without it
+# (36 acc-stage sensors would be evaluated every 0.5 ms step for a view read at 100 Hz).
 
 ROWS, COLS = 4, 3  # along the pad (base to tip) and across it; 12 taxels, as the iCub's
 N_TAXELS = ROWS * COLS

@@ -7,6 +7,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 
+import httpx
 import numpy as np
 import pytest
 
@@ -19,7 +20,7 @@ from grasplab.client import Lab
 from grasplab.sim.contacts import ContactReader
 from grasplab.sim.hand import SENSED
 from grasplab.sim.tactile import COLS, N_TAXELS, ROWS, TactileReader
-from tests.conftest import free_port, wait_for
+from tests.conftest import Served, free_port, wait_for
 
 
 def _held(obj: str, grasp: str, seconds: float = 1.5) -> LiveLab:
@@ -169,3 +170,24 @@ def test_api_state_carries_each_fingertips_taxels_in_newtons(lab: Lab) -> None:
         mine = [c["normal_n"] for c in s["contacts"] if c["fingertip"] == tip["name"]]
         assert sum(taxels) == pytest.approx(sum(mine), rel=1e-9)
         assert sum(x > 0.0 for x in taxels) == 1 and min(taxels) == 0.0
+
+
+def test_the_contact_ring_is_served_with_the_taxels_as_json_and_csv(
+    server: Served, lab: Lab
+) -> None:
+    s = wait_for(lab, lambda s: s["grasp"]["released"] and len(s["contacts"]) == 3, 60.0)
+    with server.client() as http:
+        _check_contact_ring(http, s["time_s"] - 0.2)
+
+
+def _check_contact_ring(http: httpx.Client, since_s: float) -> None:
+    r = http.get("/api/telemetry/contacts", params={"since": since_s})
+    r.raise_for_status()
+    body = r.json()
+    assert body["columns"] == list(CONTACT_COLUMNS)
+    rows = np.array(body["rows"])
+    assert len(rows) > 0 and (rows[:, 0] > since_s).all()
+    first = CONTACT_COLUMNS.index("taxel_thumb_0_n")
+    assert ((rows[:, first:] > 0).sum(axis=1) == 3).all()  # one taxel lit on each pad
+    csv = http.get("/api/telemetry/contacts", params={"format": "csv", "since": since_s}).text
+    assert csv.splitlines()[0].split(",") == list(CONTACT_COLUMNS)

@@ -58,7 +58,8 @@ def router(lab: Lab) -> APIRouter:
     ) -> Response:
         """The contact ring (the last 60 s of this episode at the snapshot rate): per sensed
         fingertip, the most friction-cone use |f_t| / (mu f_n) of its contacts beside the
-        slip detector's output (app.live.telemetry.CONTACT_COLUMNS)."""
+        slip detector's output, then each pad's 12 taxels, N (sim.tactile;
+        app.live.telemetry.CONTACT_COLUMNS)."""
         if not math.isfinite(since):
             raise ParamError(f"since: {since!r} is not a finite number; allowed any finite time, s")
         rows = engine.contact_telemetry.since(since)
