@@ -45,6 +45,15 @@ def _toggle(viewer: FrameLocator, page: Page) -> None:
     page.wait_for_timeout(1500)  # the publisher's next frames, the browser's next render
 
 
+def set_tactile(viewer: FrameLocator, page: Page, shown: bool) -> None:
+    """The Tactile pads box checked or not (a view setting every browser shares)."""
+    label = viewer.locator("label", has_text="Tactile pads").first
+    label.wait_for(timeout=60_000)
+    if viewer.locator(f'[id="{label.get_attribute("for")}"]').is_checked() != shown:
+        label.click()
+        page.wait_for_timeout(1500)
+
+
 def _pixels_with_and_without(page: Page, viewer: FrameLocator, name: str) -> np.ndarray:
     on = _shot(page, ARTIFACTS / name)
     _toggle(viewer, page)
@@ -67,6 +76,9 @@ def test_contact_arrows_on_a_held_cup_redden_in_a_push_before_the_detector(
         viewer.locator("canvas").first.wait_for(state="visible", timeout=60_000)
         viewer.locator("label", has_text="Force scale (mm/N)").wait_for(timeout=60_000)
         viewer.locator(".uplot", has_text="Friction-cone use").wait_for(timeout=30_000)
+        # The taxels' patches off: they cover the contact points the arrows start from, and
+        # keep the cup see-through with the arrows off (tests/test_tactile_browser.py).
+        set_tactile(viewer, page, False)
         box = _view_box(page, viewer)
         assert box["x"] <= VIEW_X[0] and box["x"] + box["width"] >= VIEW_X[1]  # the 3D view
         # Round to the cup's side and closer (a drag orbits, the wheel dollies): the pads
@@ -106,6 +118,7 @@ def test_contact_arrows_on_a_held_cup_redden_in_a_push_before_the_detector(
             _red_share(held_px),
         )
         api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
+        set_tactile(viewer, page, True)
         page.close()
 
 

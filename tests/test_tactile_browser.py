@@ -1,24 +1,27 @@
 """The tactile pads in a real browser (Playwright, Debian's Chromium) at 1600 x 1000: on a held
 cup, each pad's taxel patch beside the contact arrows (the unloaded taxels navy, the loaded
 one warm), gone when its box is cleared, and the chart panel's taxel image; screenshots saved
-(tests/artifacts/tactile-held-cup.png, the README's docs/tactile-held-cup.png)."""
+(tests/artifacts/tactile-held-cup.png: the README's docs/tactile-held-cup.png is one)."""
 
 from __future__ import annotations
-
-import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
 from playwright.sync_api import Browser, FrameLocator, Page
 
 from tests.conftest import Served
-from tests.test_contacts_browser import VIEW_X, VIEW_Y, _shot, _state, _view_box, _wait_holding
+from tests.test_contacts_browser import (
+    VIEW_X,
+    VIEW_Y,
+    _shot,
+    _state,
+    _view_box,
+    _wait_holding,
+    set_tactile,
+)
 from tests.test_dashboard import ARTIFACTS, _wait, browser
 
 __all__ = ["browser"]  # the module's browser fixture, shared with the dashboard's tests
-
-DOCS = Path(__file__).resolve().parent.parent / "docs"
 
 
 def _toggle(viewer: FrameLocator, page: Page) -> None:
@@ -60,6 +63,7 @@ def test_tactile_patches_on_a_held_cup_in_the_view_and_the_chart_panel(
         viewer.locator("canvas").first.wait_for(state="visible", timeout=60_000)
         viewer.locator("label", has_text="Tactile full scale (N)").wait_for(timeout=60_000)
         viewer.locator(".uplot", has_text="Friction-cone use").wait_for(timeout=30_000)
+        set_tactile(viewer, page, True)
         box = _view_box(page, viewer)
         assert box["x"] <= VIEW_X[0] and box["x"] + box["width"] >= VIEW_X[1]  # the 3D view
         # Round to the cup's side and closer, as the contacts' test: the pads press the cup's
@@ -90,8 +94,6 @@ def test_tactile_patches_on_a_held_cup_in_the_view_and_the_chart_panel(
         navy, loaded = _heat_pixels(on, off)
         assert navy > 40, "no unloaded taxels drawn on the pads"
         assert loaded > 40, "no loaded taxel drawn on the pads"
-        DOCS.mkdir(exist_ok=True)
-        shutil.copyfile(shot, DOCS / "tactile-held-cup.png")
 
         # The chart panel's image: three 3 x 4 grids, a loaded cell in each.
         image.scroll_into_view_if_needed()
