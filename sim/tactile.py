@@ -4,6 +4,7 @@ force of the hand-object contacts inside its patch of the pad's surface."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -59,10 +60,9 @@ class PadGrid:
         """The grid's span along the palmar midline, from the straight part's start, m."""
         return GRID_START * self.length_m, self.length_m + self.radius_m * GRID_TIP_RAD
 
-    def taxel(self, local_m: np.ndarray) -> int:
+    def taxel(self, local_m: Sequence[float]) -> int:
         """The taxel (row * COLS + col) under a point in the cap body's frame, -1 if none."""
-        x = float(local_m[0]) - self.start_m
-        y, z = float(local_m[1]), float(local_m[2])
+        x, y, z = float(local_m[0]) - self.start_m, float(local_m[1]), float(local_m[2])
         across = math.atan2(y, -z)  # round the pad's axis from the palmar face
         if x <= self.length_m:
             s = x
@@ -121,17 +121,26 @@ class TactileReader:
             half, r = float(g.size[1]), float(g.size[0])
             grids.append(PadGrid(int(g.bodyid[0]), float(g.pos[0]) - half, 2.0 * half, r))
         self.grids = tuple(grids)
+        self._bodies = np.array([g.body for g in grids])
 
     def read(self, data: mujoco.MjData, contacts: Contacts) -> np.ndarray:
         """Each sensed pad's taxels (thumb, index, middle; N_TAXELS each, row * COLS + col),
         the normal force of the contacts on its pad inside each taxel's patch, N."""
         out = np.zeros((len(SENSED), N_TAXELS))
-        for i in np.flatnonzero(contacts.tip >= 0).tolist():
-            k = int(contacts.tip[i])
-            grid = self.grids[k]
-            rot = data.xmat[grid.body].reshape(3, 3)
-            local = rot.T @ (contacts.pos_m[i] - data.xpos[grid.body])
-            taxel = grid.taxel(local)
+        on_pads = np.flatnonzero(contacts.tip >= 0)
+        if not len(on_pads):
+            return out
+        # Plain floats: a few contacts a snapshot, where numpy's per-call cost would dominate.
+        tips = contacts.tip[on_pads].tolist()
+        points = contacts.pos_m[on_pads].tolist()
+        forces = contacts.normal_n[on_pads].tolist()
+        mats = data.xmat[self._bodies].tolist()  # each pad body's rotation, row-major 3 x 3
+        origins = data.xpos[self._bodies].tolist()
+        for k, p, f_n in zip(tips, points, forces, strict=True):
+            rot, o = mats[k], origins[k]
+            d = (p[0] - o[0], p[1] - o[1], p[2] - o[2])
+            local = [rot[j] * d[0] + rot[3 + j] * d[1] + rot[6 + j] * d[2] for j in range(3)]
+            taxel = self.grids[k].taxel(local)
             if taxel >= 0:
-                out[k, taxel] += contacts.normal_n[i]
+                out[k, taxel] += f_n
         return out
