@@ -302,7 +302,8 @@ class Lab:
 
     def contact_telemetry(self, since: float = -1.0) -> Telemetry:
         """The contact ring (this episode's last 60 s at the snapshot rate): per fingertip,
-        its contacts' most friction-cone use beside the slip detector's output."""
+        its contacts' most friction-cone use beside the slip detector's output, then its
+        pad's taxels (`taxel_{finger}_{k}_n`, N)."""
         d = self.request("GET", "/api/telemetry/contacts", params={"since": since})
         columns = tuple(d["columns"])
         rows = np.asarray(d["rows"], dtype=float).reshape(-1, len(columns))

@@ -178,6 +178,9 @@ def test_the_contact_ring_is_served_with_the_taxels_as_json_and_csv(
     s = wait_for(lab, lambda s: s["grasp"]["released"] and len(s["contacts"]) == 3, 60.0)
     with server.client() as http:
         _check_contact_ring(http, s["time_s"] - 0.2)
+    ring = lab.contact_telemetry(since=s["time_s"] - 0.2)  # the client's method
+    assert ring.columns == CONTACT_COLUMNS and len(ring) > 0
+    assert (ring["taxel_thumb_7_n"] > 0).all()  # the cup's rim on the thumb's pad, row 2
 
 
 def _check_contact_ring(http: httpx.Client, since_s: float) -> None:
