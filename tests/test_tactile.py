@@ -15,6 +15,7 @@ from grasplab.app.live.engine import Engine
 from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.telemetry import CONTACT_COLUMNS
 from grasplab.app.viewer.scene import Viewer
+from grasplab.app.viewer.scrub import Scrub
 from grasplab.app.viewer.tactile import heat_colors, tactile_image
 from grasplab.client import Lab
 from grasplab.sim.contacts import ContactReader
@@ -150,6 +151,19 @@ def test_the_view_colours_each_pads_patch_by_its_taxels_and_hides_it_when_off(
     colors = heat_colors(snap.taxels_n[0], 2 * scale)
     assert overlay.patches[0].visible and np.array_equal(overlay.patches[0].batched_colors, colors)
     v.tactile_view.set(full_scale_n=scale)
+
+
+def test_a_scrubbed_view_draws_the_taxels_of_the_frame_it_shows(held_viewer: Viewer) -> None:
+    e = held_viewer.engine
+    scrub = Scrub()
+    scrub.set(0.5)
+    drawn, until_s = scrub.view(e, e.snapshot())
+    assert until_s is not None and until_s < e.snapshot().time_s
+    rows = e.contact_telemetry.rows()
+    row = rows[rows[:, 0] <= until_s][-1]  # the ring's last row at or before the frame
+    first = CONTACT_COLUMNS.index("taxel_thumb_0_n")
+    assert np.array_equal(drawn.taxels_n.ravel(), row[first : first + 3 * N_TAXELS])
+    assert (drawn.taxels_n > 0).sum(axis=1).tolist() == [1, 1, 1]
 
 
 def test_the_contact_ring_holds_each_pads_taxels(held_viewer: Viewer) -> None:

@@ -299,7 +299,8 @@ class Viewer:
                 self._publish_poses(drawn)
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
-                    self.plots.update([p.plots for p in self.panels()], snap, until_s)
+                    # drawn: the charts' taxel image shows the scrubbed frame's too
+                    self.plots.update([p.plots for p in self.panels()], drawn, until_s)
                 if now >= next_gui:
                     next_gui = now + 1.0 / GUI_HZ
                     for panel in self.panels():
