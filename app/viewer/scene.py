@@ -24,6 +24,7 @@ from grasplab.app.viewer.charts import PlotSet, load_tab_icons
 from grasplab.app.viewer.contacts import ContactOverlay, ContactView
 from grasplab.app.viewer.panels import Panel
 from grasplab.app.viewer.scrub import Scrub
+from grasplab.app.viewer.tactile import TactileOverlay, TactileView
 
 log = logging.getLogger("grasplab.viewer")
 
@@ -34,6 +35,7 @@ GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
 POSE_EPS_QUAT = 1e-4
 OBJECT_OPACITY_WITH_CONTACTS = 0.5
+OBJECT_OPACITY_WITH_TACTILE = 0.3
 COLOR_NO_CONTACT = (200, 170, 150)
 COLOR_CONTACT = (60, 180, 75)
 COLOR_SLIPPING = (230, 60, 40)
@@ -113,6 +115,8 @@ class Viewer:
         self._overlay: tuple[viser.LabelHandle, ContactOverlay] | None = None
         self.contact_view = ContactView()  # the panels' contact controls set it
         self.scrub = Scrub()  # the panels' history slider sets it
+        self.tactile_view = TactileView()  # and their tactile controls this
+        self._tactile: TactileOverlay | None = None
         snap = engine.snapshot()
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
@@ -191,6 +195,7 @@ class Viewer:
                 f"/world/{model.body(obj_id).name}/status", "", position=(0.0, 0.0, 0.06)
             )
             self._overlay = (status, ContactOverlay(scene))
+            self._tactile = TactileOverlay(scene, model)  # on the pads' frames: every scene's
         label, contacts = self._overlay
         label.visible = False
         version = snap.settings.scene_version
@@ -224,8 +229,12 @@ class Viewer:
                 if pad.color != color:
                     pad.color = color
             sc.contacts.publish(snap.contacts, self.contact_view)
-            # See-through while the contacts are drawn: they lie between the pads and it.
+            if self._tactile is not None:
+                self._tactile.publish(snap.taxels_n, self.tactile_view)
+            # See-through while the contacts are drawn: they lie between the pads and it; the
+            # taxels' patches face it, and read through it only when it is fainter still.
             opacity = OBJECT_OPACITY_WITH_CONTACTS if self.contact_view.shown else None
+            opacity = OBJECT_OPACITY_WITH_TACTILE if self.tactile_view.shown else opacity
             for mesh in sc.object_meshes:
                 if mesh.opacity != opacity:
                     mesh.opacity = opacity
@@ -247,6 +256,7 @@ class Viewer:
             export=self.export,
             contact_view=self.contact_view,
             scrub=self.scrub,
+            tactile_view=self.tactile_view,
         )
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
@@ -289,7 +299,8 @@ class Viewer:
                 self._publish_poses(drawn)
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
-                    self.plots.update([p.plots for p in self.panels()], snap, until_s)
+                    # drawn: the charts' taxel image shows the scrubbed frame's too
+                    self.plots.update([p.plots for p in self.panels()], drawn, until_s)
                 if now >= next_gui:
                     next_gui = now + 1.0 / GUI_HZ
                     for panel in self.panels():
