@@ -42,7 +42,7 @@ def test_the_history_slider_scrubs_back_and_the_run_continues_from_there(
             page.get_by_role("button", name="Continue from here").click()
             _wait(lambda: api.get("/api/run").json()["episode"] == now["episode"] + 1)
             forks = [c for c in api.get("/api/session").json()["commands"] if c["kind"] == "fork"]
-            assert forks and forks[-1]["tick"] is not None
+            assert forks and forks[-1]["frame_tick"] is not None
             after = api.get("/api/run").json()
             assert after["time_s"] == pytest.approx(now["time_s"] - back, abs=0.03)
         finally:

@@ -4,6 +4,7 @@ fork and a law switch replays headless bit for bit."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 
 from grasplab.app.live.engine import ConflictError, Engine
 from grasplab.app.live.history import FRAME_TICKS
-from grasplab.app.live.session import replay
+from grasplab.app.live.session import Session, replay
 from grasplab.app.viewer.scrub import Scrub
 from grasplab.client import Lab, LabError
 from grasplab.core.params import ParamError
@@ -90,7 +91,7 @@ def test_a_session_with_a_drag_a_scrub_a_fork_and_a_law_switch_replays(engine: E
     engine.set_controller("parallel")
     engine.step(500)
     live = engine.recorded()
-    session = engine.session()
+    session = Session.from_dict(json.loads(engine.session().to_json()))  # as a file holds it
     kinds = [c.kind for _, c in session.commands]
     assert {"set_drag", "fork", "set_controller"} <= set(kinds)
     result = replay(session)

@@ -227,19 +227,19 @@ class SetDrag(Command):
 @dataclass(frozen=True)
 class Fork(Command):
     """Continue from an earlier moment of the history kept (app.live.history): the frame at
-    `tick`, or the newest at or before `time_s`; a new episode starts from its exact state."""
+    `frame_tick`, or the newest at or before `time_s`; a new episode starts from its exact
+    state. (Not `tick`: a session's log already names each command's tick so.)"""
 
     kind: ClassVar[str] = "fork"
-    tick: int | None = None
+    frame_tick: int | None = None
     time_s: float | None = None
 
     def check(self) -> None:
-        if (self.tick is None) == (self.time_s is None):
+        t = self.frame_tick
+        if (t is None) == (self.time_s is None):
             raise ParamError("fork: give exactly one of tick and time_s")
-        if self.tick is not None and (
-            isinstance(self.tick, bool) or not isinstance(self.tick, int) or self.tick < 0
-        ):
-            raise ParamError(f"fork: tick must be a whole number >= 0, got {self.tick!r}")
+        if t is not None and (isinstance(t, bool) or not isinstance(t, int) or t < 0):
+            raise ParamError(f"fork: tick must be a whole number >= 0, got {t!r}")
         if self.time_s is not None and (
             isinstance(self.time_s, bool)
             or not isinstance(self.time_s, int | float)

@@ -193,7 +193,7 @@ class EngineControls:
     def fork(self, tick: int | None = None, time_s: float | None = None) -> Frame:
         """Continue from a frame of the history kept (its tick, or the newest at or before
         time_s), its exact state restored: a new episode (app.live.history)."""
-        cmd = c.Fork(tick=tick, time_s=time_s)
+        cmd = c.Fork(frame_tick=tick, time_s=time_s)
         cmd.check()
         frame: Frame = self.submit(cmd)
         return frame

@@ -209,11 +209,11 @@ class History:
         if not frames:
             raise ConflictError("fork: the history is empty (it starts with the episode)")
         lo, hi = frames[0], frames[-1]
-        if cmd.tick is not None:
-            found = next((f for f in frames if f.tick == cmd.tick), None)
+        if cmd.frame_tick is not None:
+            found = next((f for f in frames if f.tick == cmd.frame_tick), None)
             if found is None:
                 raise ConflictError(
-                    f"fork: tick {cmd.tick} is not a frame of the history; allowed: multiples"
+                    f"fork: tick {cmd.frame_tick} is not a frame of the history; allowed: multiples"
                     f" of {FRAME_TICKS} from {lo.tick} to {hi.tick} in the current branch"
                 )
             return found
