@@ -14,7 +14,7 @@ import pytest
 from mcap.reader import make_reader
 
 from grasplab.app.cli import main
-from grasplab.app.export import mcap
+from grasplab.app.export import mcap, recordings
 from grasplab.app.live.commands import Perturb
 from grasplab.app.live.history import FRAME_TICKS
 from grasplab.app.live.lab import LiveLab
@@ -62,6 +62,12 @@ def test_a_replayed_session_exports_as_mcap_that_its_reader_reads(
     assert schemas["/tf"] == "foxglove.FrameTransforms"
     assert len(times["/tf"]) == TICKS // FRAME_TICKS  # every body's pose every 20 ms
     assert schemas["/events"] == "foxglove.Log" and len(times["/events"]) == 2  # release, push
+    assert len(times["/hand/contacts"]) == len(times["/hand/tactile"]) == len(times["/tf"])
+    with open(out, "rb") as fh:  # the pads' 12 taxels each, the held cup's load in them
+        *_, last = make_reader(fh).iter_messages(topics=["/hand/tactile"])
+    pads = json.loads(last[2].data)
+    assert set(pads) == {"thumb", "index", "middle"} and all(len(v) == 12 for v in pads.values())
+    assert all(max(v) > 0.0 for v in pads.values())
     assert meta["format"] == mcap.FORMAT and meta["ticks"] == str(TICKS) and meta["seed"] == "0"
     assert meta["columns"].split(",")[0] == "time_s"
     assert attached == {mcap.SESSION_ATTACHMENT, mcap.SCENE_ATTACHMENT}
@@ -77,7 +83,7 @@ def test_replaying_an_mcap_resimulates_it_and_checks_the_hash(
 ) -> None:
     out = tmp_path / "run.mcap"
     session = Session.from_dict(json.loads(session_file.read_text()))
-    rec = mcap.from_replay(replay(session), session)
+    rec = recordings.from_replay(replay(session), session)
     mcap.write(out, rec)
     assert main(["replay", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -82,7 +82,7 @@ def test_a_session_with_a_drag_a_scrub_a_fork_and_a_law_switch_replays(engine: E
     drawn, until_s = scrub.view(engine, engine.snapshot())
     frame = scrub.frame(engine, engine.snapshot())
     assert frame is not None and until_s == frame.time_s
-    assert np.array_equal(drawn.body_pos, frame.body_pos) and len(drawn.contacts.tip) == 0
+    assert np.array_equal(drawn.body_pos, frame.body_pos) and drawn.contacts is frame.contacts
     engine.fork(time_s=frame.time_s)
     assert np.array_equal(engine.snapshot().body_pos, frame.body_pos)  # the scrubbed pose
     engine.set_recording(True)

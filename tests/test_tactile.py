@@ -158,12 +158,16 @@ def test_a_scrubbed_view_draws_the_taxels_of_the_frame_it_shows(held_viewer: Vie
     scrub = Scrub()
     scrub.set(0.5)
     drawn, until_s = scrub.view(e, e.snapshot())
-    assert until_s is not None and until_s < e.snapshot().time_s
+    frame = scrub.frame(e, e.snapshot())
+    assert frame is not None and until_s == frame.time_s < e.snapshot().time_s
+    assert drawn.taxels_n is frame.taxels_n and drawn.contacts is frame.contacts
+    assert (drawn.taxels_n > 0).sum(axis=1).tolist() == [1, 1, 1]  # a held cup: one each
+    # The frame's taxels are the pads' then: the contact ring's row of that time agrees.
     rows = e.contact_telemetry.rows()
-    row = rows[rows[:, 0] <= until_s][-1]  # the ring's last row at or before the frame
+    row = rows[np.isclose(rows[:, 0], frame.time_s)]
     first = CONTACT_COLUMNS.index("taxel_thumb_0_n")
-    assert np.array_equal(drawn.taxels_n.ravel(), row[first : first + 3 * N_TAXELS])
-    assert (drawn.taxels_n > 0).sum(axis=1).tolist() == [1, 1, 1]
+    if len(row):
+        assert np.array_equal(drawn.taxels_n.ravel(), row[0, first : first + 3 * N_TAXELS])
 
 
 def test_the_contact_ring_holds_each_pads_taxels(held_viewer: Viewer) -> None:

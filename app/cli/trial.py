@@ -105,9 +105,9 @@ def run_trial_command(args: argparse.Namespace) -> int:
     if args.csv and result.series is not None:
         write_csv(result, args.csv)
     if args.record:
-        from grasplab.app.export import mcap
+        from grasplab.app.export import mcap, recordings
 
-        written = mcap.write(args.record, mcap.from_trial(result))
+        written = mcap.write(args.record, recordings.from_trial(result))
         print(f"recorded {written['path']}: {written['bytes']} bytes", file=sys.stderr)
     d = result.to_dict()
     if args.json:
@@ -120,7 +120,7 @@ def run_trial_command(args: argparse.Namespace) -> int:
 
 
 def run_replay(args: argparse.Namespace) -> int:
-    from grasplab.app.export import mcap
+    from grasplab.app.export import mcap, recordings
     from grasplab.app.live.session import Session, replay
     from grasplab.app.live.telemetry import to_csv
     from grasplab.app.rig import SERIES_COLUMNS
@@ -143,7 +143,7 @@ def run_replay(args: argparse.Namespace) -> int:
         with open(args.csv, "w") as fh:
             fh.write(to_csv(SERIES_COLUMNS, result.rows))
     if args.record:
-        written = mcap.write(args.record, mcap.from_replay(result, session))
+        written = mcap.write(args.record, recordings.from_replay(result, session))
         print(f"recorded {written['path']}: {written['bytes']} bytes", file=sys.stderr)
     lab = result.lab
     summary: dict[str, object] = {
@@ -174,10 +174,10 @@ def _rerun_trial(recorded: Any, as_json: bool) -> int:
     import numpy as np
 
     from grasplab.app.batch.trial import run_trial
-    from grasplab.app.export import mcap
+    from grasplab.app.export import mcap, recordings
     from grasplab.app.rig import SERIES_COLUMNS
 
-    result = run_trial(mcap.trial_spec(recorded.trial), record=True)
+    result = run_trial(recordings.trial_spec(recorded.trial), record=True)
     assert result.series is not None
     again = mcap.trajectory_hash(np.column_stack([result.series[c] for c in SERIES_COLUMNS]))
     summary = {

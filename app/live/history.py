@@ -1,13 +1,14 @@
-"""The live lab's recent past: body poses to scrub back through, checkpoints to fork from.
+"""The live lab's recent past: poses to scrub back through, checkpoints to fork from.
 
-The engine does not rewind. Every FRAME_TICKS it keeps the bodies' poses (the 3D view and the
-charts scrub through them, issue 24 item 4), and every CHECKPOINT_TICKS, and right after any
-command that changes the lab, a checkpoint: MuJoCo's whole MjData (mj_copyData: the state,
-the warm start and every derived quantity the next tick reads) and a deep copy of the rig's
-Python state (law, detector, filters, the sensors' random generator). "Continue from here"
-(the Fork command) restores the latest checkpoint at or before the chosen tick and re-runs the
-ticks between, which hold no command but drags (a changing command checkpoints after itself),
-so the fork starts from exactly the state the run had there; logged, it replays too.
+The engine does not rewind. Every FRAME_TICKS it keeps the bodies' poses, the contacts and
+the taxels (the 3D view and the charts scrub through them, issue 24 item 4), and every
+CHECKPOINT_TICKS, and right after any command that changes the lab, a checkpoint: MuJoCo's
+whole MjData (mj_copyData: the state, the warm start and every derived quantity the next
+tick reads) and a deep copy of the rig's Python state (law, detector, filters, the sensors'
+random generator). "Continue from here" (the Fork command) restores the latest checkpoint at
+or before the chosen tick and re-runs the ticks between, which hold no command but drags (a
+changing command checkpoints after itself), so the fork starts from exactly the state the run
+had there; logged, it replays too.
 """
 
 from __future__ import annotations
@@ -22,8 +23,10 @@ import mujoco
 import numpy as np
 
 from grasplab.app.live.commands import Command, Fork, SetDrag, SetRecording, SetRun, Step
+from grasplab.app.live.readers import contact_reader, tactile_reader
 from grasplab.app.live.records import ConflictError
 from grasplab.app.rig import Rig
+from grasplab.sim.contacts import Contacts
 
 HISTORY_S = 60.0  # simulated time kept behind the newest tick
 FRAME_TICKS = 40  # a pose frame every 20 ms at 2 kHz: above the viewer's 40 Hz pose rate
@@ -60,6 +63,8 @@ class Frame:
     time_s: float
     body_pos: np.ndarray  # (nbody, 3), m, world frame
     body_quat: np.ndarray  # (nbody, 4), wxyz
+    contacts: Contacts  # the hand-object contacts then (sim.contacts)
+    taxels_n: np.ndarray  # (sensed pads, N_TAXELS), N (sim.tactile)
 
 
 @dataclass
@@ -97,9 +102,12 @@ class History:
     def after_tick(self, lab: LiveLab) -> None:
         """At the next boundary, before its commands: a frame, and the periodic checkpoint
         (and the first of an episode: a divergence starts one inside a tick)."""
-        tick, d = lab.ticks, lab.rig.world.data
+        tick, w = lab.ticks, lab.rig.world
         if tick % FRAME_TICKS == 0:
-            frame = Frame(tick, lab.rig.world.time_s, d.xpos.copy(), d.xquat.copy())
+            d = w.data
+            contacts = contact_reader(w).read(d)  # read only: no mj_forward, no change
+            taxels = tactile_reader(w).read(d, contacts)
+            frame = Frame(tick, w.time_s, d.xpos.copy(), d.xquat.copy(), contacts, taxels)
             with self.lock:
                 self.frames.append(frame)
                 while frame.time_s - self.frames[0].time_s > HISTORY_S:

@@ -7,14 +7,8 @@ from __future__ import annotations
 import dataclasses
 import threading
 
-import numpy as np
-
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.live.history import Frame
-from grasplab.app.live.telemetry import CONTACT_COLUMNS
-from grasplab.sim.contacts import NO_CONTACTS
-from grasplab.sim.hand import SENSED
-from grasplab.sim.tactile import N_TAXELS
 
 
 class Scrub:
@@ -35,9 +29,8 @@ class Scrub:
         return engine.history().frame_at(snap.time_s - self.back_s)
 
     def view(self, engine: Engine, snap: Snapshot) -> tuple[Snapshot, float | None]:
-        """The snapshot to draw (the frame's poses over the live one, without its contacts:
-        a frame keeps poses only; its taxels from the contact ring's row at the frame) and
-        the time the charts end at (None: now)."""
+        """The snapshot to draw (the frame's poses, contacts and taxels over the live one)
+        and the time the charts end at (None: now)."""
         frame = self.frame(engine, snap)
         if frame is None:
             return snap, None
@@ -45,16 +38,7 @@ class Scrub:
             snap,
             body_pos=frame.body_pos,
             body_quat=frame.body_quat,
-            contacts=NO_CONTACTS,
-            taxels_n=taxels_at(engine, frame.time_s),
+            contacts=frame.contacts,
+            taxels_n=frame.taxels_n,
         )
         return drawn, frame.time_s
-
-
-def taxels_at(engine: Engine, time_s: float) -> np.ndarray:
-    """Each pad's taxels in the contact ring's last row at or before time_s (zeros if none)."""
-    rows = engine.contact_telemetry.window(0.0, 1, until_s=time_s)
-    if not len(rows):
-        return np.zeros((len(SENSED), N_TAXELS))
-    first = CONTACT_COLUMNS.index(f"taxel_{SENSED[0]}_0_n")
-    return rows[-1, first : first + len(SENSED) * N_TAXELS].reshape(len(SENSED), N_TAXELS)

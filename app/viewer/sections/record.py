@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from concurrent.futures import Executor
 
-from grasplab.app.export import mcap
+from grasplab.app.export import recordings
 from grasplab.app.live.engine import Snapshot
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS
@@ -36,7 +36,7 @@ class RecordSection:
         """The recording as MCAP: a worker re-simulates the session for the poses; the file
         comes once it is made (the callback's thread waits, the engine does not)."""
         assert self.export is not None
-        future = mcap.live_recording(self.ctx.engine, self.export)  # ConflictError: notified
+        future = recordings.live_recording(self.ctx.engine, self.export)  # ConflictError: notified
         self.ctx.client.send_file_download("grasplab-recording.mcap", future.result(timeout=600))
 
     def sync(self, snap: Snapshot) -> None:

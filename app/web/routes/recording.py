@@ -7,7 +7,7 @@ from typing import Any
 
 from fastapi import APIRouter, Response
 
-from grasplab.app.export import mcap
+from grasplab.app.export import recordings
 from grasplab.app.live.records import EngineError
 from grasplab.app.live.telemetry import to_csv
 from grasplab.app.rig import SERIES_COLUMNS
@@ -56,12 +56,12 @@ def router(lab: Lab) -> APIRouter:
     @r.get("/api/recording.mcap", response_class=Response, responses=MCAP)
     async def get_recording_mcap() -> Response:
         """The recording as MCAP for Foxglove and PlotJuggler (app.export.mcap): the rows as
-        recorded, every body's pose and the events from a headless replay of the session
-        in a worker, and the session itself, so `grasplab replay FILE.mcap` re-runs it
-        (409: nothing recorded; 503: no workers)."""
+        recorded, every body's pose, the contacts and taxels every 20 ms, the events, and the
+        session, so `grasplab replay FILE.mcap` re-runs it; written in a worker (409: nothing
+        recorded; 503: no workers)."""
         if lab.export is None:
             raise EngineError("recording: no workers to export it (serve starts them)")
-        future = await asyncio.to_thread(mcap.live_recording, engine, lab.export)
+        future = await asyncio.to_thread(recordings.live_recording, engine, lab.export)
         data = await asyncio.wrap_future(future)
         return Response(
             data,
