@@ -249,6 +249,12 @@ class Lab:
     def wait_comparison(self, job_id: int, timeout: float = 600.0, poll_s: float = 0.5) -> Json:
         return _wait_job(lambda: self.comparison(job_id), f"comparison {job_id}", timeout, poll_s)
 
+    def comparison_poses(self, job_id: int) -> Json:
+        """The finished comparison's body poses, A's and B's, from the same start (what
+        the 3D view's ghost replays): `bodies`, `hz`, and per side `time_s`, `pos_m`,
+        `quat` (w x y z)."""
+        return dict(self.request("GET", f"/api/comparisons/{int(job_id)}/poses"))
+
     def comparison_report(self, job_id: int) -> str:
         """The finished comparison's report page (HTML)."""
         return str(self.request("GET", f"/api/comparisons/{int(job_id)}/report"))

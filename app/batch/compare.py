@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from grasplab.app.batch.background import BackgroundJobs, Job
+from grasplab.app.batch.poses import PoseTrack, pose_track
 from grasplab.app.batch.trial import TrialResult, run_trial
 from grasplab.app.batch.trialspec import TrialSpec
 from grasplab.core.params import ParamError
@@ -99,6 +100,8 @@ def _side(result: TrialResult) -> dict[str, Any]:
         "metrics": {k: m[k] for k in METRICS},
         "release_s": result.release_s,
         "variation": result.variation,
+        # Each perturbation's slip event (app.rig.events): onset, latency, recovery, drift.
+        "events": [e.to_dict() for e in result.perturbation_events],
         "trace": {c: result.series[c][every].tolist() for c in ("time_s", *TRACES)},
     }
 
@@ -113,14 +116,41 @@ def difference(a: dict[str, Any], b: dict[str, Any]) -> dict[str, list[float]]:
     return out
 
 
+def run_recorded(spec: TrialSpec) -> tuple[TrialResult, PoseTrack]:
+    """A recorded trial and its drawn bodies' poses (made where it ran: every body's poses
+    stay in the worker)."""
+    result = run_trial(spec, record=True)
+    track = pose_track(spec, result.poses)
+    result.poses = []
+    return result, track
+
+
+def run_pair(
+    c: Comparison, executor: Executor | None = None
+) -> tuple[tuple[TrialResult, TrialResult], tuple[PoseTrack, PoseTrack]]:
+    """Both trials, recorded, and their drawn bodies' poses (in the executor's workers at
+    once, or here one after the other)."""
+    if executor is not None:
+        futures = [executor.submit(run_recorded, s) for s in (c.a, c.b)]
+        (ra, ta), (rb, tb) = (f.result() for f in futures)
+    else:
+        (ra, ta), (rb, tb) = (run_recorded(s) for s in (c.a, c.b))
+    return (ra, rb), (ta, tb)
+
+
 def run_comparison(c: Comparison, executor: Executor | None = None) -> dict[str, Any]:
     """Both trials, recorded (in the executor's workers at once, or here one after the
     other), and what the lab and its report show of them."""
     if executor is not None:
         futures = [executor.submit(run_trial, s, True) for s in (c.a, c.b)]
-        results = [f.result() for f in futures]
+        a, b = (f.result() for f in futures)
     else:
-        results = [run_trial(s, record=True) for s in (c.a, c.b)]
+        a, b = (run_trial(s, record=True) for s in (c.a, c.b))
+    return summary(c, (a, b))
+
+
+def summary(c: Comparison, results: tuple[TrialResult, TrialResult]) -> dict[str, Any]:
+    """What the lab and its report show of a comparison's two trials."""
     a, b = (_side(r) for r in results)
     return {
         "labels": list(c.labels),
@@ -135,6 +165,9 @@ def run_comparison(c: Comparison, executor: Executor | None = None) -> dict[str,
 class ComparisonJob(Job):
     comparison: Comparison | None = None
     result: dict[str, Any] | None = None
+    # A's and B's body poses, kept here for the 3D view and GET .../poses: the result's
+    # JSON stays small.
+    poses: tuple[PoseTrack, PoseTrack] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         c = self.comparison
@@ -149,6 +182,8 @@ class ComparisonJob(Job):
         if self.result is not None:
             d["result"] = self.result
             d["report"] = f"/api/comparisons/{self.id}/report"
+        if self.poses is not None:
+            d["poses"] = f"/api/comparisons/{self.id}/poses"
         if self.error:
             d["error"] = self.error
         return d
@@ -163,8 +198,10 @@ class ComparisonJobs(BackgroundJobs[ComparisonJob]):
         return self.enqueue(ComparisonJob(self.next_id(), time.time(), comparison=c))
 
     def run_job(self, job: ComparisonJob, pool: Executor) -> None:
-        assert job.comparison is not None
-        job.result = run_comparison(job.comparison, pool)
+        c = job.comparison
+        assert c is not None
+        results, job.poses = run_pair(c, pool)
+        job.result = summary(c, results)
 
 
 def _sd(x: np.ndarray) -> float | None:

@@ -13,7 +13,9 @@ from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import ChartPanel
 from grasplab.app.viewer.contacts import ContactView
 from grasplab.app.viewer.context import PanelContext
+from grasplab.app.viewer.ghost import GhostView
 from grasplab.app.viewer.scrub import Scrub
+from grasplab.app.viewer.sections.compare import CompareSection
 from grasplab.app.viewer.sections.contacts import ContactsSection
 from grasplab.app.viewer.sections.controller import ControllerSection
 from grasplab.app.viewer.sections.drag import DragSection
@@ -40,6 +42,7 @@ class Panel:
         contact_view: how the 3D view draws the contacts (shared by every browser).
         scrub: how far back the 3D view and the charts look (shared by every browser).
         tactile_view: how the 3D view and the charts draw the taxels (the same).
+        ghost: the A/B ghost in the 3D view (the same).
     """
 
     def __init__(
@@ -52,6 +55,7 @@ class Panel:
         contact_view: ContactView | None = None,
         scrub: Scrub | None = None,
         tactile_view: TactileView | None = None,
+        ghost: GhostView | None = None,
     ) -> None:
         self.client = client
         self.ctx = ctx = PanelContext(client, engine, token)
@@ -83,6 +87,10 @@ class Panel:
         with gui.add_folder("Tactile pads"):
             self.tactile = TactileSection(gui, tactile_view)
         self.plots = ChartPanel(client, snap, tactile_view)
+        self.compare: CompareSection | None = None
+        if ghost is not None:  # after the chart panel: its charts are a tab there
+            with gui.add_folder("Compare"):
+                self.compare = CompareSection(gui, self.plots, ghost)
         ctx.set_enabled(ctx.authorized)
         self.sync(snap)
 
@@ -96,6 +104,8 @@ class Panel:
         self.drag.sync(snap)
         self.contacts.sync()
         self.tactile.sync()
+        if self.compare is not None:
+            self.compare.sync()
         self.plots.show_learning(self.learning.sync())
         st = snap.settings
         if st.version == self._version:

@@ -6,22 +6,22 @@ inside server.atomic(): poses at about 40 Hz, plots at 10 Hz, GUI values at 5 Hz
 
 from __future__ import annotations
 
-import functools
 import logging
 import threading
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
-import trimesh
 import viser
 
+from grasplab.app.batch.compare import ComparisonJobs
 from grasplab.app.batch.learning_jobs import LearningJobs
 from grasplab.app.live.engine import Engine, Snapshot
 from grasplab.app.viewer.charts import PlotSet, load_tab_icons
 from grasplab.app.viewer.contacts import ContactOverlay, ContactView
+from grasplab.app.viewer.ghost import GhostView
+from grasplab.app.viewer.meshes import geom_mesh as _mesh
 from grasplab.app.viewer.panels import Panel
 from grasplab.app.viewer.scrub import Scrub
 from grasplab.app.viewer.tactile import TactileOverlay, TactileView
@@ -29,7 +29,6 @@ from grasplab.app.viewer.tactile import TactileOverlay, TactileView
 log = logging.getLogger("grasplab.viewer")
 
 POSE_HZ = 40.0
-CAPSULE_COUNT = (16, 8)
 PLOT_HZ = 10.0
 GUI_HZ = 5.0
 POSE_EPS_M = 2e-5  # smaller moves than this are not sent to the viewers
@@ -41,29 +40,6 @@ COLOR_CONTACT = (60, 180, 75)
 COLOR_SLIPPING = (230, 60, 40)
 COLOR_FAILED = (200, 30, 30)
 TIP_NAMES = ("thumb", "index", "middle")
-
-
-@functools.cache
-def _mesh(geom_type: int, size: tuple[float, ...]) -> trimesh.Trimesh | None:
-    """A MuJoCo primitive as a triangle mesh in the geom's frame (axis along z), made once per
-    shape (the hand's are the same in every scene)."""
-    t = mujoco.mjtGeom
-    if geom_type == t.mjGEOM_BOX:
-        return trimesh.creation.box(extents=2.0 * np.array(size))
-    if geom_type == t.mjGEOM_SPHERE:
-        return trimesh.creation.icosphere(subdivisions=2, radius=float(size[0]))
-    if geom_type == t.mjGEOM_ELLIPSOID:
-        m = trimesh.creation.icosphere(subdivisions=3, radius=1.0)
-        m.apply_scale(np.array(size))
-        return m
-    if geom_type == t.mjGEOM_CYLINDER:
-        return trimesh.creation.cylinder(radius=float(size[0]), height=2.0 * float(size[1]))
-    if geom_type == t.mjGEOM_CAPSULE:
-        # 16 segments round, 8 along each cap: trimesh's default 32 x 32 sends 16 times the
-        # triangles (2 MB of scene for a 9 mm finger) to every browser that connects.
-        h, r = 2.0 * float(size[1]), float(size[0])
-        return trimesh.creation.capsule(height=h, radius=r, count=CAPSULE_COUNT)
-    return None
 
 
 @dataclass
@@ -94,6 +70,7 @@ class Viewer:
         token: str | None = None,
         learning: LearningJobs | None = None,
         export: Executor | None = None,
+        comparisons: ComparisonJobs | None = None,
     ) -> None:
         self.engine = engine
         self.learning = learning
@@ -121,6 +98,9 @@ class Viewer:
         self._scene = self._build_scene(snap)
         self._sent_pos = snap.body_pos.copy()
         self._sent_quat = snap.body_quat.copy()
+        # A finished A/B comparison replayed as two ghosts (app.viewer.ghost).
+        live = lambda: self._scene.bodies.values()  # noqa: E731
+        self.ghost = GhostView(self.server, comparisons, live, self.contact_view)
         self.server.on_client_connect(self._on_connect)
         self.server.on_client_disconnect(self._on_disconnect)
 
@@ -257,6 +237,7 @@ class Viewer:
             contact_view=self.contact_view,
             scrub=self.scrub,
             tactile_view=self.tactile_view,
+            ghost=self.ghost,
         )
         with self._panels_lock:
             # The tab may have closed while its panel was being built (connect and
@@ -297,6 +278,7 @@ class Viewer:
                     continue
                 drawn, until_s = self.scrub.view(self.engine, snap)  # a kept frame, scrubbed
                 self._publish_poses(drawn)
+                self.ghost.publish()
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
                     # drawn: the charts' taxel image shows the scrubbed frame's too

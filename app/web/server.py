@@ -86,7 +86,13 @@ def build_lab(
     comparisons = ComparisonJobs(pool)
     export = pool.lane("export")  # recordings made into MCAP (app.export)
     viewer = Viewer(
-        engine, host=host, port=viser_port, token=token, learning=learning, export=export
+        engine,
+        host=host,
+        port=viser_port,
+        token=token,
+        learning=learning,
+        export=export,
+        comparisons=comparisons,
     )
     viewer.start()
     app = create_app(

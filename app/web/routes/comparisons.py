@@ -57,6 +57,26 @@ def router(lab: Lab) -> APIRouter:
         """Its status; when done, both runs and their difference."""
         return dict(job_of(job_id).to_dict())
 
+    @r.get("/api/comparisons/{job_id}/poses", responses=error_responses(404, 409, 422))
+    def get_poses(job_id: int = Path(ge=1, le=2**31 - 1)) -> dict[str, Any]:
+        """A's and B's drawn bodies' world poses from the same seeded start, at `hz` of
+        simulated time (what the 3D view's ghost replays): `bodies` names them, `object`
+        is the grasped object's index, and each side has `time_s` (n), `pos_m` (n x bodies
+        x 3) and `quat` (n x bodies x 4, w x y z)."""
+        job = job_of(job_id)
+        if job.poses is None:
+            why = job.status if job.result is None else "a trial diverged"
+            raise HTTPException(409, f"comparison {job_id}: no poses ({why})")
+        a, b = job.poses
+        return {
+            "hz": a.hz,
+            "bodies": list(a.bodies),
+            "object": a.object_body,
+            "labels": list(job.comparison.labels),
+            "a": a.to_dict(),
+            "b": b.to_dict(),
+        }
+
     @r.get(
         "/api/comparisons/{job_id}/report",
         responses={
