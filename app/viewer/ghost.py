@@ -19,8 +19,8 @@ from grasplab.app.viewer.meshes import geom_mesh
 
 SIDES = ("a", "b")
 TINTS = {"a": (40, 110, 235), "b": (245, 130, 20)}  # A blue, B orange
-TINT = 0.7  # of the tint in a ghost geom's colour: the model's colours still tell parts apart
-OPACITY = 0.45
+TINT = 0.85  # of the tint in a ghost geom's colour: the model's colours still tell parts apart
+OPACITY = 0.5
 SENT_EPS_M = 2e-5  # a body that moved less than this is not sent again (as the live scene)
 SENT_EPS_QUAT = 1e-4
 
