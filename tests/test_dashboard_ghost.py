@@ -81,9 +81,10 @@ def _view(page: Page, path: Path) -> np.ndarray:
 
 
 def _blue(rgb: np.ndarray) -> int:
-    """Pixels of A's ghost: clearly blue (nothing in the live scene is)."""
+    """Pixels of A's ghost, lit and seen through: bluish (nothing in the live scene is but
+    the axes' gizmo)."""
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    return int(np.count_nonzero((b - r > 60) & (b - g > 20)))
+    return int(np.count_nonzero((b - r > 30) & (b - g > 15)))
 
 
 def _control(viewer: FrameLocator, label: str) -> Any:
@@ -135,7 +136,7 @@ def test_a_comparison_shown_from_the_compare_folder_draws_ghosts_charts_and_metr
     page.wait_for_timeout(2000)  # the publisher's next frames, the browser's next render
     DOCS.mkdir(exist_ok=True)
     after = _view(page, DOCS / "ab-ghost.png")
-    assert _blue(after) > _blue(before) + 300, (_blue(before), _blue(after))
+    assert _blue(after) > _blue(before) + 1000, (_blue(before), _blue(after))
     # Play: the slider follows the replay.
     viewer.get_by_role("button", name="Play / pause").click()
     _wait(lambda: float(thumb.get_attribute("aria-valuenow") or 0) != SHOT_S, timeout=30.0)
@@ -143,5 +144,5 @@ def test_a_comparison_shown_from_the_compare_folder_draws_ghosts_charts_and_metr
     show.wait_for(timeout=30_000)
     page.wait_for_timeout(2000)
     hidden = _view(page, tmp_path / "hidden.png")
-    assert _blue(hidden) < _blue(after) - 300  # the ghosts gone again
+    assert _blue(hidden) < _blue(after) - 1000  # the ghosts gone again
     page.close()

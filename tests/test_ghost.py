@@ -95,13 +95,16 @@ def test_showing_a_comparison_builds_its_ghosts_once_and_replays_them_by_pose(
     ghost.publish()
     assert ghost.builds == 1
     assert [len(ghost.frames[s]) for s in ("a", "b")] == [len(a.bodies)] * 2
-    names = {m.name for m in ghost.meshes}
-    assert "/ghost/a/object/object" in names or any(n.startswith("/ghost/a/object/") for n in names)
     assert all(m.opacity == OPACITY for m in ghost.meshes)
     blue, orange = (
-        next(m for m in ghost.meshes if m.name.startswith(f"/ghost/{s}/palm")) for s in "ab"
+        next(m for m in ghost.meshes if m.name.startswith(f"/ghost/{s}/index_cap")) for s in "ab"
     )
-    assert blue.color[2] > blue.color[0] and orange.color[0] > orange.color[2]
+    assert blue.color[2] > blue.color[0] + 100 and orange.color[0] > orange.color[2] + 100
+    # What both trials hold still alike (the forearm, the palm) is drawn once, in grey.
+    assert any(m.name.startswith("/ghost/a/palm/") for m in ghost.meshes)
+    assert not any(m.name.startswith("/ghost/b/palm/") for m in ghost.meshes)
+    assert not any(m.name.startswith("/ghost/b/forearm/") for m in ghost.meshes)
+    assert any(m.name.startswith("/ghost/b/object/") for m in ghost.meshes)
     # The live hand and its contact arrows are hidden while the ghosts replay.
     assert not any(f.visible for f in live) and not viewer.contact_view.shown
     o = a.object_body

@@ -18,7 +18,12 @@ from grasplab.app.viewer.contacts import ContactView
 from grasplab.app.viewer.meshes import geom_mesh
 
 SIDES = ("a", "b")
-TINTS = {"a": (40, 110, 235), "b": (245, 130, 20)}  # A blue, B orange
+# A blue, B orange; grey for a body at the same pose in both throughout (the forearm and
+# palm, the probe): two tints over one another blend to a skin tone that reads as the live hand.
+TINTS = {"a": (40, 110, 235), "b": (245, 130, 20), "both": (150, 150, 160)}
+# A body whose poses differ by less than this over the whole trial is shared (the palm
+# gives by micrometres under other forces; 0.2 mm and 0.2 degree the view cannot show).
+SAME_M, SAME_QUAT = 2e-4, 2e-3
 TINT = 0.85  # of the tint in a ghost geom's colour: the model's colours still tell parts apart
 OPACITY = 0.5
 SENT_EPS_M = 2e-5  # a body that moved less than this is not sent again (as the live scene)
@@ -45,6 +50,14 @@ def ghost_color(rgba: tuple[float, ...], side: str) -> tuple[int, int, int]:
         round((1.0 - TINT) * 255 * c + TINT * t) for c, t in zip(rgba[:3], tint, strict=True)
     )
     return r, g, b
+
+
+def shared_bodies(a: PoseTrack, b: PoseTrack) -> np.ndarray:
+    """Per body, whether A and B hold it at the same pose over the whole trial."""
+    n = min(len(a.time_s), len(b.time_s))
+    dp = np.abs(a.pos_m[:n] - b.pos_m[:n]).max(axis=(0, 2))
+    dq = np.abs(a.quat[:n] - b.quat[:n]).max(axis=(0, 2))
+    return np.asarray((dp < SAME_M) & (dq < SAME_QUAT))
 
 
 class GhostView:
@@ -181,6 +194,7 @@ class GhostView:
                 self._pose(shown, t_s)
 
     def _build(self, shown: Shown) -> None:
+        shared = shared_bodies(*shown.tracks)
         for side, track in zip(SIDES, shown.tracks, strict=True):
             frames = []
             for i, body in enumerate(track.bodies):
@@ -194,14 +208,15 @@ class GhostView:
                 )
             for g in track.geoms:
                 mesh = geom_mesh(g.type, g.size)
-                if mesh is None:
-                    continue
+                if mesh is None or (side == "b" and shared[g.body]):
+                    continue  # a shared body drawn once, with A's
+                tint = "both" if shared[g.body] else side
                 self.meshes.append(
                     self.scene.add_mesh_simple(
                         f"/ghost/{side}/{track.bodies[g.body]}/{g.name}",
                         vertices=mesh.vertices.astype(np.float32),
                         faces=mesh.faces.astype(np.uint32),
-                        color=ghost_color(g.rgba, side),
+                        color=ghost_color(g.rgba, tint),
                         opacity=OPACITY,
                         position=np.array(g.pos_m),
                         wxyz=np.array(g.quat),

@@ -55,8 +55,12 @@ class CompareSection:
 
     def _show(self) -> None:
         job_id = self._ids.get(str(self.pick.value))
-        if job_id is not None:
+        if job_id is None:
+            return
+        try:
             self.ghost.show(job_id)
+        except KeyError as e:  # gone since offered (a lab that restarted its jobs)
+            self.legend.content = f"Not shown: {e.args[0]}"
 
     def _seek(self, event: viser.GuiEvent) -> None:
         if event.client is not None:  # not the playback's own updates (sync)
