@@ -42,7 +42,7 @@ class CompareSection:
         self.legend = gui.add_markdown("Run one from the header's A/B drop-down. " + LEGEND)
         self.show.on_click(lambda _: self._show())
         self.hide.on_click(lambda _: ghost.hide())
-        self.play.on_click(lambda _: ghost.play(not ghost.playing))
+        self.play.on_click(lambda _: self._play())
         self.time.on_update(self._seek)
         self.speed.on_update(lambda _: ghost.set_speed(float(self.speed.value)))
         self.tab = charts.panel.add_tab("A/B compare")
@@ -51,6 +51,7 @@ class CompareSection:
             self.table = gui.add_markdown("", visible=False)
         self.charts: list[viser.GuiUplotHandle] = []
         self._version = -1
+        self._following = False
         self.sync()
 
     def _show(self) -> None:
@@ -61,6 +62,10 @@ class CompareSection:
             self.ghost.show(job_id)
         except KeyError as e:  # gone since offered (a lab that restarted its jobs)
             self.legend.content = f"Not shown: {e.args[0]}"
+
+    def _play(self) -> None:
+        self.ghost.play(not self.ghost.playing)
+        self._following = True
 
     def _seek(self, event: viser.GuiEvent) -> None:
         if event.client is not None:  # not the playback's own updates (sync)
@@ -79,8 +84,10 @@ class CompareSection:
         if ghost.version != self._version:
             self._version = ghost.version
             self._redraw()
-        shown = ghost.shown
-        if shown is not None:
+        # The slider follows the replay while it plays (and to where it stopped), never
+        # while the user drags it: a value sent back then would be a stale one.
+        if ghost.shown is not None and (ghost.playing or self._following):
+            self._following = ghost.playing
             t = round(ghost.t_s / 0.02) * 0.02
             if abs(self.time.value - t) > 1e-9:
                 self.time.value = t
