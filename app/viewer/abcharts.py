@@ -84,7 +84,9 @@ def metrics_table(result: dict[str, Any]) -> str:
         lines.append(f"| **{ea['kind']} {k + 1}** at {ea['onset_s']:.2f} s | | | |")
         for label, key, scale, digits in ROWS:
             xa, xb = ea[key], eb[key]
-            diff = "" if xa is None or xb is None else f"{(xb - xa) * scale:+.{digits}f}"
+            # + 0.0: a difference that rounds to zero shows as +0, not -0
+            d = None if xa is None or xb is None else round((xb - xa) * scale, digits) + 0.0
+            diff = "" if d is None else f"{d:+.{digits}f}"
             lines.append(
                 f"| {label} | {_cell(xa, scale, digits)} | {_cell(xb, scale, digits)} | {diff} |"
             )
