@@ -25,9 +25,8 @@ B_CONFIG = {"preset": "lab-parallel", "controller": "parallel", "slip": False}
 @pytest.fixture(scope="module")
 def pair() -> tuple[dict, tuple[PoseTrack, PoseTrack]]:
     c = comparison(PUSHED, B_CONFIG)
-    a, b = run_pair(c, pose_hz=50.0)
-    assert a.poses is not None and b.poses is not None
-    return summary(c, (a, b)), (a.poses, b.poses)
+    results, tracks = run_pair(c)
+    return summary(c, results), tracks
 
 
 def test_both_trials_poses_start_alike_and_part_after_the_push(
@@ -39,6 +38,7 @@ def test_both_trials_poses_start_alike_and_part_after_the_push(
     n = len(a.time_s)
     assert n == 151 and a.pos_m.shape == (n, len(a.bodies), 3) and a.quat.shape[2] == 4
     assert a.time_s[0] == 0.0 and a.time_s[1] == pytest.approx(0.02)  # 50 Hz from the start
+    assert a.hz == 50.0
     np.testing.assert_array_equal(a.pos_m[0], b.pos_m[0])  # the same seeded start
     np.testing.assert_array_equal(a.quat[0], b.quat[0])
     np.testing.assert_allclose(np.linalg.norm(a.quat, axis=2), 1.0, atol=1e-9)
