@@ -12,6 +12,7 @@ from grasplab.app.live.engine import Engine
 from grasplab.app.live.session import replay
 from grasplab.app.rig import Rig
 from grasplab.client import Lab, LabError
+from tests.conftest import wait_for
 
 DT = 0.0005
 
@@ -88,8 +89,9 @@ def test_drag_over_http_and_its_bad_input(lab: Lab) -> None:
     def drags() -> int:  # the shared server's session holds other tests' drags too
         return [c["kind"] for c in lab.session()["commands"]].count("set_drag")
 
+    lab.reset()  # a held cup to drag (an earlier test's dropped one may have rolled away)
+    before = wait_for(lab, lambda s: s["grasp"]["released"] and s["time_s"] > 1.5)["object_pos_m"]
     logged = drags()
-    before = lab.state()["object_pos_m"]
     target = [before[0], before[1], before[2] + 0.05]
     d = lab.request("PUT", "/api/drag", json={"target_m": target, "max_force_n": 4.0})
     assert d["dragging"] is True and d["stiffness_n_per_m"] == 200.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -87,12 +88,14 @@ def test_live_references_switch_and_start_the_grasp_again(lab: Lab) -> None:
 def test_a_learning_job_runs_off_the_engine_and_its_cpg_goes_on_the_hand(lab: Lab) -> None:
     job = lab.start_learning(object="cylinder80", grasp="tri", periods=2, rollouts=2, seed=4)
     assert job["status"] in ("queued", "running")
-    t0 = lab.state()["time_s"]
+    s0, w0 = lab.state(), time.monotonic()
     done = lab.wait_learning(job["id"], timeout=300.0)
     assert done["status"] == "done", done
     assert len(done["costs"]) == 2 and done["progress"] == 1.0
     assert set(done["params"]) >= {"f_hz", "r1", "c1", "phi12"}
-    assert lab.state()["time_s"] > t0 + 1.0  # the engine kept running meanwhile
+    s1, w1 = lab.state(), time.monotonic()
+    # The engine kept running meanwhile, near real time (not blocked by the job's worker).
+    assert s1["episode"] == s0["episode"] and s1["time_s"] - s0["time_s"] > 0.5 * (w1 - w0)
     r = lab.set_references("job", job=job["id"])
     assert r["label"] == f"cpg job {job['id']}"
     with pytest.raises(LabError, match="periods: 0 is out of range"):
