@@ -54,11 +54,23 @@ def set_tactile(viewer: FrameLocator, page: Page, shown: bool) -> None:
         page.wait_for_timeout(1500)
 
 
+def _force_scale(viewer: FrameLocator, page: Page, mm_per_n: float) -> None:
+    label = viewer.locator("label", has_text="Force scale (mm/N)").first
+    field = viewer.locator(f'[id="{label.get_attribute("for")}"]').locator("xpath=..")
+    number = field.locator("input.mantine-NumberInput-input")
+    number.fill(f"{mm_per_n:g}")
+    number.press("Enter")
+    page.wait_for_timeout(1500)  # the publisher's next frames, the browser's next render
+
+
 def _pixels_with_and_without(page: Page, viewer: FrameLocator, name: str) -> np.ndarray:
+    """The arrows' pixels: the view with them against the view with them shrunk to 1 mm/N.
+    Not against the Contacts box cleared: that also makes the cup opaque again, and the pads
+    seen through it or not then count as the drawing's pixels, as the camera happens to sit."""
     on = _shot(page, ARTIFACTS / name)
-    _toggle(viewer, page)
+    _force_scale(viewer, page, 1.0)
     off = _shot(page, ARTIFACTS / "contacts-off.png")
-    _toggle(viewer, page)
+    _force_scale(viewer, page, 30.0)
     return _arrow_pixels(on, off)
 
 
@@ -117,6 +129,16 @@ def test_contact_arrows_on_a_held_cup_redden_in_a_push_before_the_detector(
             _red_share(push_px),
             _red_share(held_px),
         )
+        # Gone when the Contacts box is cleared: where the arrows were, the view changed.
+        on = _shot(page, ARTIFACTS / "contacts-push.png")
+        _force_scale(viewer, page, 1.0)
+        arrows = np.abs(on - _shot(page, ARTIFACTS / "contacts-off.png")).sum(axis=2) > 90
+        _force_scale(viewer, page, 30.0)
+        _toggle(viewer, page)
+        cleared = _shot(page, ARTIFACTS / "contacts-cleared.png")
+        _toggle(viewer, page)
+        still = np.abs(on - cleared).sum(axis=2)[arrows] <= 90  # an arrow pixel left as it was
+        assert arrows.sum() > 20 and still.mean() < 0.2, still.mean()
         api.patch("/api/run", json={"paused": False, "speed": 1.0}).raise_for_status()
         set_tactile(viewer, page, True)
         page.close()
