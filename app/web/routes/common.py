@@ -9,7 +9,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Any
 
-from fastapi import Request, Response
+from fastapi import HTTPException, Request, Response
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
@@ -36,6 +36,17 @@ class Lab:
     experiments: ExperimentJobs | None = None
     comparisons: ComparisonJobs | None = None
     export: Executor | None = None  # where recordings are made into files (app.export)
+
+
+def job_or_404(registry: Any, job_id: int, what: str) -> Any:
+    """A job of a registry (comparisons, experiments: get(id) raises KeyError with the
+    message), or 404 saying so; the registry is None where the server runs no such jobs."""
+    if registry is None:
+        raise HTTPException(404, f"{what} {job_id}: not found; no {what}s here")
+    try:
+        return registry.get(job_id)
+    except KeyError as e:
+        raise HTTPException(404, str(e.args[0])) from None
 
 
 def json_response(data: Any) -> Response:

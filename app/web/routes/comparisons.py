@@ -12,7 +12,7 @@ from grasplab.app.batch.compare import comparison
 from grasplab.app.experiments.comparison_report import render
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
-from grasplab.app.web.routes.common import READ, WRITE, Lab
+from grasplab.app.web.routes.common import READ, WRITE, Lab, job_or_404
 
 MAX_QUEUED = 4  # comparisons queued or running at once
 
@@ -21,12 +21,7 @@ def router(lab: Lab) -> APIRouter:
     r = APIRouter(tags=["comparisons"])
 
     def job_of(job_id: int) -> Any:
-        if lab.comparisons is None:
-            raise HTTPException(404, f"comparison {job_id}: not found; no comparisons here")
-        try:
-            return lab.comparisons.get(job_id)
-        except KeyError as e:
-            raise HTTPException(404, str(e.args[0])) from None
+        return job_or_404(lab.comparisons, job_id, "comparison")
 
     @r.get("/api/comparisons", responses=READ)
     def list_comparisons() -> list[dict[str, Any]]:

@@ -15,7 +15,15 @@ from fastapi.responses import HTMLResponse
 from grasplab.app.experiments.spec import catalogue, load, tables
 from grasplab.app.web import models
 from grasplab.app.web.errors import error_responses
-from grasplab.app.web.routes.common import READ, WRITE, Lab, body_of, read_json, validate
+from grasplab.app.web.routes.common import (
+    READ,
+    WRITE,
+    Lab,
+    body_of,
+    job_or_404,
+    read_json,
+    validate,
+)
 from grasplab.core.params import ParamError
 
 MAX_QUEUED = 4  # experiments queued or running at once
@@ -150,9 +158,4 @@ def router(lab: Lab) -> APIRouter:
 
 
 def _job(lab: Lab, job_id: int) -> Any:
-    if lab.experiments is None:
-        raise HTTPException(404, f"experiment {job_id}: not found; no experiments here")
-    try:
-        return lab.experiments.get(job_id)
-    except KeyError as e:
-        raise HTTPException(404, str(e.args[0])) from None
+    return job_or_404(lab.experiments, job_id, "experiment")
