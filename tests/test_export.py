@@ -19,6 +19,8 @@ from grasplab.app.live.commands import Perturb
 from grasplab.app.live.history import FRAME_TICKS
 from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.session import Session, replay
+from grasplab.sim.scene import SceneConfig
+from grasplab.sim.world import World
 from tests.conftest import start_server, stop_server, wait_for
 
 TICKS = 3000  # 1.5 s: the hand closes, the cup is released and pushed
@@ -145,5 +147,19 @@ def test_a_live_recording_with_a_push_downloads_as_mcap_and_replays_to_its_hash(
         assert "perturb" in kinds
         assert main(["replay", str(out), "--json"]) == 0
         assert json.loads(capsys.readouterr().out)["hash_matches"] is True
+        # Recorded in one scene, downloaded after a change to another of fewer bodies: the
+        # poses keep the recorded scene's bodies (this answered 500 in a contract run).
+        with Lab(served.url) as lab:
+            lab.set_recording(True)
+            wait_for(lab, lambda s: lab.recording()["rows"] > 400)
+            lab.set_scene("egg", "tri")  # the recording ends with the cup's episode
+            r = httpx.get(f"{served.url}/api/recording.mcap", timeout=120.0)
+        assert r.status_code == 200, r.text
+        out.write_bytes(r.content)
+        with open(out, "rb") as fh:
+            *_, last = make_reader(fh).iter_messages(topics=["/tf"])
+        names = {t["child_frame_id"] for t in json.loads(last[2].data)["transforms"]}
+        cup = World.build(SceneConfig("cup", "tri")).model
+        assert names == {cup.body(b).name for b in range(1, cup.nbody)}  # the cup's, not the egg's
     finally:
         stop_server(served)

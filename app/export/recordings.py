@@ -24,6 +24,7 @@ from grasplab.app.live.lab import LiveLab
 from grasplab.app.live.records import ConflictError
 from grasplab.app.live.session import Replay, Session
 from grasplab.app.rig import SERIES_COLUMNS
+from grasplab.sim.world import World
 
 
 def _events(
@@ -61,20 +62,28 @@ def live_recording(engine: Engine, lane: Executor) -> Future[bytes]:
     rows = engine.recorded()[: max(0, session.ticks - first)]  # what the session covers
     if len(rows) == 0:
         raise ConflictError("recording: nothing recorded; PUT /api/recording first")
-    rec = _recording(engine.lab, session, rows, engine.recorded_poses(), first)
+    frames = engine.recorded_poses()
+    rec = _recording(engine.lab, session, rows, frames, first, engine.recorded_world)
     return lane.submit(to_bytes, rec)
 
 
 def _recording(
-    lab: LiveLab, session: Session, rows: np.ndarray, frames: Sequence[Frame], first_tick: int
+    lab: LiveLab,
+    session: Session,
+    rows: np.ndarray,
+    frames: Sequence[Frame],
+    first_tick: int,
+    world: World | None = None,
 ) -> Recording:
+    """world: the recorded scene (the lab's now, if not given)."""
+    world = world or lab.rig.world
     end = first_tick + len(rows)
     with lab.lock:
         events = [(e.time_s, e.kind, e.message) for e in lab.events]
     release = lab.rig.release_s  # the scene letting go of the object (the last episode's)
     if release is not None:
         events.append((release, "release", "the scene let go of the object"))
-    model = lab.rig.world.model
+    model = world.model
     return Recording(
         rows=rows,
         poses=[
@@ -88,7 +97,7 @@ def _recording(
         first_tick=first_tick,
         seed=int(session.start["seed"]),
         version=session.version,
-        mjcf=lab.rig.world.xml,
+        mjcf=world.xml,
     )
 
 

@@ -37,6 +37,7 @@ class EngineControls:
     _recorded: list[np.ndarray]
     recorded_from: int  # the tick of the recording's first row
     recorded_frames: list[Frame]
+    recorded_world: World  # the recording's scene: a later scene change does not rename it
 
     @property
     def running(self) -> bool:

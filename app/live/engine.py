@@ -91,6 +91,7 @@ class Engine(EngineControls):
         self._recorded_rows = 0
         self.recorded_from = 0
         self.recorded_frames: list[Frame] = []
+        self.recorded_world = self.lab.rig.world
         self._paused = False
         self._speed = 1.0
         self._pending_steps = 0
@@ -323,6 +324,7 @@ class Engine(EngineControls):
             with self._lock:
                 if self._recorded_rows == 0:  # the chunk's rows from its first, or the episode's
                     self.recorded_from = start_tick + first
+                    self.recorded_world = lab.rig.world  # its scene (the recording ends with it)
                 self._recording.append(rows[first:done].copy())
                 self._recorded_rows += done - first
                 if frames and (
