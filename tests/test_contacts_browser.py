@@ -63,6 +63,14 @@ def _force_scale(viewer: FrameLocator, page: Page, mm_per_n: float) -> None:
     page.wait_for_timeout(1500)  # the publisher's next frames, the browser's next render
 
 
+def _shows(viewer: FrameLocator, time_s: float) -> None:
+    """Until the viewer's status reads the paused engine's time: the 3D view is drawn from
+    the same publisher, so it shows that moment (a screenshot before it once showed a view
+    7 s behind the engine in a full run)."""
+    viewer.get_by_text(f"{time_s:8.3f} s".strip()).first.wait_for(timeout=60_000)
+    viewer.locator("body").page.wait_for_timeout(1500)  # the browser's next render
+
+
 def _pixels_with_and_without(page: Page, viewer: FrameLocator, name: str) -> np.ndarray:
     """The arrows' pixels: the view with them against the view with them shrunk to 1 mm/N.
     Not against the Contacts box cleared: that also makes the cup opaque again, and the pads
@@ -110,7 +118,7 @@ def test_contact_arrows_on_a_held_cup_redden_in_a_push_before_the_detector(
         held = _state(api)
         assert len(held["contacts"]) == 3, held["grasp"]
         assert _mean_use(held) < 0.9 and not any(c["sliding"] for c in held["contacts"])
-        page.wait_for_timeout(1500)
+        _shows(viewer, held["time_s"])
         held_px = _pixels_with_and_without(page, viewer, "contacts-held.png")
         assert len(held_px) > 20, "no contact arrows drawn on the held cup"
 
@@ -121,7 +129,7 @@ def test_contact_arrows_on_a_held_cup_redden_in_a_push_before_the_detector(
         pushed = _state(api)
         assert _mean_use(pushed) >= 0.95
         assert not any(f["slip_signal"] for f in pushed["fingertips"]), "the detector fired"
-        page.wait_for_timeout(1500)
+        _shows(viewer, pushed["time_s"])
         push_px = _pixels_with_and_without(page, viewer, "contacts-push.png")
         assert len(push_px) > 20
         # Redder: of the arrows' pixels, more are red than on the held cup.
